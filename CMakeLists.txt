@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.18)
+project(demorph VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+option(DEMORPH_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+if(DEMORPH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET petsc>=3.18)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+find_package(MPI REQUIRED COMPONENTS C)
+
+add_compile_definitions(DEMORPH_VERSION="${PROJECT_VERSION}")
+
+# Pure-C constitutive kernels: no PETSc, shared by every solver and the fits.
+add_library(demorph_models STATIC
+  src/models/model.c src/models/neohookean.c src/models/gent.c
+  src/models/mooney_rivlin.c src/models/dielectric_ideal.c src/util/error.c)
+target_include_directories(demorph_models PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+set_target_properties(demorph_models PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(demorph_models PUBLIC m)
+
+add_library(demorph SHARED
+  src/util/options.c
+  src/geometry/actuator.c
+  src/analytic/cone.c
+  src/post/output.c src/post/plot.c)
+target_link_libraries(demorph PUBLIC demorph_models PkgConfig::PETSC PkgConfig::GSL MPI::MPI_C
+  PRIVATE PkgConfig::PLPLOT)
+target_include_directories(demorph PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+
+add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c)
+set_target_properties(demorph_cli PROPERTIES OUTPUT_NAME demorph
+  INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
+target_link_libraries(demorph_cli PRIVATE demorph)
+
+install(TARGETS demorph demorph_models demorph_cli
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/demorph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+configure_file(scripts/demorph.pc.in demorph.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/demorph.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(bench)

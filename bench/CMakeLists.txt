@@ -1,0 +1,4 @@
+add_executable(bench_models bench_models.c)
+target_link_libraries(bench_models PRIVATE demorph_models)
+add_executable(bench_forcemap bench_forcemap.c)
+target_link_libraries(bench_forcemap PRIVATE demorph)

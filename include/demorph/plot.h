@@ -1,0 +1,35 @@
+/* PNG figures through PLplot's cairo driver, written atomically. */
+#ifndef DEMORPH_PLOT_H
+#define DEMORPH_PLOT_H
+
+#include "demorph/error.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum { DM_LINE_SOLID, DM_LINE_DASHED, DM_LINE_POINTS } dm_linestyle;
+
+typedef struct {
+  int n;
+  const double *x, *y;
+  const char *label;
+  int color; /* 0..7: black, blue, red, green, orange, purple, grey, cyan */
+  dm_linestyle style;
+} dm_series;
+
+typedef enum { DM_LEGEND_TOP_LEFT, DM_LEGEND_TOP_RIGHT } dm_legend_pos;
+
+/* Line plot of several series, axes fitted to the data. */
+dm_status dm_plot_xy(const char *dir, const char *name, const char *title, const char *xlabel,
+                     const char *ylabel, dm_legend_pos legend, int ns, const dm_series *s);
+/* Filled-contour map of z[i*ny + j] over x_i (nx, xmin..xmax) and y_j
+ * (ny, ymin..ymax), with a colour bar labelled zlabel. */
+dm_status dm_plot_map(const char *dir, const char *name, const char *title, const char *xlabel,
+                      const char *ylabel, const char *zlabel, int nx, int ny, double xmin,
+                      double xmax, double ymin, double ymax, const double *z);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

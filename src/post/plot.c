@@ -1,0 +1,143 @@
+#include "demorph/plot.h"
+
+#include "demorph/output.h"
+
+#include <math.h>
+#include <plplot.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* cmap0: 0 background white, 1.. the series colours */
+static const PLINT pal_r[] = {255, 0, 31, 214, 44, 255, 148, 127, 23};
+static const PLINT pal_g[] = {255, 0, 119, 39, 160, 127, 103, 127, 190};
+static const PLINT pal_b[] = {255, 0, 180, 40, 44, 14, 189, 127, 207};
+
+static dm_status plot_begin(dm_outfile *o, const char *dir, const char *name)
+{
+  dm_status st = dm_outfile_open(o, dir, name, 0);
+  if (st) return st;
+  plsdev("pngcairo");
+  plsfnam(o->tmp);
+  plspage(0.0, 0.0, 1000, 720, 0, 0);
+  plscmap0(pal_r, pal_g, pal_b, 9);
+  plinit();
+  plschr(0.0, 1.1);
+  return DM_OK;
+}
+
+static dm_status plot_end(dm_outfile *o)
+{
+  plend();
+  return dm_outfile_commit(o);
+}
+
+dm_status dm_plot_xy(const char *dir, const char *name, const char *title, const char *xlabel,
+                     const char *ylabel, dm_legend_pos legend, int ns, const dm_series *s)
+{
+  double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+  for (int k = 0; k < ns; k++)
+    for (int i = 0; i < s[k].n; i++) {
+      if (!isfinite(s[k].x[i]) || !isfinite(s[k].y[i])) continue;
+      xmin = fmin(xmin, s[k].x[i]), xmax = fmax(xmax, s[k].x[i]);
+      ymin = fmin(ymin, s[k].y[i]), ymax = fmax(ymax, s[k].y[i]);
+    }
+  if (!(xmax >= xmin)) xmin = 0, xmax = 1;
+  if (!(ymax >= ymin)) ymin = 0, ymax = 1;
+  if (xmax - xmin <= 0) xmax = xmin + 1;
+  if (ymax - ymin <= 0) ymax = ymin + 1;
+  const double pad = 0.05 * (ymax - ymin);
+  dm_outfile o;
+  dm_status st = plot_begin(&o, dir, name);
+  if (st) return st;
+  plcol0(1);
+  plenv(xmin, xmax, ymin - pad, ymax + pad, 0, 0);
+  pllab(xlabel, ylabel, title);
+  PLINT opt[16], tcol[16], lcol[16], lsty[16], scol[16], snum[16];
+  PLFLT lwid[16], sscale[16];
+  const char *text[16], *sym[16];
+  int nl = 0;
+  for (int k = 0; k < ns; k++) {
+    plcol0(1 + s[k].color % 8);
+    if (s[k].style == DM_LINE_POINTS) {
+      plssym(0.0, 0.8);
+      plpoin(s[k].n, s[k].x, s[k].y, 17);
+    } else {
+      pllsty(s[k].style == DM_LINE_DASHED ? 2 : 1);
+      plwidth(2.0);
+      plline(s[k].n, s[k].x, s[k].y);
+      plwidth(1.0);
+      pllsty(1);
+    }
+    if (!s[k].label || nl == 16) continue;
+    opt[nl] = s[k].style == DM_LINE_POINTS ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE;
+    tcol[nl] = 1, lcol[nl] = scol[nl] = 1 + s[k].color % 8;
+    lsty[nl] = s[k].style == DM_LINE_DASHED ? 2 : 1, lwid[nl] = 2.0;
+    sscale[nl] = 0.8, snum[nl] = 3, sym[nl] = "#(850)";
+    text[nl++] = s[k].label;
+  }
+  if (nl) {
+    PLFLT lw, lh;
+    plcol0(1);
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_TOP | PL_POSITION_INSIDE |
+                 (legend == DM_LEGEND_TOP_RIGHT ? PL_POSITION_RIGHT : PL_POSITION_LEFT),
+             0.02, 0.02, 0.08, 0, 1, 1, 0, 0, nl, opt, 1.0, 0.9, 2.0, 0.0, tcol, text, NULL, NULL,
+             NULL, NULL, lcol, lsty, lwid, scol, sscale, snum, sym);
+  }
+  return plot_end(&o);
+}
+
+dm_status dm_plot_map(const char *dir, const char *name, const char *title, const char *xlabel,
+                      const char *ylabel, const char *zlabel, int nx, int ny, double xmin,
+                      double xmax, double ymin, double ymax, const double *z)
+{
+  /* more than ~300 points a side adds nothing to a 1000-pixel figure */
+  const int sx = nx > 300 ? (nx + 299) / 300 : 1, sy = ny > 300 ? (ny + 299) / 300 : 1;
+  const int mx = (nx - 1) / sx + 1, my = (ny - 1) / sy + 1;
+  PLFLT **a = NULL;
+  plAlloc2dGrid(&a, mx, my);
+  double zmin = INFINITY, zmax = -INFINITY;
+  for (int i = 0; i < mx; i++)
+    for (int j = 0; j < my; j++) {
+      const double v = z[(size_t)(i * sx) * ny + j * sy];
+      a[i][j] = v;
+      if (isfinite(v)) zmin = fmin(zmin, v), zmax = fmax(zmax, v);
+    }
+  if (!(zmax > zmin)) zmax = zmin + 1, zmin = zmin - (zmin == INFINITY ? INFINITY : 0);
+  if (!isfinite(zmin)) zmin = 0, zmax = 1;
+  enum { NLEV = 21 };
+  PLFLT clev[NLEV];
+  for (int k = 0; k < NLEV; k++) clev[k] = zmin + (zmax - zmin) * k / (NLEV - 1);
+  const double xhi = xmin + (xmax - xmin) * (double)((mx - 1) * sx) / (nx > 1 ? nx - 1 : 1);
+  const double yhi = ymin + (ymax - ymin) * (double)((my - 1) * sy) / (ny > 1 ? ny - 1 : 1);
+  dm_outfile o;
+  dm_status st = plot_begin(&o, dir, name);
+  if (st) {
+    plFree2dGrid(a, mx, my);
+    return st;
+  }
+  plcol0(1);
+  pladv(0);
+  plvpor(0.1, 0.82, 0.12, 0.9);
+  plwind(xmin, xhi > xmin ? xhi : xmin + 1, ymin, yhi > ymin ? yhi : ymin + 1);
+  /* viridis-like ramp, set here so no palette file is needed */
+  static const PLFLT pos[5] = {0.0, 0.25, 0.5, 0.75, 1.0};
+  static const PLFLT cr[5] = {0.267, 0.231, 0.128, 0.369, 0.993};
+  static const PLFLT cg[5] = {0.005, 0.322, 0.567, 0.789, 0.906};
+  static const PLFLT cb[5] = {0.329, 0.546, 0.551, 0.383, 0.144};
+  plscmap1l(1, 5, pos, cr, cg, cb, NULL);
+  plshades((PLFLT_MATRIX)a, mx, my, NULL, xmin, xhi, ymin, yhi, clev, NLEV, 0.0, 0, 0.0, plfill, 1,
+           NULL, NULL);
+  plcol0(1);
+  plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+  pllab(xlabel, ylabel, title);
+  PLFLT cw, ch;
+  PLINT lopt[1] = {PL_COLORBAR_LABEL_RIGHT}, nval[1] = {NLEV}, sub[1] = {0};
+  const char *labels[1] = {zlabel}, *axis[1] = {"bcvtm"};
+  PLFLT ticks[1] = {0.0};
+  const PLFLT *vals[1] = {clev};
+  plcolorbar(&cw, &ch, PL_COLORBAR_SHADE | PL_COLORBAR_SHADE_LABEL, PL_POSITION_RIGHT, 0.03, 0.0,
+             0.04, 0.8, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1, lopt, labels, 1, axis, ticks, sub, nval,
+             vals);
+  plFree2dGrid(a, mx, my);
+  return plot_end(&o);
+}

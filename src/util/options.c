@@ -1,0 +1,162 @@
+#include "demorph/options.h"
+
+#include <petscsys.h>
+
+#include <ctype.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+int dm_parse_real(const char *s, double *v)
+{
+  char *end;
+  while (isspace((unsigned char)*s)) s++;
+  if (!*s) return 1;
+  errno = 0;
+  const double x = strtod(s, &end);
+  while (isspace((unsigned char)*end)) end++;
+  if (*end || errno == ERANGE || !isfinite(x)) return 1;
+  *v = x;
+  return 0;
+}
+
+int dm_parse_int(const char *s, int *v)
+{
+  double x;
+  if (dm_parse_real(s, &x) || x != floor(x) || fabs(x) > INT_MAX) return 1;
+  *v = (int)x;
+  return 0;
+}
+
+static int parse_bool(const char *s, int *v)
+{
+  static const char *yes[] = {"1", "true", "yes", "on"}, *no[] = {"0", "false", "no", "off"};
+  for (int i = 0; i < 4; i++) {
+    if (!strcasecmp(s, yes[i])) return *v = 1, 0;
+    if (!strcasecmp(s, no[i])) return *v = 0, 0;
+  }
+  return 1;
+}
+
+static int in_choices(const char *choices, const char *s)
+{
+  const size_t n = strlen(s);
+  for (const char *c = choices; c && *c;) {
+    const char *bar = strchr(c, '|');
+    const size_t len = bar ? (size_t)(bar - c) : strlen(c);
+    if (len == n && !strncmp(c, s, n)) return 1;
+    c = bar ? bar + 1 : NULL;
+  }
+  return 0;
+}
+
+static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
+{
+  char *dst = (char *)obj + o->offset;
+  switch (o->type) {
+  case DM_OPT_REAL:
+    if (dm_parse_real(s, (double *)dst))
+      return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not a finite number (unit %s)",
+                          o->name, s, o->unit);
+    break;
+  case DM_OPT_INT:
+    if (dm_parse_int(s, (int *)dst))
+      return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not an integer", o->name, s);
+    break;
+  case DM_OPT_BOOL:
+    if (!*s) *(int *)dst = 1; /* a bare flag means true */
+    else if (parse_bool(s, (int *)dst))
+      return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not a boolean (true|false|1|0)",
+                          o->name, s);
+    break;
+  case DM_OPT_STRING:
+    if (strlen(s) >= DM_STR_MAX)
+      return dm_error_set(DM_ERR_INPUT, "option -%s: value longer than %d characters", o->name,
+                          DM_STR_MAX - 1);
+    if (o->choices && !in_choices(o->choices, s))
+      return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not one of %s", o->name, s,
+                          o->choices);
+    strcpy(dst, s);
+    break;
+  case DM_OPT_REALLIST: {
+    dm_reallist *l = (dm_reallist *)dst;
+    char buf[4096], *save = NULL;
+    l->n = 0;
+    if (strlen(s) >= sizeof buf)
+      return dm_error_set(DM_ERR_INPUT, "option -%s: list too long", o->name);
+    strcpy(buf, s);
+    /* YAML sequences arrive as "a,b,c"; also accept brackets and spaces */
+    for (char *t = strtok_r(buf, ",[] ", &save); t; t = strtok_r(NULL, ",[] ", &save)) {
+      if (l->n == DM_LIST_MAX)
+        return dm_error_set(DM_ERR_INPUT, "option -%s: at most %d values", o->name, DM_LIST_MAX);
+      if (dm_parse_real(t, &l->v[l->n]))
+        return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not a finite number (unit %s)",
+                            o->name, t, o->unit);
+      l->n++;
+    }
+  } break;
+  }
+  return DM_OK;
+}
+
+dm_status dm_options_defaults(const dm_optgroup *g, void *obj)
+{
+  for (size_t i = 0; i < g->n; i++) {
+    dm_status st = parse_value(&g->specs[i], g->specs[i].def, obj);
+    if (st) return dm_error_prefix(st, "internal default: ");
+  }
+  return DM_OK;
+}
+
+dm_status dm_options_read(const dm_optgroup *g, void *obj)
+{
+  dm_status st = dm_options_defaults(g, obj);
+  if (st) return st;
+  for (size_t i = 0; i < g->n; i++) {
+    const dm_optspec *o = &g->specs[i];
+    char key[DM_STR_MAX + 2], val[4096];
+    PetscBool set = PETSC_FALSE;
+    snprintf(key, sizeof key, "-%s", o->name);
+    val[0] = '\0';
+    if (PetscOptionsGetString(NULL, NULL, key, val, sizeof val, &set))
+      return dm_error_set(DM_ERR_INPUT, "option -%s: cannot read its value", o->name);
+    if (set && (st = parse_value(o, val, obj))) return st;
+  }
+  return DM_OK;
+}
+
+void dm_options_help(FILE *out, const dm_optgroup *g)
+{
+  static const char *tname[] = {"real", "int", "bool", "string", "list"};
+  fprintf(out, "%s:\n", g->title);
+  for (size_t i = 0; i < g->n; i++) {
+    const dm_optspec *o = &g->specs[i];
+    char head[128];
+    snprintf(head, sizeof head, "-%s <%s>", o->name, o->choices ? o->choices : tname[o->type]);
+    fprintf(out, "  %-44s %s\n  %-44s   default: %s%s%s\n", head, o->help, "",
+            *o->def ? o->def : "(none)", strcmp(o->unit, "-") ? "  unit: " : "",
+            strcmp(o->unit, "-") ? o->unit : "");
+  }
+}
+
+dm_status dm_options_check_unused(void)
+{
+  PetscInt n = 0;
+  char **names = NULL, **values = NULL;
+  if (PetscOptionsLeftGet(NULL, &n, &names, &values))
+    return dm_error_set(DM_ERR_SYSTEM, "cannot query the options database");
+  char msg[2048] = "";
+  size_t used = 0;
+  for (PetscInt i = 0; i < n; i++)
+    used += (size_t)snprintf(msg + used, used < sizeof msg ? sizeof msg - used : 0, "%s-%s",
+                             i ? ", " : "", names[i]);
+  PetscOptionsLeftRestore(NULL, &n, &names, &values);
+  if (n)
+    return dm_error_set(DM_ERR_INPUT,
+                        "unknown option%s %s (misspelled? see 'demorph <command> -help')",
+                        n > 1 ? "s" : "", msg);
+  return DM_OK;
+}

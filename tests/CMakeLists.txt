@@ -1,0 +1,25 @@
+# Unit tests in C; command-line tests through tests/cli/*.sh.
+set(DEMORPH_TEST_ENV
+  "OMPI_ALLOW_RUN_AS_ROOT=1" "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
+  "OMPI_MCA_rmaps_base_oversubscribe=1"
+  "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0"
+  "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")
+
+add_executable(test_models test_models.c)
+target_link_libraries(test_models PRIVATE demorph_models PkgConfig::GSL)
+add_test(NAME models COMMAND test_models)
+
+foreach(t cone actuator)
+  add_executable(test_${t} test_${t}.c)
+  target_link_libraries(test_${t} PRIVATE demorph)
+  add_test(NAME ${t} COMMAND test_${t})
+endforeach()
+
+file(GLOB CLI_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
+foreach(script ${CLI_TESTS})
+  get_filename_component(n ${script} NAME_WE)
+  add_test(NAME cli_${n} COMMAND bash ${script} $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+endforeach()
+
+get_property(all_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
