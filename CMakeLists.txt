@@ -21,6 +21,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET petsc>=3.18)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 find_package(MPI REQUIRED COMPONENTS C)
 
 add_compile_definitions(DEMORPH_VERSION="${PROJECT_VERSION}")
@@ -48,7 +49,7 @@ set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c)
 set_target_properties(demorph_cli PROPERTIES OUTPUT_NAME demorph
   INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
-target_link_libraries(demorph_cli PRIVATE demorph)
+target_link_libraries(demorph_cli PRIVATE demorph PkgConfig::YAML)
 
 install(TARGETS demorph demorph_models demorph_cli
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

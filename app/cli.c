@@ -2,6 +2,7 @@
 
 #include <petscsys.h>
 #include <string.h>
+#include <yaml.h>
 
 #define OFF(f) offsetof(dm_outopts, f)
 static const dm_optspec output_specs[] = {
@@ -39,3 +40,47 @@ int dm_cli_rank(void)
 }
 
 double dm_cli_wtime(void) { return MPI_Wtime(); }
+
+int dm_cli_check_yaml(const char *path, char *msg, size_t n)
+{
+  const size_t len = strlen(path);
+  const int is_yaml = (len > 5 && !strcmp(path + len - 5, ".yaml")) ||
+                      (len > 4 && !strcmp(path + len - 4, ".yml"));
+  if (!is_yaml) return 0;
+  FILE *f = fopen(path, "rb");
+  if (!f) {
+    snprintf(msg, n, "cannot read '%s'", path);
+    return 1;
+  }
+  yaml_parser_t p;
+  yaml_event_t ev;
+  int bad = 0, done = 0, depth = 0, top_mapping = -1;
+  yaml_parser_initialize(&p);
+  yaml_parser_set_input_file(&p, f);
+  while (!done) {
+    if (!yaml_parser_parse(&p, &ev)) {
+      snprintf(msg, n, "%s:%zu:%zu: %s%s%s", path, (size_t)p.problem_mark.line + 1,
+               (size_t)p.problem_mark.column + 1, p.problem ? p.problem : "syntax error",
+               p.context ? " " : "", p.context ? p.context : "");
+      bad = 1;
+      break;
+    }
+    /* PETSc reads a mapping of options at the top of each document */
+    if (depth == 0 && top_mapping < 0) {
+      if (ev.type == YAML_MAPPING_START_EVENT) top_mapping = 1;
+      else if (ev.type == YAML_SEQUENCE_START_EVENT || ev.type == YAML_SCALAR_EVENT)
+        top_mapping = 0;
+    }
+    if (ev.type == YAML_MAPPING_START_EVENT || ev.type == YAML_SEQUENCE_START_EVENT) depth++;
+    if (ev.type == YAML_MAPPING_END_EVENT || ev.type == YAML_SEQUENCE_END_EVENT) depth--;
+    done = ev.type == YAML_STREAM_END_EVENT;
+    yaml_event_delete(&ev);
+  }
+  if (!bad && top_mapping == 0) {
+    snprintf(msg, n, "%s:1:1: the top level must be a mapping of options (key: value)", path);
+    bad = 1;
+  }
+  yaml_parser_delete(&p);
+  fclose(f);
+  return bad;
+}

@@ -27,6 +27,9 @@ dm_status dm_cli_read_output(const char *cmd, dm_outopts *o);
 /* Print "demorph <cmd>: error: ..." and map a status to an exit code. */
 int dm_cli_fail(const char *cmd, dm_status st);
 int dm_cli_rank(void);
+/* Syntax check of a .yaml/.yml options file before PETSc reads it: 0 if fine,
+ * else 1 with "file:line:column: problem" in msg. */
+int dm_cli_check_yaml(const char *path, char *msg, size_t n);
 double dm_cli_wtime(void);
 
 extern const dm_command dm_cmd_cone;

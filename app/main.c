@@ -3,6 +3,7 @@
 #include "cli.h"
 
 #include <petscsys.h>
+#include <stdlib.h>
 #include <string.h>
 
 #ifndef DEMORPH_VERSION
@@ -81,6 +82,11 @@ int main(int argc, char **argv)
         return 2;
       }
       fclose(f);
+      char msg[1024];
+      if (dm_cli_check_yaml(argv[i + 1], msg, sizeof msg)) {
+        fprintf(stderr, "demorph %s: error: option -options_file: %s\n", name, msg);
+        return 2;
+      }
     }
   }
   /* PETSc sees only the options: argv[0] followed by argv[2 + npos ..] */

@@ -153,10 +153,11 @@ dm_status dm_options_check_unused(void)
   for (PetscInt i = 0; i < n; i++)
     used += (size_t)snprintf(msg + used, used < sizeof msg ? sizeof msg - used : 0, "%s-%s",
                              i ? ", " : "", names[i]);
+  const PetscInt nleft = n; /* LeftRestore zeroes n */
   PetscOptionsLeftRestore(NULL, &n, &names, &values);
-  if (n)
+  if (nleft)
     return dm_error_set(DM_ERR_INPUT,
                         "unknown option%s %s (misspelled? see 'demorph <command> -help')",
-                        n > 1 ? "s" : "", msg);
+                        nleft > 1 ? "s" : "", msg);
   return DM_OK;
 }

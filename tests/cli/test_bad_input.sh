@@ -1,0 +1,49 @@
+# Bad input: exit 2 (or 3 past the material limit), a message naming the
+# option or file, and no output written or truncated.
+source "$(dirname "$0")/lib.sh" "$@"
+expect_reject 2 "unknown command" nosuchcommand
+expect_reject 2 "actuator_radius" cone -actuator_radius -1
+expect_reject 2 "not a finite number" cone -actuator_radius abc
+expect_reject 2 "actuator_electrode_radius" cone -actuator_electrode_radius 16e-3
+expect_reject 2 "actuator_active_layers" cone -actuator_active_layers 12
+expect_reject 2 "actuator_layer_thickness" cone -actuator_layer_thickness 0
+expect_reject 2 "not an integer" cone -voltage_steps 2.5
+expect_reject 2 "overlap" cone -rings_count 100
+expect_reject 2 "outside the electrode" cone -rings_radii 5e-3,15.3e-3
+expect_reject 2 "rings_height" cone -rings_height 120e-6
+expect_reject 2 "not one of" cone -elastomer_model hooke
+expect_reject 2 "not one of" cone -rings_profile triangle
+expect_reject 2 "elastomer_shear_modulus" cone -elastomer_shear_modulus 0
+expect_reject 2 "elastomer_bulk_ratio" cone -elastomer_bulk_ratio 0.5
+expect_reject 2 "elastomer_jlim" cone -elastomer_model gent -elastomer_jlim 0
+expect_reject 2 "elastomer_permittivity" cone -elastomer_permittivity -3
+expect_reject 2 "rings_shear_modulus" cone -rings_shear_modulus -1
+expect_reject 2 "voltage_max" cone -voltage_max -5
+expect_reject 2 "voltage_report" cone -voltage_report 3500
+expect_reject 2 "forcemap_displacement_steps" cone -forcemap_displacement_steps 0
+expect_reject 2 "forcemap_displacement_max" cone -elastomer_model gent -forcemap_displacement_max 0.2
+expect_reject 2 "unknown option -actuatr_radius" cone -actuatr_radius 1
+expect_reject 2 "unexpected argument" cone stray.csv
+expect_reject 2 "cannot read" cone -options_file "$WORK/none.yaml"
+printf 'actuator:\n  radius: [1,\n  - bad: : :\n' > "$WORK/bad.yaml"
+expect_reject 2 "bad.yaml:3" cone -options_file "$WORK/bad.yaml"
+printf 'actuator:\n  radius: abc\n' > "$WORK/badval.yaml"
+expect_reject 2 "actuator_radius: 'abc'" cone -options_file "$WORK/badval.yaml"
+printf 'actuator:\n  radiuss: 1\n' > "$WORK/typo.yaml"
+expect_reject 2 "unknown option -actuator_radiuss" cone -options_file "$WORK/typo.yaml"
+
+# an output folder that cannot be created
+"$BIN" cone -output_dir /proc/demorph/out > /dev/null 2> "$WORK/err"
+[ $? -eq 2 ] && grep -q "output_dir" "$WORK/err" && pass || fail "uncreatable -output_dir"
+
+# past the neo-Hookean limit (4540 V): stop at the last valid voltage, keep the
+# rows so far, flag it, exit 3
+d="$WORK/limit"
+"$BIN" cone -voltage_max 5000 -voltage_steps 50 -voltage_report 2000,4800 -output_dir "$d" > "$d.log" 2>&1
+rc=$?
+[ $rc -eq 3 ] && pass || fail "limit: exit $rc, want 3"
+grep -q "4600 V" "$d.log" && grep -q "last valid voltage 4500 V" "$d.log" && pass || fail "limit message: $(tail -2 "$d.log")"
+[ "$(tail -1 "$d/apex.csv" | cut -d, -f1)" = "4500" ] && pass || fail "limit: last row"
+grep -q "^status: stopped" "$d/summary.txt" && pass || fail "limit: summary flag"
+[ -f "$d/profile_2000V.csv" ] && [ ! -e "$d/profile_4800V.csv" ] && pass || fail "limit: profiles"
+finish
