@@ -162,8 +162,12 @@ static dm_status write_plots(cone_run *r)
         y[(size_t)k * np + i] = 1e3 * dm_cone_profile_z(&r->cone, &r->rep[k], rr);
       }
       snprintf(lab[k], sizeof lab[k], "%g kV", 1e-3 * r->rep[k].voltage);
-      ser[k] = (dm_series){np, x + (size_t)k * np, y + (size_t)k * np, lab[k], k % 8,
-                           DM_LINE_SOLID};
+      ser[k].n = np;
+      ser[k].x = x + (size_t)k * np;
+      ser[k].y = y + (size_t)k * np;
+      ser[k].label = lab[k];
+      ser[k].color = k % 8;
+      ser[k].style = DM_LINE_SOLID;
     }
     st = dm_plot_xy(r->out.output_dir, "profiles.png", "Profiles (closed-form cone)",
                     "r (mm)", "z (mm)", DM_LEGEND_TOP_RIGHT, r->nrep, ser);

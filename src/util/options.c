@@ -55,7 +55,8 @@ static int in_choices(const char *choices, const char *s)
 
 static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
 {
-  char *dst = (char *)obj + o->offset;
+  /* the table's offset names a field of the type o->type says */
+  void *dst = (char *)obj + o->offset;
   switch (o->type) {
   case DM_OPT_REAL:
     if (dm_parse_real(s, (double *)dst))
