@@ -84,7 +84,7 @@ dm_status dm_model_eval3(const dm_model *m, const dm_params *p, const double F[9
 
   double I1 = 0.0;
   for (int a = 0; a < 9; a++) I1 += F[a] * F[a];
-  const double J23 = pow(J, -2.0 / 3.0);
+  const double J23 = 1.0 / cbrt(J * J); /* J^(-2/3) */
   double dI1[9], dI1b[9], d2I1b[81], d2I1[81];
   for (int a = 0; a < 9; a++) dI1[a] = 2.0 * F[a];
   if (tang) {
