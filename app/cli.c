@@ -39,13 +39,16 @@ int dm_cli_rank(void)
   return r;
 }
 
-double dm_cli_wtime(void) { return MPI_Wtime(); }
+double dm_cli_wtime(void)
+{
+  return MPI_Wtime();
+}
 
 int dm_cli_check_yaml(const char *path, char *msg, size_t n)
 {
   const size_t len = strlen(path);
-  const int is_yaml = (len > 5 && !strcmp(path + len - 5, ".yaml")) ||
-                      (len > 4 && !strcmp(path + len - 4, ".yml"));
+  const int is_yaml =
+      (len > 5 && !strcmp(path + len - 5, ".yaml")) || (len > 4 && !strcmp(path + len - 4, ".yml"));
   if (!is_yaml) return 0;
   FILE *f = fopen(path, "rb");
   if (!f) {
@@ -67,7 +70,8 @@ int dm_cli_check_yaml(const char *path, char *msg, size_t n)
     }
     /* PETSc reads a mapping of options at the top of each document */
     if (depth == 0 && top_mapping < 0) {
-      if (ev.type == YAML_MAPPING_START_EVENT) top_mapping = 1;
+      if (ev.type == YAML_MAPPING_START_EVENT)
+        top_mapping = 1;
       else if (ev.type == YAML_SEQUENCE_START_EVENT || ev.type == YAML_SCALAR_EVENT)
         top_mapping = 0;
     }

@@ -10,7 +10,7 @@
 typedef struct {
   const char *name;
   const char *summary;
-  const char *usage;               /* positional arguments, if any */
+  const char *usage;                /* positional arguments, if any */
   const dm_optgroup *const *groups; /* NULL-terminated, for -help */
   int (*run)(int npos, char **pos);
 } dm_command;

@@ -39,14 +39,13 @@ static dm_status check_opts(const cone_opts *o)
     return dm_error_set(DM_ERR_INPUT, "option -forcemap_voltage_max: must be >= 0 V (got %g)",
                         o->fm_vmax);
   if (!(o->fm_dmax >= 0.0))
-    return dm_error_set(DM_ERR_INPUT,
-                        "option -forcemap_displacement_max: must be >= 0 m (got %g)", o->fm_dmax);
+    return dm_error_set(DM_ERR_INPUT, "option -forcemap_displacement_max: must be >= 0 m (got %g)",
+                        o->fm_dmax);
   if (o->fm_vsteps < 1 || o->fm_vsteps > 10000)
     return dm_error_set(DM_ERR_INPUT, "option -forcemap_voltage_steps: %d is outside 1..10000",
                         o->fm_vsteps);
   if (o->fm_dsteps < 1 || o->fm_dsteps > 10000)
-    return dm_error_set(DM_ERR_INPUT,
-                        "option -forcemap_displacement_steps: %d is outside 1..10000",
+    return dm_error_set(DM_ERR_INPUT, "option -forcemap_displacement_steps: %d is outside 1..10000",
                         o->fm_dsteps);
   if (o->profile_points < 2 || o->profile_points > 1000000)
     return dm_error_set(DM_ERR_INPUT, "option -profile_points: %d is outside 2..1000000",
@@ -132,15 +131,16 @@ static dm_status write_plots(cone_run *r)
 {
   dm_status st;
   const int n = r->nvalid;
-  double *v = malloc(sizeof(double) * (size_t)(n + 1)), *z = malloc(sizeof(double) * (size_t)(n + 1));
+  double *v = malloc(sizeof(double) * (size_t)(n + 1)),
+         *z = malloc(sizeof(double) * (size_t)(n + 1));
   if (!v || !z) {
     free(v), free(z);
     return dm_error_set(DM_ERR_SYSTEM, "out of memory");
   }
   for (int k = 0; k < n; k++) v[k] = 1e-3 * r->steps[k].voltage, z[k] = 1e3 * r->steps[k].apex;
   dm_series s = {n, v, z, "closed-form cone", 2, DM_LINE_SOLID};
-  st = dm_plot_xy(r->out.output_dir, "apex.png", "Apex displacement", "voltage (kV)",
-                  "apex (mm)", DM_LEGEND_TOP_LEFT, 1, &s);
+  st = dm_plot_xy(r->out.output_dir, "apex.png", "Apex displacement", "voltage (kV)", "apex (mm)",
+                  DM_LEGEND_TOP_LEFT, 1, &s);
   free(v), free(z);
   if (st) return st;
   note_written(r, "apex.png");
@@ -169,8 +169,8 @@ static dm_status write_plots(cone_run *r)
       ser[k].color = k % 8;
       ser[k].style = DM_LINE_SOLID;
     }
-    st = dm_plot_xy(r->out.output_dir, "profiles.png", "Profiles (closed-form cone)",
-                    "r (mm)", "z (mm)", DM_LEGEND_TOP_RIGHT, r->nrep, ser);
+    st = dm_plot_xy(r->out.output_dir, "profiles.png", "Profiles (closed-form cone)", "r (mm)",
+                    "z (mm)", DM_LEGEND_TOP_RIGHT, r->nrep, ser);
     free(x), free(y);
     if (st) return st;
     note_written(r, "profiles.png");
@@ -287,8 +287,7 @@ static int run_cone(int npos, char **pos)
   if (!rank) {
     if ((st = dm_output_mkdir(r->out.output_dir)) || (st = write_apex(r)) ||
         (st = write_profiles(r)) || (st = write_forcemap(r)) ||
-        (r->out.plots && (st = write_plots(r))) ||
-        (st = write_summary(r, dm_cli_wtime() - t0))) {
+        (r->out.plots && (st = write_plots(r))) || (st = write_summary(r, dm_cli_wtime() - t0))) {
       code = dm_cli_fail("cone", st);
     } else {
       const dm_cone_state *last = &r->steps[r->nvalid > 0 ? r->nvalid - 1 : 0];
@@ -310,5 +309,5 @@ static int run_cone(int npos, char **pos)
 }
 
 const dm_command dm_cmd_cone = {"cone",
-                                "closed-form cone model: stretch, apex, profiles, force map",
-                                NULL, cone_groups, run_cone};
+                                "closed-form cone model: stretch, apex, profiles, force map", NULL,
+                                cone_groups, run_cone};

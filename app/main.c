@@ -15,13 +15,15 @@ static const dm_command *const commands[] = {&dm_cmd_cone};
 
 static void list_commands(FILE *out)
 {
-  fprintf(out, "demorph %s: voltage-driven shape morphing of dielectric-elastomer sheets\n\n"
-               "usage: demorph <command> [-options_file FILE.yaml] [-option value ...]\n"
-               "       demorph <command> -help\n\ncommands:\n",
+  fprintf(out,
+          "demorph %s: voltage-driven shape morphing of dielectric-elastomer sheets\n\n"
+          "usage: demorph <command> [-options_file FILE.yaml] [-option value ...]\n"
+          "       demorph <command> -help\n\ncommands:\n",
           DEMORPH_VERSION);
   fprintf(out, "  %-12s %s\n", "help", "list the commands (this text)");
   fprintf(out, "  %-12s %s\n", "version", "print the version");
-  for (size_t i = 0; i < NCMD; i++) fprintf(out, "  %-12s %s\n", commands[i]->name, commands[i]->summary);
+  for (size_t i = 0; i < NCMD; i++)
+    fprintf(out, "  %-12s %s\n", commands[i]->name, commands[i]->summary);
   fprintf(out, "\nAll inputs are SI (m, Pa, V). Exit codes: 0 success, 2 invalid input, "
                "3 solve did not converge.\n");
 }
@@ -98,8 +100,8 @@ int main(int argc, char **argv)
   pargv[pargc] = NULL;
   char **pargv_mut = pargv;
   if (PetscInitialize(&pargc, &pargv_mut, NULL, NULL)) {
-    fprintf(stderr,
-            "demorph %s: error: could not read the options (malformed -options_file?)\n", name);
+    fprintf(stderr, "demorph %s: error: could not read the options (malformed -options_file?)\n",
+            name);
     free(pargv);
     return 2;
   }

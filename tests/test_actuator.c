@@ -24,7 +24,8 @@ int main(void)
   CHECK(dm_actuator_validate(&a) == DM_OK);
   CHECK(a.n_electrodes == 11);
   CHECK(a.electrodes[0].interface == 1 && a.electrodes[10].interface == 11);
-  CHECK(a.electrodes[0].channel == 0 && a.electrodes[1].channel == 1 && a.electrodes[10].channel == 0);
+  CHECK(a.electrodes[0].channel == 0 && a.electrodes[1].channel == 1 &&
+        a.electrodes[10].channel == 0);
   CHECK(dm_actuator_active_count(&a) == 10);
   CHECK(a.n_stiffeners == 15);
   CHECK_CLOSE(a.stiffeners[0].radius, 1e-3, 1e-15);

@@ -205,8 +205,8 @@ static void test_uniaxial_compressible(const dm_model *m, dm_params p)
   for (int it = 0; it < 50; it++) {
     const double F[9] = {l, 0, 0, 0, q, 0, 0, 0, q};
     dm_model_eval3(m, &p, F, Z, DM_EVAL_STRESS | DM_EVAL_TANGENT, &e);
-    const double r = e.P[4] + e.P[8], dr = e.A[9 * 4 + 4] + e.A[9 * 4 + 8] + e.A[9 * 8 + 4] +
-                                           e.A[9 * 8 + 8];
+    const double r = e.P[4] + e.P[8],
+                 dr = e.A[9 * 4 + 4] + e.A[9 * 4 + 8] + e.A[9 * 8 + 4] + e.A[9 * 8 + 8];
     q -= r / dr;
     if (fabs(r) < 1e-13 * p.mu) break;
   }
@@ -240,8 +240,14 @@ static int film_fdf(const gsl_vector *x, void *ctx, gsl_vector *f, gsl_matrix *J
   }
   return GSL_SUCCESS;
 }
-static int film_f(const gsl_vector *x, void *c, gsl_vector *f) { return film_fdf(x, c, f, NULL); }
-static int film_df(const gsl_vector *x, void *c, gsl_matrix *J) { return film_fdf(x, c, NULL, J); }
+static int film_f(const gsl_vector *x, void *c, gsl_vector *f)
+{
+  return film_fdf(x, c, f, NULL);
+}
+static int film_df(const gsl_vector *x, void *c, gsl_matrix *J)
+{
+  return film_fdf(x, c, NULL, J);
+}
 
 /* Continuation in Phi from the flat state, each step started from the last. */
 static double film_stretch(const dm_model *m, const dm_params *p, double Phi)
@@ -317,10 +323,11 @@ static void test_registry(void)
 int main(void)
 {
   const char *names[3] = {"neohookean", "gent", "mooney-rivlin"};
-  const dm_params nd[3] = {{1.0, 100.0, 0, 0, 1.0}, {1.0, 100.0, 20.0, 0, 1.0},
-                           {1.0, 100.0, 0, 0.15, 1.0}};
+  const dm_params nd[3] = {
+      {1.0, 100.0, 0, 0, 1.0}, {1.0, 100.0, 20.0, 0, 1.0}, {1.0, 100.0, 0, 0.15, 1.0}};
   const double eps0 = 8.8541878128e-12;
-  const dm_params si[3] = {{327e3, 327e5, 0, 0, 8 * eps0}, {327e3, 327e5, 20.0, 0, 8 * eps0},
+  const dm_params si[3] = {{327e3, 327e5, 0, 0, 8 * eps0},
+                           {327e3, 327e5, 20.0, 0, 8 * eps0},
                            {327e3, 327e5, 0, 0.3 * 327e3, 8 * eps0}};
   for (int i = 0; i < 3; i++) {
     const dm_model *m = dm_model_find(names[i]);

@@ -7,32 +7,32 @@
 
 static int t_failures = 0, t_checks = 0;
 
-#define CHECK_CLOSE(got, want, tol)                                                              \
-  do {                                                                                           \
-    const double g_ = (got), w_ = (want), t_ = (tol);                                            \
-    t_checks++;                                                                                  \
-    if (!(fabs(g_ - w_) <= t_)) {                                                                \
-      t_failures++;                                                                              \
-      fprintf(stderr, "%s:%d: %s = %.12g, want %.12g (tol %.3g, off %.3g)\n", __FILE__,        \
-              __LINE__, #got, g_, w_, t_, fabs(g_ - w_));                                        \
-    }                                                                                            \
+#define CHECK_CLOSE(got, want, tol)                                                                \
+  do {                                                                                             \
+    const double g_ = (got), w_ = (want), t_ = (tol);                                              \
+    t_checks++;                                                                                    \
+    if (!(fabs(g_ - w_) <= t_)) {                                                                  \
+      t_failures++;                                                                                \
+      fprintf(stderr, "%s:%d: %s = %.12g, want %.12g (tol %.3g, off %.3g)\n", __FILE__, __LINE__,  \
+              #got, g_, w_, t_, fabs(g_ - w_));                                                    \
+    }                                                                                              \
   } while (0)
 
-#define CHECK_REL(got, want, rtol) CHECK_CLOSE(got, want, (rtol) * fabs(want))
+#define CHECK_REL(got, want, rtol) CHECK_CLOSE(got, want, (rtol)*fabs(want))
 
-#define CHECK(cond)                                                                              \
-  do {                                                                                           \
-    t_checks++;                                                                                  \
-    if (!(cond)) {                                                                               \
-      t_failures++;                                                                              \
-      fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);                 \
-    }                                                                                            \
+#define CHECK(cond)                                                                                \
+  do {                                                                                             \
+    t_checks++;                                                                                    \
+    if (!(cond)) {                                                                                 \
+      t_failures++;                                                                                \
+      fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);                     \
+    }                                                                                              \
   } while (0)
 
-#define TEST_DONE()                                                                              \
-  do {                                                                                           \
-    printf("%d checks, %d failed\n", t_checks, t_failures);                                      \
-    return t_failures ? 1 : 0;                                                                   \
+#define TEST_DONE()                                                                                \
+  do {                                                                                             \
+    printf("%d checks, %d failed\n", t_checks, t_failures);                                        \
+    return t_failures ? 1 : 0;                                                                     \
   } while (0)
 
 /* Deterministic uniform random numbers in [0,1) (xorshift64*). */

@@ -39,8 +39,8 @@ typedef struct {
 
 /* A hyperelastic model: isochoric energy and its derivatives in
  * (I1bar, I2bar). d2w = {w_11, w_12, w_22}. */
-typedef dm_status (*dm_iso_fn)(const dm_params *p, double I1b, double I2b, double *w,
-                               double dw[2], double d2w[3]);
+typedef dm_status (*dm_iso_fn)(const dm_params *p, double I1b, double I2b, double *w, double dw[2],
+                               double d2w[3]);
 
 typedef struct {
   const char *name;    /* registry key, e.g. "neohookean" */

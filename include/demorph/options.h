@@ -30,7 +30,7 @@ typedef struct {
 typedef struct {
   const char *name; /* without the leading dash */
   dm_opt_type type;
-  size_t offset;       /* into the struct being filled: double, int, int, char[DM_STR_MAX], dm_reallist */
+  size_t offset; /* into the struct being filled: double, int, int, char[DM_STR_MAX], dm_reallist */
   const char *def;     /* default as the user would type it ("" = empty) */
   const char *unit;    /* "m", "Pa", "V", "-" */
   const char *choices; /* "a|b|c" for a closed set of strings, else NULL */

@@ -25,7 +25,10 @@ double dm_cone_ehat(const dm_cone *c, double voltage)
   return sqrt(c->p.eps / c->p.mu) * voltage / c->t0;
 }
 
-double dm_cone_limit_voltage(const dm_cone *c) { return c->t0 * sqrt(c->p.mu / c->p.eps); }
+double dm_cone_limit_voltage(const dm_cone *c)
+{
+  return c->t0 * sqrt(c->p.mu / c->p.eps);
+}
 
 typedef struct {
   const dm_cone *c;
@@ -37,8 +40,8 @@ static double sfun(double l, void *ctx)
 {
   sfun_ctx *x = ctx;
   double s = 0.0;
-  dm_status st = dm_homog_incompressible(x->c->model, &x->c->p, DM_HOMOG_PURESHEAR, l, x->G3, &s,
-                                         NULL);
+  dm_status st =
+      dm_homog_incompressible(x->c->model, &x->c->p, DM_HOMOG_PURESHEAR, l, x->G3, &s, NULL);
   if (st) x->st = st;
   return s / x->c->p.mu;
 }
@@ -80,8 +83,8 @@ dm_status dm_cone_solve(const dm_cone *c, double voltage, dm_cone_state *out)
   while (status == GSL_CONTINUE && it < 200) {
     it++;
     gsl_root_fsolver_iterate(s);
-    status = gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s), 0,
-                                    1e-15);
+    status =
+        gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s), 0, 1e-15);
   }
   const double l = gsl_root_fsolver_root(s);
   gsl_root_fsolver_free(s);
@@ -90,8 +93,7 @@ dm_status dm_cone_solve(const dm_cone *c, double voltage, dm_cone_state *out)
   double ds = 0.0;
   dm_homog_incompressible(c->model, &c->p, DM_HOMOG_PURESHEAR, l, x.G3, NULL, &ds);
   if (!(ds > 0.0))
-    return dm_error_set(DM_ERR_SOLVE, "equilibrium at %g V (stretch %.5f) is unstable", voltage,
-                        l);
+    return dm_error_set(DM_ERR_SOLVE, "equilibrium at %g V (stretch %.5f) is unstable", voltage, l);
   out->stretch = l;
   out->apex = c->R * sqrt(l * l - 1.0);
   out->iterations = it;

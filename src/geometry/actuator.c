@@ -86,7 +86,10 @@ dm_status dm_actuator_from_options(dm_actuator *a)
   return dm_actuator_validate(a);
 }
 
-static int bad_pos(double x) { return !(x > 0.0) || !isfinite(x); }
+static int bad_pos(double x)
+{
+  return !(x > 0.0) || !isfinite(x);
+}
 
 /* Checks that dm_actuator_build needs before it can lay out the stack. */
 static dm_status check_counts(const dm_actuator *a)
@@ -104,8 +107,8 @@ static dm_status check_counts(const dm_actuator *a)
                         "option -actuator_passive_bottom: %d must be -1 (centred) or in 0..%d",
                         a->passive_bottom, a->layers - a->active_layers);
   if (a->rings_radii.n == 0 && (a->rings_count < 0 || a->rings_count > DM_MAX_STIFFENERS))
-    return dm_error_set(DM_ERR_INPUT, "option -rings_count: %d is outside 0..%d",
-                        a->rings_count, DM_MAX_STIFFENERS);
+    return dm_error_set(DM_ERR_INPUT, "option -rings_count: %d is outside 0..%d", a->rings_count,
+                        DM_MAX_STIFFENERS);
   return DM_OK;
 }
 
@@ -138,8 +141,8 @@ dm_status dm_actuator_build(dm_actuator *a)
     dm_stiffener *s = &a->stiffeners[k];
     s->kind = DM_STIFF_RING;
     s->cx = s->cy = 0.0;
-    s->radius = explicit_radii ? a->rings_radii.v[k]
-                               : (k + 1) * a->electrode_radius / a->rings_count;
+    s->radius =
+        explicit_radii ? a->rings_radii.v[k] : (k + 1) * a->electrode_radius / a->rings_count;
     s->width = a->rings_width;
     s->height = a->rings_height;
     s->profile = strcmp(a->rings_profile, "rectangle") ? DM_PROFILE_SEGMENT : DM_PROFILE_RECTANGLE;
@@ -155,8 +158,8 @@ static dm_status check_material(const char *prefix, const dm_material *m)
     return dm_error_set(DM_ERR_INPUT, "option -%s_model: '%s' is not one of %s", prefix, m->model,
                         dm_model_names());
   if (bad_pos(m->shear_modulus))
-    return dm_error_set(DM_ERR_INPUT, "option -%s_shear_modulus: must be > 0 Pa (got %g)",
-                        prefix, m->shear_modulus);
+    return dm_error_set(DM_ERR_INPUT, "option -%s_shear_modulus: must be > 0 Pa (got %g)", prefix,
+                        m->shear_modulus);
   if (!(m->bulk_ratio >= 1.0) || !isfinite(m->bulk_ratio))
     return dm_error_set(DM_ERR_INPUT,
                         "option -%s_bulk_ratio: must be >= 1 (nearly incompressible; got %g)",
@@ -169,9 +172,9 @@ static dm_status check_material(const char *prefix, const dm_material *m)
                         m->permittivity);
   if (!strcmp(model->name, "mooney-rivlin") &&
       (!(m->c2 >= 0.0) || !(m->c2 < 0.5 * m->shear_modulus)))
-    return dm_error_set(DM_ERR_INPUT,
-                        "option -%s_c2: Mooney-Rivlin c2 must be in [0, mu/2) = [0, %g) Pa (got %g)",
-                        prefix, 0.5 * m->shear_modulus, m->c2);
+    return dm_error_set(
+        DM_ERR_INPUT, "option -%s_c2: Mooney-Rivlin c2 must be in [0, mu/2) = [0, %g) Pa (got %g)",
+        prefix, 0.5 * m->shear_modulus, m->c2);
   const dm_params p = dm_material_params(m);
   dm_status st = dm_model_check(model, &p);
   return st ? dm_error_prefix(st, "%s material: ", prefix) : DM_OK;
@@ -182,8 +185,7 @@ dm_status dm_actuator_validate(const dm_actuator *a)
   dm_status st = check_counts(a);
   if (st) return st;
   if (bad_pos(a->radius))
-    return dm_error_set(DM_ERR_INPUT, "option -actuator_radius: must be > 0 m (got %g)",
-                        a->radius);
+    return dm_error_set(DM_ERR_INPUT, "option -actuator_radius: must be > 0 m (got %g)", a->radius);
   if (bad_pos(a->electrode_radius) || a->electrode_radius > a->radius)
     return dm_error_set(DM_ERR_INPUT,
                         "option -actuator_electrode_radius: must be > 0 and <= "
@@ -246,7 +248,8 @@ int dm_actuator_active_count(const dm_actuator *a)
   int n = 0;
   for (int k = 1; k < a->n_electrodes; k++)
     if (a->electrodes[k].interface == a->electrodes[k - 1].interface + 1 &&
-        a->channel_scale[a->electrodes[k].channel] != a->channel_scale[a->electrodes[k - 1].channel])
+        a->channel_scale[a->electrodes[k].channel] !=
+            a->channel_scale[a->electrodes[k - 1].channel])
       n++;
   return n;
 }

@@ -18,7 +18,8 @@ void dm_dielectric_ideal_add(double eps, const double Finv[9], double J, const d
   if (flags & DM_EVAL_ENERGY) out->W += -0.5 * eJ * s;
   if (flags & (DM_EVAL_STRESS | DM_EVAL_TANGENT)) {
     for (int i = 0; i < 3; i++)
-      for (int a = 0; a < 3; a++) out->P[3 * i + a] += eJ * (e[i] * h[a] - 0.5 * s * Finv[3 * a + i]);
+      for (int a = 0; a < 3; a++)
+        out->P[3 * i + a] += eJ * (e[i] * h[a] - 0.5 * s * Finv[3 * a + i]);
     for (int a = 0; a < 3; a++) out->D[a] += eJ * h[a];
   }
   if (!(flags & DM_EVAL_TANGENT)) return;

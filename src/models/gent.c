@@ -26,6 +26,5 @@ static dm_status gent_check(const dm_params *p)
   return DM_OK;
 }
 
-const dm_model dm_model_gent = {"gent",
-                                "nearly incompressible Gent, -mu Jlim/2 ln(1-(I1bar-3)/Jlim)",
-                                gent_iso, 0, gent_check};
+const dm_model dm_model_gent = {
+    "gent", "nearly incompressible Gent, -mu Jlim/2 ln(1-(I1bar-3)/Jlim)", gent_iso, 0, gent_check};

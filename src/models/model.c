@@ -22,11 +22,20 @@ const dm_model *dm_model_find(const char *name)
   return NULL;
 }
 
-size_t dm_model_count(void) { return NMODELS; }
+size_t dm_model_count(void)
+{
+  return NMODELS;
+}
 
-const dm_model *dm_model_at(size_t i) { return i < NMODELS ? registry[i] : NULL; }
+const dm_model *dm_model_at(size_t i)
+{
+  return i < NMODELS ? registry[i] : NULL;
+}
 
-const char *dm_model_names(void) { return "neohookean|gent|mooney-rivlin"; }
+const char *dm_model_names(void)
+{
+  return "neohookean|gent|mooney-rivlin";
+}
 
 dm_status dm_model_check(const dm_model *m, const dm_params *p)
 {

@@ -78,7 +78,8 @@ dm_status dm_plot_xy(const char *dir, const char *name, const char *title, const
   if (nl) {
     PLFLT lw, lh;
     plcol0(1);
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_TOP | PL_POSITION_INSIDE |
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+             PL_POSITION_TOP | PL_POSITION_INSIDE |
                  (legend == DM_LEGEND_TOP_RIGHT ? PL_POSITION_RIGHT : PL_POSITION_LEFT),
              0.02, 0.02, 0.08, 0, 1, 1, 0, 0, nl, opt, 1.0, 0.9, 2.0, 0.0, tcol, text, NULL, NULL,
              NULL, NULL, lcol, lsty, lwid, scol, sscale, snum, sym);

@@ -29,6 +29,12 @@ dm_status dm_error_prefix(dm_status code, const char *fmt, ...)
   return code;
 }
 
-const char *dm_error_message(void) { return dm_msg; }
+const char *dm_error_message(void)
+{
+  return dm_msg;
+}
 
-void dm_error_clear(void) { dm_msg[0] = '\0'; }
+void dm_error_clear(void)
+{
+  dm_msg[0] = '\0';
+}

@@ -68,7 +68,8 @@ static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
       return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not an integer", o->name, s);
     break;
   case DM_OPT_BOOL:
-    if (!*s) *(int *)dst = 1; /* a bare flag means true */
+    if (!*s)
+      *(int *)dst = 1; /* a bare flag means true */
     else if (parse_bool(s, (int *)dst))
       return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not a boolean (true|false|1|0)",
                           o->name, s);
