@@ -36,7 +36,8 @@ set_target_properties(demorph_models PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(demorph_models PUBLIC m)
 
 add_library(demorph SHARED
-  src/util/options.c
+  src/util/options.c src/util/csv.c
+  src/fit/nlls.c src/fit/material.c src/fit/permittivity.c
   src/geometry/actuator.c
   src/analytic/cone.c
   src/post/output.c src/post/plot.c)
@@ -46,7 +47,8 @@ target_include_directories(demorph PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
-add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c)
+add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c app/cmd_fit_material.c
+  app/cmd_fit_permittivity.c)
 set_target_properties(demorph_cli PROPERTIES OUTPUT_NAME demorph
   INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 target_link_libraries(demorph_cli PRIVATE demorph PkgConfig::YAML)

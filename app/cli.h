@@ -33,5 +33,7 @@ int dm_cli_check_yaml(const char *path, char *msg, size_t n);
 double dm_cli_wtime(void);
 
 extern const dm_command dm_cmd_cone;
+extern const dm_command dm_cmd_fit_material;
+extern const dm_command dm_cmd_fit_permittivity;
 
 #endif

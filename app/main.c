@@ -10,7 +10,8 @@
 #define DEMORPH_VERSION "unknown"
 #endif
 
-static const dm_command *const commands[] = {&dm_cmd_cone};
+static const dm_command *const commands[] = {&dm_cmd_cone, &dm_cmd_fit_material,
+                                             &dm_cmd_fit_permittivity};
 #define NCMD (sizeof commands / sizeof commands[0])
 
 static void list_commands(FILE *out)

@@ -1,0 +1,170 @@
+/* demorph fit-permittivity: the relative permittivity (or shear modulus) that
+ * makes the model's apex match measured apex-voltage data. */
+#include "cli.h"
+#include "demorph/actuator.h"
+#include "demorph/cone.h"
+#include "demorph/csv.h"
+#include "demorph/fit.h"
+#include "demorph/output.h"
+#include "demorph/plot.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+  char param[DM_STR_MAX], backend[DM_STR_MAX], weighting[DM_STR_MAX];
+} fp_opts;
+
+#define OFF(f) offsetof(fp_opts, f)
+static const dm_optspec fp_specs[] = {
+    {"fit_parameter", DM_OPT_STRING, OFF(param), "permittivity", "-",
+     "permittivity|shear_modulus",
+     "what to fit (the cone depends on their ratio only; the other is fixed by its option)"},
+    {"fit_weighting", DM_OPT_STRING, OFF(weighting), "absolute", "-", "absolute|relative",
+     "apex residuals in mm (constant noise) or relative to the data"},
+    {"fit_backend", DM_OPT_STRING, OFF(backend), "cone", "-", "cone|fe",
+     "model behind the fit: closed-form cone (fe: the FE solver, once available)"},
+};
+static const dm_optgroup fp_options = {"Permittivity fit", fp_specs,
+                                       sizeof fp_specs / sizeof fp_specs[0]};
+static const dm_optgroup *const fp_groups[] = {&fp_options, &dm_actuator_options,
+                                               &dm_output_options, NULL};
+
+static int run_fit_permittivity(int npos, char **pos)
+{
+  const char *cmd = "fit-permittivity";
+  fp_opts o;
+  dm_outopts out;
+  dm_actuator *a = calloc(1, sizeof *a);
+  dm_status st;
+  if (!a) return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
+  memset(&o, 0, sizeof o);
+  /* the voltage program is not used here, but its defaults keep validation whole */
+  if ((st = dm_options_read(&fp_options, &o)) || (st = dm_options_read(&dm_actuator_options, a)) ||
+      (st = dm_options_defaults(&dm_voltage_options, a)) || (st = dm_actuator_build(a)) ||
+      (st = dm_actuator_validate(a)) || (st = dm_cli_read_output(cmd, &out)) ||
+      (st = dm_options_check_unused())) {
+    free(a);
+    return dm_cli_fail(cmd, st);
+  }
+  if (!strcmp(o.backend, "fe")) {
+    free(a);
+    return dm_cli_fail(cmd, dm_error_set(DM_ERR_INPUT,
+                                         "option -fit_backend fe: the FE solver (demorph "
+                                         "simulate) is not part of this version; use cone"));
+  }
+  if (npos != 1) {
+    free(a);
+    return dm_cli_fail(cmd, dm_error_set(DM_ERR_INPUT, "needs exactly one CSV file with columns "
+                                                       "voltage_V,apex_mm"));
+  }
+  dm_csv t;
+  if ((st = dm_csv_read(pos[0], 0, &t))) {
+    free(a);
+    return dm_cli_fail(cmd, st);
+  }
+  int cv, ca;
+  if ((st = dm_csv_use(&t, "voltage_V", &cv)) || (st = dm_csv_use(&t, "apex_mm", &ca))) {
+    dm_csv_free(&t);
+    free(a);
+    return dm_cli_fail(cmd, st);
+  }
+  if (cv < 0 || ca < 0) {
+    dm_csv_free(&t);
+    free(a);
+    return dm_cli_fail(cmd, dm_error_set(DM_ERR_INPUT, "%s: needs columns voltage_V and apex_mm",
+                                         pos[0]));
+  }
+  const int n = (int)t.nrow;
+  double *v = malloc(sizeof(double) * (size_t)(n + 1)), *z = malloc(sizeof(double) * (size_t)(n + 1));
+  for (int i = 0; v && z && i < n; i++) {
+    v[i] = dm_csv_at(&t, (size_t)i, cv), z[i] = 1e-3 * dm_csv_at(&t, (size_t)i, ca);
+    if (!(v[i] >= 0) && !st)
+      st = dm_error_set(DM_ERR_INPUT, "%s:%zu: voltage_V must be >= 0 (got %g)", pos[0],
+                        t.lines[i], v[i]);
+  }
+  dm_csv_free(&t);
+  const dm_fit_param what =
+      !strcmp(o.param, "permittivity") ? DM_FIT_PERMITTIVITY : DM_FIT_SHEAR_MODULUS;
+  dm_fitp_result r = {0};
+  int code = 0;
+  if (!v || !z) st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  if (!st) {
+    st = dm_fit_cone_apex(a, what, n, v, z, !strcmp(o.weighting, "relative"), &r);
+    if (st == DM_ERR_INPUT) st = dm_error_prefix(st, "%s: ", pos[0]);
+  }
+  if (st) code = dm_cli_fail(cmd, st);
+  if (!code && !dm_cli_rank()) {
+    if (what == DM_FIT_PERMITTIVITY) a->elastomer.permittivity = r.value;
+    else a->elastomer.shear_modulus = r.value;
+    dm_cone c;
+    dm_cone_init(&c, a);
+    dm_outfile f;
+    char yaml[256];
+    if (what == DM_FIT_PERMITTIVITY)
+      snprintf(yaml, sizeof yaml, "elastomer:\n  permittivity: %.6g\n", r.value);
+    else
+      snprintf(yaml, sizeof yaml, "elastomer:\n  shear_modulus: %.6g\n", r.value);
+    if ((st = dm_output_mkdir(out.output_dir)) ||
+        (st = dm_outfile_open(&f, out.output_dir, "permittivity.txt", 1))) {
+      code = dm_cli_fail(cmd, st);
+    } else {
+      if (what == DM_FIT_PERMITTIVITY)
+        fprintf(f.f, "permittivity: %.8g\npermittivity_stderr: %.6g\n", r.value, r.se);
+      else
+        fprintf(f.f, "permittivity: %.8g\nshear_modulus_Pa: %.8g\nshear_modulus_stderr_Pa: %.6g\n",
+                a->elastomer.permittivity, r.value, r.se);
+      fprintf(f.f, "backend: cone\nmodel: %s\nr2: %.8f\nrms_mm: %.6g\npoints: %d\niterations: %d\n"
+                   "file: %s\n",
+              c.model->name, r.r2, 1e3 * r.rms, r.npts, r.iterations, pos[0]);
+      if ((st = dm_outfile_commit(&f))) code = dm_cli_fail(cmd, st);
+    }
+    if (!code && out.plots) {
+      /* data and fitted curve; residuals */
+      double vmax = 0;
+      for (int i = 0; i < n; i++) vmax = fmax(vmax, v[i]);
+      enum { NC = 200 };
+      double cv_[NC], cz[NC], *vk = malloc(sizeof(double) * (size_t)(n + 1)),
+             *zk = malloc(sizeof(double) * (size_t)(n + 1)), *res = malloc(sizeof(double) * (size_t)(n + 1));
+      int nc = 0;
+      for (int k = 0; k < NC; k++) {
+        dm_cone_state s;
+        if (dm_cone_solve(&c, vmax * k / (NC - 1), &s)) break;
+        cv_[nc] = 1e-3 * s.voltage, cz[nc++] = 1e3 * s.apex;
+      }
+      for (int i = 0; vk && zk && res && i < n; i++) {
+        dm_cone_state s;
+        vk[i] = 1e-3 * v[i], zk[i] = 1e3 * z[i];
+        res[i] = dm_cone_solve(&c, v[i], &s) ? NAN : 1e3 * (z[i] - s.apex);
+      }
+      if (vk && zk && res) {
+        char lab[64];
+        snprintf(lab, sizeof lab, "cone fit (%s = %.4g)", what ? "mu" : "eps_r", r.value);
+        const dm_series s2[2] = {{n, vk, zk, "measured", 0, DM_LINE_POINTS},
+                                 {nc, cv_, cz, lab, 2, DM_LINE_SOLID}};
+        const dm_series s1 = {n, vk, res, "measured - fit", 1, DM_LINE_POINTS};
+        if ((st = dm_plot_xy(out.output_dir, "fit_apex.png", "Apex versus voltage",
+                             "voltage (kV)", "apex (mm)", DM_LEGEND_TOP_LEFT, 2, s2)) ||
+            (st = dm_plot_xy(out.output_dir, "fit_residual.png", "Apex residual",
+                             "voltage (kV)", "residual (mm)", DM_LEGEND_TOP_LEFT, 1, &s1)))
+          code = dm_cli_fail(cmd, st);
+      }
+      free(vk), free(zk), free(res);
+    }
+    if (!code) {
+      printf("%s = %.6g +- %.3g (R^2 = %.6f, RMS %.4g mm, %d points)\n",
+             what == DM_FIT_PERMITTIVITY ? "permittivity" : "shear_modulus_Pa", r.value, r.se,
+             r.r2, 1e3 * r.rms, r.npts);
+      printf("\nYAML for the solvers:\n%s", yaml);
+      printf("results in %s/ (permittivity.txt%s)\n", out.output_dir,
+             out.plots ? ", fit_apex.png, fit_residual.png" : "");
+    }
+  }
+  free(v), free(z), free(a);
+  return code;
+}
+
+const dm_command dm_cmd_fit_permittivity = {
+    "fit-permittivity", "fit the permittivity (or shear modulus) to measured apex-voltage data",
+    "FILE.csv ", fp_groups, run_fit_permittivity};

@@ -1,0 +1,47 @@
+/* Material characterisation by nonlinear least squares (GSL multifit_nlinear)
+ * on the same constitutive kernels as the solvers. */
+#ifndef DEMORPH_FIT_H
+#define DEMORPH_FIT_H
+
+#include "demorph/actuator.h"
+#include "demorph/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+  double mu, mu_se;     /* Pa */
+  double jlim, jlim_se; /* gent only (NAN otherwise) */
+  double c2, c2_se;     /* mooney-rivlin only (NAN otherwise), Pa */
+  double r2, rms;       /* coefficient of determination, RMS residual (Pa) */
+  int npts, iterations;
+} dm_fit_result;
+
+/* Fit model to an incompressible uniaxial test: nominal stress s (Pa) at
+ * stretch l. Points with |l - 1| > strain_max are left out (strain_max <= 0:
+ * all). relative = 0: ordinary least squares (constant noise); 1: residuals
+ * relative to the data (noise proportional to the signal). Standard errors from the Jacobian at the optimum, scaled by the
+ * residual variance. DM_ERR_INPUT for too few points, DM_ERR_SOLVE if the
+ * optimiser does not converge. */
+dm_status dm_fit_uniaxial(const dm_model *m, int n, const double *l, const double *s,
+                          double strain_max, int relative, dm_fit_result *out);
+
+typedef enum { DM_FIT_PERMITTIVITY, DM_FIT_SHEAR_MODULUS } dm_fit_param;
+
+typedef struct {
+  double value, se; /* relative permittivity, or shear modulus (Pa) */
+  double r2, rms;   /* RMS apex residual, m */
+  int npts, iterations;
+} dm_fitp_result;
+
+/* Fit the relative permittivity (or the shear modulus) of a's elastomer so
+ * that the closed-form cone apex matches measured apex (m) at voltages v (V).
+ * The cone depends on eps/mu only, so one of the two is fitted. */
+dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const double *v,
+                           const double *apex, int relative, dm_fitp_result *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,58 @@
+#include "nlls.h"
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_errno.h>
+#include <math.h>
+
+int dm_nlls_solve(gsl_multifit_nlinear_fdf *fdf, const gsl_vector *x0, int maxiter,
+                  dm_nlls *out)
+{
+  const size_t n = fdf->n, p = fdf->p;
+  gsl_multifit_nlinear_parameters prm = gsl_multifit_nlinear_default_parameters();
+  gsl_multifit_nlinear_workspace *w =
+      gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &prm, n, p);
+  gsl_error_handler_t *old = gsl_set_error_handler_off();
+  int info = 0;
+  int st = gsl_multifit_nlinear_init(x0, fdf, w);
+  if (st == GSL_SUCCESS)
+    st = gsl_multifit_nlinear_driver((size_t)maxiter, 1e-13, 1e-13, 1e-15, NULL, NULL, &info, w);
+  const gsl_vector *f = gsl_multifit_nlinear_residual(w);
+  const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
+  if (st == GSL_ENOPROG || st == GSL_EMAXITER) {
+    /* stationary point? the Gauss-Newton step (J^T J)^-1 J^T f from here is
+     * below round-off (an exact starting guess stalls the trust region) */
+    gsl_vector *g = gsl_vector_alloc(p), *dx = gsl_vector_alloc(p);
+    gsl_matrix *c = gsl_matrix_alloc(p, p);
+    gsl_blas_dgemv(CblasTrans, 1.0, J, f, 0.0, g);
+    gsl_multifit_nlinear_covar(J, 0.0, c);
+    gsl_blas_dgemv(CblasNoTrans, 1.0, c, g, 0.0, dx);
+    const gsl_vector *x = gsl_multifit_nlinear_position(w);
+    int small = 1;
+    for (size_t j = 0; j < p; j++)
+      small &= fabs(gsl_vector_get(dx, j)) <= 1e-9 * (1.0 + fabs(gsl_vector_get(x, j)));
+    if (small) st = GSL_SUCCESS;
+    gsl_vector_free(g), gsl_vector_free(dx), gsl_matrix_free(c);
+  }
+  gsl_set_error_handler(old);
+  if (st == GSL_SUCCESS) {
+    out->x = gsl_vector_alloc(p);
+    out->f = gsl_vector_alloc(n);
+    out->cov = gsl_matrix_alloc(p, p);
+    gsl_vector_memcpy(out->x, gsl_multifit_nlinear_position(w));
+    gsl_vector_memcpy(out->f, f);
+    gsl_multifit_nlinear_covar(J, 0.0, out->cov);
+    gsl_blas_ddot(f, f, &out->chi2);
+  }
+  out->iterations = (int)gsl_multifit_nlinear_niter(w);
+  gsl_multifit_nlinear_free(w);
+  return st;
+}
+
+void dm_nlls_free(dm_nlls *r)
+{
+  if (r->x) gsl_vector_free(r->x);
+  if (r->f) gsl_vector_free(r->f);
+  if (r->cov) gsl_matrix_free(r->cov);
+  r->x = r->f = NULL;
+  r->cov = NULL;
+}

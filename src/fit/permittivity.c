@@ -1,0 +1,159 @@
+/* Permittivity (or shear modulus) from measured apex-voltage data through the
+ * closed-form cone. For models with a pull-in (neo-Hookean, Mooney-Rivlin)
+ * the parameter is mapped into the range where every measured voltage has an
+ * equilibrium: eps_r = e_max / (1 + exp(-y)), mu = mu_min (1 + exp(y)). */
+#include "demorph/cone.h"
+#include "demorph/fit.h"
+
+#include "nlls.h"
+
+#include <gsl/gsl_errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+  dm_cone c;
+  dm_fit_param what;
+  int bounded, n;
+  const double *v, *apex, *w;
+  double eps_r, mu;   /* the fixed one comes from the actuator */
+  double lim, scale;  /* e_max or mu_min (bounded), or the starting value */
+} cfit;
+
+static double cvalue(const cfit *u, double y)
+{
+  if (u->what == DM_FIT_PERMITTIVITY)
+    return u->bounded ? u->lim / (1.0 + exp(-y)) : u->scale * exp(y);
+  return u->bounded ? u->lim * (1.0 + exp(y)) : u->scale * exp(y);
+}
+
+static double cderiv(const cfit *u, double y)
+{
+  if (u->what == DM_FIT_PERMITTIVITY)
+    return u->bounded ? u->lim * exp(-y) / ((1.0 + exp(-y)) * (1.0 + exp(-y))) : u->scale * exp(y);
+  return u->bounded ? u->lim * exp(y) : u->scale * exp(y);
+}
+
+static void cset(cfit *u, double val)
+{
+  const double er = u->what == DM_FIT_PERMITTIVITY ? val : u->eps_r;
+  const double mu = u->what == DM_FIT_SHEAR_MODULUS ? val : u->mu;
+  u->c.p.mu = mu;
+  u->c.p.kappa = mu; /* irrelevant on the incompressible path */
+  u->c.p.eps = DM_EPS0 * er * u->c.n / u->c.m;
+}
+
+static int cfit_f(const gsl_vector *x, void *ctx, gsl_vector *f)
+{
+  cfit *u = ctx;
+  cset(u, cvalue(u, gsl_vector_get(x, 0)));
+  for (int i = 0; i < u->n; i++) {
+    dm_cone_state s;
+    if (dm_cone_solve(&u->c, u->v[i], &s)) return GSL_EDOM;
+    gsl_vector_set(f, (size_t)i, (s.apex - u->apex[i]) / u->w[i]);
+  }
+  return GSL_SUCCESS;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const double *v,
+                           const double *apex, int relative, dm_fitp_result *out)
+{
+  memset(out, 0, sizeof *out);
+  cfit u;
+  memset(&u, 0, sizeof u);
+  dm_status st = dm_cone_init(&u.c, a);
+  if (st) return st;
+  u.what = what, u.n = n, u.v = v, u.apex = apex;
+  u.eps_r = a->elastomer.permittivity, u.mu = a->elastomer.shear_modulus;
+  u.bounded = strcmp(u.c.model->name, "gent") != 0;
+  double vmax = 0;
+  int nuse = 0;
+  for (int i = 0; i < n; i++) {
+    if (!(v[i] >= 0) || !isfinite(apex[i]))
+      return dm_error_set(DM_ERR_INPUT, "data point %d: voltage must be >= 0 (got %g V)", i + 1,
+                          v[i]);
+    vmax = fmax(vmax, v[i]);
+    if (v[i] > 0 && apex[i] > 0) nuse++;
+  }
+  out->npts = n;
+  if (nuse < 2)
+    return dm_error_set(DM_ERR_INPUT,
+                        "%d data point%s with voltage > 0 and apex > 0; the fit needs at least 2",
+                        nuse, nuse == 1 ? "" : "s");
+  /* starting value: invert each point (Omega is quadratic in the field) */
+  double *est = malloc(sizeof(double) * (size_t)nuse);
+  if (!est) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  int k = 0;
+  cset(&u, what == DM_FIT_PERMITTIVITY ? u.eps_r : u.mu);
+  for (int i = 0; i < n; i++) {
+    if (!(v[i] > 0 && apex[i] > 0)) continue;
+    const double x = apex[i] / u.c.R, l = sqrt(1 + x * x);
+    double s0, s1;
+    if (dm_homog_incompressible(u.c.model, &u.c.p, DM_HOMOG_PURESHEAR, l, 0, &s0, NULL) ||
+        dm_homog_incompressible(u.c.model, &u.c.p, DM_HOMOG_PURESHEAR, l, v[i] / u.c.t0, &s1,
+                                NULL))
+      continue;
+    if (what == DM_FIT_PERMITTIVITY) est[k++] = u.eps_r * s0 / (s0 - s1);
+    else est[k++] = u.mu * (s0 - s1) / s0;
+  }
+  if (!k) {
+    free(est);
+    return dm_error_set(DM_ERR_INPUT, "no data point lies inside the %s model's range",
+                        u.c.model->name);
+  }
+  qsort(est, (size_t)k, sizeof(double), cmp_double);
+  double guess = est[k / 2];
+  free(est);
+  double *w = malloc(sizeof(double) * (size_t)n), zmax = 0;
+  if (!w) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  for (int i = 0; i < n; i++) zmax = fmax(zmax, fabs(apex[i]));
+  /* relative: residual over the data, floored at 1 % of the largest apex */
+  for (int i = 0; i < n; i++) w[i] = relative ? fmax(fabs(apex[i]), 0.01 * zmax) : u.c.R;
+  u.w = w;
+  /* the pull-in bound: E_hat(vmax) = 1 */
+  const double ratio = u.c.t0 * u.c.t0 * u.c.m / (DM_EPS0 * u.c.n * vmax * vmax); /* mu/eps_r */
+  double y0;
+  if (what == DM_FIT_PERMITTIVITY) {
+    u.lim = u.mu * ratio, u.scale = guess;
+    y0 = u.bounded ? -log(u.lim / fmin(guess, 0.999 * u.lim) - 1.0) : 0.0;
+  } else {
+    u.lim = u.eps_r / ratio, u.scale = guess;
+    y0 = u.bounded ? log(fmax(guess / u.lim - 1.0, 1e-3)) : 0.0;
+  }
+  gsl_multifit_nlinear_fdf fdf;
+  memset(&fdf, 0, sizeof fdf);
+  fdf.f = cfit_f;
+  fdf.n = (size_t)n;
+  fdf.p = 1;
+  fdf.params = &u;
+  gsl_vector *x = gsl_vector_alloc(1);
+  gsl_vector_set(x, 0, y0);
+  dm_nlls res = {0};
+  const int gst = dm_nlls_solve(&fdf, x, 200, &res);
+  if (gst != GSL_SUCCESS) {
+    st = dm_error_set(DM_ERR_SOLVE, "the apex fit did not converge (%s)", gsl_strerror(gst));
+  } else {
+    const double yb = gsl_vector_get(res.x, 0);
+    double mean = 0, tss = 0, rss = 0;
+    for (int i = 0; i < n; i++) mean += apex[i] / n;
+    for (int i = 0; i < n; i++) tss += (apex[i] - mean) * (apex[i] - mean);
+    for (int i = 0; i < n; i++) rss += pow(gsl_vector_get(res.f, (size_t)i) * w[i], 2);
+    out->value = cvalue(&u, yb);
+    out->se = n > 1 ? fabs(cderiv(&u, yb)) * sqrt(res.chi2 / (n - 1) * gsl_matrix_get(res.cov, 0, 0))
+                    : NAN;
+    out->r2 = tss > 0 ? 1.0 - rss / tss : 1.0;
+    out->rms = sqrt(rss / n);
+    out->iterations = res.iterations;
+  }
+  dm_nlls_free(&res);
+  gsl_vector_free(x);
+  free(w);
+  return st;
+}
