@@ -38,6 +38,7 @@ target_link_libraries(demorph_models PUBLIC m)
 add_library(demorph SHARED
   src/util/options.c src/util/csv.c
   src/fit/nlls.c src/fit/material.c src/fit/permittivity.c
+  src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c
   src/geometry/actuator.c
   src/analytic/cone.c
   src/post/output.c src/post/plot.c)

@@ -1,0 +1,263 @@
+/* Cone, sphere and plane fits to a height map (orthogonal distances). */
+#include "../fit/nlls.h"
+#include "demorph/scan.h"
+
+#include <gsl/gsl_errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+  size_t n;
+  double *x, *y, *z;
+  double sigma; /* axis orientation: -1 opens downwards (apex is a peak) */
+} pts;
+
+static void pts_free(pts *p) { free(p->x), p->x = p->y = p->z = NULL; }
+
+/* Valid nodes passing keep(), thinned evenly to at most max_pts. */
+static dm_status collect(const dm_grid *g, size_t max_pts, int (*keep)(double, double, void *),
+                         void *ctx, pts *p)
+{
+  size_t n = 0;
+  for (size_t k = 0; k < (size_t)g->nx * g->ny; k++) {
+    const double x = g->x0 + (double)(k % g->nx) * g->h, y = g->y0 + (double)(k / g->nx) * g->h;
+    if (!isnan(g->z[k]) && (!keep || keep(x, y, ctx))) n++;
+  }
+  const size_t stride = max_pts && n > max_pts ? (n + max_pts - 1) / max_pts : 1;
+  p->n = 0;
+  p->x = malloc(sizeof(double) * 3 * (n / stride + 1));
+  if (!p->x) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  p->y = p->x + n / stride + 1, p->z = p->y + n / stride + 1;
+  size_t seen = 0;
+  for (size_t k = 0; k < (size_t)g->nx * g->ny; k++) {
+    const double x = g->x0 + (double)(k % g->nx) * g->h, y = g->y0 + (double)(k / g->nx) * g->h;
+    if (isnan(g->z[k]) || (keep && !keep(x, y, ctx))) continue;
+    if (seen++ % stride) continue;
+    p->x[p->n] = x, p->y[p->n] = y, p->z[p->n++] = g->z[k];
+  }
+  return DM_OK;
+}
+
+static void cone_axis(double tx, double ty, double sigma, double a[3])
+{
+  const double n = sqrt(1 + tx * tx + ty * ty);
+  a[0] = tx / n, a[1] = ty / n, a[2] = sigma / n;
+}
+
+static int cone_f(const gsl_vector *x, void *ctx, gsl_vector *f)
+{
+  const pts *p = ctx;
+  double a[3];
+  const double x0 = gsl_vector_get(x, 0), y0 = gsl_vector_get(x, 1), z0 = gsl_vector_get(x, 2);
+  cone_axis(gsl_vector_get(x, 3), gsl_vector_get(x, 4), p->sigma, a);
+  const double al = gsl_vector_get(x, 5), ca = cos(al), sa = sin(al);
+  for (size_t i = 0; i < p->n; i++) {
+    const double v0 = p->x[i] - x0, v1 = p->y[i] - y0, v2 = p->z[i] - z0;
+    const double h = v0 * a[0] + v1 * a[1] + v2 * a[2];
+    const double r0 = v0 - h * a[0], r1 = v1 - h * a[1], r2 = v2 - h * a[2];
+    gsl_vector_set(f, i, sqrt(r0 * r0 + r1 * r1 + r2 * r2) * ca - h * sa);
+  }
+  return GSL_SUCCESS;
+}
+
+typedef struct {
+  double ax, ay, excl_apex, cx, cy, rkeep;
+} cone_keep_ctx;
+
+static int cone_keep(double x, double y, void *c)
+{
+  const cone_keep_ctx *k = c;
+  return hypot(x - k->ax, y - k->ay) >= k->excl_apex && hypot(x - k->cx, y - k->cy) <= k->rkeep;
+}
+
+dm_status dm_fit_cone_surface(const dm_grid *g, double excl_apex, double excl_rim, size_t max_pts,
+                              dm_conefit *out)
+{
+  memset(out, 0, sizeof *out);
+  /* centroid, radius of the data, peak or pit */
+  double cx = 0, cy = 0, rmax = 0, zmax = -INFINITY, zmin = INFINITY, xM = 0, yM = 0, xm = 0,
+         ym = 0;
+  size_t n = 0;
+  for (size_t k = 0; k < (size_t)g->nx * g->ny; k++) {
+    if (isnan(g->z[k])) continue;
+    const double x = g->x0 + (double)(k % g->nx) * g->h, y = g->y0 + (double)(k / g->nx) * g->h;
+    cx += x, cy += y, n++;
+    if (g->z[k] > zmax) zmax = g->z[k], xM = x, yM = y;
+    if (g->z[k] < zmin) zmin = g->z[k], xm = x, ym = y;
+  }
+  if (n < 20) return dm_error_set(DM_ERR_INPUT, "%zu valid nodes: too few for a cone fit", n);
+  cx /= n, cy /= n;
+  double zc = 0, zr = 0, nc = 0, nr = 0;
+  for (size_t k = 0; k < (size_t)g->nx * g->ny; k++) {
+    if (isnan(g->z[k])) continue;
+    const double x = g->x0 + (double)(k % g->nx) * g->h, y = g->y0 + (double)(k / g->nx) * g->h;
+    rmax = fmax(rmax, hypot(x - cx, y - cy));
+  }
+  for (size_t k = 0; k < (size_t)g->nx * g->ny; k++) {
+    if (isnan(g->z[k])) continue;
+    const double x = g->x0 + (double)(k % g->nx) * g->h, y = g->y0 + (double)(k / g->nx) * g->h;
+    const double r = hypot(x - cx, y - cy);
+    if (r < 0.3 * rmax) zc += g->z[k], nc++;
+    if (r > 0.8 * rmax) zr += g->z[k], nr++;
+  }
+  pts p = {0};
+  p.sigma = (nc ? zc / nc : 0) >= (nr ? zr / nr : 0) ? -1.0 : 1.0;
+  const double ax = p.sigma < 0 ? xM : xm, ay = p.sigma < 0 ? yM : ym,
+               az = p.sigma < 0 ? zmax : zmin;
+  cone_keep_ctx kc = {ax, ay, excl_apex, cx, cy, rmax - excl_rim};
+  dm_status st = collect(g, max_pts, cone_keep, &kc, &p);
+  if (st) return st;
+  if (p.n < 20) {
+    pts_free(&p);
+    return dm_error_set(DM_ERR_INPUT,
+                        "%zu nodes left after leaving out %g mm around the apex and %g mm at "
+                        "the rim: too few for a cone fit",
+                        p.n, excl_apex, excl_rim);
+  }
+  /* half-angle guess from the mean slope |z - z_apex| / r */
+  double num = 0, den = 0;
+  for (size_t i = 0; i < p.n; i++) {
+    const double r = hypot(p.x[i] - ax, p.y[i] - ay);
+    num += r * fabs(p.z[i] - az), den += r * r;
+  }
+  const double slope = den > 0 ? num / den : 1.0;
+  gsl_vector *x = gsl_vector_alloc(6);
+  const double x0[6] = {ax, ay, az, 0, 0, atan2(1.0, fmax(slope, 1e-6))};
+  for (int i = 0; i < 6; i++) gsl_vector_set(x, (size_t)i, x0[i]);
+  gsl_multifit_nlinear_fdf fdf;
+  memset(&fdf, 0, sizeof fdf);
+  fdf.f = cone_f, fdf.n = p.n, fdf.p = 6, fdf.params = &p;
+  dm_nlls res = {0};
+  const int gst = dm_nlls_solve(&fdf, x, 200, &res);
+  gsl_vector_free(x);
+  if (gst != GSL_SUCCESS) {
+    pts_free(&p);
+    dm_nlls_free(&res);
+    return dm_error_set(DM_ERR_SOLVE, "the cone fit did not converge (%s)", gsl_strerror(gst));
+  }
+  for (int i = 0; i < 3; i++) out->apex[i] = gsl_vector_get(res.x, (size_t)i);
+  cone_axis(gsl_vector_get(res.x, 3), gsl_vector_get(res.x, 4), p.sigma, out->axis);
+  out->half_angle = gsl_vector_get(res.x, 5);
+  out->tilt = acos(fmin(1.0, fabs(out->axis[2])));
+  out->rms = sqrt(res.chi2 / p.n);
+  out->npts = (int)p.n;
+  out->iterations = res.iterations;
+  pts_free(&p);
+  dm_nlls_free(&res);
+  return DM_OK;
+}
+
+static int sphere_f(const gsl_vector *x, void *ctx, gsl_vector *f)
+{
+  const pts *p = ctx;
+  const double a = gsl_vector_get(x, 0), b = gsl_vector_get(x, 1), c = gsl_vector_get(x, 2),
+               R = gsl_vector_get(x, 3);
+  for (size_t i = 0; i < p->n; i++)
+    gsl_vector_set(f, i, sqrt(pow(p->x[i] - a, 2) + pow(p->y[i] - b, 2) + pow(p->z[i] - c, 2)) - R);
+  return GSL_SUCCESS;
+}
+
+/* Least squares for a few unknowns through the normal equations. */
+static int normal_solve(int np, const double *A, const double *b, double *x)
+{
+  double M[16], r[4];
+  memcpy(M, A, sizeof(double) * (size_t)(np * np));
+  memcpy(r, b, sizeof(double) * (size_t)np);
+  for (int c = 0; c < np; c++) {
+    int piv = c;
+    for (int q = c + 1; q < np; q++)
+      if (fabs(M[q * np + c]) > fabs(M[piv * np + c])) piv = q;
+    if (!(fabs(M[piv * np + c]) > 0)) return 1;
+    for (int k = 0; k < np; k++) {
+      const double t = M[c * np + k];
+      M[c * np + k] = M[piv * np + k], M[piv * np + k] = t;
+    }
+    const double t = r[c];
+    r[c] = r[piv], r[piv] = t;
+    for (int q = c + 1; q < np; q++) {
+      const double fct = M[q * np + c] / M[c * np + c];
+      for (int k = c; k < np; k++) M[q * np + k] -= fct * M[c * np + k];
+      r[q] -= fct * r[c];
+    }
+  }
+  for (int c = np - 1; c >= 0; c--) {
+    for (int k = c + 1; k < np; k++) r[c] -= M[c * np + k] * r[k];
+    x[c] = r[c] / M[c * np + c];
+  }
+  return 0;
+}
+
+dm_status dm_fit_sphere_surface(const dm_grid *g, size_t max_pts, dm_spherefit *out)
+{
+  memset(out, 0, sizeof *out);
+  pts p = {0};
+  dm_status st = collect(g, max_pts, NULL, NULL, &p);
+  if (st) return st;
+  if (p.n < 10) {
+    pts_free(&p);
+    return dm_error_set(DM_ERR_INPUT, "too few valid nodes for a sphere fit");
+  }
+  /* algebraic start: x^2 + y^2 + z^2 = 2 a x + 2 b y + 2 c z + d (centred coordinates) */
+  double mx = 0, my = 0, mz = 0;
+  for (size_t i = 0; i < p.n; i++) mx += p.x[i] / p.n, my += p.y[i] / p.n, mz += p.z[i] / p.n;
+  double A[16] = {0}, b[4] = {0}, s[4];
+  for (size_t i = 0; i < p.n; i++) {
+    const double u = p.x[i] - mx, v = p.y[i] - my, w = p.z[i] - mz;
+    const double f[4] = {2 * u, 2 * v, 2 * w, 1.0}, rhs = u * u + v * v + w * w;
+    for (int r = 0; r < 4; r++) {
+      b[r] += f[r] * rhs;
+      for (int c = 0; c < 4; c++) A[4 * r + c] += f[r] * f[c];
+    }
+  }
+  gsl_vector *x = gsl_vector_alloc(4);
+  if (normal_solve(4, A, b, s) || !(s[3] + s[0] * s[0] + s[1] * s[1] + s[2] * s[2] > 0)) {
+    /* flat data: start from a large sphere below */
+    s[0] = s[1] = 0, s[2] = -1e6, s[3] = 1e12;
+  }
+  gsl_vector_set(x, 0, s[0] + mx), gsl_vector_set(x, 1, s[1] + my), gsl_vector_set(x, 2, s[2] + mz);
+  gsl_vector_set(x, 3, sqrt(s[3] + s[0] * s[0] + s[1] * s[1] + s[2] * s[2]));
+  gsl_multifit_nlinear_fdf fdf;
+  memset(&fdf, 0, sizeof fdf);
+  fdf.f = sphere_f, fdf.n = p.n, fdf.p = 4, fdf.params = &p;
+  dm_nlls res = {0};
+  const int gst = dm_nlls_solve(&fdf, x, 200, &res);
+  gsl_vector_free(x);
+  if (gst == GSL_SUCCESS) {
+    for (int i = 0; i < 3; i++) out->centre[i] = gsl_vector_get(res.x, (size_t)i);
+    out->radius = fabs(gsl_vector_get(res.x, 3));
+    out->rms = sqrt(res.chi2 / p.n);
+    out->iterations = res.iterations;
+  } else
+    st = dm_error_set(DM_ERR_SOLVE, "the sphere fit did not converge (%s)", gsl_strerror(gst));
+  pts_free(&p);
+  dm_nlls_free(&res);
+  return st;
+}
+
+dm_status dm_fit_plane_surface(const dm_grid *g, double c[3], double *rms)
+{
+  double A[9] = {0}, b[3] = {0};
+  size_t n = 0;
+  for (size_t k = 0; k < (size_t)g->nx * g->ny; k++) {
+    if (isnan(g->z[k])) continue;
+    const double f[3] = {1.0, g->x0 + (double)(k % g->nx) * g->h,
+                         g->y0 + (double)(k / g->nx) * g->h};
+    for (int r = 0; r < 3; r++) {
+      b[r] += f[r] * g->z[k];
+      for (int q = 0; q < 3; q++) A[3 * r + q] += f[r] * f[q];
+    }
+    n++;
+  }
+  if (n < 3 || normal_solve(3, A, b, c))
+    return dm_error_set(DM_ERR_INPUT, "too few valid nodes for a plane fit");
+  double ss = 0;
+  for (size_t k = 0; k < (size_t)g->nx * g->ny; k++) {
+    if (isnan(g->z[k])) continue;
+    const double d = g->z[k] - c[0] - c[1] * (g->x0 + (double)(k % g->nx) * g->h) -
+                     c[2] * (g->y0 + (double)(k / g->nx) * g->h);
+    ss += d * d;
+  }
+  *rms = sqrt(ss / n / (1 + c[1] * c[1] + c[2] * c[2]));
+  return DM_OK;
+}
