@@ -35,5 +35,6 @@ double dm_cli_wtime(void);
 extern const dm_command dm_cmd_cone;
 extern const dm_command dm_cmd_fit_material;
 extern const dm_command dm_cmd_fit_permittivity;
+extern const dm_command dm_cmd_curvature;
 
 #endif

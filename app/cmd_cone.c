@@ -177,7 +177,7 @@ static dm_status write_plots(cone_run *r)
   }
   st = dm_plot_map(r->out.output_dir, "forcemap.png", "Actuation force (closed-form cone)",
                    "voltage (V)", "apex displacement (mm)", "force (N)", r->nv, r->nd, r->fv[0],
-                   r->fv[r->nv - 1], 1e3 * r->fd[0], 1e3 * r->fd[r->nd - 1], r->fF);
+                   r->fv[r->nv - 1], 1e3 * r->fd[0], 1e3 * r->fd[r->nd - 1], r->fF, NULL);
   if (!st) note_written(r, "forcemap.png");
   return st;
 }

@@ -83,7 +83,7 @@ static dm_status load_curve(const char *path, const fm_opts *o, curve *c)
       break;
     }
     c->l[i] = l;
-    c->s[i] = cn >= 0 ? dm_csv_at(&t, i, cn)
+    c->s[i] = cn >= 0   ? dm_csv_at(&t, i, cn)
               : ct >= 0 ? dm_csv_at(&t, i, ct) / l /* incompressible: s = sigma / l */
                         : dm_csv_at(&t, i, cf) / o->area;
   }
@@ -91,7 +91,10 @@ static dm_status load_curve(const char *path, const fm_opts *o, curve *c)
   return st;
 }
 
-static void put(FILE *f, double v) { isfinite(v) ? fprintf(f, ",%.10g", v) : fprintf(f, ","); }
+static void put(FILE *f, double v)
+{
+  isfinite(v) ? fprintf(f, ",%.10g", v) : fprintf(f, ",");
+}
 
 enum { F_MU, F_JLIM, F_C2, F_R2, F_RMS };
 
@@ -133,8 +136,9 @@ static int run_fit_material(int npos, char **pos)
     return dm_cli_fail("fit-material", st);
   if (npos < 1)
     return dm_cli_fail("fit-material",
-                       dm_error_set(DM_ERR_INPUT, "needs at least one CSV file: demorph "
-                                                  "fit-material FILE.csv [FILE2.csv ...] [options]"));
+                       dm_error_set(DM_ERR_INPUT,
+                                    "needs at least one CSV file: demorph "
+                                    "fit-material FILE.csv [FILE2.csv ...] [options]"));
   if (!strcmp(o.target, "rings") && strcmp(o.model, "neohookean"))
     return dm_cli_fail("fit-material",
                        dm_error_set(DM_ERR_INPUT, "option -fit_target rings: the ring material "
@@ -155,7 +159,8 @@ static int run_fit_material(int npos, char **pos)
   for (int i = 0; !st && i < npos; i++) {
     dm_status fs = dm_fit_uniaxial(m, c[i].n, c[i].l, c[i].s, o.strain_max,
                                    !strcmp(o.weighting, "relative"), &r[i]);
-    if (fs == DM_ERR_INPUT) st = dm_error_prefix(fs, "%s: ", pos[i]);
+    if (fs == DM_ERR_INPUT)
+      st = dm_error_prefix(fs, "%s: ", pos[i]);
     else if (fs) {
       fitst = fs;
       snprintf(fitmsg, sizeof fitmsg, "%s: %s", pos[i], dm_error_message());
@@ -173,7 +178,8 @@ static int run_fit_material(int npos, char **pos)
     char yaml[1024];
     const double mu = mean_of(r, nok, F_MU);
     int u = snprintf(yaml, sizeof yaml, "%s:\n", o.target);
-    if (!strcmp(o.target, "elastomer")) u += snprintf(yaml + u, sizeof yaml - u, "  model: %s\n", m->name);
+    if (!strcmp(o.target, "elastomer"))
+      u += snprintf(yaml + u, sizeof yaml - u, "  model: %s\n", m->name);
     u += snprintf(yaml + u, sizeof yaml - u, "  shear_modulus: %.6g\n", mu);
     if (!strcmp(m->name, "gent"))
       snprintf(yaml + u, sizeof yaml - u, "  jlim: %.6g\n", mean_of(r, nok, F_JLIM));
@@ -195,8 +201,7 @@ static int run_fit_material(int npos, char **pos)
         put(f.f, q->c2), put(f.f, q->c2_se), put(f.f, q->r2), put(f.f, q->rms);
         fprintf(f.f, "\n");
       }
-      const int offs[4] = {F_MU, F_JLIM,
-                              F_C2, F_R2};
+      const int offs[4] = {F_MU, F_JLIM, F_C2, F_R2};
       for (int row = 0; row < 2 && nok; row++) {
         double (*fn)(const dm_fit_result *, int, int) = row ? std_of : mean_of;
         fprintf(f.f, "%s,%s", row ? "std" : "mean", m->name);
@@ -223,12 +228,13 @@ static int run_fit_material(int npos, char **pos)
       size_t tot = 0;
       for (int i = 0; i < npos; i++) tot += (size_t)c[i].n;
       sk = malloc(sizeof(double) * (tot + 1));
-      char (*lab)[64] = calloc((size_t)npos, sizeof *lab);
+      char(*lab)[64] = calloc((size_t)npos, sizeof *lab);
       if (ser && buf && sk && lab) {
         size_t at = 0;
         for (int i = 0, j = 0; i < npos; i++) {
           for (int p = 0; p < c[i].n; p++) sk[at + p] = 1e-3 * c[i].s[p];
-          snprintf(lab[i], sizeof lab[i], "%.40s", strrchr(pos[i], '/') ? strrchr(pos[i], '/') + 1 : pos[i]);
+          snprintf(lab[i], sizeof lab[i], "%.40s",
+                   strrchr(pos[i], '/') ? strrchr(pos[i], '/') + 1 : pos[i]);
           ser[ns++] = (dm_series){c[i].n, c[i].l, sk + at, lab[i], i % 8, DM_LINE_POINTS};
           at += (size_t)c[i].n;
           if (!ok[i]) continue;
@@ -236,8 +242,10 @@ static int run_fit_material(int npos, char **pos)
           const dm_params p = {q->mu, 1.0, isfinite(q->jlim) ? q->jlim : 1.0,
                                isfinite(q->c2) ? q->c2 : 0.0, 0.0};
           double lmin = c[i].l[0], lmax = c[i].l[0];
-          for (int t = 0; t < c[i].n; t++) lmin = fmin(lmin, c[i].l[t]), lmax = fmax(lmax, c[i].l[t]);
-          if (o.strain_max > 0) lmin = fmax(lmin, 1 - o.strain_max), lmax = fmin(lmax, 1 + o.strain_max);
+          for (int t = 0; t < c[i].n; t++)
+            lmin = fmin(lmin, c[i].l[t]), lmax = fmax(lmax, c[i].l[t]);
+          if (o.strain_max > 0)
+            lmin = fmax(lmin, 1 - o.strain_max), lmax = fmin(lmax, 1 + o.strain_max);
           double *xl = buf + 400 * (size_t)i, *yl = xl + 200;
           int np = 0;
           for (int t = 0; t < 200; t++) {
@@ -269,10 +277,10 @@ static int run_fit_material(int npos, char **pos)
         printf(", R^2 = %.6f, RMS = %.4g Pa, %d points\n", q->r2, q->rms, q->npts);
       }
       if (nok > 1)
-        printf("mean over %d files: mu = %.6g Pa (std %.3g)\n", nok, mu,
-               std_of(r, nok, F_MU));
+        printf("mean over %d files: mu = %.6g Pa (std %.3g)\n", nok, mu, std_of(r, nok, F_MU));
       if (nok) printf("\nYAML for the solvers (also in %s/fit.yaml):\n%s", out.output_dir, yaml);
-      printf("results in %s/ (fit.csv, fit.yaml%s)\n", out.output_dir, out.plots ? ", fit.png" : "");
+      printf("results in %s/ (fit.csv, fit.yaml%s)\n", out.output_dir,
+             out.plots ? ", fit.png" : "");
     }
   }
   if (!code && fitst) {

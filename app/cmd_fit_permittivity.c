@@ -18,8 +18,7 @@ typedef struct {
 
 #define OFF(f) offsetof(fp_opts, f)
 static const dm_optspec fp_specs[] = {
-    {"fit_parameter", DM_OPT_STRING, OFF(param), "permittivity", "-",
-     "permittivity|shear_modulus",
+    {"fit_parameter", DM_OPT_STRING, OFF(param), "permittivity", "-", "permittivity|shear_modulus",
      "what to fit (the cone depends on their ratio only; the other is fixed by its option)"},
     {"fit_weighting", DM_OPT_STRING, OFF(weighting), "absolute", "-", "absolute|relative",
      "apex residuals in mm (constant noise) or relative to the data"},
@@ -73,16 +72,17 @@ static int run_fit_permittivity(int npos, char **pos)
   if (cv < 0 || ca < 0) {
     dm_csv_free(&t);
     free(a);
-    return dm_cli_fail(cmd, dm_error_set(DM_ERR_INPUT, "%s: needs columns voltage_V and apex_mm",
-                                         pos[0]));
+    return dm_cli_fail(
+        cmd, dm_error_set(DM_ERR_INPUT, "%s: needs columns voltage_V and apex_mm", pos[0]));
   }
   const int n = (int)t.nrow;
-  double *v = malloc(sizeof(double) * (size_t)(n + 1)), *z = malloc(sizeof(double) * (size_t)(n + 1));
+  double *v = malloc(sizeof(double) * (size_t)(n + 1)),
+         *z = malloc(sizeof(double) * (size_t)(n + 1));
   for (int i = 0; v && z && i < n; i++) {
     v[i] = dm_csv_at(&t, (size_t)i, cv), z[i] = 1e-3 * dm_csv_at(&t, (size_t)i, ca);
     if (!(v[i] >= 0) && !st)
-      st = dm_error_set(DM_ERR_INPUT, "%s:%zu: voltage_V must be >= 0 (got %g)", pos[0],
-                        t.lines[i], v[i]);
+      st = dm_error_set(DM_ERR_INPUT, "%s:%zu: voltage_V must be >= 0 (got %g)", pos[0], t.lines[i],
+                        v[i]);
   }
   dm_csv_free(&t);
   const dm_fit_param what =
@@ -96,8 +96,10 @@ static int run_fit_permittivity(int npos, char **pos)
   }
   if (st) code = dm_cli_fail(cmd, st);
   if (!code && !dm_cli_rank()) {
-    if (what == DM_FIT_PERMITTIVITY) a->elastomer.permittivity = r.value;
-    else a->elastomer.shear_modulus = r.value;
+    if (what == DM_FIT_PERMITTIVITY)
+      a->elastomer.permittivity = r.value;
+    else
+      a->elastomer.shear_modulus = r.value;
     dm_cone c;
     dm_cone_init(&c, a);
     dm_outfile f;
@@ -115,8 +117,9 @@ static int run_fit_permittivity(int npos, char **pos)
       else
         fprintf(f.f, "permittivity: %.8g\nshear_modulus_Pa: %.8g\nshear_modulus_stderr_Pa: %.6g\n",
                 a->elastomer.permittivity, r.value, r.se);
-      fprintf(f.f, "backend: cone\nmodel: %s\nr2: %.8f\nrms_mm: %.6g\npoints: %d\niterations: %d\n"
-                   "file: %s\n",
+      fprintf(f.f,
+              "backend: cone\nmodel: %s\nr2: %.8f\nrms_mm: %.6g\npoints: %d\niterations: %d\n"
+              "file: %s\n",
               c.model->name, r.r2, 1e3 * r.rms, r.npts, r.iterations, pos[0]);
       if ((st = dm_outfile_commit(&f))) code = dm_cli_fail(cmd, st);
     }
@@ -126,7 +129,8 @@ static int run_fit_permittivity(int npos, char **pos)
       for (int i = 0; i < n; i++) vmax = fmax(vmax, v[i]);
       enum { NC = 200 };
       double cv_[NC], cz[NC], *vk = malloc(sizeof(double) * (size_t)(n + 1)),
-             *zk = malloc(sizeof(double) * (size_t)(n + 1)), *res = malloc(sizeof(double) * (size_t)(n + 1));
+                              *zk = malloc(sizeof(double) * (size_t)(n + 1)),
+                              *res = malloc(sizeof(double) * (size_t)(n + 1));
       int nc = 0;
       for (int k = 0; k < NC; k++) {
         dm_cone_state s;
@@ -144,18 +148,18 @@ static int run_fit_permittivity(int npos, char **pos)
         const dm_series s2[2] = {{n, vk, zk, "measured", 0, DM_LINE_POINTS},
                                  {nc, cv_, cz, lab, 2, DM_LINE_SOLID}};
         const dm_series s1 = {n, vk, res, "measured - fit", 1, DM_LINE_POINTS};
-        if ((st = dm_plot_xy(out.output_dir, "fit_apex.png", "Apex versus voltage",
-                             "voltage (kV)", "apex (mm)", DM_LEGEND_TOP_LEFT, 2, s2)) ||
-            (st = dm_plot_xy(out.output_dir, "fit_residual.png", "Apex residual",
-                             "voltage (kV)", "residual (mm)", DM_LEGEND_TOP_LEFT, 1, &s1)))
+        if ((st = dm_plot_xy(out.output_dir, "fit_apex.png", "Apex versus voltage", "voltage (kV)",
+                             "apex (mm)", DM_LEGEND_TOP_LEFT, 2, s2)) ||
+            (st = dm_plot_xy(out.output_dir, "fit_residual.png", "Apex residual", "voltage (kV)",
+                             "residual (mm)", DM_LEGEND_TOP_LEFT, 1, &s1)))
           code = dm_cli_fail(cmd, st);
       }
       free(vk), free(zk), free(res);
     }
     if (!code) {
       printf("%s = %.6g +- %.3g (R^2 = %.6f, RMS %.4g mm, %d points)\n",
-             what == DM_FIT_PERMITTIVITY ? "permittivity" : "shear_modulus_Pa", r.value, r.se,
-             r.r2, 1e3 * r.rms, r.npts);
+             what == DM_FIT_PERMITTIVITY ? "permittivity" : "shear_modulus_Pa", r.value, r.se, r.r2,
+             1e3 * r.rms, r.npts);
       printf("\nYAML for the solvers:\n%s", yaml);
       printf("results in %s/ (permittivity.txt%s)\n", out.output_dir,
              out.plots ? ", fit_apex.png, fit_residual.png" : "");

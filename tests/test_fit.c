@@ -13,8 +13,8 @@ static double gauss(void)
   return sqrt(-2 * log(u1)) * cos(2 * M_PI * u2);
 }
 
-static void make_uniaxial(const char *model, dm_params p, int n, double l0, double l1,
-                          double noise, double *l, double *s)
+static void make_uniaxial(const char *model, dm_params p, int n, double l0, double l1, double noise,
+                          double *l, double *s)
 {
   for (int i = 0; i < n; i++) {
     l[i] = l0 + (l1 - l0) * i / (n - 1);

@@ -39,8 +39,8 @@ static void check_cone(const dm_grid *g, double tol_deg, double tol_apex, const 
 {
   dm_conefit c;
   CHECK(dm_fit_cone_surface(g, 1.0, 0.5, 200000, &c) == DM_OK);
-  const double d = sqrt(pow(c.apex[0] - CA[0], 2) + pow(c.apex[1] - CA[1], 2) +
-                        pow(c.apex[2] - CA[2], 2));
+  const double d =
+      sqrt(pow(c.apex[0] - CA[0], 2) + pow(c.apex[1] - CA[1], 2) + pow(c.apex[2] - CA[2], 2));
   printf("%s: half-angle %.4f deg, tilt %.4f deg, apex error %.4f mm, rms %.2e mm\n", what,
          c.half_angle * 180 / M_PI, c.tilt * 180 / M_PI, d, c.rms);
   CHECK_CLOSE(c.half_angle * 180 / M_PI, 68.5, tol_deg);
@@ -75,8 +75,8 @@ int main(void)
     mean += K[k] * 400;
   }
   mean /= nv;
-  printf("sphere: %d nodes, mean K R^2 = %.5f, %d within 2 %% of 1/R^2, worst %.3f %%\n", nv,
-         mean, within, 100 * worst);
+  printf("sphere: %d nodes, mean K R^2 = %.5f, %d within 2 %% of 1/R^2, worst %.3f %%\n", nv, mean,
+         within, 100 * worst);
   CHECK(nv == (n - 40) * (n - 40)); /* nodes whose 4 mm window fits */
   /* the quadric window biases K by O(w^2/R^2): 0.9 % for w = 4 mm, R = 20 mm */
   CHECK_CLOSE(mean, 1.0089, 0.004);
@@ -122,11 +122,11 @@ int main(void)
   dm_curvature_out cc = {zx, zy, K, NULL, NULL, NULL};
   CHECK(dm_curvature(&g, 1.0, &cc) == DM_OK);
   double frac;
-  const double gb = dm_gauss_bonnet(&g, K, zx, zy, CA[0], CA[1], 5.0, &frac),
+  const double gb = dm_gauss_bonnet(&g, zx, zy, CA[0], CA[1], 5.0, &frac),
                gbx = 2 * M_PI * (1 - sin(Cal));
   printf("cone: Gauss-Bonnet %.5f, expected %.5f (%.2f %%), disk coverage %.3f\n", gb, gbx,
          100 * (gb / gbx - 1), frac);
-  CHECK_CLOSE(gb, gbx, 0.02 * gbx);
+  CHECK_CLOSE(gb, gbx, 0.01 * gbx); /* issue: 2 %; measured -0.4 % */
   CHECK_CLOSE(frac, 1.0, 1e-12);
   /* away from the apex K vanishes (developable) */
   const int far = (150 + 80) * m + 150 - 60; /* (-6, 8) mm */
@@ -159,7 +159,8 @@ int main(void)
   double pl0[3], pl[3];
   CHECK(dm_grid_level_rim(&g, pl0) == DM_OK);
   for (size_t k = 0; k < (size_t)g.nx * g.ny; k++)
-    g.z[k] += 0.3 + 0.02 * (g.x0 + (double)(k % g.nx) * g.h) - 0.01 * (g.y0 + (double)(k / g.nx) * g.h);
+    g.z[k] +=
+        0.3 + 0.02 * (g.x0 + (double)(k % g.nx) * g.h) - 0.01 * (g.y0 + (double)(k / g.nx) * g.h);
   CHECK(dm_grid_level_rim(&g, pl) == DM_OK);
   CHECK_CLOSE(pl[0], 0.3, 1e-9);
   CHECK_CLOSE(pl[1], 0.02, 1e-12);

@@ -15,15 +15,15 @@ typedef struct {
   int ncol;
   char **names; /* ncol header names, trimmed */
   size_t nrow;
-  double *data;  /* nrow x ncol, row-major; NaN for empty/"nan" cells if allowed */
-  size_t *lines; /* file line of each row (1-based), for messages */
+  double *data;     /* nrow x ncol, row-major; NaN for empty/"nan" cells if allowed */
+  size_t *lines;    /* file line of each row (1-based), for messages */
   size_t *bad_line; /* per column: first line with a non-numeric cell (0: none) */
   char (*bad_text)[64];
 } dm_csv;
 
 enum {
-  DM_CSV_ALLOW_NAN = 1u,     /* empty, "nan", "NaN" cells become NaN instead of an error */
-  DM_CSV_NO_HEADER_OK = 2u   /* reserved */
+  DM_CSV_ALLOW_NAN = 1u,   /* empty, "nan", "NaN" cells become NaN instead of an error */
+  DM_CSV_NO_HEADER_OK = 2u /* reserved */
 };
 
 /* Read the whole file. DM_ERR_INPUT naming file and line for an unreadable

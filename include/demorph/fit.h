@@ -21,8 +21,8 @@ typedef struct {
 /* Fit model to an incompressible uniaxial test: nominal stress s (Pa) at
  * stretch l. Points with |l - 1| > strain_max are left out (strain_max <= 0:
  * all). relative = 0: ordinary least squares (constant noise); 1: residuals
- * relative to the data (noise proportional to the signal). Standard errors from the Jacobian at the optimum, scaled by the
- * residual variance. DM_ERR_INPUT for too few points, DM_ERR_SOLVE if the
+ * relative to the data (noise proportional to the signal). Standard errors from the Jacobian at the
+ * optimum, scaled by the residual variance. DM_ERR_INPUT for too few points, DM_ERR_SOLVE if the
  * optimiser does not converge. */
 dm_status dm_fit_uniaxial(const dm_model *m, int n, const double *l, const double *s,
                           double strain_max, int relative, dm_fit_result *out);

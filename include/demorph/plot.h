@@ -23,11 +23,19 @@ typedef enum { DM_LEGEND_TOP_LEFT, DM_LEGEND_TOP_RIGHT } dm_legend_pos;
 /* Line plot of several series, axes fitted to the data. */
 dm_status dm_plot_xy(const char *dir, const char *name, const char *title, const char *xlabel,
                      const char *ylabel, dm_legend_pos legend, int ns, const dm_series *s);
+typedef struct {
+  double zmin, zmax; /* colour range; NaN (or zmin >= zmax) = the data's */
+  int contour_lines; /* draw the level boundaries as contour lines */
+  int equal_aspect;  /* same scale on both axes (maps of a surface) */
+} dm_mapopts;
+
 /* Filled-contour map of z[i*ny + j] over x_i (nx, xmin..xmax) and y_j
- * (ny, ymin..ymax), with a colour bar labelled zlabel. */
+ * (ny, ymin..ymax), with a colour bar labelled zlabel. NaN cells are left
+ * blank. opts may be NULL. */
 dm_status dm_plot_map(const char *dir, const char *name, const char *title, const char *xlabel,
                       const char *ylabel, const char *zlabel, int nx, int ny, double xmin,
-                      double xmax, double ymin, double ymax, const double *z);
+                      double xmax, double ymin, double ymax, const double *z,
+                      const dm_mapopts *opts);
 
 #ifdef __cplusplus
 }

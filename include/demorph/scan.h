@@ -28,8 +28,8 @@ void dm_grid_free(dm_grid *g);
  * quadric (>= 10 points) or plane (>= 3) fit of the points within 2 h, so
  * missing scanner points are bridged and curvature is not biased the way
  * inverse-distance weighting would bias it; farther nodes stay NaN. */
-dm_status dm_grid_from_points(size_t n, const double *x, const double *y, const double *z,
-                              double h, dm_grid *g);
+dm_status dm_grid_from_points(size_t n, const double *x, const double *y, const double *z, double h,
+                              dm_grid *g);
 /* Fill isolated NaN nodes from valid nodes within 2 h (same local fit). */
 dm_status dm_grid_fill_holes(dm_grid *g);
 /* Subtract the plane of the rim (valid nodes beyond 90 % of the largest
@@ -49,17 +49,18 @@ typedef struct {
 dm_status dm_curvature(const dm_grid *g, double window, dm_curvature_out *out);
 
 /* Integral of K dA over the disk of radius rad (mm) around (cx, cy) in the
- * xy plane, with dA = sqrt(1 + zx^2 + zy^2) dx dy. *frac = fraction of the
- * disk's nodes that had a value. */
-double dm_gauss_bonnet(const dm_grid *g, const double *K, const double *zx, const double *zy,
-                       double cx, double cy, double rad, double *frac);
+ * xy plane, as the area of the Gauss image: det d(zx,zy)/d(x,y) /
+ * (1 + zx^2 + zy^2)^(3/2) dx dy from the window's slopes (see curvature.c).
+ * *frac = fraction of the disk's nodes that had a value. */
+double dm_gauss_bonnet(const dm_grid *g, const double *zx, const double *zy, double cx, double cy,
+                       double rad, double *frac);
 
 typedef struct {
-  double apex[3];   /* mm */
-  double axis[3];   /* unit, from the apex into the cone's opening */
+  double apex[3];    /* mm */
+  double axis[3];    /* unit, from the apex into the cone's opening */
   double half_angle; /* rad, between axis and generators */
-  double tilt;      /* rad, axis from the z axis (up or down) */
-  double rms;       /* orthogonal distance RMS, mm */
+  double tilt;       /* rad, axis from the z axis (up or down) */
+  double rms;        /* orthogonal distance RMS, mm */
   int npts, iterations;
 } dm_conefit;
 
@@ -69,6 +70,9 @@ typedef struct {
  * used (evenly thinned). */
 dm_status dm_fit_cone_surface(const dm_grid *g, double excl_apex, double excl_rim, size_t max_pts,
                               dm_conefit *out);
+
+/* Signed orthogonal distance of a point from the fitted cone, mm. */
+double dm_cone_distance(const dm_conefit *c, double x, double y, double z);
 
 typedef struct {
   double centre[3], radius, rms;

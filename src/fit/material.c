@@ -12,7 +12,7 @@
 
 typedef struct {
   const dm_model *m;
-  int n, kind; /* kind: 0 neo-Hookean-like (mu), 1 gent, 2 mooney-rivlin */
+  int n, kind;             /* kind: 0 neo-Hookean-like (mu), 1 gent, 2 mooney-rivlin */
   const double *l, *s, *w; /* w: residual scale of each point */
   double mu0, jmin;
 } ufit;

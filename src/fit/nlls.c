@@ -4,18 +4,54 @@
 #include <gsl/gsl_errno.h>
 #include <math.h>
 
-int dm_nlls_solve(gsl_multifit_nlinear_fdf *fdf, const gsl_vector *x0, int maxiter,
-                  dm_nlls *out)
+int dm_nlls_solve(gsl_multifit_nlinear_fdf *fdf, const gsl_vector *x0, int maxiter, dm_nlls *out)
 {
   const size_t n = fdf->n, p = fdf->p;
   gsl_multifit_nlinear_parameters prm = gsl_multifit_nlinear_default_parameters();
+  prm.fdtype = GSL_MULTIFIT_NLINEAR_CTRDIFF;
+
   gsl_multifit_nlinear_workspace *w =
       gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &prm, n, p);
   gsl_error_handler_t *old = gsl_set_error_handler_off();
   int info = 0;
   int st = gsl_multifit_nlinear_init(x0, fdf, w);
-  if (st == GSL_SUCCESS)
-    st = gsl_multifit_nlinear_driver((size_t)maxiter, 1e-13, 1e-13, 1e-15, NULL, NULL, &info, w);
+  /* GSL's own step test is per component, |dx_i| <= xtol (|x_i| + xtol):
+   * parameters that converge to 0 (an untilted axis) then never pass it.
+   * Also stop once the whole step is below round-off of the whole vector. */
+  gsl_vector *xold = gsl_vector_alloc(p);
+  int noprog = 0;
+  for (int it = 0; st == GSL_SUCCESS; it++) {
+    if (it == maxiter) {
+      st = GSL_EMAXITER;
+      break;
+    }
+    gsl_vector_memcpy(xold, gsl_multifit_nlinear_position(w));
+    const int ist = gsl_multifit_nlinear_iterate(w);
+    /* a rejected trial step (ENOPROG) only shrinks the trust region */
+    if (ist != GSL_SUCCESS && ist != GSL_ENOPROG) {
+      st = ist;
+      break;
+    }
+    if (gsl_multifit_nlinear_test(1e-13, 1e-13, 1e-15, &info, w) == GSL_SUCCESS) break;
+    if (ist == GSL_ENOPROG) {
+      /* several rejections in a row: at the optimum up to round-off, or
+       * stuck; the stationarity check below tells which */
+      if (++noprog >= 8) {
+        st = GSL_ENOPROG;
+        break;
+      }
+      continue;
+    }
+    noprog = 0;
+    const gsl_vector *xn = gsl_multifit_nlinear_position(w);
+    double dx = 0, xx = 0;
+    for (size_t j = 0; j < p; j++)
+      dx += pow(gsl_vector_get(xn, j) - gsl_vector_get(xold, j), 2),
+          xx += pow(gsl_vector_get(xn, j), 2);
+    /* steps shrink linearly once the residual is at round-off (exact data) */
+    if (sqrt(dx) <= 1e-9 * (1.0 + sqrt(xx))) break;
+  }
+  gsl_vector_free(xold);
   const gsl_vector *f = gsl_multifit_nlinear_residual(w);
   const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
   if (st == GSL_ENOPROG || st == GSL_EMAXITER) {

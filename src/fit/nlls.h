@@ -18,8 +18,7 @@ typedef struct {
  * that stops making progress at a stationary point (|J^T f| ~ 0, e.g. an
  * exact starting guess) counts as converged. Returns a GSL status; on
  * success out holds freshly allocated results (dm_nlls_free). */
-int dm_nlls_solve(gsl_multifit_nlinear_fdf *fdf, const gsl_vector *x0, int maxiter,
-                  dm_nlls *out);
+int dm_nlls_solve(gsl_multifit_nlinear_fdf *fdf, const gsl_vector *x0, int maxiter, dm_nlls *out);
 void dm_nlls_free(dm_nlls *r);
 
 #endif

@@ -17,8 +17,8 @@ typedef struct {
   dm_fit_param what;
   int bounded, n;
   const double *v, *apex, *w;
-  double eps_r, mu;   /* the fixed one comes from the actuator */
-  double lim, scale;  /* e_max or mu_min (bounded), or the starting value */
+  double eps_r, mu;  /* the fixed one comes from the actuator */
+  double lim, scale; /* e_max or mu_min (bounded), or the starting value */
 } cfit;
 
 static double cvalue(const cfit *u, double y)
@@ -97,11 +97,12 @@ dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const
     const double x = apex[i] / u.c.R, l = sqrt(1 + x * x);
     double s0, s1;
     if (dm_homog_incompressible(u.c.model, &u.c.p, DM_HOMOG_PURESHEAR, l, 0, &s0, NULL) ||
-        dm_homog_incompressible(u.c.model, &u.c.p, DM_HOMOG_PURESHEAR, l, v[i] / u.c.t0, &s1,
-                                NULL))
+        dm_homog_incompressible(u.c.model, &u.c.p, DM_HOMOG_PURESHEAR, l, v[i] / u.c.t0, &s1, NULL))
       continue;
-    if (what == DM_FIT_PERMITTIVITY) est[k++] = u.eps_r * s0 / (s0 - s1);
-    else est[k++] = u.mu * (s0 - s1) / s0;
+    if (what == DM_FIT_PERMITTIVITY)
+      est[k++] = u.eps_r * s0 / (s0 - s1);
+    else
+      est[k++] = u.mu * (s0 - s1) / s0;
   }
   if (!k) {
     free(est);
@@ -146,8 +147,9 @@ dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const
     for (int i = 0; i < n; i++) tss += (apex[i] - mean) * (apex[i] - mean);
     for (int i = 0; i < n; i++) rss += pow(gsl_vector_get(res.f, (size_t)i) * w[i], 2);
     out->value = cvalue(&u, yb);
-    out->se = n > 1 ? fabs(cderiv(&u, yb)) * sqrt(res.chi2 / (n - 1) * gsl_matrix_get(res.cov, 0, 0))
-                    : NAN;
+    out->se = n > 1
+                  ? fabs(cderiv(&u, yb)) * sqrt(res.chi2 / (n - 1) * gsl_matrix_get(res.cov, 0, 0))
+                  : NAN;
     out->r2 = tss > 0 ? 1.0 - rss / tss : 1.0;
     out->rms = sqrt(rss / n);
     out->iterations = res.iterations;

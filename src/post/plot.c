@@ -87,9 +87,27 @@ dm_status dm_plot_xy(const char *dir, const char *name, const char *title, const
   return plot_end(&o);
 }
 
+/* plshades asks whether a point is inside the data; PLplot has no user
+ * pointer for it, hence the file-scope view of the grid being drawn. */
+static struct {
+  PLFLT **a;
+  int mx, my;
+  double x0, y0, dx, dy;
+} defgrid;
+
+static PLINT defined_cell(PLFLT x, PLFLT y)
+{
+  int i = (int)floor((x - defgrid.x0) / defgrid.dx + 0.5),
+      j = (int)floor((y - defgrid.y0) / defgrid.dy + 0.5);
+  i = i < 0 ? 0 : i >= defgrid.mx ? defgrid.mx - 1 : i;
+  j = j < 0 ? 0 : j >= defgrid.my ? defgrid.my - 1 : j;
+  return !isnan(defgrid.a[i][j]);
+}
+
 dm_status dm_plot_map(const char *dir, const char *name, const char *title, const char *xlabel,
                       const char *ylabel, const char *zlabel, int nx, int ny, double xmin,
-                      double xmax, double ymin, double ymax, const double *z)
+                      double xmax, double ymin, double ymax, const double *z,
+                      const dm_mapopts *opts)
 {
   /* more than ~300 points a side adds nothing to a 1000-pixel figure */
   const int sx = nx > 300 ? (nx + 299) / 300 : 1, sy = ny > 300 ? (ny + 299) / 300 : 1;
@@ -103,8 +121,16 @@ dm_status dm_plot_map(const char *dir, const char *name, const char *title, cons
       a[i][j] = v;
       if (isfinite(v)) zmin = fmin(zmin, v), zmax = fmax(zmax, v);
     }
-  if (!(zmax > zmin)) zmax = zmin + 1, zmin = zmin - (zmin == INFINITY ? INFINITY : 0);
-  if (!isfinite(zmin)) zmin = 0, zmax = 1;
+  int anynan = 0;
+  for (int i = 0; i < mx; i++)
+    for (int j = 0; j < my; j++) anynan |= isnan(a[i][j]);
+  if (opts && opts->zmin < opts->zmax) zmin = opts->zmin, zmax = opts->zmax;
+  if (!isfinite(zmin) || !isfinite(zmax)) zmin = 0, zmax = 1;
+  if (!(zmax > zmin)) zmax = zmin + 1;
+  /* clamp into the colour range so out-of-range cells take the end colours */
+  for (int i = 0; i < mx; i++)
+    for (int j = 0; j < my; j++)
+      if (!isnan(a[i][j])) a[i][j] = fmin(fmax(a[i][j], zmin), zmax);
   enum { NLEV = 21 };
   PLFLT clev[NLEV];
   for (int k = 0; k < NLEV; k++) clev[k] = zmin + (zmax - zmin) * k / (NLEV - 1);
@@ -118,16 +144,24 @@ dm_status dm_plot_map(const char *dir, const char *name, const char *title, cons
   }
   plcol0(1);
   pladv(0);
-  plvpor(0.1, 0.82, 0.12, 0.9);
-  plwind(xmin, xhi > xmin ? xhi : xmin + 1, ymin, yhi > ymin ? yhi : ymin + 1);
+  const double wx = xhi > xmin ? xhi - xmin : 1, wy = yhi > ymin ? yhi - ymin : 1;
+  if (opts && opts->equal_aspect) {
+    plvpas(0.1, 0.82, 0.12, 0.9, wy / wx);
+  } else
+    plvpor(0.1, 0.82, 0.12, 0.9);
+  plwind(xmin, xmin + wx, ymin, ymin + wy);
+  defgrid.a = a, defgrid.mx = mx, defgrid.my = my, defgrid.x0 = xmin, defgrid.y0 = ymin;
+  defgrid.dx = mx > 1 ? (xhi - xmin) / (mx - 1) : 1,
+  defgrid.dy = my > 1 ? (yhi - ymin) / (my - 1) : 1;
   /* viridis-like ramp, set here so no palette file is needed */
   static const PLFLT pos[5] = {0.0, 0.25, 0.5, 0.75, 1.0};
   static const PLFLT cr[5] = {0.267, 0.231, 0.128, 0.369, 0.993};
   static const PLFLT cg[5] = {0.005, 0.322, 0.567, 0.789, 0.906};
   static const PLFLT cb[5] = {0.329, 0.546, 0.551, 0.383, 0.144};
   plscmap1l(1, 5, pos, cr, cg, cb, NULL);
-  plshades((PLFLT_MATRIX)a, mx, my, NULL, xmin, xhi, ymin, yhi, clev, NLEV, 0.0, 0, 0.0, plfill, 1,
-           NULL, NULL);
+  const int lines = opts && opts->contour_lines;
+  plshades((PLFLT_MATRIX)a, mx, my, anynan ? defined_cell : NULL, xmin, xhi, ymin, yhi, clev, NLEV,
+           0.0, lines ? 1 : 0, lines ? 0.5 : 0.0, plfill, 1, NULL, NULL);
   plcol0(1);
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
   pllab(xlabel, ylabel, title);

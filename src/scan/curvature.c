@@ -43,8 +43,9 @@ dm_status dm_curvature(const dm_grid *g, double window, dm_curvature_out *out)
                         "quadric needs a window of at least 3 x 3 nodes",
                         window, 3 * g->h);
   if (2 * m + 1 > g->nx || 2 * m + 1 > g->ny)
-    return dm_error_set(DM_ERR_INPUT, "option -window_mm: %g mm is larger than the map (%g x %g mm)",
-                        window, (g->nx - 1) * g->h, (g->ny - 1) * g->h);
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -window_mm: %g mm is larger than the map (%g x %g mm)", window,
+                        (g->nx - 1) * g->h, (g->ny - 1) * g->h);
   const size_t N = (size_t)g->nx * g->ny;
   const int L = 2 * m + 1;
   double *w = malloc(sizeof(double) * 3 * (size_t)L);
@@ -101,20 +102,31 @@ dm_status dm_curvature(const dm_grid *g, double window, dm_curvature_out *out)
   return DM_OK;
 }
 
-double dm_gauss_bonnet(const dm_grid *g, const double *K, const double *zx, const double *zy,
-                       double cx, double cy, double rad, double *frac)
+/* K dA = det d(p,q)/d(x,y) / (1 + p^2 + q^2)^(3/2) dx dy with p, q the
+ * window's slopes and their central differences: the area of the Gauss image.
+ * Summed this way the integral depends on the slopes near the disk's edge
+ * only, so the (smoothed) concentration at the apex cannot bias it. */
+double dm_gauss_bonnet(const dm_grid *g, const double *zx, const double *zy, double cx, double cy,
+                       double rad, double *frac)
 {
   double sum = 0;
   size_t in = 0, have = 0;
+  const int nx = g->nx;
   for (int j = 0; j < g->ny; j++)
-    for (int i = 0; i < g->nx; i++) {
+    for (int i = 0; i < nx; i++) {
       const double x = g->x0 + i * g->h, y = g->y0 + j * g->h;
       if (hypot(x - cx, y - cy) > rad) continue;
       in++;
-      const size_t k = (size_t)j * g->nx + i;
-      if (isnan(K[k])) continue;
+      if (i < 1 || j < 1 || i >= nx - 1 || j >= g->ny - 1) continue;
+      const size_t k = (size_t)j * nx + i;
+      const double px = (zx[k + 1] - zx[k - 1]) / (2 * g->h),
+                   py = (zx[k + nx] - zx[k - nx]) / (2 * g->h);
+      const double qx = (zy[k + 1] - zy[k - 1]) / (2 * g->h),
+                   qy = (zy[k + nx] - zy[k - nx]) / (2 * g->h);
+      const double w = 1 + zx[k] * zx[k] + zy[k] * zy[k], det = px * qy - py * qx;
+      if (isnan(det) || isnan(w)) continue;
       have++;
-      sum += K[k] * sqrt(1 + zx[k] * zx[k] + zy[k] * zy[k]) * g->h * g->h;
+      sum += det / (w * sqrt(w)) * g->h * g->h;
     }
   if (frac) *frac = in ? (double)have / in : 0.0;
   return sum;

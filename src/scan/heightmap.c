@@ -79,8 +79,8 @@ static int local_fit(int n, const double *u, const double *v, const double *z, d
 
 #define NB_MAX 4096
 
-dm_status dm_grid_from_points(size_t n, const double *x, const double *y, const double *z,
-                              double h, dm_grid *g)
+dm_status dm_grid_from_points(size_t n, const double *x, const double *y, const double *z, double h,
+                              dm_grid *g)
 {
   double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
   size_t nv = 0;
@@ -91,11 +91,13 @@ dm_status dm_grid_from_points(size_t n, const double *x, const double *y, const 
     nv++;
   }
   if (nv < 10 || !(xmax > xmin) || !(ymax > ymin))
-    return dm_error_set(DM_ERR_INPUT, "%zu valid points spanning no area: a height map needs at "
-                                      "least 10 points over a 2D region",
+    return dm_error_set(DM_ERR_INPUT,
+                        "%zu valid points spanning no area: a height map needs at "
+                        "least 10 points over a 2D region",
                         nv);
   if (!(h > 0)) h = sqrt((xmax - xmin) * (ymax - ymin) / (double)nv);
-  const int nx = (int)floor((xmax - xmin) / h + 1e-9) + 1, ny = (int)floor((ymax - ymin) / h + 1e-9) + 1;
+  const int nx = (int)floor((xmax - xmin) / h + 1e-9) + 1,
+            ny = (int)floor((ymax - ymin) / h + 1e-9) + 1;
   dm_status st = dm_grid_alloc(g, nx, ny, xmin, ymin, h);
   if (st) return st;
   /* bucket the points into cells of the grid's size (counting sort) */
@@ -175,7 +177,7 @@ dm_status dm_grid_fill_holes(dm_grid *g)
         }
       /* a hole, not the outside: valid neighbours on both sides in x and y */
       int l = 0, r = 0, d = 0, t = 0;
-      for (int k = 0; k < cnt; k++) l |= u[k] < 0, r |= u[k] > 0, d |= v[k] < 0, t |= v[k] > 0;
+      for (int k = 0; k < cnt; k++) l |= u[k]<0, r |= u[k]> 0, d |= v[k]<0, t |= v[k]> 0;
       sides = l && r && d && t;
       double val;
       if (sides && cnt >= 6 && !local_fit(cnt, u, v, w, &val)) out[(size_t)j * g->nx + i] = val;
@@ -213,7 +215,8 @@ dm_status dm_grid_level_rim(dm_grid *g, double c[3])
   for (int j = 0; j < g->ny; j++)
     for (int i = 0; i < g->nx; i++) {
       double *zz = &g->z[(size_t)j * g->nx + i];
-      if (!isnan(*zz)) *zz -= b[0] + b[1] * (g->x0 + i * g->h - cx) + b[2] * (g->y0 + j * g->h - cy);
+      if (!isnan(*zz))
+        *zz -= b[0] + b[1] * (g->x0 + i * g->h - cx) + b[2] * (g->y0 + j * g->h - cy);
     }
   if (c) c[0] = b[0] - b[1] * cx - b[2] * cy, c[1] = b[1], c[2] = b[2];
   return DM_OK;

@@ -13,7 +13,10 @@ typedef struct {
   double sigma; /* axis orientation: -1 opens downwards (apex is a peak) */
 } pts;
 
-static void pts_free(pts *p) { free(p->x), p->x = p->y = p->z = NULL; }
+static void pts_free(pts *p)
+{
+  free(p->x), p->x = p->y = p->z = NULL;
+}
 
 /* Valid nodes passing keep(), thinned evenly to at most max_pts. */
 static dm_status collect(const dm_grid *g, size_t max_pts, int (*keep)(double, double, void *),
@@ -146,6 +149,15 @@ dm_status dm_fit_cone_surface(const dm_grid *g, double excl_apex, double excl_ri
   pts_free(&p);
   dm_nlls_free(&res);
   return DM_OK;
+}
+
+double dm_cone_distance(const dm_conefit *c, double x, double y, double z)
+{
+  const double v[3] = {x - c->apex[0], y - c->apex[1], z - c->apex[2]};
+  const double h = v[0] * c->axis[0] + v[1] * c->axis[1] + v[2] * c->axis[2];
+  const double r[3] = {v[0] - h * c->axis[0], v[1] - h * c->axis[1], v[2] - h * c->axis[2]};
+  return sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) * cos(c->half_angle) -
+         h * sin(c->half_angle);
 }
 
 static int sphere_f(const gsl_vector *x, void *ctx, gsl_vector *f)

@@ -130,7 +130,8 @@ dm_status dm_csv_read(const char *path, unsigned flags, dm_csv *t)
     for (int i = 0; i < t->ncol; i++) {
       char *cell = trim(f[i]);
       double v;
-      if ((flags & DM_CSV_ALLOW_NAN) && (!*cell || !strcasecmp(cell, "nan"))) v = NAN;
+      if ((flags & DM_CSV_ALLOW_NAN) && (!*cell || !strcasecmp(cell, "nan")))
+        v = NAN;
       else if (dm_parse_real(cell, &v)) {
         v = NAN;
         if (!t->bad_line[i]) {
