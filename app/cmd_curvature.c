@@ -54,7 +54,8 @@ static dm_status load_grid(const char *path, double h, dm_grid *g, char *kind, s
   if (cx >= 0 && cy >= 0 && cz >= 0) {
     snprintf(kind, nk, "point cloud, %zu points", t.nrow);
     double *x = malloc(sizeof(double) * (3 * t.nrow + 1));
-    if (!x) st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
+    if (!x)
+      st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
     else {
       double *y = x + t.nrow, *z = y + t.nrow;
       for (size_t i = 0; i < t.nrow; i++)
@@ -104,7 +105,8 @@ static dm_status load_grid(const char *path, double h, dm_grid *g, char *kind, s
       const double hx = (xs[nx] - xs[1]) / (nx - 1), y0 = dm_csv_at(&t, 0, 0),
                    hy = (dm_csv_at(&t, t.nrow - 1, 0) - y0) / (ny - 1);
       int uniform = hx > 0 && fabs(hy - hx) <= 1e-6 * hx;
-      for (int i = 1; uniform && i <= nx; i++) uniform = fabs(xs[i] - xs[1] - (i - 1) * hx) <= 1e-6 * hx;
+      for (int i = 1; uniform && i <= nx; i++)
+        uniform = fabs(xs[i] - xs[1] - (i - 1) * hx) <= 1e-6 * hx;
       for (int j = 0; uniform && j < ny; j++)
         uniform = fabs(dm_csv_at(&t, (size_t)j, 0) - y0 - j * hy) <= 1e-6 * hx;
       if (!(hx > 0) || isnan(y0) || isnan(hy))
@@ -120,13 +122,15 @@ static dm_status load_grid(const char *path, double h, dm_grid *g, char *kind, s
         snprintf(kind, nk, "grid %d x %d, resampled", nx, ny);
         const size_t np = (size_t)nx * ny;
         double *x = malloc(sizeof(double) * 3 * np);
-        if (!x) st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
+        if (!x)
+          st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
         else {
           double *y = x + np, *z = y + np;
           for (int j = 0; j < ny; j++)
             for (int i = 0; i < nx; i++) {
               const size_t k = (size_t)j * nx + i;
-              x[k] = xs[i + 1], y[k] = dm_csv_at(&t, (size_t)j, 0), z[k] = dm_csv_at(&t, (size_t)j, i + 1);
+              x[k] = xs[i + 1], y[k] = dm_csv_at(&t, (size_t)j, 0),
+              z[k] = dm_csv_at(&t, (size_t)j, i + 1);
             }
           st = dm_grid_from_points(np, x, y, z, h, g);
           free(x);
@@ -200,9 +204,9 @@ static int run_curvature(int npos, char **pos)
   }
   memcpy(raw.z, g.z, sizeof(double) * N);
   int code = 0;
-  dm_conefit cf;
-  dm_spherefit sf;
-  double pc[3], prms;
+  dm_conefit cf = {0};
+  dm_spherefit sf = {0};
+  double pc[3] = {0, 0, 0}, prms = 0;
   double *K = buf, *H = buf + N, *zx = buf + 2 * N, *zy = buf + 3 * N, *k1 = buf + 4 * N,
          *k2 = buf + 5 * N, *res = buf + 6 * N;
   dm_curvature_out co = {zx, zy, K, H, k1, k2};
@@ -248,19 +252,23 @@ static int run_curvature(int npos, char **pos)
       const double deg = 180 / M_PI;
       fprintf(f.f, "input: %s\ninput_kind: %s\ngrid_nx: %d\ngrid_ny: %d\ngrid_spacing_mm: %.6g\n",
               pos[0], kind, g.nx, g.ny, g.h);
-      fprintf(f.f, "window_mm: %g\nlevel: %s\nlevel_plane_z0_mm: %.6g\nlevel_plane_slope_x: %.6g\n"
-                   "level_plane_slope_y: %.6g\n",
+      fprintf(f.f,
+              "window_mm: %g\nlevel: %s\nlevel_plane_z0_mm: %.6g\nlevel_plane_slope_x: %.6g\n"
+              "level_plane_slope_y: %.6g\n",
               o.window, o.level, plane[0], plane[1], plane[2]);
-      fprintf(f.f, "cone_half_angle_deg: %.6f\ncone_apex_x_mm: %.6f\ncone_apex_y_mm: %.6f\n"
-                   "cone_apex_z_mm: %.6f\ncone_axis_tilt_deg: %.6f\ncone_axis_x: %.6f\n"
-                   "cone_axis_y: %.6f\ncone_axis_z: %.6f\ncone_rms_mm: %.6g\ncone_points: %d\n",
+      fprintf(f.f,
+              "cone_half_angle_deg: %.6f\ncone_apex_x_mm: %.6f\ncone_apex_y_mm: %.6f\n"
+              "cone_apex_z_mm: %.6f\ncone_axis_tilt_deg: %.6f\ncone_axis_x: %.6f\n"
+              "cone_axis_y: %.6f\ncone_axis_z: %.6f\ncone_rms_mm: %.6g\ncone_points: %d\n",
               cf.half_angle * deg, cf.apex[0], cf.apex[1], cf.apex[2], cf.tilt * deg, cf.axis[0],
               cf.axis[1], cf.axis[2], cf.rms, cf.npts);
-      fprintf(f.f, "sphere_radius_mm: %.6g\nsphere_centre_x_mm: %.6g\nsphere_centre_y_mm: %.6g\n"
-                   "sphere_centre_z_mm: %.6g\nsphere_rms_mm: %.6g\nplane_rms_mm: %.6g\n",
+      fprintf(f.f,
+              "sphere_radius_mm: %.6g\nsphere_centre_x_mm: %.6g\nsphere_centre_y_mm: %.6g\n"
+              "sphere_centre_z_mm: %.6g\nsphere_rms_mm: %.6g\nplane_rms_mm: %.6g\n",
               sf.radius, sf.centre[0], sf.centre[1], sf.centre[2], sf.rms, prms);
-      fprintf(f.f, "gauss_bonnet_radius_mm: %.6g\ngauss_bonnet_coverage: %.4f\n"
-                   "gauss_bonnet_integral: %.6f\ngauss_bonnet_expected: %.6f\n",
+      fprintf(f.f,
+              "gauss_bonnet_radius_mm: %.6g\ngauss_bonnet_coverage: %.4f\n"
+              "gauss_bonnet_integral: %.6f\ngauss_bonnet_expected: %.6f\n",
               rad, frac, gb, gbx);
       if ((st = dm_outfile_commit(&f))) code = dm_cli_fail(cmd, st);
     } else if (!code)
@@ -278,10 +286,10 @@ static int run_curvature(int npos, char **pos)
       }
       free(s);
       const dm_mapopts hz = {NAN, NAN, 1, 1}, kz = {-kr, kr, 0, 1}, rz = {NAN, NAN, 0, 1};
-      if ((st = map_png(out.output_dir, "height.png", "Height (levelled) with contours",
-                        "z (mm)", &g, g.z, &hz)) ||
-          (st = map_png(out.output_dir, "gaussian_curvature.png", "Gaussian curvature",
-                        "K (1/mm2)", &g, K, &kz)) ||
+      if ((st = map_png(out.output_dir, "height.png", "Height (levelled) with contours", "z (mm)",
+                        &g, g.z, &hz)) ||
+          (st = map_png(out.output_dir, "gaussian_curvature.png", "Gaussian curvature", "K (1/mm2)",
+                        &g, K, &kz)) ||
           (st = map_png(out.output_dir, "cone_residual.png", "Distance from the fitted cone",
                         "residual (mm)", &raw, res, &rz)))
         code = dm_cli_fail(cmd, st);
@@ -289,7 +297,8 @@ static int run_curvature(int npos, char **pos)
     if (!code) {
       printf("%s (%s): %d x %d grid, spacing %.4g mm, window %g mm\n", pos[0], kind, g.nx, g.ny,
              g.h, o.window);
-      printf("cone: half-angle %.4f deg, apex (%.4f, %.4f, %.4f) mm, axis tilt %.4f deg, RMS %.4g mm\n",
+      printf("cone: half-angle %.4f deg, apex (%.4f, %.4f, %.4f) mm, axis tilt %.4f deg, RMS %.4g "
+             "mm\n",
              cf.half_angle * 180 / M_PI, cf.apex[0], cf.apex[1], cf.apex[2], cf.tilt * 180 / M_PI,
              cf.rms);
       printf("sphere: radius %.5g mm, RMS %.4g mm; plane: RMS %.4g mm\n", sf.radius, sf.rms, prms);

@@ -52,7 +52,8 @@ int main(int argc, char **argv)
   printf("%d x %d grid, %.3f mm spacing, %.1f mm window (%d nodes):\n", n, n, h, w,
          (int)floor(0.5 * w / h + 0.5) * 2 + 1);
   printf("  curvature maps  %7.1f ms\n  cone fit        %7.1f ms (%d its, half-angle %.4f deg)\n"
-         "  sphere + plane  %7.1f ms\n  Gauss-Bonnet    %7.1f ms (%.5f vs %.5f)\n  total           %7.1f ms\n",
+         "  sphere + plane  %7.1f ms\n  Gauss-Bonnet    %7.1f ms (%.5f vs %.5f)\n  total           "
+         "%7.1f ms\n",
          1e3 * tc, 1e3 * tf, c.iterations, c.half_angle * 180 / M_PI, 1e3 * ts, 1e3 * tg, gb,
          2 * M_PI * (1 - sin(c.half_angle)), 1e3 * (tc + tf + ts + tg));
   free(b);

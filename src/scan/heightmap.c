@@ -130,11 +130,12 @@ dm_status dm_grid_from_points(size_t n, const double *x, const double *y, const 
   memcpy(fillp, start, sizeof(size_t) * (size_t)nx * ny);
   for (size_t q = 0; q < nv; q++) order[fillp[cell[q]]++] = idx[q];
   free(fillp), free(cell), free(idx);
-  double *u = malloc(sizeof(double) * NB_MAX * 3), *v = u + NB_MAX, *w = u + 2 * NB_MAX;
+  double *u = malloc(sizeof(double) * NB_MAX * 3);
   if (!u) {
     free(start), free(order), dm_grid_free(g);
     return dm_error_set(DM_ERR_SYSTEM, "out of memory");
   }
+  double *v = u + NB_MAX, *w = u + 2 * NB_MAX;
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       const double gx = xmin + i * h, gy = ymin + j * h;
