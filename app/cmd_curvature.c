@@ -104,11 +104,12 @@ static dm_status load_grid(const char *path, double h, dm_grid *g, char *kind, s
       const int nx = t.ncol - 1, ny = (int)t.nrow;
       const double hx = (xs[nx] - xs[1]) / (nx - 1), y0 = dm_csv_at(&t, 0, 0),
                    hy = (dm_csv_at(&t, t.nrow - 1, 0) - y0) / (ny - 1);
-      int uniform = hx > 0 && fabs(hy - hx) <= 1e-6 * hx;
+      /* coordinates are written with few digits: uniform to 0.1 % of a spacing */
+      int uniform = hx > 0 && fabs(hy - hx) <= 1e-3 * hx;
       for (int i = 1; uniform && i <= nx; i++)
-        uniform = fabs(xs[i] - xs[1] - (i - 1) * hx) <= 1e-6 * hx;
+        uniform = fabs(xs[i] - xs[1] - (i - 1) * hx) <= 1e-3 * hx;
       for (int j = 0; uniform && j < ny; j++)
-        uniform = fabs(dm_csv_at(&t, (size_t)j, 0) - y0 - j * hy) <= 1e-6 * hx;
+        uniform = fabs(dm_csv_at(&t, (size_t)j, 0) - y0 - j * hy) <= 1e-3 * hx;
       if (!(hx > 0) || isnan(y0) || isnan(hy))
         st = dm_error_set(DM_ERR_INPUT, "%s: grid coordinates must increase", path);
       else if (uniform && !(h > 0)) {
@@ -213,7 +214,12 @@ static int run_curvature(int npos, char **pos)
   if (!strcmp(o.level, "rim")) st = dm_grid_level_rim(&g, plane);
   if (!st) st = dm_curvature(&g, o.window, &co);
   if (!st) st = dm_fit_cone_surface(&raw, o.excl_apex, o.excl_rim, (size_t)o.max_points, &cf);
-  if (!st) st = dm_fit_sphere_surface(&raw, (size_t)o.max_points, &sf);
+  /* the sphere is a comparison only: its failure is reported, not fatal */
+  char sphere_note[256] = "converged";
+  if (!st && dm_fit_sphere_surface(&raw, (size_t)o.max_points, &sf)) {
+    snprintf(sphere_note, sizeof sphere_note, "%s", dm_error_message());
+    sf.radius = sf.rms = sf.centre[0] = sf.centre[1] = sf.centre[2] = NAN;
+  }
   if (!st) st = dm_fit_plane_surface(&raw, pc, &prms);
   if (st) code = dm_cli_fail(cmd, st);
   double gb = NAN, gbx = NAN, frac = 0, rad = o.gb_radius;

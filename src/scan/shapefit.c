@@ -160,13 +160,21 @@ double dm_cone_distance(const dm_conefit *c, double x, double y, double z)
          h * sin(c->half_angle);
 }
 
+/* Sphere through its top (or bottom) point t = (xc, yc, zt) with signed
+ * curvature k = 1/R: the distance |p - c| - R written so that it stays
+ * smooth as k -> 0 (a plane), which keeps R and the centre height from
+ * being nearly degenerate parameters:
+ *   d = (k (rho^2 + dz^2) + 2 dz) / (1 + sqrt(k^2 rho^2 + (1 + k dz)^2)). */
 static int sphere_f(const gsl_vector *x, void *ctx, gsl_vector *f)
 {
   const pts *p = ctx;
-  const double a = gsl_vector_get(x, 0), b = gsl_vector_get(x, 1), c = gsl_vector_get(x, 2),
-               R = gsl_vector_get(x, 3);
-  for (size_t i = 0; i < p->n; i++)
-    gsl_vector_set(f, i, sqrt(pow(p->x[i] - a, 2) + pow(p->y[i] - b, 2) + pow(p->z[i] - c, 2)) - R);
+  const double a = gsl_vector_get(x, 0), b = gsl_vector_get(x, 1), zt = gsl_vector_get(x, 2),
+               k = gsl_vector_get(x, 3);
+  for (size_t i = 0; i < p->n; i++) {
+    const double r2 = pow(p->x[i] - a, 2) + pow(p->y[i] - b, 2), dz = zt - p->z[i];
+    gsl_vector_set(f, i,
+                   (k * (r2 + dz * dz) - 2 * dz) / (1 + sqrt(k * k * r2 + pow(1 - k * dz, 2))));
+  }
   return GSL_SUCCESS;
 }
 
@@ -210,25 +218,30 @@ dm_status dm_fit_sphere_surface(const dm_grid *g, size_t max_pts, dm_spherefit *
     pts_free(&p);
     return dm_error_set(DM_ERR_INPUT, "too few valid nodes for a sphere fit");
   }
-  /* algebraic start: x^2 + y^2 + z^2 = 2 a x + 2 b y + 2 c z + d (centred coordinates) */
-  double mx = 0, my = 0, mz = 0;
-  for (size_t i = 0; i < p.n; i++) mx += p.x[i] / p.n, my += p.y[i] / p.n, mz += p.z[i] / p.n;
-  double A[16] = {0}, b[4] = {0}, s[4];
+  /* start: the extreme point and the paraboloid z = zt - k r^2 / 2 through it;
+   * the sign of k says dome (k > 0) or bowl */
+  double mz = 0, zmax = -INFINITY, zmin = INFINITY, xM = 0, yM = 0, xm = 0, ym = 0;
   for (size_t i = 0; i < p.n; i++) {
-    const double u = p.x[i] - mx, v = p.y[i] - my, w = p.z[i] - mz;
-    const double f[4] = {2 * u, 2 * v, 2 * w, 1.0}, rhs = u * u + v * v + w * w;
-    for (int r = 0; r < 4; r++) {
-      b[r] += f[r] * rhs;
-      for (int c = 0; c < 4; c++) A[4 * r + c] += f[r] * f[c];
+    mz += p.z[i] / p.n;
+    if (p.z[i] > zmax) zmax = p.z[i], xM = p.x[i], yM = p.y[i];
+    if (p.z[i] < zmin) zmin = p.z[i], xm = p.x[i], ym = p.y[i];
+  }
+  double kk[2];
+  for (int s2 = 0; s2 < 2; s2++) {
+    const double zt = s2 ? zmin : zmax, xt = s2 ? xm : xM, yt = s2 ? ym : yM;
+    double num = 0, den = 0;
+    for (size_t i = 0; i < p.n; i++) {
+      const double r2 = pow(p.x[i] - xt, 2) + pow(p.y[i] - yt, 2);
+      num += 0.5 * r2 * (zt - p.z[i]), den += 0.25 * r2 * r2;
     }
+    kk[s2] = den > 0 ? num / den : 0.0;
   }
+  /* most of a dome's area lies low, near its rim: the mean sits closer to
+   * the minimum, and the maximum is the top point (a bowl: the reverse) */
+  const int bowl = (mz - zmin) > (zmax - mz);
   gsl_vector *x = gsl_vector_alloc(4);
-  if (normal_solve(4, A, b, s) || !(s[3] + s[0] * s[0] + s[1] * s[1] + s[2] * s[2] > 0)) {
-    /* flat data: start from a large sphere below */
-    s[0] = s[1] = 0, s[2] = -1e6, s[3] = 1e12;
-  }
-  gsl_vector_set(x, 0, s[0] + mx), gsl_vector_set(x, 1, s[1] + my), gsl_vector_set(x, 2, s[2] + mz);
-  gsl_vector_set(x, 3, sqrt(s[3] + s[0] * s[0] + s[1] * s[1] + s[2] * s[2]));
+  gsl_vector_set(x, 0, bowl ? xm : xM), gsl_vector_set(x, 1, bowl ? ym : yM);
+  gsl_vector_set(x, 2, bowl ? zmin : zmax), gsl_vector_set(x, 3, bowl ? kk[1] : kk[0]);
   gsl_multifit_nlinear_fdf fdf;
   memset(&fdf, 0, sizeof fdf);
   fdf.f = sphere_f, fdf.n = p.n, fdf.p = 4, fdf.params = &p;
@@ -236,8 +249,10 @@ dm_status dm_fit_sphere_surface(const dm_grid *g, size_t max_pts, dm_spherefit *
   const int gst = dm_nlls_solve(&fdf, x, 200, &res);
   gsl_vector_free(x);
   if (gst == GSL_SUCCESS) {
-    for (int i = 0; i < 3; i++) out->centre[i] = gsl_vector_get(res.x, (size_t)i);
-    out->radius = fabs(gsl_vector_get(res.x, 3));
+    const double k = gsl_vector_get(res.x, 3);
+    out->centre[0] = gsl_vector_get(res.x, 0), out->centre[1] = gsl_vector_get(res.x, 1);
+    out->centre[2] = k != 0 ? gsl_vector_get(res.x, 2) - 1 / k : -INFINITY;
+    out->radius = k != 0 ? 1 / fabs(k) : INFINITY;
     out->rms = sqrt(res.chi2 / p.n);
     out->iterations = res.iterations;
   } else
