@@ -1,0 +1,30 @@
+/* Finite-element residual and Jacobian of the fully coupled electro-elastic
+ * problem on DMPlex + PetscFE, from the shared pointwise models.
+ *
+ * Unknowns: field 0 displacement u (dim components), field 1 potential phi.
+ * Weak form (total Lagrangian, electric enthalpy Omega):
+ *   int P : Grad v dV = 0,   int -D . Grad psi dV = 0,
+ * a symmetric saddle point. In the axisymmetric (r, z) setting dV = 2 pi R dR dZ
+ * (the 2 pi is dropped) and the hoop stretch 1 + u_r / R adds P_tt v_r / R.
+ * Quantities are nondimensional (length t0, stress mu, potential
+ * t0 sqrt(mu/eps)); the caller scales parameters and results. */
+#ifndef DEMORPH_FEM_H
+#define DEMORPH_FEM_H
+
+#include "demorph/model.h"
+
+#include <petscdm.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Create the fields (Lagrange of degree order for u and phi on quads) and
+ * the axisymmetric kernels with one material on dm (dim 2, coordinates
+ * (R, Z), R >= 0). */
+PetscErrorCode DMFEAxisymSetUp(DM dm, PetscInt order, const dm_model *m, const dm_params *p);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,226 @@
+/* Axisymmetric pointwise kernels for PetscDS. F in (r, z, theta):
+ * F = [[1 + u_r,R, u_r,Z], [u_z,R, 1 + u_z,Z]], F_tt = 1 + u_r/R, G = Grad phi.
+ * Residual (per unit 2 pi):  f0_u = (P_tt, 0),  f1_u = R P,  f1_phi = -R D.
+ * Jacobian blocks follow from the model's A = dP/dF, B = dP/dG, C = dD/dG. */
+#include "demorph/fem.h"
+
+#include <petscdmplex.h>
+#include <petscds.h>
+#include <petscfe.h>
+
+enum { C_MODEL, C_MU, C_KAPPA, C_JLIM, C_C2, C_EPS, C_N };
+
+/* component order of dm_evalax: rr, rz, zr, zz, tt; in-plane (i, j) -> 2 i + j */
+static void state(const PetscScalar u[], const PetscScalar u_x[], const PetscInt uOff[],
+                  const PetscInt uOff_x[], const PetscReal x[], double F[5], double G[2])
+{
+  const PetscScalar *du = &u_x[uOff_x[0]], *dp = &u_x[uOff_x[1]];
+  F[0] = 1.0 + du[0], F[1] = du[1], F[2] = du[2], F[3] = 1.0 + du[3];
+  F[4] = 1.0 + u[uOff[0]] / x[0];
+  G[0] = dp[0], G[1] = dp[1];
+}
+
+static void eval(PetscInt numConstants, const PetscScalar c[], const double F[5], const double G[2],
+                 unsigned flags, dm_evalax *e)
+{
+  const dm_params p = {c[C_MU], c[C_KAPPA], c[C_JLIM], c[C_C2], c[C_EPS]};
+  const dm_model *m = dm_model_at((size_t)c[C_MODEL]);
+  (void)numConstants;
+  if (dm_model_eval_axisym(m, &p, F, G, flags, e)) {
+    /* outside the model's domain (inverted element, Gent lock): a NaN makes
+     * SNES report a domain error, and the continuation cuts the step back */
+    e->W = NAN;
+    for (int i = 0; i < 5; i++) e->P[i] = NAN;
+    for (int i = 0; i < 2; i++) e->D[i] = NAN;
+    for (int i = 0; i < 25; i++) e->A[i] = NAN;
+    for (int i = 0; i < 10; i++) e->B[i] = NAN;
+    for (int i = 0; i < 4; i++) e->C[i] = NAN;
+  }
+}
+
+#define KERNEL_ARGS                                                                              \
+  PetscInt dim, PetscInt Nf, PetscInt NfAux, const PetscInt uOff[], const PetscInt uOff_x[],     \
+      const PetscScalar u[], const PetscScalar u_t[], const PetscScalar u_x[],                   \
+      const PetscInt aOff[], const PetscInt aOff_x[], const PetscScalar a[],                     \
+      const PetscScalar a_t[], const PetscScalar a_x[], PetscReal t
+#define JAC_ARGS KERNEL_ARGS, PetscReal u_tShift
+
+static void f0_u(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                 PetscScalar f0[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_STRESS, &e);
+  f0[0] = e.P[4];
+  f0[1] = 0.0;
+}
+
+static void f1_u(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                 PetscScalar f1[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_STRESS, &e);
+  for (int i = 0; i < 4; i++) f1[i] = x[0] * e.P[i];
+}
+
+static void f1_phi(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                   PetscScalar f1[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_STRESS, &e);
+  f1[0] = -x[0] * e.D[0];
+  f1[1] = -x[0] * e.D[1];
+}
+
+/* A index helper: in-plane component (i, J) -> 2 i + J, hoop -> 4 */
+#define AX(a, b) e.A[5 * (a) + (b)]
+
+static void g0_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                  PetscScalar g0[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  g0[0] = AX(4, 4) / x[0];
+  g0[1] = g0[2] = g0[3] = 0.0;
+}
+
+static void g1_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                  PetscScalar g1[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  /* d f0_r / d(du_g/dX_d) = dP_tt/dF_gd; f0_z = 0 */
+  for (int gc = 0; gc < 2; gc++)
+    for (int d = 0; d < 2; d++) {
+      g1[(0 * 2 + gc) * 2 + d] = AX(4, 2 * gc + d);
+      g1[(1 * 2 + gc) * 2 + d] = 0.0;
+    }
+}
+
+static void g2_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                  PetscScalar g2[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  /* d (R P_fd) / d u_g: only u_r through F_tt = 1 + u_r/R */
+  for (int fc = 0; fc < 2; fc++)
+    for (int d = 0; d < 2; d++) {
+      g2[(fc * 2 + 0) * 2 + d] = AX(2 * fc + d, 4);
+      g2[(fc * 2 + 1) * 2 + d] = 0.0;
+    }
+}
+
+static void g3_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                  PetscScalar g3[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  for (int fc = 0; fc < 2; fc++)
+    for (int gc = 0; gc < 2; gc++)
+      for (int df = 0; df < 2; df++)
+        for (int dg = 0; dg < 2; dg++)
+          g3[((fc * 2 + gc) * 2 + df) * 2 + dg] = x[0] * AX(2 * fc + df, 2 * gc + dg);
+}
+
+static void g1_up(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                  PetscScalar g1[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  for (int d = 0; d < 2; d++) g1[0 * 2 + d] = e.B[2 * 4 + d], g1[1 * 2 + d] = 0.0;
+}
+
+static void g3_up(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                  PetscScalar g3[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  for (int fc = 0; fc < 2; fc++)
+    for (int df = 0; df < 2; df++)
+      for (int dg = 0; dg < 2; dg++) g3[(fc * 2 + df) * 2 + dg] = x[0] * e.B[2 * (2 * fc + df) + dg];
+}
+
+static void g2_pu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                  PetscScalar g2[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  /* d(-R D_d)/d u_r = -dD_d/dF_tt = B_tt,d */
+  for (int d = 0; d < 2; d++) g2[0 * 2 + d] = e.B[2 * 4 + d], g2[1 * 2 + d] = 0.0;
+}
+
+static void g3_pu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                  PetscScalar g3[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  /* d(-R D_df)/d(du_g/dX_dg) = R B_(g dg), df */
+  for (int gc = 0; gc < 2; gc++)
+    for (int df = 0; df < 2; df++)
+      for (int dg = 0; dg < 2; dg++) g3[(gc * 2 + df) * 2 + dg] = x[0] * e.B[2 * (2 * gc + dg) + df];
+}
+
+static void g3_pp(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                  PetscScalar g3[])
+{
+  double F[5], G[2];
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, F, G);
+  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  for (int i = 0; i < 4; i++) g3[i] = -x[0] * e.C[i];
+}
+
+PetscErrorCode DMFEAxisymSetUp(DM dm, PetscInt order, const dm_model *m, const dm_params *p)
+{
+  PetscFE fe[2];
+  PetscDS ds;
+  MPI_Comm comm;
+  PetscInt idx = -1;
+
+  PetscFunctionBeginUser;
+  for (size_t i = 0; i < dm_model_count(); i++)
+    if (dm_model_at(i) == m) idx = (PetscInt)i;
+  PetscCheck(idx >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "model not in the registry");
+  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
+  PetscCall(PetscFECreateLagrange(comm, 2, 2, PETSC_FALSE, order, PETSC_DETERMINE, &fe[0]));
+  PetscCall(PetscObjectSetName((PetscObject)fe[0], "displacement"));
+  PetscCall(PetscFECreateLagrange(comm, 2, 1, PETSC_FALSE, order, PETSC_DETERMINE, &fe[1]));
+  PetscCall(PetscFECopyQuadrature(fe[0], fe[1]));
+  PetscCall(PetscObjectSetName((PetscObject)fe[1], "potential"));
+  PetscCall(DMSetField(dm, 0, NULL, (PetscObject)fe[0]));
+  PetscCall(DMSetField(dm, 1, NULL, (PetscObject)fe[1]));
+  PetscCall(DMCreateDS(dm));
+  PetscCall(DMGetDS(dm, &ds));
+  PetscCall(PetscDSSetResidual(ds, 0, f0_u, f1_u));
+  PetscCall(PetscDSSetResidual(ds, 1, NULL, f1_phi));
+  PetscCall(PetscDSSetJacobian(ds, 0, 0, g0_uu, g1_uu, g2_uu, g3_uu));
+  PetscCall(PetscDSSetJacobian(ds, 0, 1, NULL, g1_up, NULL, g3_up));
+  PetscCall(PetscDSSetJacobian(ds, 1, 0, NULL, NULL, g2_pu, g3_pu));
+  PetscCall(PetscDSSetJacobian(ds, 1, 1, NULL, NULL, NULL, g3_pp));
+  const PetscScalar c[C_N] = {(PetscScalar)idx, p->mu, p->kappa, p->jlim, p->c2, p->eps};
+  PetscCall(PetscDSSetConstants(ds, C_N, (PetscScalar *)c));
+  PetscCall(PetscFEDestroy(&fe[0]));
+  PetscCall(PetscFEDestroy(&fe[1]));
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,165 @@
+/* Axisymmetric coupled FE (PETSc, Q2): a free disk with electrodes on both
+ * faces expands equibiaxially and homogeneously; the FE field must equal the
+ * homogeneous solution of the same kernels, and the assembled Jacobian must
+ * match central differences of the residual. */
+#include "demorph/fem.h"
+
+#include <petscdmplex.h>
+#include <petscsnes.h>
+
+static double lam, lam3, Phi; /* homogeneous state: F = diag(lam, lam3, lam) */
+
+static PetscErrorCode zero(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
+                           PetscScalar *u, void *ctx)
+{
+  for (PetscInt c = 0; c < Nc; c++) u[c] = 0.0;
+  return 0;
+}
+static PetscErrorCode top_phi(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
+                              PetscScalar *u, void *ctx)
+{
+  u[0] = *(PetscReal *)ctx;
+  return 0;
+}
+static PetscErrorCode exact_u(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
+                              PetscScalar *u, void *ctx)
+{
+  u[0] = (lam - 1) * x[0], u[1] = (lam3 - 1) * x[1];
+  return 0;
+}
+static PetscErrorCode exact_p(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
+                              PetscScalar *u, void *ctx)
+{
+  u[0] = Phi * x[1];
+  return 0;
+}
+
+/* Homogeneous equibiaxial film from the kernels: P_rr = P_zz = 0. */
+static void homogeneous(const dm_model *m, const dm_params *p, double phi)
+{
+  double l = 1, l3 = 1;
+  for (int it = 0; it < 100; it++) {
+    const double F[9] = {l, 0, 0, 0, l3, 0, 0, 0, l}, G[3] = {0, phi, 0};
+    dm_eval3 e;
+    dm_model_eval3(m, p, F, G, DM_EVAL_STRESS | DM_EVAL_TANGENT, &e);
+    /* unknowns (l, l3); l enters F_rr and F_tt */
+    const double r0 = e.P[0], r1 = e.P[4];
+    const double J00 = e.A[0] + e.A[8], J01 = e.A[4], J10 = e.A[9 * 4 + 0] + e.A[9 * 4 + 8],
+                 J11 = e.A[9 * 4 + 4], det = J00 * J11 - J01 * J10;
+    l -= (J11 * r0 - J01 * r1) / det;
+    l3 -= (-J10 * r0 + J00 * r1) / det;
+    if (fabs(r0) + fabs(r1) < 1e-14) break;
+  }
+  lam = l, lam3 = l3;
+}
+
+int main(int argc, char **argv)
+{
+  DM dm;
+  SNES snes;
+  Vec u, r, v, up, um, rp, rm, Jv;
+  Mat J;
+  KSP ksp;
+  PC pc;
+  DMLabel label;
+  PetscInt faces[2] = {4, 2}, bottom = 1, top = 3, left = 4, cr = 0, cz = 1, cp = 0;
+  PetscReal lo[2] = {0, 0}, hi[2] = {4, 1}, vtop = 0, err[2];
+  int fails = 0;
+  const dm_params p = {1.0, 1e2, 0, 0, 1.0};
+  const dm_model *m = dm_model_find("neohookean");
+
+  PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  PetscCall(DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
+  PetscCall(DMFEAxisymSetUp(dm, 2, m, &p));
+  PetscCall(DMGetLabel(dm, "Face Sets", &label));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "axis", label, 1, &left, 0, 1, &cr, (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "bottom_uz", label, 1, &bottom, 0, 1, &cz, (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", label, 1, &bottom, 1, 1, &cp, (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv", label, 1, &top, 1, 1, &cp, (void (*)(void))top_phi, NULL, &vtop, NULL));
+  PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
+  PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
+  PetscCall(SNESSetDM(snes, dm));
+  PetscCall(SNESGetKSP(snes, &ksp));
+  PetscCall(KSPSetType(ksp, KSPPREONLY));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCSetType(pc, PCLU));
+  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+  PetscCall(SNESSetTolerances(snes, 1e-12, 1e-10, 0, 50, 1000));
+  PetscCall(SNESSetFromOptions(snes));
+  PetscCall(DMCreateGlobalVector(dm, &u));
+  PetscCall(VecSet(u, 0));
+  /* continuation to Phi = 0.5 (equibiaxial pull-in at 0.687) */
+  for (int k = 1; k <= 5; k++) {
+    SNESConvergedReason reason;
+    vtop = 0.1 * k;
+    PetscCall(SNESSolve(snes, NULL, u));
+    PetscCall(SNESGetConvergedReason(snes, &reason));
+    if (reason <= 0) {
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "step %d: SNES diverged (%d)\n", k, (int)reason));
+      fails++;
+    }
+  }
+  Phi = vtop;
+  homogeneous(m, &p, Phi);
+  PetscErrorCode (*fu[2])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *, void *) = {exact_u, exact_p};
+  PetscCall(DMComputeL2FieldDiff(dm, 0.0, fu, NULL, u, err));
+  /* incompressible reference Phi^2 = l^-2 - l^-8 differs by O(mu/kappa) */
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                        "Phi = %g: homogeneous stretch %.8f (thickness %.8f); incompressible "
+                        "Phi^2 - (l^-2 - l^-8) = %.2e; FE L2 error u %.2e phi %.2e\n",
+                        Phi, lam, lam3, Phi * Phi - (pow(lam, -2) - pow(lam, -8)), err[0], err[1]));
+  if (!(err[0] < 1e-8 && err[1] < 1e-8)) fails++;
+  if (!(lam > 1.05 && lam < 1.2)) fails++;
+
+  /* Jacobian against central differences at a perturbed state */
+  PetscCall(VecDuplicate(u, &r));
+  PetscCall(VecDuplicate(u, &v));
+  PetscCall(VecDuplicate(u, &up));
+  PetscCall(VecDuplicate(u, &um));
+  PetscCall(VecDuplicate(u, &rp));
+  PetscCall(VecDuplicate(u, &rm));
+  PetscCall(VecDuplicate(u, &Jv));
+  PetscRandom rnd;
+  PetscCall(PetscRandomCreate(PETSC_COMM_WORLD, &rnd));
+  PetscCall(PetscRandomSetInterval(rnd, -1, 1));
+  PetscCall(VecSetRandom(v, rnd));
+  PetscCall(VecAXPY(u, 0.02, v)); /* a non-homogeneous state */
+  PetscCall(VecSetRandom(v, rnd));
+  PetscCall(DMCreateMatrix(dm, &J));
+  PetscCall(SNESComputeJacobian(snes, u, J, J));
+  PetscCall(MatMult(J, v, Jv));
+  const PetscReal h = 1e-6;
+  PetscCall(VecWAXPY(up, h, v, u));
+  PetscCall(VecWAXPY(um, -h, v, u));
+  PetscCall(SNESComputeFunction(snes, up, rp));
+  PetscCall(SNESComputeFunction(snes, um, rm));
+  PetscCall(VecAXPY(rp, -1, rm));
+  PetscCall(VecScale(rp, 1 / (2 * h)));
+  PetscReal nJv, nd;
+  PetscCall(VecNorm(Jv, NORM_2, &nJv));
+  PetscCall(VecAXPY(rp, -1, Jv));
+  PetscCall(VecNorm(rp, NORM_2, &nd));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "Jacobian: |J v - FD| / |J v| = %.2e\n", nd / nJv));
+  if (!(nd / nJv < 1e-6)) fails++;
+  /* symmetry of the saddle-point tangent */
+  PetscBool sym;
+  PetscCall(MatIsSymmetric(J, 1e-8, &sym));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "Jacobian symmetric: %s\n", sym ? "yes" : "no"));
+  if (!sym) fails++;
+
+  PetscCall(PetscRandomDestroy(&rnd));
+  PetscCall(MatDestroy(&J));
+  PetscCall(VecDestroy(&u));
+  PetscCall(VecDestroy(&r));
+  PetscCall(VecDestroy(&v));
+  PetscCall(VecDestroy(&up));
+  PetscCall(VecDestroy(&um));
+  PetscCall(VecDestroy(&rp));
+  PetscCall(VecDestroy(&rm));
+  PetscCall(VecDestroy(&Jv));
+  PetscCall(SNESDestroy(&snes));
+  PetscCall(DMDestroy(&dm));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d failed\n", fails));
+  PetscCall(PetscFinalize());
+  return fails ? 1 : 0;
+}
