@@ -39,7 +39,8 @@ add_library(demorph SHARED
   src/util/options.c src/util/csv.c
   src/fit/nlls.c src/fit/material.c src/fit/permittivity.c
   src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c
-  src/fem/axisym.c
+  src/fem/kernels2d.c
+  src/solve/continuation.c
   src/geometry/actuator.c
   src/analytic/cone.c
   src/post/output.c src/post/plot.c)

@@ -69,13 +69,18 @@ int main(int argc, char **argv)
   const dm_model *m = dm_model_find("neohookean");
 
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
-  PetscCall(DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
-  PetscCall(DMFEAxisymSetUp(dm, 2, m, &p));
+  PetscCall(
+      DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
+  PetscCall(DMFESetUp2D(dm, DM_FE_AXISYMMETRIC, 2, m, &p));
   PetscCall(DMGetLabel(dm, "Face Sets", &label));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "axis", label, 1, &left, 0, 1, &cr, (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "bottom_uz", label, 1, &bottom, 0, 1, &cz, (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", label, 1, &bottom, 1, 1, &cp, (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv", label, 1, &top, 1, 1, &cp, (void (*)(void))top_phi, NULL, &vtop, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "axis", label, 1, &left, 0, 1, &cr,
+                          (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "bottom_uz", label, 1, &bottom, 0, 1, &cz,
+                          (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", label, 1, &bottom, 1, 1, &cp,
+                          (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv", label, 1, &top, 1, 1, &cp,
+                          (void (*)(void))top_phi, NULL, &vtop, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
   PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
   PetscCall(SNESSetDM(snes, dm));
@@ -101,7 +106,8 @@ int main(int argc, char **argv)
   }
   Phi = vtop;
   homogeneous(m, &p, Phi);
-  PetscErrorCode (*fu[2])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *, void *) = {exact_u, exact_p};
+  PetscErrorCode (*fu[2])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *,
+                          void *) = {exact_u, exact_p};
   PetscCall(DMComputeL2FieldDiff(dm, 0.0, fu, NULL, u, err));
   /* incompressible reference Phi^2 = l^-2 - l^-8 differs by O(mu/kappa) */
   PetscCall(PetscPrintf(PETSC_COMM_WORLD,

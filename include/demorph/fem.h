@@ -19,10 +19,14 @@
 extern "C" {
 #endif
 
+typedef enum { DM_FE_AXISYMMETRIC, DM_FE_PLANE_STRAIN } dm_fe_kind;
+
 /* Create the fields (Lagrange of degree order for u and phi on quads) and
- * the axisymmetric kernels with one material on dm (dim 2, coordinates
- * (R, Z), R >= 0). */
-PetscErrorCode DMFEAxisymSetUp(DM dm, PetscInt order, const dm_model *m, const dm_params *p);
+ * the kernels with one material on dm (dim 2). Axisymmetric: coordinates
+ * (R, Z), R > 0 at every quadrature point; plane strain: (X, Z), the
+ * out-of-plane stretch fixed to 1 (the pure-shear film, locking tests). */
+PetscErrorCode DMFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_model *m,
+                           const dm_params *p);
 
 #ifdef __cplusplus
 }

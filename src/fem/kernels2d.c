@@ -8,16 +8,21 @@
 #include <petscds.h>
 #include <petscfe.h>
 
-enum { C_MODEL, C_MU, C_KAPPA, C_JLIM, C_C2, C_EPS, C_N };
+enum { C_MODEL, C_MU, C_KAPPA, C_JLIM, C_C2, C_EPS, C_AXI, C_N };
 
 /* component order of dm_evalax: rr, rz, zr, zz, tt; in-plane (i, j) -> 2 i + j */
+/* Axisymmetric (c[C_AXI] = 1): weight R, hoop stretch 1 + u_r/R. Plane
+ * strain (0): weight 1, out-of-plane stretch 1. */
 static void state(const PetscScalar u[], const PetscScalar u_x[], const PetscInt uOff[],
-                  const PetscInt uOff_x[], const PetscReal x[], double F[5], double G[2])
+                  const PetscInt uOff_x[], const PetscReal x[], const PetscScalar c[], double F[5],
+                  double G[2], double *w)
 {
   const PetscScalar *du = &u_x[uOff_x[0]], *dp = &u_x[uOff_x[1]];
+  const int axi = c[C_AXI] != 0.0;
   F[0] = 1.0 + du[0], F[1] = du[1], F[2] = du[2], F[3] = 1.0 + du[3];
-  F[4] = 1.0 + u[uOff[0]] / x[0];
+  F[4] = axi ? 1.0 + u[uOff[0]] / x[0] : 1.0;
   G[0] = dp[0], G[1] = dp[1];
+  *w = axi ? x[0] : 1.0;
 }
 
 static void eval(PetscInt numConstants, const PetscScalar c[], const double F[5], const double G[2],
@@ -38,43 +43,43 @@ static void eval(PetscInt numConstants, const PetscScalar c[], const double F[5]
   }
 }
 
-#define KERNEL_ARGS                                                                              \
-  PetscInt dim, PetscInt Nf, PetscInt NfAux, const PetscInt uOff[], const PetscInt uOff_x[],     \
-      const PetscScalar u[], const PetscScalar u_t[], const PetscScalar u_x[],                   \
-      const PetscInt aOff[], const PetscInt aOff_x[], const PetscScalar a[],                     \
+#define KERNEL_ARGS                                                                                \
+  PetscInt dim, PetscInt Nf, PetscInt NfAux, const PetscInt uOff[], const PetscInt uOff_x[],       \
+      const PetscScalar u[], const PetscScalar u_t[], const PetscScalar u_x[],                     \
+      const PetscInt aOff[], const PetscInt aOff_x[], const PetscScalar a[],                       \
       const PetscScalar a_t[], const PetscScalar a_x[], PetscReal t
 #define JAC_ARGS KERNEL_ARGS, PetscReal u_tShift
 
 static void f0_u(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                  PetscScalar f0[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_STRESS, &e);
-  f0[0] = e.P[4];
+  f0[0] = c[C_AXI] != 0.0 ? e.P[4] : 0.0;
   f0[1] = 0.0;
 }
 
 static void f1_u(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                  PetscScalar f1[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_STRESS, &e);
-  for (int i = 0; i < 4; i++) f1[i] = x[0] * e.P[i];
+  for (int i = 0; i < 4; i++) f1[i] = w * e.P[i];
 }
 
 static void f1_phi(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                    PetscScalar f1[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_STRESS, &e);
-  f1[0] = -x[0] * e.D[0];
-  f1[1] = -x[0] * e.D[1];
+  f1[0] = -w * e.D[0];
+  f1[1] = -w * e.D[1];
 }
 
 /* A index helper: in-plane component (i, J) -> 2 i + J, hoop -> 4 */
@@ -83,25 +88,26 @@ static void f1_phi(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscSca
 static void g0_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g0[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
-  g0[0] = AX(4, 4) / x[0];
+  g0[0] = c[C_AXI] != 0.0 ? AX(4, 4) / x[0] : 0.0;
   g0[1] = g0[2] = g0[3] = 0.0;
 }
 
 static void g1_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g1[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
   /* d f0_r / d(du_g/dX_d) = dP_tt/dF_gd; f0_z = 0 */
+  const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
   for (int gc = 0; gc < 2; gc++)
     for (int d = 0; d < 2; d++) {
-      g1[(0 * 2 + gc) * 2 + d] = AX(4, 2 * gc + d);
+      g1[(0 * 2 + gc) * 2 + d] = axi * AX(4, 2 * gc + d);
       g1[(1 * 2 + gc) * 2 + d] = 0.0;
     }
 }
@@ -109,14 +115,15 @@ static void g1_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
 static void g2_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g2[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
   /* d (R P_fd) / d u_g: only u_r through F_tt = 1 + u_r/R */
+  const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
   for (int fc = 0; fc < 2; fc++)
     for (int d = 0; d < 2; d++) {
-      g2[(fc * 2 + 0) * 2 + d] = AX(2 * fc + d, 4);
+      g2[(fc * 2 + 0) * 2 + d] = axi * AX(2 * fc + d, 4);
       g2[(fc * 2 + 1) * 2 + d] = 0.0;
     }
 }
@@ -124,74 +131,77 @@ static void g2_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
 static void g3_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g3[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
   for (int fc = 0; fc < 2; fc++)
     for (int gc = 0; gc < 2; gc++)
       for (int df = 0; df < 2; df++)
         for (int dg = 0; dg < 2; dg++)
-          g3[((fc * 2 + gc) * 2 + df) * 2 + dg] = x[0] * AX(2 * fc + df, 2 * gc + dg);
+          g3[((fc * 2 + gc) * 2 + df) * 2 + dg] = w * AX(2 * fc + df, 2 * gc + dg);
 }
 
 static void g1_up(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g1[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
-  for (int d = 0; d < 2; d++) g1[0 * 2 + d] = e.B[2 * 4 + d], g1[1 * 2 + d] = 0.0;
+  const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
+  for (int d = 0; d < 2; d++) g1[0 * 2 + d] = axi * e.B[2 * 4 + d], g1[1 * 2 + d] = 0.0;
 }
 
 static void g3_up(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g3[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
   for (int fc = 0; fc < 2; fc++)
     for (int df = 0; df < 2; df++)
-      for (int dg = 0; dg < 2; dg++) g3[(fc * 2 + df) * 2 + dg] = x[0] * e.B[2 * (2 * fc + df) + dg];
+      for (int dg = 0; dg < 2; dg++) g3[(fc * 2 + df) * 2 + dg] = w * e.B[2 * (2 * fc + df) + dg];
 }
 
 static void g2_pu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g2[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
   /* d(-R D_d)/d u_r = -dD_d/dF_tt = B_tt,d */
-  for (int d = 0; d < 2; d++) g2[0 * 2 + d] = e.B[2 * 4 + d], g2[1 * 2 + d] = 0.0;
+  const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
+  for (int d = 0; d < 2; d++) g2[0 * 2 + d] = axi * e.B[2 * 4 + d], g2[1 * 2 + d] = 0.0;
 }
 
 static void g3_pu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g3[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
   /* d(-R D_df)/d(du_g/dX_dg) = R B_(g dg), df */
   for (int gc = 0; gc < 2; gc++)
     for (int df = 0; df < 2; df++)
-      for (int dg = 0; dg < 2; dg++) g3[(gc * 2 + df) * 2 + dg] = x[0] * e.B[2 * (2 * gc + dg) + df];
+      for (int dg = 0; dg < 2; dg++) g3[(gc * 2 + df) * 2 + dg] = w * e.B[2 * (2 * gc + dg) + df];
 }
 
 static void g3_pp(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g3[])
 {
-  double F[5], G[2];
+  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, F, G);
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
   eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
-  for (int i = 0; i < 4; i++) g3[i] = -x[0] * e.C[i];
+  for (int i = 0; i < 4; i++) g3[i] = -w * e.C[i];
 }
 
-PetscErrorCode DMFEAxisymSetUp(DM dm, PetscInt order, const dm_model *m, const dm_params *p)
+PetscErrorCode DMFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_model *m,
+                           const dm_params *p)
 {
   PetscFE fe[2];
   PetscDS ds;
@@ -218,7 +228,13 @@ PetscErrorCode DMFEAxisymSetUp(DM dm, PetscInt order, const dm_model *m, const d
   PetscCall(PetscDSSetJacobian(ds, 0, 1, NULL, g1_up, NULL, g3_up));
   PetscCall(PetscDSSetJacobian(ds, 1, 0, NULL, NULL, g2_pu, g3_pu));
   PetscCall(PetscDSSetJacobian(ds, 1, 1, NULL, NULL, NULL, g3_pp));
-  const PetscScalar c[C_N] = {(PetscScalar)idx, p->mu, p->kappa, p->jlim, p->c2, p->eps};
+  const PetscScalar c[C_N] = {(PetscScalar)idx,
+                              p->mu,
+                              p->kappa,
+                              p->jlim,
+                              p->c2,
+                              p->eps,
+                              kind == DM_FE_AXISYMMETRIC ? 1.0 : 0.0};
   PetscCall(PetscDSSetConstants(ds, C_N, (PetscScalar *)c));
   PetscCall(PetscFEDestroy(&fe[0]));
   PetscCall(PetscFEDestroy(&fe[1]));

@@ -1,0 +1,54 @@
+#include "demorph/solve.h"
+
+void dm_continuation_defaults(dm_continuation *c, PetscReal step)
+{
+  c->step = step;
+  c->min_step = step / 1024;
+  c->easy_its = 4;
+  c->growth = 1.5;
+  c->cut = 0.5;
+}
+
+PetscErrorCode DMContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
+                                 PetscReal to, PetscInt nstops, const PetscReal *stops,
+                                 dm_setload_fn setload, dm_accept_fn accept, void *ctx,
+                                 PetscReal *reached, PetscBool *ok)
+{
+  Vec ubak;
+  PetscReal load = from, h = c->step;
+  PetscInt next = 0;
+
+  PetscFunctionBeginUser;
+  PetscCall(VecDuplicate(u, &ubak));
+  *ok = PETSC_TRUE;
+  while (next < nstops && stops[next] <= from) next++;
+  while (load < to - 1e-12 * PetscMax(1.0, PetscAbsReal(to))) {
+    PetscReal trial = PetscMin(load + h, to);
+    /* land exactly on requested loads */
+    if (next < nstops && trial > stops[next]) trial = stops[next];
+    PetscCall(VecCopy(u, ubak));
+    PetscCall(setload(ctx, trial));
+    SNESConvergedReason reason;
+    PetscInt its;
+    PetscCall(SNESSolve(snes, NULL, u));
+    PetscCall(SNESGetConvergedReason(snes, &reason));
+    PetscCall(SNESGetIterationNumber(snes, &its));
+    if (reason > 0) {
+      load = trial;
+      if (next < nstops && load >= stops[next]) next++;
+      if (accept) PetscCall(accept(ctx, load, its, u));
+      if (its <= c->easy_its) h = PetscMin(h * c->growth, c->step);
+    } else {
+      PetscCall(VecCopy(ubak, u));
+      h *= c->cut;
+      if (h < c->min_step) {
+        *ok = PETSC_FALSE;
+        break;
+      }
+    }
+  }
+  PetscCall(setload(ctx, load));
+  *reached = load;
+  PetscCall(VecDestroy(&ubak));
+  PetscFunctionReturn(0);
+}
