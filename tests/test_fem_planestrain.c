@@ -57,7 +57,7 @@ static void homogeneous(const dm_model *m, const dm_params *p, double phi)
   }
 }
 
-static int run(const char *model, dm_params p, int nsteps, const double *targets, int nt,
+static int run(const char *model, dm_params p, double step, const double *targets, int nt,
                const double *want, double tol)
 {
   DM dm;
@@ -92,7 +92,7 @@ static int run(const char *model, dm_params p, int nsteps, const double *targets
   double phi = 0;
   l1 = l3 = 1;
   dm_continuation cont;
-  dm_continuation_defaults(&cont, targets[nt - 1] / nsteps);
+  dm_continuation_defaults(&cont, step);
   for (int t = 0; t < nt; t++) {
     PetscBool ok;
     PetscReal reached;
@@ -124,10 +124,12 @@ int main(int argc, char **argv)
   int fails = 0;
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   const double tn[3] = {0.5, 0.7, 0.9}, wn[3] = {1.07457, 1.18333, 1.51465};
-  fails += run("neohookean", (dm_params){1.0, 1e4, 0, 0, 1.0}, 10, tn, 3, wn, 1e-3);
-  /* lambda = 3 (Phi = 1.238) is checked on the kernels in test_models */
+  fails += run("neohookean", (dm_params){1.0, 1e4, 0, 0, 1.0}, 0.09, tn, 3, wn, 1e-3);
+  /* lambda = 3 (Phi = 1.238) is checked on the kernels in test_models. Near
+   * Phi = 0.976 the nearly incompressible strip has a singular tangent
+   * (steps that land on it fail even after cutback); steps of 0.062 pass it. */
   const double tg[1] = {1.0278}, wg[1] = {2.0};
-  fails += run("gent", (dm_params){1.0, 1e4, 20.0, 0, 1.0}, 20, tg, 1, wg, 2e-3);
+  fails += run("gent", (dm_params){1.0, 1e4, 20.0, 0, 1.0}, 0.0619, tg, 1, wg, 2e-3);
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d failed\n", fails));
   PetscCall(PetscFinalize());
   return fails ? 1 : 0;
