@@ -10,7 +10,7 @@
 #define DEMORPH_VERSION "unknown"
 #endif
 
-static const dm_command *const commands[] = {&dm_cmd_cone, &dm_cmd_fit_material,
+static const dm_command *const commands[] = {&dm_cmd_cone, &dm_cmd_simulate, &dm_cmd_fit_material,
                                              &dm_cmd_fit_permittivity, &dm_cmd_curvature};
 #define NCMD (sizeof commands / sizeof commands[0])
 

@@ -22,8 +22,3 @@ voltage:
   max: 3000
   steps: 30
   report: [1000, 2000, 3000]
-forcemap:
-  voltage_max: 2500
-  voltage_steps: 50
-  displacement_max: 10e-3
-  displacement_steps: 100

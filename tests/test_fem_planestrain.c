@@ -1,8 +1,8 @@
 /* Plane-strain coupled FE (Q2): the pure-shear film of PHYSICS.md section 3.
  * A strip with electrodes on both faces, free at one end: lambda =
  * (1 - Phi^2)^(-1/4) (neo-Hookean) within 1e-3 at kappa/mu = 1e4; Gent
- * J_lim = 20 reaches lambda = 2 at Phi = 1.0278 (continuation with cutback). The FE field must equal the
- * homogeneous state of the same kernels. */
+ * J_lim = 20 reaches lambda = 2 at Phi = 1.0278 (continuation with cutback). The FE field must
+ * equal the homogeneous state of the same kernels. */
 #include "demorph/fem.h"
 #include "demorph/solve.h"
 
@@ -49,8 +49,8 @@ static void homogeneous(const dm_model *m, const dm_params *p, double phi)
     const double F[9] = {l1, 0, 0, 0, l3, 0, 0, 0, 1}, G[3] = {0, phi, 0};
     dm_eval3 e;
     dm_model_eval3(m, p, F, G, DM_EVAL_STRESS | DM_EVAL_TANGENT, &e);
-    const double r0 = e.P[0], r1 = e.P[4], J00 = e.A[0], J01 = e.A[4], J10 = e.A[36],
-                 J11 = e.A[40], det = J00 * J11 - J01 * J10;
+    const double r0 = e.P[0], r1 = e.P[4], J00 = e.A[0], J01 = e.A[4], J10 = e.A[36], J11 = e.A[40],
+                 det = J00 * J11 - J01 * J10;
     l1 -= (J11 * r0 - J01 * r1) / det;
     l3 -= (-J10 * r0 + J00 * r1) / det;
     if (fabs(r0) + fabs(r1) < 1e-13) break;
@@ -70,13 +70,18 @@ static int run(const char *model, dm_params p, double step, const double *target
   PetscReal lo[2] = {0, 0}, hi[2] = {4, 1}, vtop = 0, err[2];
   int fails = 0;
   const dm_model *m = dm_model_find(model);
-  PetscCall(DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
+  PetscCall(
+      DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
   PetscCall(DMFESetUp2D(dm, DM_FE_PLANE_STRAIN, 2, m, &p));
   PetscCall(DMGetLabel(dm, "Face Sets", &label));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "sym", label, 1, &left, 0, 1, &c0, (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "bottom_uz", label, 1, &bottom, 0, 1, &c1, (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", label, 1, &bottom, 1, 1, &c0, (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv", label, 1, &top, 1, 1, &c0, (void (*)(void))top_phi, NULL, &vtop, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "sym", label, 1, &left, 0, 1, &c0,
+                          (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "bottom_uz", label, 1, &bottom, 0, 1, &c1,
+                          (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", label, 1, &bottom, 1, 1, &c0,
+                          (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv", label, 1, &top, 1, 1, &c0,
+                          (void (*)(void))top_phi, NULL, &vtop, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
   PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
   PetscCall(SNESSetDM(snes, dm));
@@ -99,13 +104,15 @@ static int run(const char *model, dm_params p, double step, const double *target
     PetscCall(DMContinuationRun(snes, u, &cont, phi, targets[t], 0, NULL, set_phi, NULL, &vtop,
                                 &reached, &ok));
     if (!ok) {
-      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%s: continuation stopped at Phi = %g\n", model, reached));
+      PetscCall(
+          PetscPrintf(PETSC_COMM_WORLD, "%s: continuation stopped at Phi = %g\n", model, reached));
       fails++;
     }
     phi = reached;
     Phi = phi;
     homogeneous(m, &p, Phi);
-    PetscErrorCode (*fu[2])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *, void *) = {exact_u, exact_p};
+    PetscErrorCode (*fu[2])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *,
+                            void *) = {exact_u, exact_p};
     PetscCall(DMComputeL2FieldDiff(dm, 0.0, fu, NULL, u, err));
     PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                           "%s pure shear: Phi = %.4f lambda = %.6f (closed form %.6f, off %.1e); "

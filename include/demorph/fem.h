@@ -28,6 +28,12 @@ typedef enum { DM_FE_AXISYMMETRIC, DM_FE_PLANE_STRAIN } dm_fe_kind;
 PetscErrorCode DMFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_model *m,
                            const dm_params *p);
 
+/* Per-cell materials: cells with value k of `label` get models[k], params[k]
+ * (nondimensional), through an auxiliary P0 field read by the kernels. Call
+ * after DMFESetUp2D (and after distribution). */
+PetscErrorCode DMFESetMaterials(DM dm, const char *label, PetscInt nmat,
+                                const dm_model *const models[], const dm_params params[]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -15,11 +15,11 @@ typedef PetscErrorCode (*dm_setload_fn)(void *ctx, PetscReal load);
 typedef PetscErrorCode (*dm_accept_fn)(void *ctx, PetscReal load, PetscInt its, Vec u);
 
 typedef struct {
-  PetscReal step;      /* first and largest step */
-  PetscReal min_step;  /* give up below this */
-  PetscInt easy_its;   /* a step converged in at most this many iterations grows */
-  PetscReal growth;    /* step growth factor after an easy step */
-  PetscReal cut;       /* step reduction after a failure */
+  PetscReal step;     /* first and largest step */
+  PetscReal min_step; /* give up below this */
+  PetscInt easy_its;  /* a step converged in at most this many iterations grows */
+  PetscReal growth;   /* step growth factor after an easy step */
+  PetscReal cut;      /* step reduction after a failure */
 } dm_continuation;
 
 void dm_continuation_defaults(dm_continuation *c, PetscReal step);

@@ -7,6 +7,7 @@
 #include <petscdmplex.h>
 #include <petscds.h>
 #include <petscfe.h>
+#include <string.h>
 
 enum { C_MODEL, C_MU, C_KAPPA, C_JLIM, C_C2, C_EPS, C_AXI, C_N };
 
@@ -25,12 +26,32 @@ static void state(const PetscScalar u[], const PetscScalar u_x[], const PetscInt
   *w = axi ? x[0] : 1.0;
 }
 
-static void eval(PetscInt numConstants, const PetscScalar c[], const double F[5], const double G[2],
-                 unsigned flags, dm_evalax *e)
+/* Material parameters: the cell's auxiliary P0 field when there is one (same
+ * layout as the first C_AXI constants), else the constants. */
+/* PETSc calls the g0..g3 kernels of a field pair one after another at the
+ * same point: a one-entry cache of the last evaluation saves the repeated
+ * tangent (9 kernels, 4 evaluations). Single-threaded by construction. */
+static struct {
+  int valid;
+  unsigned flags;
+  double F[5], G[2], prm[C_AXI];
+  dm_evalax e;
+} cache;
+
+static void eval(const PetscScalar *c, const double F[5], const double G[2], unsigned flags,
+                 dm_evalax *e)
 {
+  if (cache.valid && (cache.flags & flags) == flags && !memcmp(cache.F, F, sizeof cache.F) &&
+      !memcmp(cache.G, G, sizeof cache.G)) {
+    int same = 1;
+    for (int i = 0; i < C_AXI; i++) same &= cache.prm[i] == c[i];
+    if (same) {
+      *e = cache.e;
+      return;
+    }
+  }
   const dm_params p = {c[C_MU], c[C_KAPPA], c[C_JLIM], c[C_C2], c[C_EPS]};
   const dm_model *m = dm_model_at((size_t)c[C_MODEL]);
-  (void)numConstants;
   if (dm_model_eval_axisym(m, &p, F, G, flags, e)) {
     /* outside the model's domain (inverted element, Gent lock): a NaN makes
      * SNES report a domain error, and the continuation cuts the step back */
@@ -41,6 +62,10 @@ static void eval(PetscInt numConstants, const PetscScalar c[], const double F[5]
     for (int i = 0; i < 10; i++) e->B[i] = NAN;
     for (int i = 0; i < 4; i++) e->C[i] = NAN;
   }
+  cache.valid = 1, cache.flags = flags | (flags & DM_EVAL_TANGENT ? DM_EVAL_STRESS : 0u);
+  memcpy(cache.F, F, sizeof cache.F), memcpy(cache.G, G, sizeof cache.G);
+  for (int i = 0; i < C_AXI; i++) cache.prm[i] = c[i];
+  cache.e = *e;
 }
 
 #define KERNEL_ARGS                                                                                \
@@ -56,7 +81,7 @@ static void f0_u(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScala
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_STRESS, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_STRESS, &e);
   f0[0] = c[C_AXI] != 0.0 ? e.P[4] : 0.0;
   f0[1] = 0.0;
 }
@@ -67,7 +92,7 @@ static void f1_u(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScala
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_STRESS, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_STRESS, &e);
   for (int i = 0; i < 4; i++) f1[i] = w * e.P[i];
 }
 
@@ -77,7 +102,7 @@ static void f1_phi(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscSca
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_STRESS, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_STRESS, &e);
   f1[0] = -w * e.D[0];
   f1[1] = -w * e.D[1];
 }
@@ -91,7 +116,7 @@ static void g0_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
   g0[0] = c[C_AXI] != 0.0 ? AX(4, 4) / x[0] : 0.0;
   g0[1] = g0[2] = g0[3] = 0.0;
 }
@@ -102,7 +127,7 @@ static void g1_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
   /* d f0_r / d(du_g/dX_d) = dP_tt/dF_gd; f0_z = 0 */
   const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
   for (int gc = 0; gc < 2; gc++)
@@ -118,7 +143,7 @@ static void g2_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
   /* d (R P_fd) / d u_g: only u_r through F_tt = 1 + u_r/R */
   const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
   for (int fc = 0; fc < 2; fc++)
@@ -134,7 +159,7 @@ static void g3_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
   for (int fc = 0; fc < 2; fc++)
     for (int gc = 0; gc < 2; gc++)
       for (int df = 0; df < 2; df++)
@@ -148,7 +173,7 @@ static void g1_up(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
   const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
   for (int d = 0; d < 2; d++) g1[0 * 2 + d] = axi * e.B[2 * 4 + d], g1[1 * 2 + d] = 0.0;
 }
@@ -159,7 +184,7 @@ static void g3_up(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
   for (int fc = 0; fc < 2; fc++)
     for (int df = 0; df < 2; df++)
       for (int dg = 0; dg < 2; dg++) g3[(fc * 2 + df) * 2 + dg] = w * e.B[2 * (2 * fc + df) + dg];
@@ -171,7 +196,7 @@ static void g2_pu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
   /* d(-R D_d)/d u_r = -dD_d/dF_tt = B_tt,d */
   const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
   for (int d = 0; d < 2; d++) g2[0 * 2 + d] = axi * e.B[2 * 4 + d], g2[1 * 2 + d] = 0.0;
@@ -183,7 +208,7 @@ static void g3_pu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
   /* d(-R D_df)/d(du_g/dX_dg) = R B_(g dg), df */
   for (int gc = 0; gc < 2; gc++)
     for (int df = 0; df < 2; df++)
@@ -196,7 +221,7 @@ static void g3_pp(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   double F[5], G[2], w;
   dm_evalax e;
   state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(nc, c, F, G, DM_EVAL_TANGENT, &e);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
   for (int i = 0; i < 4; i++) g3[i] = -w * e.C[i];
 }
 
@@ -238,5 +263,59 @@ PetscErrorCode DMFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_mode
   PetscCall(PetscDSSetConstants(ds, C_N, (PetscScalar *)c));
   PetscCall(PetscFEDestroy(&fe[0]));
   PetscCall(PetscFEDestroy(&fe[1]));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DMFESetMaterials(DM dm, const char *label, PetscInt nmat,
+                                const dm_model *const models[], const dm_params params[])
+{
+  DM adm;
+  PetscFE fe;
+  Vec aux;
+  DMLabel lab;
+  PetscSection sec;
+  PetscScalar *A;
+  PetscInt cs, ce;
+  MPI_Comm comm;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
+  PetscCall(DMGetLabel(dm, label, &lab));
+  PetscCheck(lab, comm, PETSC_ERR_ARG_WRONG, "no label %s", label);
+  PetscCall(DMClone(dm, &adm));
+  PetscCall(PetscFECreateLagrange(comm, 2, C_AXI, PETSC_FALSE, 0, PETSC_DETERMINE, &fe));
+  PetscCall(PetscObjectSetName((PetscObject)fe, "material"));
+  {
+    /* the aux field is tabulated at the solution's quadrature points */
+    PetscDS ds;
+    PetscObject feu;
+    PetscCall(DMGetDS(dm, &ds));
+    PetscCall(PetscDSGetDiscretization(ds, 0, &feu));
+    PetscCall(PetscFECopyQuadrature((PetscFE)feu, fe));
+  }
+  PetscCall(DMSetField(adm, 0, NULL, (PetscObject)fe));
+  PetscCall(DMCreateDS(adm));
+  PetscCall(DMCreateLocalVector(adm, &aux));
+  PetscCall(DMGetLocalSection(adm, &sec));
+  PetscCall(DMPlexGetHeightStratum(adm, 0, &cs, &ce));
+  PetscCall(VecGetArray(aux, &A));
+  for (PetscInt c = cs; c < ce; c++) {
+    PetscInt v, off;
+    PetscCall(DMLabelGetValue(lab, c, &v));
+    PetscCheck(v >= 0 && v < nmat, comm, PETSC_ERR_ARG_OUTOFRANGE, "cell %d has material %d",
+               (int)c, (int)v);
+    PetscInt idx = -1;
+    for (size_t i = 0; i < dm_model_count(); i++)
+      if (dm_model_at(i) == models[v]) idx = (PetscInt)i;
+    PetscCall(PetscSectionGetOffset(sec, c, &off));
+    A[off + C_MODEL] = (PetscScalar)idx, A[off + C_MU] = params[v].mu;
+    A[off + C_KAPPA] = params[v].kappa, A[off + C_JLIM] = params[v].jlim;
+    A[off + C_C2] = params[v].c2, A[off + C_EPS] = params[v].eps;
+  }
+  PetscCall(VecRestoreArray(aux, &A));
+  PetscCall(DMSetAuxiliaryVec(dm, NULL, 0, 0, aux));
+  PetscCall(VecDestroy(&aux));
+  PetscCall(PetscFEDestroy(&fe));
+  PetscCall(DMDestroy(&adm));
   PetscFunctionReturn(0);
 }

@@ -35,7 +35,7 @@ PetscErrorCode DMContinuationRun(SNES snes, Vec u, const dm_continuation *c, Pet
     PetscCall(SNESGetIterationNumber(snes, &its));
     if (reason > 0) {
       load = trial;
-      if (next < nstops && load >= stops[next]) next++;
+      while (next < nstops && stops[next] <= load * (1 + 1e-12)) next++; /* duplicates too */
       if (accept) PetscCall(accept(ctx, load, its, u));
       if (its <= c->easy_its) h = PetscMin(h * c->growth, c->step);
     } else {

@@ -1,0 +1,39 @@
+/* The axisymmetric actuator problem: mesh, materials, electrodes, supports,
+ * nondimensionalisation (length t0, stress mu, potential t0 sqrt(mu/eps) of
+ * the elastomer) and the quantities read off a solution. */
+#ifndef DEMORPH_SIMULATE_H
+#define DEMORPH_SIMULATE_H
+
+#include "demorph/actuator.h"
+#include "demorph/mesh.h"
+
+#include <petscsnes.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+  dm_actuator act;
+  dm_meshopts mesh;
+  DM dm;
+  SNES snes;
+  Vec u;
+  double L, S, V0; /* length, stress, potential scales (m, Pa, V) */
+  PetscReal vhat;  /* applied (nondimensional) voltage */
+  PetscInt ncells, ndofs;
+} dm_sim;
+
+PetscErrorCode DMSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *m, dm_sim *s);
+PetscErrorCode DMSimDestroy(dm_sim *s);
+/* Set the electrode voltage (V). */
+PetscErrorCode DMSimSetVoltage(dm_sim *s, double volts);
+/* Deformed top surface on rank 0: n points (r, z) in m, z measured from the
+ * outer edge, sorted by r. Caller frees r and z (PetscFree). Other ranks get
+ * n = 0. *apex = z at the axis (signed: > 0 bends up). */
+PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z, PetscReal *apex);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,260 @@
+/* Structured-by-columns quad mesh of the actuator's (r, z) cross-section.
+ * Radial breakpoints at every ring edge, the electrode edge and the rim;
+ * inside a ring `ring_elements` equal cells, in the gaps cells grow
+ * geometrically from the neighbouring sizes up to radial_size. Rings are
+ * stacks of cells above the sheet whose top follows the cross-section. */
+#include "demorph/mesh.h"
+
+#include <petscdmplex.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define OFF(f) offsetof(dm_meshopts, f)
+static const dm_optspec mesh_specs[] = {
+    {"mesh_layer_elements", DM_OPT_INT, OFF(layer_elements), "1", "-", NULL,
+     "elements through each elastomer layer"},
+    {"mesh_ring_elements", DM_OPT_INT, OFF(ring_elements), "4", "-", NULL,
+     "elements across a ring (>= 4)"},
+    {"mesh_ring_height_elements", DM_OPT_INT, OFF(ring_height_elements), "2", "-", NULL,
+     "elements through a ring's height"},
+    {"mesh_radial_size", DM_OPT_REAL, OFF(radial_size), "0.25e-3", "m", NULL,
+     "largest radial element size"},
+    {"mesh_grading", DM_OPT_REAL, OFF(grading), "1.5", "-", NULL,
+     "largest size ratio of neighbouring radial elements (1..4)"},
+    {"imperfection", DM_OPT_REAL, OFF(imperfection), "0", "m", NULL,
+     "stress-free initial bump (1 - (r/R)^2) of this height, to pick a branch"},
+};
+const dm_optgroup dm_mesh_options = {"Mesh", mesh_specs, sizeof mesh_specs / sizeof mesh_specs[0]};
+
+dm_status dm_meshopts_check(const dm_meshopts *o)
+{
+  if (o->layer_elements < 1 || o->layer_elements > 16)
+    return dm_error_set(DM_ERR_INPUT, "option -mesh_layer_elements: %d is outside 1..16",
+                        o->layer_elements);
+  if (o->ring_elements < 4 || o->ring_elements > 64)
+    return dm_error_set(DM_ERR_INPUT, "option -mesh_ring_elements: %d is outside 4..64",
+                        o->ring_elements);
+  if (o->ring_height_elements < 1 || o->ring_height_elements > 16)
+    return dm_error_set(DM_ERR_INPUT, "option -mesh_ring_height_elements: %d is outside 1..16",
+                        o->ring_height_elements);
+  if (!(o->radial_size > 0))
+    return dm_error_set(DM_ERR_INPUT, "option -mesh_radial_size: must be > 0 m (got %g)",
+                        o->radial_size);
+  if (!(o->grading >= 1.0 && o->grading <= 4.0))
+    return dm_error_set(DM_ERR_INPUT, "option -mesh_grading: %g is outside 1..4", o->grading);
+  if (!(o->imperfection == o->imperfection))
+    return dm_error_set(DM_ERR_INPUT, "option -imperfection: not a number");
+  return DM_OK;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* Cell sizes for [a, b]: grow from ha (at a) and hb (at b) by g up to hmax. */
+static int gap_cells(double a, double b, double ha, double hb, double hmax, double g, double *out,
+                     int cap)
+{
+  double L = b - a, left[512], right[512];
+  int nl = 0, nr = 0;
+  double used = 0, sl = ha, sr = hb;
+  while (nl + nr < 1000 && used < L) {
+    const int side_left = sl <= sr;
+    double s = side_left ? sl : sr;
+    if (s >= hmax || used + s > L) break;
+    if (side_left) left[nl++] = s, sl *= g;
+    else right[nr++] = s, sr *= g;
+    used += s;
+  }
+  const double rest = L - used;
+  const int nm = rest > 1e-12 * L ? (int)ceil(rest / hmax - 1e-9) : 0;
+  int n = 0;
+  for (int i = 0; i < nl && n < cap; i++) out[n++] = left[i];
+  for (int i = 0; i < nm && n < cap; i++) out[n++] = rest / nm;
+  for (int i = nr - 1; i >= 0 && n < cap; i--) out[n++] = right[i];
+  if (n == 0) out[n++] = L;
+  double sum = 0;
+  for (int i = 0; i < n; i++) sum += out[i];
+  for (int i = 0; i < n; i++) out[i] *= L / sum;
+  return n;
+}
+
+/* Height of a ring's top above the sheet at offset s from its centre. */
+static double ring_height(const dm_stiffener *st, double s)
+{
+  const double w = st->width, H = st->height;
+  if (st->profile == DM_PROFILE_RECTANGLE) return H;
+  /* circular segment of chord w and height H; the edge keeps 15 % of H so
+   * that the edge cells stay quadrilaterals (documented approximation) */
+  const double rho = (0.25 * w * w + H * H) / (2 * H);
+  const double h = sqrt(fmax(rho * rho - s * s, 0)) - (rho - H);
+  return fmax(h, 0.15 * H);
+}
+
+PetscErrorCode DMCreateActuatorMeshAxisym(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *o,
+                                          double length, DM *dm, PetscInt *ncells)
+{
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  /* radial breakpoints */
+  const int nb_max = 4 * a->n_stiffeners + 8;
+  double *bp = malloc(sizeof(double) * (size_t)nb_max);
+  int nb = 0;
+  bp[nb++] = 0, bp[nb++] = a->radius, bp[nb++] = a->electrode_radius;
+  for (int k = 0; k < a->n_stiffeners; k++) {
+    bp[nb++] = a->stiffeners[k].radius - 0.5 * a->stiffeners[k].width;
+    bp[nb++] = a->stiffeners[k].radius + 0.5 * a->stiffeners[k].width;
+  }
+  qsort(bp, (size_t)nb, sizeof(double), cmp_d);
+  int nu = 0;
+  for (int i = 0; i < nb; i++)
+    if (!nu || bp[i] - bp[nu - 1] > 1e-9 * a->radius) bp[nu++] = bp[i];
+  /* which segments lie inside a ring */
+  const double hring = a->n_stiffeners ? a->rings_width / o->ring_elements : o->radial_size;
+  const int cap = 200000;
+  double *rn = malloc(sizeof(double) * cap); /* radial node positions */
+  int nr = 0;
+  rn[nr++] = 0;
+  double *sz = malloc(sizeof(double) * 1024);
+  for (int s = 0; s + 1 < nu; s++) {
+    const double x0 = bp[s], x1 = bp[s + 1], mid = 0.5 * (x0 + x1);
+    int inring = 0;
+    for (int k = 0; k < a->n_stiffeners; k++)
+      if (fabs(mid - a->stiffeners[k].radius) < 0.5 * a->stiffeners[k].width) inring = 1;
+    int n;
+    if (inring) {
+      n = (int)ceil((x1 - x0) / hring - 1e-6);
+      for (int i = 0; i < n; i++) sz[i] = (x1 - x0) / n;
+    } else {
+      const double ha = s == 0 ? o->radial_size : hring, hb = hring;
+      n = gap_cells(x0, x1, PetscMin(ha, o->radial_size), PetscMin(hb, o->radial_size),
+                    o->radial_size, o->grading, sz, 1024);
+    }
+    for (int i = 0; i < n && nr < cap; i++) rn[nr] = rn[nr - 1] + sz[i], nr++;
+    rn[nr - 1] = x1;
+  }
+  free(sz);
+  const int NR = nr - 1; /* radial cells */
+  const int NZ = a->layers * o->layer_elements;
+  /* vertex grid of the sheet, then ring vertices above it */
+  int nv = (NR + 1) * (NZ + 1), ncell = NR * NZ;
+  const int nh = o->ring_height_elements;
+  int *ring_of = malloc(sizeof(int) * (size_t)NR); /* ring of a top cell, -1 none */
+  for (int i = 0; i < NR; i++) {
+    ring_of[i] = -1;
+    const double mid = 0.5 * (rn[i] + rn[i + 1]);
+    for (int k = 0; k < a->n_stiffeners; k++)
+      if (fabs(mid - a->stiffeners[k].radius) < 0.5 * a->stiffeners[k].width) ring_of[i] = k;
+  }
+  /* ring vertex rows: for each radial node under a ring footprint */
+  int *rv = malloc(sizeof(int) * (size_t)(NR + 1) * nh);
+  for (int i = 0; i <= NR; i++) {
+    const int under = (i < NR && ring_of[i] >= 0) || (i > 0 && ring_of[i - 1] >= 0);
+    for (int k = 0; k < nh; k++) rv[i * nh + k] = under ? nv++ : -1;
+  }
+  for (int i = 0; i < NR; i++)
+    if (ring_of[i] >= 0) ncell += nh;
+  int *cells = malloc(sizeof(int) * 4 * (size_t)ncell);
+  double *xy = malloc(sizeof(double) * 2 * (size_t)nv);
+  int *mat = malloc(sizeof(int) * (size_t)ncell);
+  const double ztop = a->layers * a->layer_thickness;
+  for (int j = 0; j <= NZ; j++)
+    for (int i = 0; i <= NR; i++) {
+      const int v = j * (NR + 1) + i;
+      xy[2 * v] = rn[i], xy[2 * v + 1] = ztop * j / NZ;
+    }
+  for (int i = 0; i <= NR; i++) {
+    if (rv[i * nh] < 0) continue;
+    /* the ring this node belongs to (either neighbouring cell) */
+    const int k = (i < NR && ring_of[i] >= 0) ? ring_of[i] : ring_of[i - 1];
+    const double h = ring_height(&a->stiffeners[k], rn[i] - a->stiffeners[k].radius);
+    for (int q = 0; q < nh; q++) {
+      const int v = rv[i * nh + q];
+      xy[2 * v] = rn[i], xy[2 * v + 1] = ztop + h * (q + 1) / nh;
+    }
+  }
+  int c = 0;
+  for (int j = 0; j < NZ; j++)
+    for (int i = 0; i < NR; i++) {
+      const int v0 = j * (NR + 1) + i;
+      cells[4 * c] = v0, cells[4 * c + 1] = v0 + 1, cells[4 * c + 2] = v0 + NR + 2,
+                 cells[4 * c + 3] = v0 + NR + 1;
+      mat[c++] = 0;
+    }
+  for (int i = 0; i < NR; i++) {
+    if (ring_of[i] < 0) continue;
+    for (int q = 0; q < nh; q++) {
+      const int b0 = q ? rv[i * nh + q - 1] : NZ * (NR + 1) + i;
+      const int b1 = q ? rv[(i + 1) * nh + q - 1] : NZ * (NR + 1) + i + 1;
+      cells[4 * c] = b0, cells[4 * c + 1] = b1, cells[4 * c + 2] = rv[(i + 1) * nh + q],
+                 cells[4 * c + 3] = rv[i * nh + q];
+      mat[c++] = 1;
+    }
+  }
+  /* imperfection: a stress-free bump of the reference shape */
+  for (int v = 0; v < nv; v++) {
+    const double r = xy[2 * v] / a->radius;
+    xy[2 * v + 1] += o->imperfection * (1 - r * r);
+  }
+  for (int v = 0; v < 2 * nv; v++) xy[v] /= length;
+  PetscCall(DMPlexCreateFromCellListPetsc(comm, 2, rank ? 0 : ncell, rank ? 0 : nv, 4, PETSC_TRUE,
+                                          cells, 2, xy, dm));
+  /* labels from geometry (vertex numbering is kept: cell c's point is c) */
+  DMLabel lmat, lbc, ltop;
+  PetscCall(DMCreateLabel(*dm, "material"));
+  PetscCall(DMCreateLabel(*dm, "bc"));
+  PetscCall(DMCreateLabel(*dm, "top"));
+  PetscCall(DMGetLabel(*dm, "material", &lmat));
+  PetscCall(DMGetLabel(*dm, "bc", &lbc));
+  PetscCall(DMGetLabel(*dm, "top", &ltop));
+  PetscInt cs, ce, es, ee, vs, ve;
+  PetscCall(DMPlexGetHeightStratum(*dm, 0, &cs, &ce));
+  PetscCall(DMPlexGetDepthStratum(*dm, 1, &es, &ee));
+  PetscCall(DMPlexGetDepthStratum(*dm, 0, &vs, &ve));
+  for (PetscInt p = cs; p < ce; p++) PetscCall(DMLabelSetValue(lmat, p, mat[p - cs]));
+  Vec coords;
+  PetscSection cs_;
+  const PetscScalar *X;
+  DM cdm;
+  PetscCall(DMGetCoordinateDM(*dm, &cdm));
+  PetscCall(DMGetCoordinatesLocal(*dm, &coords));
+  PetscCall(DMGetLocalSection(cdm, &cs_));
+  PetscCall(VecGetArrayRead(coords, &X));
+  const double tol = 1e-6 * a->layer_thickness / length, Rn = a->radius / length;
+  for (PetscInt e = es; e < ee; e++) {
+    const PetscInt *cone;
+    PetscInt off0, off1;
+    PetscCall(DMPlexGetCone(*dm, e, &cone));
+    PetscCall(PetscSectionGetOffset(cs_, cone[0], &off0));
+    PetscCall(PetscSectionGetOffset(cs_, cone[1], &off1));
+    const double r0 = X[off0], z0 = X[off0 + 1], r1 = X[off1], z1 = X[off1 + 1];
+    const double rm = 0.5 * (r0 + r1);
+    /* reference z without the imperfection bump */
+    const double b0 = o->imperfection / length * (1 - pow(r0 / Rn, 2)),
+                 b1 = o->imperfection / length * (1 - pow(r1 / Rn, 2));
+    const double zr0 = z0 - b0, zr1 = z1 - b1;
+    if (fabs(r0) < tol && fabs(r1) < tol) PetscCall(DMLabelSetValue(lbc, e, 1));
+    if (fabs(zr0) < tol && fabs(zr1) < tol) PetscCall(DMLabelSetValue(lbc, e, 2));
+    for (int k = 0; k < a->n_electrodes; k++) {
+      const double zi = a->electrodes[k].interface * a->layer_thickness / length;
+      if (fabs(zr0 - zi) < tol && fabs(zr1 - zi) < tol &&
+          rm <= a->electrodes[k].r_outer / length + tol && rm >= a->electrodes[k].r_inner / length - tol)
+        PetscCall(DMLabelSetValue(lbc, e, 100 + k));
+    }
+  }
+  const double zt = ztop / length;
+  for (PetscInt v = vs; v < ve; v++) {
+    PetscInt off;
+    PetscCall(PetscSectionGetOffset(cs_, v, &off));
+    const double r = X[off], z = X[off + 1] - o->imperfection / length * (1 - pow(X[off] / Rn, 2));
+    if (fabs(z - zt) < tol) PetscCall(DMLabelSetValue(ltop, v, 1));
+    if (fabs(z) < tol && fabs(r - Rn) < tol) PetscCall(DMLabelSetValue(lbc, v, 3));
+  }
+  PetscCall(VecRestoreArrayRead(coords, &X));
+  free(bp), free(rn), free(ring_of), free(rv), free(cells), free(xy), free(mat);
+  if (ncells) *ncells = NR;
+  PetscFunctionReturn(0);
+}

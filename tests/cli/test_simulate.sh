@@ -1,0 +1,26 @@
+# demorph simulate on a coarse 3-ring actuator: files, progress, monotonic
+# bending, agreement between 1 and 2 MPI ranks, bad mesh/solver input.
+source "$(dirname "$0")/lib.sh" "$@"
+args="-rings_count 3 -mesh_radial_size 0.5e-3 -voltage_max 600 -voltage_steps 3 -voltage_report 600 -plots 0"
+"$BIN" simulate $args -output_dir "$WORK/one" > "$WORK/one.log" 2>&1 || fail "simulate exited $?: $(tail -3 "$WORK/one.log")"
+[ "$(head -1 "$WORK/one/apex.csv")" = "voltage_V,apex_mm,newton_iterations,cone_apex_mm" ] && pass || fail "apex.csv header"
+[ "$(wc -l < "$WORK/one/apex.csv")" -eq 5 ] && pass || fail "apex.csv rows"
+[ "$(grep -c '^V = ' "$WORK/one.log")" -eq 4 ] && pass || fail "one progress line per step"
+[ "$(head -1 "$WORK/one/profile_600V.csv")" = "r_mm,z_mm" ] && pass || fail "profile header"
+grep -q "^status: complete" "$WORK/one/summary.txt" && pass || fail "summary status"
+# the apex grows with voltage and the rim stays at z = 0
+awk -F, 'NR > 2 && $2 <= prev {bad = 1} NR > 1 {prev = $2} END {exit bad}' "$WORK/one/apex.csv" && pass || fail "apex not increasing"
+expect_close rim_z "$(tail -1 "$WORK/one/profile_600V.csv" | cut -d, -f2)" 0 1e-12
+a1=$(tail -1 "$WORK/one/apex.csv" | cut -d, -f2)
+awk -v a="$a1" 'BEGIN {exit !(a > 0.05 && a < 2)}' && pass || fail "apex at 600 V = $a1 mm"
+# two ranks: same apex to 1e-6 relative
+mpiexec -n 2 "$BIN" simulate $args -output_dir "$WORK/two" > "$WORK/two.log" 2>&1 || fail "mpiexec -n 2: $(tail -3 "$WORK/two.log")"
+a2=$(tail -1 "$WORK/two/apex.csv" | cut -d, -f2)
+expect_close apex_2ranks "$a2" "$a1" "$(awk -v a="$a1" 'BEGIN {print 1e-6 * a}')"
+# bad input
+expect_reject 2 "mesh_ring_elements" simulate -mesh_ring_elements 2
+expect_reject 2 "mesh_radial_size" simulate -mesh_radial_size 0
+expect_reject 2 "mesh_grading" simulate -mesh_grading 9
+expect_reject 2 "overlap" simulate -rings_count 100
+expect_reject 2 "unknown option -snes_typo" simulate -snes_typo 1 -voltage_max 100 -voltage_steps 1 -voltage_report 100
+finish
