@@ -25,8 +25,8 @@ static const dm_optspec sim_specs[] = {
 static const dm_optgroup sim_options = {"Continuation", sim_specs,
                                         sizeof sim_specs / sizeof sim_specs[0]};
 static const dm_optgroup *const sim_groups[] = {&dm_actuator_options, &dm_voltage_options,
-                                                &dm_mesh_options, &sim_options,
-                                                &dm_output_options, NULL};
+                                                &dm_mesh_options,     &sim_options,
+                                                &dm_output_options,   NULL};
 
 typedef struct {
   dm_sim sim;
@@ -36,7 +36,12 @@ typedef struct {
   double *V, *apex, *capex;
   int *its;
   double t0;
-  int nrep_done;
+  int nprof;
+  double pv[DM_LIST_MAX];
+  int pn[DM_LIST_MAX];
+  double *pr[DM_LIST_MAX], *pz[DM_LIST_MAX];
+  int sn;
+  double *sr, *se, sv; /* strains at the last reported voltage */
   char written[64][128];
   int nwritten;
 } run_ctx;
@@ -62,6 +67,22 @@ static dm_status write_profile(run_ctx *r, double volts, PetscInt n, const Petsc
   return st;
 }
 
+static dm_status write_strains(run_ctx *r, double volts, PetscInt n, const PetscReal *rr,
+                               const PetscReal *e)
+{
+  char name[128];
+  dm_outfile o;
+  snprintf(name, sizeof name, "strains_%gV.csv", volts);
+  dm_status st = dm_outfile_open(&o, r->out.output_dir, name, 1);
+  if (st) return st;
+  fprintf(o.f, "r_mm,radial,hoop,thickness\n");
+  for (PetscInt i = 0; i < n; i++)
+    fprintf(o.f, "%.8g,%.8g,%.8g,%.8g\n", 1e3 * rr[i], e[3 * i], e[3 * i + 1], e[3 * i + 2]);
+  st = dm_outfile_commit(&o);
+  if (!st && r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+  return st;
+}
+
 static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
 {
   run_ctx *r = ctx;
@@ -71,19 +92,57 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   PetscCall(DMSimTopSurface(&r->sim, &n, &rr, &zz, &apex));
   if (r->nrows == r->cap) {
     r->cap = r->cap ? 2 * r->cap : 256;
-    r->V = realloc(r->V, sizeof(double) * r->cap), r->apex = realloc(r->apex, sizeof(double) * r->cap);
-    r->capex = realloc(r->capex, sizeof(double) * r->cap), r->its = realloc(r->its, sizeof(int) * r->cap);
+    r->V = realloc(r->V, sizeof(double) * r->cap),
+    r->apex = realloc(r->apex, sizeof(double) * r->cap);
+    r->capex = realloc(r->capex, sizeof(double) * r->cap),
+    r->its = realloc(r->its, sizeof(int) * r->cap);
   }
   dm_cone_state cs;
   const double ca = dm_cone_solve(&r->cone, v, &cs) ? NAN : cs.apex;
-  r->V[r->nrows] = v, r->apex[r->nrows] = apex, r->capex[r->nrows] = ca, r->its[r->nrows] = (int)its;
+  r->V[r->nrows] = v, r->apex[r->nrows] = apex, r->capex[r->nrows] = ca,
+  r->its[r->nrows] = (int)its;
   r->nrows++;
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "V = %8.2f V  Newton %2d  apex = %8.4f mm  (cone %.4f mm)  %.1f s\n",
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                        "V = %8.2f V  Newton %2d  apex = %8.4f mm  (cone %.4f mm)  %.1f s\n",
                         (double)v, (int)its, 1e3 * apex, 1e3 * ca, dm_cli_wtime() - r->t0));
-  /* profiles at the reported voltages */
+  /* profiles, strains and fields at the reported voltages */
+  int report = 0;
   for (int k = 0; k < r->sim.act.voltage_report.n; k++)
-    if (fabs(r->sim.act.voltage_report.v[k] - v) < 1e-9 * (1 + v) && !dm_cli_rank())
-      if (write_profile(r, v, n, rr, zz)) SETERRQ(PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
+    report |= fabs(r->sim.act.voltage_report.v[k] - v) < 1e-9 * (1 + v);
+  if (report) {
+    PetscInt ns;
+    PetscReal *sr, *se;
+    PetscCall(DMSimMidplaneStrains(&r->sim, &ns, &sr, &se));
+    if (!dm_cli_rank()) {
+      dm_status st = write_profile(r, v, n, rr, zz);
+      if (!st) st = write_strains(r, v, ns, sr, se);
+      /* keep for the figures */
+      if (r->nprof < DM_LIST_MAX) {
+        const int k = r->nprof++;
+        r->pv[k] = v, r->pn[k] = (int)n;
+        r->pr[k] = malloc(sizeof(double) * (n + 1)), r->pz[k] = malloc(sizeof(double) * (n + 1));
+        for (PetscInt i = 0; i < n; i++) r->pr[k][i] = 1e3 * rr[i], r->pz[k][i] = 1e3 * fabs(zz[i]);
+      }
+      free(r->sr), free(r->se);
+      r->sn = (int)ns, r->sv = v;
+      r->sr = malloc(sizeof(double) * (ns + 1)), r->se = malloc(sizeof(double) * (3 * ns + 1));
+      for (PetscInt i = 0; i < ns; i++) r->sr[i] = 1e3 * sr[i];
+      for (PetscInt i = 0; i < 3 * ns; i++) r->se[i] = 100 * se[i];
+      PetscCall(PetscFree2(sr, se));
+      PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
+    }
+    /* VTU under a hidden name, renamed into place (PETSc picks the format
+     * from the .vtu ending) */
+    char name[128], tmp[PATH_MAX], fin[PATH_MAX];
+    snprintf(name, sizeof name, "solution_%gV.vtu", (double)v);
+    snprintf(tmp, sizeof tmp, "%s/.%s.tmp.vtu", r->out.output_dir, name);
+    snprintf(fin, sizeof fin, "%s/%s", r->out.output_dir, name);
+    PetscCall(DMSimWriteVTU(&r->sim, tmp));
+    if (!dm_cli_rank()) {
+      PetscCheck(!rename(tmp, fin), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", fin);
+      if (r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+    }
+  }
   if (!dm_cli_rank()) PetscCall(PetscFree2(rr, zz));
   PetscFunctionReturn(0);
 }
@@ -99,12 +158,13 @@ static int run_simulate(int npos, char **pos)
   const char *cmd = "simulate";
   run_ctx *r = calloc(1, sizeof *r);
   dm_actuator *a = calloc(1, sizeof *a);
-  dm_meshopts mo;
-  sim_opts so;
+  dm_meshopts mo = {0};
+  sim_opts so = {0};
   dm_status st;
   if (!r || !a) return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
   r->t0 = dm_cli_wtime();
-  if (npos) st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
+  if (npos)
+    st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
   else if (!(st = dm_actuator_from_options(a)) && !(st = dm_options_read(&dm_mesh_options, &mo)) &&
            !(st = dm_meshopts_check(&mo)) && !(st = dm_options_read(&sim_options, &so)) &&
            !(st = dm_cli_read_output(cmd, &r->out)))
@@ -120,7 +180,7 @@ static int run_simulate(int npos, char **pos)
     free(r), free(a);
     return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "could not set up the FE problem"));
   }
-  if ((st = dm_options_check_unused())) {
+  if ((st = dm_options_check_unused_ex(1))) {
     DMSimDestroy(&r->sim);
     free(r), free(a);
     return dm_cli_fail(cmd, st);
@@ -136,7 +196,8 @@ static int run_simulate(int npos, char **pos)
   const int ns = a->voltage_steps + a->voltage_report.n;
   double *stops = malloc(sizeof(double) * (size_t)ns);
   for (int k = 1; k <= a->voltage_steps; k++) stops[k - 1] = a->voltage_max * k / a->voltage_steps;
-  for (int k = 0; k < a->voltage_report.n; k++) stops[a->voltage_steps + k] = a->voltage_report.v[k];
+  for (int k = 0; k < a->voltage_report.n; k++)
+    stops[a->voltage_steps + k] = a->voltage_report.v[k];
   qsort(stops, (size_t)ns, sizeof(double), cmp_d);
   dm_continuation cont;
   dm_continuation_defaults(&cont, a->voltage_max / a->voltage_steps);
@@ -149,48 +210,100 @@ static int run_simulate(int npos, char **pos)
                              set_voltage, accept, r, &reached, &ok);
   free(stops);
   int code = 0;
-  if (ierr) code = dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "PETSc error %d during the solve", (int)ierr));
+  if (ierr)
+    code =
+        dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "PETSc error %d during the solve", (int)ierr));
   if (!code && !dm_cli_rank()) {
     dm_outfile o;
     if (!(st = dm_outfile_open(&o, r->out.output_dir, "apex.csv", 1))) {
       fprintf(o.f, "voltage_V,apex_mm,newton_iterations,cone_apex_mm\n");
       for (int k = 0; k < r->nrows; k++)
-        fprintf(o.f, "%.8g,%.8g,%d,%.8g\n", r->V[k], 1e3 * fabs(r->apex[k]), r->its[k], 1e3 * r->capex[k]);
+        fprintf(o.f, "%.8g,%.8g,%d,%.8g\n", r->V[k], 1e3 * fabs(r->apex[k]), r->its[k],
+                1e3 * r->capex[k]);
       st = dm_outfile_commit(&o);
     }
     if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, "summary.txt", 1))) {
-      fprintf(o.f, "demorph %s simulate (axisymmetric FE, Q2 displacement and potential)\n", DEMORPH_VERSION);
+      fprintf(o.f, "demorph %s simulate (axisymmetric FE, Q2 displacement and potential)\n",
+              DEMORPH_VERSION);
       fprintf(o.f, "status: %s\n", ok ? "complete" : "stopped");
-      if (!ok) fprintf(o.f, "stop_reason: Newton failed below the smallest step after %g V\n", (double)reached);
+      if (!ok)
+        fprintf(o.f, "stop_reason: Newton failed below the smallest step after %g V\n",
+                (double)reached);
       dm_actuator_print(o.f, a);
       fprintf(o.f, "radial_cells: %d\nunknowns: %d\nwall_time_s: %.2f\n", (int)r->sim.ncells,
               (int)r->sim.ndofs, dm_cli_wtime() - r->t0);
       fprintf(o.f, "\n[steps] voltage_V newton apex_mm cone_apex_mm\n");
       for (int k = 0; k < r->nrows; k++)
-        fprintf(o.f, "%g %d %.6f %.6f\n", r->V[k], r->its[k], 1e3 * fabs(r->apex[k]), 1e3 * r->capex[k]);
+        fprintf(o.f, "%g %d %.6f %.6f\n", r->V[k], r->its[k], 1e3 * fabs(r->apex[k]),
+                1e3 * r->capex[k]);
       st = dm_outfile_commit(&o);
     }
     if (!st && r->out.plots) {
-      double *vk = malloc(sizeof(double) * (r->nrows + 1)), *zk = malloc(sizeof(double) * (r->nrows + 1)),
+      double *vk = malloc(sizeof(double) * (r->nrows + 1)),
+             *zk = malloc(sizeof(double) * (r->nrows + 1)),
              *ck = malloc(sizeof(double) * (r->nrows + 1));
       for (int k = 0; k < r->nrows; k++)
         vk[k] = 1e-3 * r->V[k], zk[k] = 1e3 * fabs(r->apex[k]), ck[k] = 1e3 * r->capex[k];
       const dm_series s2[2] = {{r->nrows, vk, zk, "FE (axisymmetric)", 1, DM_LINE_SOLID},
                                {r->nrows, vk, ck, "closed-form cone", 2, DM_LINE_DASHED}};
-      st = dm_plot_xy(r->out.output_dir, "apex.png", "Apex displacement", "voltage (kV)", "apex (mm)",
-                      DM_LEGEND_TOP_LEFT, 2, s2);
+      st = dm_plot_xy(r->out.output_dir, "apex.png", "Apex displacement", "voltage (kV)",
+                      "apex (mm)", DM_LEGEND_TOP_LEFT, 2, s2);
       free(vk), free(zk), free(ck);
+      /* profiles: FE (solid) and closed-form cone (dashed) */
+      if (!st && r->nprof) {
+        dm_series ser[2 * DM_LIST_MAX];
+        char lab[DM_LIST_MAX][48];
+        double cr[DM_LIST_MAX][2], cz[DM_LIST_MAX][2];
+        int nser = 0;
+        for (int k = 0; k < r->nprof && k < DM_LIST_MAX / 2; k++) {
+          dm_cone_state cs;
+          snprintf(lab[k], sizeof lab[k], "%g kV FE", 1e-3 * r->pv[k]);
+          ser[nser++] = (dm_series){r->pn[k], r->pr[k], r->pz[k], lab[k], k % 8, DM_LINE_SOLID};
+          if (!dm_cone_solve(&r->cone, r->pv[k], &cs)) {
+            cr[k][0] = 0, cr[k][1] = 1e3 * a->radius;
+            cz[k][0] = 1e3 * cs.apex, cz[k][1] = 0;
+            ser[nser++] = (dm_series){2, cr[k], cz[k], NULL, k % 8, DM_LINE_DASHED};
+          }
+        }
+        st = dm_plot_xy(r->out.output_dir, "profiles.png",
+                        "Profiles: FE (solid), closed-form cone (dashed)", "r (mm)",
+                        "height above the rim (mm)", DM_LEGEND_TOP_RIGHT, nser, ser);
+      }
+      if (!st && r->sn) {
+        double *e3 = malloc(sizeof(double) * 3 * (r->sn + 1));
+        for (int i = 0; i < r->sn; i++)
+          for (int c = 0; c < 3; c++) e3[c * r->sn + i] = r->se[3 * i + c];
+        const dm_series s3[3] = {{r->sn, r->sr, e3, "radial", 1, DM_LINE_SOLID},
+                                 {r->sn, r->sr, e3 + r->sn, "hoop", 3, DM_LINE_SOLID},
+                                 {r->sn, r->sr, e3 + 2 * r->sn, "thickness", 2, DM_LINE_SOLID}};
+        char title[96];
+        snprintf(title, sizeof title, "Principal log strains on the active mid-plane, %g kV",
+                 1e-3 * r->sv);
+        st = dm_plot_xy(r->out.output_dir, "strains.png", title, "r (mm)", "strain (%)",
+                        DM_LEGEND_TOP_RIGHT, 3, s3);
+        free(e3);
+      }
     }
-    if (st) code = dm_cli_fail(cmd, st);
+    if (st)
+      code = dm_cli_fail(cmd, st);
     else
-      printf("results in %s/ (apex.csv, profile_*V.csv, summary.txt%s)\n", r->out.output_dir,
-             r->out.plots ? ", apex.png" : "");
+      printf("results in %s/ (apex.csv, profile_*V.csv, strains_*V.csv, solution_*V.vtu, "
+             "summary.txt%s)\n",
+             r->out.output_dir, r->out.plots ? ", apex.png, profiles.png, strains.png" : "");
   }
   if (!code && !ok) {
-    dm_error_set(DM_ERR_SOLVE, "Newton failed below -continuation_min_step after %g V; the last converged state is written and flagged", (double)reached);
+    dm_error_set(DM_ERR_SOLVE,
+                 "Newton failed below -continuation_min_step after %g V; the last converged state "
+                 "is written and flagged",
+                 (double)reached);
     code = dm_cli_rank() ? 3 : dm_cli_fail(cmd, DM_ERR_SOLVE);
   }
+  /* solver options nobody read, now that the solver has run */
+  if (dm_options_check_unused())
+    PetscPrintf(PETSC_COMM_WORLD, "demorph simulate: warning: %s\n", dm_error_message());
   DMSimDestroy(&r->sim);
+  for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);
+  free(r->sr), free(r->se);
   free(r->V), free(r->apex), free(r->capex), free(r->its);
   free(r), free(a);
   return code;

@@ -13,8 +13,8 @@ extern "C" {
 #endif
 
 typedef struct {
-  int layer_elements;  /* elements through each layer */
-  int ring_elements;   /* elements across a ring (>= 4) */
+  int layer_elements; /* elements through each layer */
+  int ring_elements;  /* elements across a ring (>= 4) */
   int ring_height_elements;
   double radial_size;  /* largest radial element, m */
   double grading;      /* largest size ratio of neighbouring elements */

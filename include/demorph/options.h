@@ -51,6 +51,9 @@ dm_status dm_options_defaults(const dm_optgroup *g, void *obj);
 void dm_options_help(FILE *out, const dm_optgroup *g);
 /* Error naming every option given but never read by the command. */
 dm_status dm_options_check_unused(void);
+/* The same, skipping PETSc's prefixes (-snes_, -ksp_, -pc_, -log_, ...) that
+ * solver objects may still read while they run; check those afterwards. */
+dm_status dm_options_check_unused_ex(int skip_petsc);
 
 /* Parsing helpers (also used for CSV cells). Return 0 on success. */
 int dm_parse_real(const char *s, double *v);

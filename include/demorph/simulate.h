@@ -31,7 +31,16 @@ PetscErrorCode DMSimSetVoltage(dm_sim *s, double volts);
 /* Deformed top surface on rank 0: n points (r, z) in m, z measured from the
  * outer edge, sorted by r. Caller frees r and z (PetscFree). Other ranks get
  * n = 0. *apex = z at the axis (signed: > 0 bends up). */
-PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z, PetscReal *apex);
+PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
+                               PetscReal *apex);
+
+/* Principal logarithmic strains along the mid-plane of the active stack on
+ * rank 0: n points, deformed r (m) and (radial, hoop, thickness), ordered by
+ * direction (radial: the in-plane principal direction closer to the
+ * deformed mid-plane). Caller frees r and e (PetscFree2); e has 3 n entries. */
+PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e);
+/* Displacement (m) and potential (V) at the vertices, as a VTU file. */
+PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path);
 
 #ifdef __cplusplus
 }

@@ -64,8 +64,10 @@ static int gap_cells(double a, double b, double ha, double hb, double hmax, doub
     const int side_left = sl <= sr;
     double s = side_left ? sl : sr;
     if (s >= hmax || used + s > L) break;
-    if (side_left) left[nl++] = s, sl *= g;
-    else right[nr++] = s, sr *= g;
+    if (side_left)
+      left[nl++] = s, sl *= g;
+    else
+      right[nr++] = s, sr *= g;
     used += s;
   }
   const double rest = L - used;
@@ -181,7 +183,7 @@ PetscErrorCode DMCreateActuatorMeshAxisym(MPI_Comm comm, const dm_actuator *a, c
     for (int i = 0; i < NR; i++) {
       const int v0 = j * (NR + 1) + i;
       cells[4 * c] = v0, cells[4 * c + 1] = v0 + 1, cells[4 * c + 2] = v0 + NR + 2,
-                 cells[4 * c + 3] = v0 + NR + 1;
+                cells[4 * c + 3] = v0 + NR + 1;
       mat[c++] = 0;
     }
   for (int i = 0; i < NR; i++) {
@@ -190,7 +192,7 @@ PetscErrorCode DMCreateActuatorMeshAxisym(MPI_Comm comm, const dm_actuator *a, c
       const int b0 = q ? rv[i * nh + q - 1] : NZ * (NR + 1) + i;
       const int b1 = q ? rv[(i + 1) * nh + q - 1] : NZ * (NR + 1) + i + 1;
       cells[4 * c] = b0, cells[4 * c + 1] = b1, cells[4 * c + 2] = rv[(i + 1) * nh + q],
-                 cells[4 * c + 3] = rv[i * nh + q];
+                cells[4 * c + 3] = rv[i * nh + q];
       mat[c++] = 1;
     }
   }
@@ -241,7 +243,8 @@ PetscErrorCode DMCreateActuatorMeshAxisym(MPI_Comm comm, const dm_actuator *a, c
     for (int k = 0; k < a->n_electrodes; k++) {
       const double zi = a->electrodes[k].interface * a->layer_thickness / length;
       if (fabs(zr0 - zi) < tol && fabs(zr1 - zi) < tol &&
-          rm <= a->electrodes[k].r_outer / length + tol && rm >= a->electrodes[k].r_inner / length - tol)
+          rm <= a->electrodes[k].r_outer / length + tol &&
+          rm >= a->electrodes[k].r_inner / length - tol)
         PetscCall(DMLabelSetValue(lbc, e, 100 + k));
     }
   }

@@ -2,7 +2,9 @@
 
 #include "demorph/fem.h"
 
+#include <math.h>
 #include <petscdmplex.h>
+#include <petscviewer.h>
 #include <stdlib.h>
 
 static PetscErrorCode bc_zero(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
@@ -66,8 +68,10 @@ PetscErrorCode DMSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopt
                           (void (*)(void))bc_zero, NULL, NULL, NULL));
   PetscInt ng = 0, nh = 0, vg[DM_MAX_LAYERS + 1], vh[DM_MAX_LAYERS + 1];
   for (int k = 0; k < a->n_electrodes; k++) {
-    if (a->channel_scale[a->electrodes[k].channel] == 0.0) vg[ng++] = 100 + k;
-    else vh[nh++] = 100 + k;
+    if (a->channel_scale[a->electrodes[k].channel] == 0.0)
+      vg[ng++] = 100 + k;
+    else
+      vh[nh++] = 100 + k;
   }
   if (ng)
     PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "ground", bc, ng, vg, 1, 0, NULL,
@@ -115,7 +119,8 @@ static int cmp3(const void *a, const void *b)
   return (x > y) - (x < y);
 }
 
-PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z, PetscReal *apex)
+PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
+                               PetscReal *apex)
 {
   Vec loc, coords;
   PetscSection sec, csec;
@@ -196,5 +201,205 @@ PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal 
   }
   PetscCallMPI(MPI_Bcast(&ap, 1, MPIU_REAL, 0, comm));
   *apex = ap;
+  PetscFunctionReturn(0);
+}
+
+/* All vertices on rank 0 as rows (R, Z, u_r, u_z), nondimensional. */
+static PetscErrorCode gather_vertices(dm_sim *s, PetscInt *n, PetscReal **rows)
+{
+  Vec loc, coords;
+  PetscSection sec, csec;
+  DM cdm;
+  const PetscScalar *U, *X;
+  PetscMPIInt rank, size;
+  MPI_Comm comm;
+  PetscInt vs, ve;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)s->dm, &comm));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCall(DMGetLocalVector(s->dm, &loc));
+  PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+  PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
+  PetscCall(DMGetLocalSection(s->dm, &sec));
+  PetscCall(DMGetCoordinateDM(s->dm, &cdm));
+  PetscCall(DMGetCoordinatesLocal(s->dm, &coords));
+  PetscCall(DMGetLocalSection(cdm, &csec));
+  PetscCall(DMPlexGetDepthStratum(s->dm, 0, &vs, &ve));
+  PetscReal *mine;
+  PetscCall(PetscMalloc1(4 * (ve - vs) + 1, &mine));
+  PetscCall(VecGetArrayRead(loc, &U));
+  PetscCall(VecGetArrayRead(coords, &X));
+  for (PetscInt v = vs; v < ve; v++) {
+    PetscInt uo, xo;
+    PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &uo));
+    PetscCall(PetscSectionGetOffset(csec, v, &xo));
+    mine[4 * (v - vs)] = X[xo], mine[4 * (v - vs) + 1] = X[xo + 1];
+    mine[4 * (v - vs) + 2] = U[uo], mine[4 * (v - vs) + 3] = U[uo + 1];
+  }
+  PetscCall(VecRestoreArrayRead(coords, &X));
+  PetscCall(VecRestoreArrayRead(loc, &U));
+  PetscCall(DMRestoreLocalVector(s->dm, &loc));
+  PetscMPIInt cnt = (PetscMPIInt)(4 * (ve - vs)), *counts = NULL, *displ = NULL;
+  if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
+  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
+  PetscInt tot = 0;
+  *rows = NULL;
+  if (!rank) {
+    for (PetscMPIInt q = 0; q < size; q++) displ[q] = (PetscMPIInt)tot, tot += counts[q];
+    PetscCall(PetscMalloc1(tot + 1, rows));
+  }
+  PetscCallMPI(MPI_Gatherv(mine, cnt, MPIU_REAL, *rows, counts, displ, MPIU_REAL, 0, comm));
+  if (!rank) PetscCall(PetscFree2(counts, displ));
+  PetscCall(PetscFree(mine));
+  *n = tot / 4;
+  PetscFunctionReturn(0);
+}
+
+/* vertex lookup by reference position: rows sorted by (Z, R) */
+static int cmp_zr(const void *a, const void *b)
+{
+  const PetscReal *x = a, *y = b;
+  if (x[1] < y[1] - 1e-9) return -1;
+  if (x[1] > y[1] + 1e-9) return 1;
+  return (x[0] > y[0]) - (x[0] < y[0]);
+}
+
+static const PetscReal *find_vertex(const PetscReal *rows, PetscInt n, PetscReal R, PetscReal Z)
+{
+  const PetscReal key[4] = {R, Z, 0, 0};
+  PetscInt lo = 0, hi = n - 1;
+  while (lo <= hi) {
+    const PetscInt mid = (lo + hi) / 2;
+    const int c = cmp_zr(key, rows + 4 * mid);
+    if (!c || (fabs(rows[4 * mid] - R) < 1e-9 && fabs(rows[4 * mid + 1] - Z) < 1e-9))
+      return rows + 4 * mid;
+    if (c < 0)
+      hi = mid - 1;
+    else
+      lo = mid + 1;
+  }
+  return NULL;
+}
+
+PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e)
+{
+  PetscInt nv = 0;
+  PetscReal *rows;
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(PetscObjectComm((PetscObject)s->dm), &rank));
+  PetscCall(gather_vertices(s, &nv, &rows));
+  *n = 0, *r = *e = NULL;
+  if (rank) PetscFunctionReturn(0);
+  /* the imperfection shifts Z; strains use neighbouring vertices of a row */
+  const dm_actuator *a = &s->act;
+  const int pb = a->electrodes[0].interface;
+  const PetscInt le = s->mesh.layer_elements;
+  const PetscReal dz = 1.0 / le, zmid = pb + 0.5 * (a->n_electrodes - 1);
+  /* remove the (known) imperfection so rows are flat in Z */
+  const PetscReal Rn = a->radius / s->L, imp = s->mesh.imperfection / s->L;
+  for (PetscInt i = 0; i < nv; i++) rows[4 * i + 1] -= imp * (1 - pow(rows[4 * i] / Rn, 2));
+  qsort(rows, (size_t)nv, 4 * sizeof(PetscReal), cmp_zr);
+  /* the mid-plane row, or the row just below it */
+  const PetscReal zrow = floor(zmid * le + 1e-9) / le;
+  PetscInt cnt = 0;
+  for (PetscInt i = 0; i < nv; i++)
+    if (fabs(rows[4 * i + 1] - zrow) < 1e-9) cnt++;
+  PetscCall(PetscMalloc2(cnt + 1, r, 3 * cnt + 3, e));
+  PetscInt k = 0, first = -1;
+  for (PetscInt i = 0; i < nv; i++)
+    if (fabs(rows[4 * i + 1] - zrow) < 1e-9) {
+      if (first < 0) first = i;
+    }
+  for (PetscInt i = first; i >= 0 && i < first + cnt; i++) {
+    const PetscReal *c = rows + 4 * i;
+    const PetscReal *L = i > first ? c - 4 : NULL, *Rt = i < first + cnt - 1 ? c + 4 : NULL;
+    const PetscReal *up = find_vertex(rows, nv, c[0], zrow + dz),
+                    *dn = find_vertex(rows, nv, c[0], zrow - dz);
+    if ((!L && !Rt) || (!up && !dn)) continue;
+    const PetscReal *a0 = L ? L : c, *a1 = Rt ? Rt : c, *b0 = dn ? dn : c, *b1 = up ? up : c;
+    const PetscReal dR = a1[0] - a0[0], dZ = b1[1] - b0[1];
+    /* F = d(x)/d(X) by differences of the deformed positions */
+    const PetscReal Frr = 1 + (a1[2] - a0[2]) / dR, Fzr = (a1[3] - a0[3]) / dR;
+    const PetscReal Frz = (b1[2] - b0[2]) / dZ, Fzz = 1 + (b1[3] - b0[3]) / dZ;
+    const PetscReal Ftt = c[0] > 1e-12 ? 1 + c[2] / c[0] : Frr;
+    /* left Cauchy-Green b = F F^T (current frame), its eigenpairs */
+    const PetscReal b11 = Frr * Frr + Frz * Frz, b12 = Frr * Fzr + Frz * Fzz,
+                    b22 = Fzr * Fzr + Fzz * Fzz;
+    const PetscReal tr = b11 + b22, det = b11 * b22 - b12 * b12,
+                    disc = sqrt(fmax(0.25 * tr * tr - det, 0));
+    const PetscReal l1 = 0.5 * tr + disc, l2 = 0.5 * tr - disc;
+    /* eigenvector of l1 and the deformed mid-plane tangent F e_R */
+    PetscReal v1r = b12, v1z = l1 - b11;
+    if (fabs(v1r) + fabs(v1z) < 1e-14) v1r = 1, v1z = 0;
+    const PetscReal tr_ = Frr, tz_ = Fzr;
+    const PetscReal c1 = fabs(v1r * tr_ + v1z * tz_) / (hypot(v1r, v1z) * hypot(tr_, tz_));
+    const PetscReal er = 0.5 * log(c1 >= M_SQRT1_2 ? l1 : l2),
+                    et = 0.5 * log(c1 >= M_SQRT1_2 ? l2 : l1);
+    (*r)[k] = (c[0] + c[2]) * s->L;
+    (*e)[3 * k] = er, (*e)[3 * k + 1] = log(Ftt), (*e)[3 * k + 2] = et;
+    k++;
+  }
+  *n = k;
+  PetscCall(PetscFree(rows));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path)
+{
+  DM dm1;
+  PetscFE fe[2];
+  Vec u1, loc;
+  PetscSection s2, s1;
+  PetscInt vs, ve;
+  const PetscScalar *U;
+  PetscScalar *W;
+  PetscViewer vw;
+  MPI_Comm comm;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)s->dm, &comm));
+  /* Q1 copy of the vertex values (the Q2 vertex dofs are nodal values) */
+  PetscCall(DMClone(s->dm, &dm1));
+  PetscCall(PetscFECreateLagrange(comm, 2, 2, PETSC_FALSE, 1, PETSC_DETERMINE, &fe[0]));
+  PetscCall(PetscObjectSetName((PetscObject)fe[0], "displacement_m"));
+  PetscCall(PetscFECreateLagrange(comm, 2, 1, PETSC_FALSE, 1, PETSC_DETERMINE, &fe[1]));
+  PetscCall(PetscObjectSetName((PetscObject)fe[1], "potential_V"));
+  PetscCall(DMSetField(dm1, 0, NULL, (PetscObject)fe[0]));
+  PetscCall(DMSetField(dm1, 1, NULL, (PetscObject)fe[1]));
+  PetscCall(DMCreateDS(dm1));
+  PetscCall(DMGetLocalVector(s->dm, &loc));
+  PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+  PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
+  PetscCall(DMCreateGlobalVector(dm1, &u1));
+  PetscCall(PetscObjectSetName((PetscObject)u1, "solution"));
+  Vec l1;
+  PetscCall(DMGetLocalVector(dm1, &l1));
+  PetscCall(DMGetLocalSection(s->dm, &s2));
+  PetscCall(DMGetLocalSection(dm1, &s1));
+  PetscCall(DMPlexGetDepthStratum(s->dm, 0, &vs, &ve));
+  PetscCall(VecGetArrayRead(loc, &U));
+  PetscCall(VecGetArray(l1, &W));
+  for (PetscInt v = vs; v < ve; v++) {
+    PetscInt o2u, o2p, o1u, o1p;
+    PetscCall(PetscSectionGetFieldOffset(s2, v, 0, &o2u));
+    PetscCall(PetscSectionGetFieldOffset(s2, v, 1, &o2p));
+    PetscCall(PetscSectionGetFieldOffset(s1, v, 0, &o1u));
+    PetscCall(PetscSectionGetFieldOffset(s1, v, 1, &o1p));
+    W[o1u] = U[o2u] * s->L, W[o1u + 1] = U[o2u + 1] * s->L, W[o1p] = U[o2p] * s->V0;
+  }
+  PetscCall(VecRestoreArray(l1, &W));
+  PetscCall(VecRestoreArrayRead(loc, &U));
+  PetscCall(DMLocalToGlobal(dm1, l1, INSERT_VALUES, u1));
+  PetscCall(DMRestoreLocalVector(dm1, &l1));
+  PetscCall(DMRestoreLocalVector(s->dm, &loc));
+  PetscCall(PetscViewerVTKOpen(comm, path, FILE_MODE_WRITE, &vw));
+  PetscCall(VecView(u1, vw));
+  PetscCall(PetscViewerDestroy(&vw));
+  PetscCall(VecDestroy(&u1));
+  PetscCall(PetscFEDestroy(&fe[0]));
+  PetscCall(PetscFEDestroy(&fe[1]));
+  PetscCall(DMDestroy(&dm1));
   PetscFunctionReturn(0);
 }

@@ -144,22 +144,43 @@ void dm_options_help(FILE *out, const dm_optgroup *g)
   }
 }
 
-dm_status dm_options_check_unused(void)
+/* PETSc's own objects read some options only when they run (viewers and
+ * monitors at SNESSolve): those prefixes are checked after the run. */
+static int petsc_prefix(const char *name)
 {
-  PetscInt n = 0;
+  static const char *pre[] = {"snes_",   "ksp_",     "pc_",      "mat_",    "log",
+                              "info",    "malloc",   "vec_",     "dm_",     "petsc",
+                              "ts_",     "options_", "viewer",   "draw",    "mpi",
+                              "history", "help",     "on_error", "fp_trap", "check_pointer"};
+  for (size_t i = 0; i < sizeof pre / sizeof pre[0]; i++)
+    if (!strncmp(name, pre[i], strlen(pre[i]))) return 1;
+  return 0;
+}
+
+dm_status dm_options_check_unused_ex(int skip_petsc)
+{
+  PetscInt n = 0, bad = 0;
   char **names = NULL, **values = NULL;
   if (PetscOptionsLeftGet(NULL, &n, &names, &values))
     return dm_error_set(DM_ERR_SYSTEM, "cannot query the options database");
   char msg[2048] = "";
   size_t used = 0;
-  for (PetscInt i = 0; i < n; i++)
+  for (PetscInt i = 0; i < n; i++) {
+    if (skip_petsc && petsc_prefix(names[i])) continue;
     used += (size_t)snprintf(msg + used, used < sizeof msg ? sizeof msg - used : 0, "%s-%s",
-                             i ? ", " : "", names[i]);
-  const PetscInt nleft = n; /* LeftRestore zeroes n */
+                             bad ? ", " : "", names[i]);
+    bad++;
+  }
+  const PetscInt nleft = bad;
   PetscOptionsLeftRestore(NULL, &n, &names, &values);
   if (nleft)
     return dm_error_set(DM_ERR_INPUT,
                         "unknown option%s %s (misspelled? see 'demorph <command> -help')",
                         nleft > 1 ? "s" : "", msg);
   return DM_OK;
+}
+
+dm_status dm_options_check_unused(void)
+{
+  return dm_options_check_unused_ex(0);
 }

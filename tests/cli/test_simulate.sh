@@ -8,6 +8,11 @@ args="-rings_count 3 -mesh_radial_size 0.5e-3 -voltage_max 600 -voltage_steps 3 
 [ "$(grep -c '^V = ' "$WORK/one.log")" -eq 4 ] && pass || fail "one progress line per step"
 [ "$(head -1 "$WORK/one/profile_600V.csv")" = "r_mm,z_mm" ] && pass || fail "profile header"
 grep -q "^status: complete" "$WORK/one/summary.txt" && pass || fail "summary status"
+[ "$(head -1 "$WORK/one/strains_600V.csv")" = "r_mm,radial,hoop,thickness" ] && pass || fail "strains header"
+# near-incompressible: radial + hoop + thickness log strains ~ 0 along the mid-plane
+awk -F, 'NR > 1 { s = $2 + $3 + $4; if (s < 0) s = -s; if (s > m) m = s } END { exit !(m < 0.002) }' "$WORK/one/strains_600V.csv" && pass || fail "strains not volume preserving"
+grep -q "<VTKFile" "$WORK/one/solution_600V.vtu" && grep -q "displacement_m" "$WORK/one/solution_600V.vtu" && pass || fail "VTU output"
+[ -z "$(ls -A "$WORK/one" | grep '^\.')" ] && pass || fail "temporary files left"
 # the apex grows with voltage and the rim stays at z = 0
 awk -F, 'NR > 2 && $2 <= prev {bad = 1} NR > 1 {prev = $2} END {exit bad}' "$WORK/one/apex.csv" && pass || fail "apex not increasing"
 expect_close rim_z "$(tail -1 "$WORK/one/profile_600V.csv" | cut -d, -f2)" 0 1e-12
@@ -22,5 +27,17 @@ expect_reject 2 "mesh_ring_elements" simulate -mesh_ring_elements 2
 expect_reject 2 "mesh_radial_size" simulate -mesh_radial_size 0
 expect_reject 2 "mesh_grading" simulate -mesh_grading 9
 expect_reject 2 "overlap" simulate -rings_count 100
-expect_reject 2 "unknown option -snes_typo" simulate -snes_typo 1 -voltage_max 100 -voltage_steps 1 -voltage_report 100
+expect_reject 2 "unknown option -rings_cuont" simulate -rings_cuont 3
+# solver options are PETSc's: an unused one is reported after the run
+"$BIN" simulate $args -snes_typo 1 -output_dir "$WORK/typo" > "$WORK/typo.log" 2>&1
+grep -q "warning: unknown option -snes_typo" "$WORK/typo.log" && pass || fail "unused solver option not reported"
+# a Newton that cannot converge: steps are cut back to the minimum, the last
+# converged state (0 V) is written and flagged, exit 3
+d="$WORK/fail"
+"$BIN" simulate $args -snes_max_it 1 -continuation_min_step 100 -output_dir "$d" > "$d.log" 2>&1
+rc=$?
+[ $rc -eq 3 ] && pass || fail "Newton failure: exit $rc, want 3"
+grep -q "not converged" "$d.log" && pass || fail "Newton failure message"
+grep -q "^status: stopped" "$d/summary.txt" && pass || fail "stopped state not flagged"
+[ "$(wc -l < "$d/apex.csv")" -eq 2 ] && pass || fail "last converged state (0 V) not kept"
 finish
