@@ -34,6 +34,14 @@ PetscErrorCode DMFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_mode
 PetscErrorCode DMFESetMaterials(DM dm, const char *label, PetscInt nmat,
                                 const dm_model *const models[], const dm_params params[]);
 
+/* Output fields of a local solution (with boundary values), in SI, on one DM
+ * for a single VTU file: displacement (m) and potential (V) at the vertices
+ * (Q1), and per cell (P0) the electric field (V/m), the Cauchy stress (rr, zz,
+ * tt, rz; Pa), the principal log strains (in-plane max, min, hoop) and the
+ * material (0 elastomer, 1 ring). Caller destroys odm and fields. */
+PetscErrorCode DMFEOutputFields(DM dm, Vec localU, double length, double stress, double volts,
+                                DM *odm, Vec *fields);
+
 #ifdef __cplusplus
 }
 #endif

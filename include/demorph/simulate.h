@@ -39,7 +39,8 @@ PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal 
  * direction (radial: the in-plane principal direction closer to the
  * deformed mid-plane). Caller frees r and e (PetscFree2); e has 3 n entries. */
 PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e);
-/* Displacement (m) and potential (V) at the vertices, as a VTU file. */
+/* VTU file: displacement (m) and potential (V) at the vertices; electric
+ * field, Cauchy stress, principal log strains and material per cell. */
 PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path);
 
 #ifdef __cplusplus

@@ -4,6 +4,7 @@
  * Jacobian blocks follow from the model's A = dP/dF, B = dP/dG, C = dD/dG. */
 #include "demorph/fem.h"
 
+#include <math.h>
 #include <petscdmplex.h>
 #include <petscds.h>
 #include <petscfe.h>
@@ -317,5 +318,112 @@ PetscErrorCode DMFESetMaterials(DM dm, const char *label, PetscInt nmat,
   PetscCall(VecDestroy(&aux));
   PetscCall(PetscFEDestroy(&fe));
   PetscCall(DMDestroy(&adm));
+  PetscFunctionReturn(0);
+}
+
+/* Output fields at a point, in SI (scales appended to the constants: length,
+ * stress, potential): displacement (m), potential (V), spatial field
+ * E = -F^-T G (V/m), Cauchy stress J^-1 P F^T as (rr, zz, tt, rz) (Pa),
+ * principal log strains (in-plane max, in-plane min, hoop), material index. */
+enum { O_L = C_N, O_S, O_V, O_N };
+
+static void output(PetscInt dim, PetscInt Nf, PetscInt NfAux, const PetscInt uOff[],
+                   const PetscInt uOff_x[], const PetscScalar u[], const PetscScalar u_x[],
+                   const PetscInt aOff[], const PetscScalar a[], const PetscReal x[],
+                   const PetscScalar c[], int what, PetscScalar out[])
+{
+  double F[5], G[2], w;
+  dm_evalax e;
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
+  const double J2 = F[0] * F[3] - F[1] * F[2], J = J2 * F[4];
+  switch (what) {
+  case 0: out[0] = u[uOff[0]] * c[O_L], out[1] = u[uOff[0] + 1] * c[O_L]; break;
+  case 1: out[0] = u[uOff[1]] * c[O_V]; break;
+  case 2:
+    out[0] = -(F[3] * G[0] - F[2] * G[1]) / J2 * c[O_V] / c[O_L];
+    out[1] = -(-F[1] * G[0] + F[0] * G[1]) / J2 * c[O_V] / c[O_L];
+    break;
+  case 3:
+    eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_STRESS, &e);
+    out[0] = (e.P[0] * F[0] + e.P[1] * F[1]) / J * c[O_S];
+    out[1] = (e.P[2] * F[2] + e.P[3] * F[3]) / J * c[O_S];
+    out[2] = e.P[4] * F[4] / J * c[O_S];
+    out[3] = (e.P[0] * F[2] + e.P[1] * F[3]) / J * c[O_S];
+    break;
+  case 4: {
+    const double b11 = F[0] * F[0] + F[1] * F[1], b12 = F[0] * F[2] + F[1] * F[3],
+                 b22 = F[2] * F[2] + F[3] * F[3], tr = b11 + b22, det = b11 * b22 - b12 * b12;
+    const double d = sqrt(fmax(0.25 * tr * tr - det, 0.0));
+    out[0] = 0.5 * log(0.5 * tr + d), out[1] = 0.5 * log(fmax(0.5 * tr - d, 1e-300));
+    out[2] = log(F[4]);
+  } break;
+  default:
+    /* rings are the stiffer material */
+    out[0] = NfAux && a[aOff[0] + C_MU] > 1.0 ? 1.0 : 0.0;
+  }
+}
+
+#define OUTPUT(name, k)                                                                            \
+  static void name(PetscInt dim, PetscInt Nf, PetscInt NfAux, const PetscInt uOff[],               \
+                   const PetscInt uOff_x[], const PetscScalar u[], const PetscScalar u_t[],        \
+                   const PetscScalar u_x[], const PetscInt aOff[], const PetscInt aOff_x[],        \
+                   const PetscScalar a[], const PetscScalar a_t[], const PetscScalar a_x[],        \
+                   PetscReal t, const PetscReal x[], PetscInt nc, const PetscScalar c[],           \
+                   PetscScalar out[])                                                              \
+  {                                                                                                \
+    output(dim, Nf, NfAux, uOff, uOff_x, u, u_x, aOff, a, x, c, k, out);                           \
+  }
+OUTPUT(out_u, 0)
+OUTPUT(out_phi, 1)
+OUTPUT(out_E, 2)
+OUTPUT(out_sigma, 3)
+OUTPUT(out_strain, 4)
+OUTPUT(out_material, 5)
+
+PetscErrorCode DMFEOutputFields(DM dm, Vec localU, double length, double stress, double volts,
+                                DM *odm, Vec *fields)
+{
+  MPI_Comm comm;
+  const char *names[6] = {"displacement_m",          "potential_V",
+                          "electric_field_V_per_m",  "cauchy_stress_rr_zz_tt_rz_Pa",
+                          "log_strain_max_min_hoop", "material"};
+  const PetscInt nc[6] = {2, 1, 2, 4, 3, 1}, deg[6] = {1, 1, 0, 0, 0, 0};
+  Vec aux, loc;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
+  PetscCall(DMClone(dm, odm));
+  for (int f = 0; f < 6; f++) {
+    PetscFE fe;
+    PetscCall(PetscFECreateLagrange(comm, 2, nc[f], PETSC_FALSE, deg[f], PETSC_DETERMINE, &fe));
+    PetscCall(PetscObjectSetName((PetscObject)fe, names[f]));
+    PetscCall(DMSetField(*odm, f, NULL, (PetscObject)fe));
+    PetscCall(PetscFEDestroy(&fe));
+  }
+  PetscCall(DMCreateDS(*odm));
+  {
+    PetscDS ds, dso;
+    PetscInt n;
+    const PetscScalar *cst;
+    PetscScalar co[O_N];
+    PetscCall(DMGetDS(dm, &ds));
+    PetscCall(DMGetDS(*odm, &dso));
+    PetscCall(PetscDSGetConstants(ds, &n, &cst));
+    for (PetscInt i = 0; i < C_N; i++) co[i] = i < n ? cst[i] : 0.0;
+    co[O_L] = length, co[O_S] = stress, co[O_V] = volts;
+    PetscCall(PetscDSSetConstants(dso, O_N, co));
+  }
+  PetscCall(DMGetAuxiliaryVec(dm, NULL, 0, 0, &aux));
+  if (aux) PetscCall(DMSetAuxiliaryVec(*odm, NULL, 0, 0, aux));
+  void (*funcs[6])(PetscInt, PetscInt, PetscInt, const PetscInt[], const PetscInt[],
+                   const PetscScalar[], const PetscScalar[], const PetscScalar[], const PetscInt[],
+                   const PetscInt[], const PetscScalar[], const PetscScalar[], const PetscScalar[],
+                   PetscReal, const PetscReal[], PetscInt, const PetscScalar[],
+                   PetscScalar[]) = {out_u, out_phi, out_E, out_sigma, out_strain, out_material};
+  PetscCall(DMGetLocalVector(*odm, &loc));
+  PetscCall(DMProjectFieldLocal(*odm, 0.0, localU, funcs, INSERT_ALL_VALUES, loc));
+  PetscCall(DMCreateGlobalVector(*odm, fields));
+  PetscCall(PetscObjectSetName((PetscObject)*fields, ""));
+  PetscCall(DMLocalToGlobal(*odm, loc, INSERT_VALUES, *fields));
+  PetscCall(DMRestoreLocalVector(*odm, &loc));
   PetscFunctionReturn(0);
 }

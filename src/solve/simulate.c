@@ -349,57 +349,19 @@ PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, Petsc
 
 PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path)
 {
-  DM dm1;
-  PetscFE fe[2];
-  Vec u1, loc;
-  PetscSection s2, s1;
-  PetscInt vs, ve;
-  const PetscScalar *U;
-  PetscScalar *W;
+  DM odm;
+  Vec loc, out;
   PetscViewer vw;
-  MPI_Comm comm;
   PetscFunctionBeginUser;
-  PetscCall(PetscObjectGetComm((PetscObject)s->dm, &comm));
-  /* Q1 copy of the vertex values (the Q2 vertex dofs are nodal values) */
-  PetscCall(DMClone(s->dm, &dm1));
-  PetscCall(PetscFECreateLagrange(comm, 2, 2, PETSC_FALSE, 1, PETSC_DETERMINE, &fe[0]));
-  PetscCall(PetscObjectSetName((PetscObject)fe[0], "displacement_m"));
-  PetscCall(PetscFECreateLagrange(comm, 2, 1, PETSC_FALSE, 1, PETSC_DETERMINE, &fe[1]));
-  PetscCall(PetscObjectSetName((PetscObject)fe[1], "potential_V"));
-  PetscCall(DMSetField(dm1, 0, NULL, (PetscObject)fe[0]));
-  PetscCall(DMSetField(dm1, 1, NULL, (PetscObject)fe[1]));
-  PetscCall(DMCreateDS(dm1));
   PetscCall(DMGetLocalVector(s->dm, &loc));
   PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
   PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
-  PetscCall(DMCreateGlobalVector(dm1, &u1));
-  PetscCall(PetscObjectSetName((PetscObject)u1, "solution"));
-  Vec l1;
-  PetscCall(DMGetLocalVector(dm1, &l1));
-  PetscCall(DMGetLocalSection(s->dm, &s2));
-  PetscCall(DMGetLocalSection(dm1, &s1));
-  PetscCall(DMPlexGetDepthStratum(s->dm, 0, &vs, &ve));
-  PetscCall(VecGetArrayRead(loc, &U));
-  PetscCall(VecGetArray(l1, &W));
-  for (PetscInt v = vs; v < ve; v++) {
-    PetscInt o2u, o2p, o1u, o1p;
-    PetscCall(PetscSectionGetFieldOffset(s2, v, 0, &o2u));
-    PetscCall(PetscSectionGetFieldOffset(s2, v, 1, &o2p));
-    PetscCall(PetscSectionGetFieldOffset(s1, v, 0, &o1u));
-    PetscCall(PetscSectionGetFieldOffset(s1, v, 1, &o1p));
-    W[o1u] = U[o2u] * s->L, W[o1u + 1] = U[o2u + 1] * s->L, W[o1p] = U[o2p] * s->V0;
-  }
-  PetscCall(VecRestoreArray(l1, &W));
-  PetscCall(VecRestoreArrayRead(loc, &U));
-  PetscCall(DMLocalToGlobal(dm1, l1, INSERT_VALUES, u1));
-  PetscCall(DMRestoreLocalVector(dm1, &l1));
+  PetscCall(DMFEOutputFields(s->dm, loc, s->L, s->S, s->V0, &odm, &out));
   PetscCall(DMRestoreLocalVector(s->dm, &loc));
-  PetscCall(PetscViewerVTKOpen(comm, path, FILE_MODE_WRITE, &vw));
-  PetscCall(VecView(u1, vw));
+  PetscCall(PetscViewerVTKOpen(PetscObjectComm((PetscObject)s->dm), path, FILE_MODE_WRITE, &vw));
+  PetscCall(VecView(out, vw));
   PetscCall(PetscViewerDestroy(&vw));
-  PetscCall(VecDestroy(&u1));
-  PetscCall(PetscFEDestroy(&fe[0]));
-  PetscCall(PetscFEDestroy(&fe[1]));
-  PetscCall(DMDestroy(&dm1));
+  PetscCall(VecDestroy(&out));
+  PetscCall(DMDestroy(&odm));
   PetscFunctionReturn(0);
 }

@@ -11,7 +11,7 @@ grep -q "^status: complete" "$WORK/one/summary.txt" && pass || fail "summary sta
 [ "$(head -1 "$WORK/one/strains_600V.csv")" = "r_mm,radial,hoop,thickness" ] && pass || fail "strains header"
 # near-incompressible: radial + hoop + thickness log strains ~ 0 along the mid-plane
 awk -F, 'NR > 1 { s = $2 + $3 + $4; if (s < 0) s = -s; if (s > m) m = s } END { exit !(m < 0.002) }' "$WORK/one/strains_600V.csv" && pass || fail "strains not volume preserving"
-grep -q "<VTKFile" "$WORK/one/solution_600V.vtu" && grep -q "displacement_m" "$WORK/one/solution_600V.vtu" && pass || fail "VTU output"
+grep -aq "<VTKFile" "$WORK/one/solution_600V.vtu" && grep -aq "displacement_m" "$WORK/one/solution_600V.vtu" && grep -aq "cauchy_stress" "$WORK/one/solution_600V.vtu" && grep -aq "electric_field" "$WORK/one/solution_600V.vtu" && pass || fail "VTU output"
 [ -z "$(ls -A "$WORK/one" | grep '^\.')" ] && pass || fail "temporary files left"
 # the apex grows with voltage and the rim stays at z = 0
 awk -F, 'NR > 2 && $2 <= prev {bad = 1} NR > 1 {prev = $2} END {exit bad}' "$WORK/one/apex.csv" && pass || fail "apex not increasing"
