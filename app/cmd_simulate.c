@@ -227,7 +227,9 @@ static int run_simulate(int npos, char **pos)
               DEMORPH_VERSION);
       fprintf(o.f, "status: %s\n", ok ? "complete" : "stopped");
       if (!ok)
-        fprintf(o.f, "stop_reason: Newton failed below the smallest step after %g V\n",
+        fprintf(o.f,
+                "stop_reason: no converged state beyond %g V (Newton and pseudo-transient "
+                "damping failed: electromechanical instability or a limit point)\n",
                 (double)reached);
       dm_actuator_print(o.f, a);
       fprintf(o.f, "radial_cells: %d\nunknowns: %d\nwall_time_s: %.2f\n", (int)r->sim.ncells,
@@ -293,9 +295,10 @@ static int run_simulate(int npos, char **pos)
   }
   if (!code && !ok) {
     dm_error_set(DM_ERR_SOLVE,
-                 "Newton failed below -continuation_min_step after %g V; the last converged state "
-                 "is written and flagged",
-                 (double)reached);
+                 "no converged state beyond %g V: Newton failed below -continuation_min_step and "
+                 "pseudo-transient damping found no equilibrium there (electromechanical "
+                 "instability or a limit point); the states up to %g V are written and flagged",
+                 (double)reached, (double)reached);
     code = dm_cli_rank() ? 3 : dm_cli_fail(cmd, DM_ERR_SOLVE);
   }
   /* solver options nobody read, now that the solver has run */

@@ -15,11 +15,13 @@ typedef PetscErrorCode (*dm_setload_fn)(void *ctx, PetscReal load);
 typedef PetscErrorCode (*dm_accept_fn)(void *ctx, PetscReal load, PetscInt its, Vec u);
 
 typedef struct {
-  PetscReal step;     /* first and largest step */
-  PetscReal min_step; /* give up below this */
-  PetscInt easy_its;  /* a step converged in at most this many iterations grows */
-  PetscReal growth;   /* step growth factor after an easy step */
-  PetscReal cut;      /* step reduction after a failure */
+  PetscReal step;      /* first and largest step */
+  PetscReal min_step;  /* give up below this */
+  PetscInt easy_its;   /* a step converged in at most this many iterations grows */
+  PetscReal growth;    /* step growth factor after an easy step */
+  PetscReal cut;       /* step reduction after a failure */
+  PetscBool damping;   /* pass limit points by pseudo-transient damping */
+  PetscInt mask_field; /* the field whose dofs are damped (displacement) */
 } dm_continuation;
 
 void dm_continuation_defaults(dm_continuation *c, PetscReal step);
@@ -28,6 +30,14 @@ void dm_continuation_defaults(dm_continuation *c, PetscReal step);
  * nstops values in stops (ascending) exactly. u holds the start and, on
  * return, the last converged state; *reached the load it belongs to
  * (== to on success). *ok = PETSC_FALSE when the step fell below min_step. */
+/* Pseudo-transient continuation at a fixed load (Kelley-Keyes): solve
+ * F(u) + alpha d (u - u_prev) = 0 with d the displacement part of |diag J|,
+ * alpha halved after each converged pseudo-step, then the undamped F(u) = 0
+ * from the result. *ok when that final undamped solve converged; the damping
+ * never enters an accepted state. */
+PetscErrorCode DMPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field, PetscBool *ok,
+                                      PetscInt *pseudo_steps);
+
 PetscErrorCode DMContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
                                  PetscReal to, PetscInt nstops, const PetscReal *stops,
                                  dm_setload_fn setload, dm_accept_fn accept, void *ctx,

@@ -40,4 +40,13 @@ rc=$?
 grep -q "not converged" "$d.log" && pass || fail "Newton failure message"
 grep -q "^status: stopped" "$d/summary.txt" && pass || fail "stopped state not flagged"
 [ "$(wc -l < "$d/apex.csv")" -eq 2 ] && pass || fail "last converged state (0 V) not kept"
+# no rings: the free stack expands equibiaxially up to its pull-in (~3.1 kV)
+d="$WORK/pullin"
+"$BIN" simulate -rings_count 0 -mesh_radial_size 1e-3 -voltage_max 3600 -voltage_steps 6 -voltage_report 1200 -plots 0 -continuation_min_step 50 -output_dir "$d" > "$d.log" 2>&1
+rc=$?
+[ $rc -eq 3 ] && pass || fail "pull-in: exit $rc, want 3"
+grep -q "electromechanical instability" "$d.log" && pass || fail "pull-in message"
+last=$(tail -1 "$d/apex.csv" | cut -d, -f1)
+awk -v v="$last" 'BEGIN {exit !(v >= 3000 && v < 3300)}' && pass || fail "pull-in at $last V"
+[ -f "$d/profile_1200V.csv" ] && grep -q "^status: stopped" "$d/summary.txt" && pass || fail "pull-in outputs"
 finish
