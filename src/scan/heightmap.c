@@ -1,4 +1,5 @@
 #include "demorph/scan.h"
+#include "scan_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -22,8 +23,7 @@ void dm_grid_free(dm_grid *g)
   memset(g, 0, sizeof *g);
 }
 
-/* Solve the n x n system A x = b in place (partial pivoting); 0 if regular. */
-static int solve_small(int n, double *A, double *b)
+int dm_scan_solve_small(int n, double *A, double *b)
 {
   for (int c = 0; c < n; c++) {
     int p = c;
@@ -65,7 +65,7 @@ static int local_fit(int n, const double *u, const double *v, const double *z, d
         for (int c = 0; c < nb; c++) A[r * nb + c] += f[r] * f[c];
       }
     }
-    if (!solve_small(nb, A, b)) {
+    if (!dm_scan_solve_small(nb, A, b)) {
       *val = b[0];
       return 0;
     }
@@ -212,7 +212,8 @@ dm_status dm_grid_level_rim(dm_grid *g, double c[3])
         for (int q = 0; q < 3; q++) A[3 * r + q] += f[r] * f[q];
       }
     }
-  if (solve_small(3, A, b)) return dm_error_set(DM_ERR_INPUT, "the rim is too small to level on");
+  if (dm_scan_solve_small(3, A, b))
+    return dm_error_set(DM_ERR_INPUT, "the rim is too small to level on");
   for (int j = 0; j < g->ny; j++)
     for (int i = 0; i < g->nx; i++) {
       double *zz = &g->z[(size_t)j * g->nx + i];

@@ -1,6 +1,7 @@
 /* Cone, sphere and plane fits to a height map (orthogonal distances). */
 #include "../fit/nlls.h"
 #include "demorph/scan.h"
+#include "scan_internal.h"
 
 #include <gsl/gsl_errno.h>
 #include <math.h>
@@ -178,36 +179,6 @@ static int sphere_f(const gsl_vector *x, void *ctx, gsl_vector *f)
   return GSL_SUCCESS;
 }
 
-/* Least squares for a few unknowns through the normal equations. */
-static int normal_solve(int np, const double *A, const double *b, double *x)
-{
-  double M[16], r[4];
-  memcpy(M, A, sizeof(double) * (size_t)(np * np));
-  memcpy(r, b, sizeof(double) * (size_t)np);
-  for (int c = 0; c < np; c++) {
-    int piv = c;
-    for (int q = c + 1; q < np; q++)
-      if (fabs(M[q * np + c]) > fabs(M[piv * np + c])) piv = q;
-    if (!(fabs(M[piv * np + c]) > 0)) return 1;
-    for (int k = 0; k < np; k++) {
-      const double t = M[c * np + k];
-      M[c * np + k] = M[piv * np + k], M[piv * np + k] = t;
-    }
-    const double t = r[c];
-    r[c] = r[piv], r[piv] = t;
-    for (int q = c + 1; q < np; q++) {
-      const double fct = M[q * np + c] / M[c * np + c];
-      for (int k = c; k < np; k++) M[q * np + k] -= fct * M[c * np + k];
-      r[q] -= fct * r[c];
-    }
-  }
-  for (int c = np - 1; c >= 0; c--) {
-    for (int k = c + 1; k < np; k++) r[c] -= M[c * np + k] * r[k];
-    x[c] = r[c] / M[c * np + c];
-  }
-  return 0;
-}
-
 dm_status dm_fit_sphere_surface(const dm_grid *g, size_t max_pts, dm_spherefit *out)
 {
   memset(out, 0, sizeof *out);
@@ -276,8 +247,9 @@ dm_status dm_fit_plane_surface(const dm_grid *g, double c[3], double *rms)
     }
     n++;
   }
-  if (n < 3 || normal_solve(3, A, b, c))
+  if (n < 3 || dm_scan_solve_small(3, A, b))
     return dm_error_set(DM_ERR_INPUT, "too few valid nodes for a plane fit");
+  c[0] = b[0], c[1] = b[1], c[2] = b[2];
   double ss = 0;
   for (size_t k = 0; k < (size_t)g->nx * g->ny; k++) {
     if (isnan(g->z[k])) continue;
