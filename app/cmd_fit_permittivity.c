@@ -49,9 +49,10 @@ static int run_fit_permittivity(int npos, char **pos)
   }
   if (!strcmp(o.backend, "fe")) {
     free(a);
-    return dm_cli_fail(cmd, dm_error_set(DM_ERR_INPUT,
-                                         "option -fit_backend fe: the FE solver (demorph "
-                                         "simulate) is not part of this version; use cone"));
+    return dm_cli_fail(
+        cmd, dm_error_set(DM_ERR_INPUT,
+                          "option -fit_backend fe: not implemented yet (every residual would be a "
+                          "full demorph simulate sweep), use cone"));
   }
   if (npos != 1) {
     free(a);

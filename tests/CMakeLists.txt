@@ -21,5 +21,10 @@ foreach(script ${CLI_TESTS})
   add_test(NAME cli_${n} COMMAND bash ${script} $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 endforeach()
 
+# long runs (minutes): in `make check`, left out of `make check-asan`
+add_test(NAME paper_regression COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_paper.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(paper_regression PROPERTIES LABELS long)
+
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)

@@ -1,0 +1,18 @@
+# The paper's actuator with the FE solver (about 2 minutes): regression
+# values of this version (apex 8.197 mm at 3 kV; experiment ~8 mm, closed form
+# 8.935 mm), the flat-then-rising shape and the strain state at 3 kV.
+source "$(dirname "$0")/../cli/lib.sh" "$@"
+"$BIN" simulate -options_file "$SRC/examples/paper.yaml" -plots 0 -output_dir "$WORK/paper" > "$WORK/log" 2>&1 || fail "simulate: $(tail -3 "$WORK/log")"
+a() { awk -F, -v v="$1" '$1 == v {print $2}' "$WORK/paper/apex.csv"; }
+expect_close apex_3kV "$(a 3000)" 8.197 0.05
+expect_close apex_2kV "$(a 2000)" 4.109 0.05
+expect_close apex_1kV "$(a 1000)" 1.236 0.03
+# flat then rising: far below the cone at 500 V, close to it at 3 kV
+awk -F, '$1 == 500 {exit !($2 < 0.3 * $4)}' "$WORK/paper/apex.csv" && pass || fail "not flat at 500 V"
+awk -F, '$1 == 3000 {exit !($2 > 0.88 * $4)}' "$WORK/paper/apex.csv" && pass || fail "not cone-like at 3 kV"
+# mid-plane strains at 3 kV between r = 3 and 13 mm: radial ~ +14 %, thickness ~ -18 %, hoop small
+awk -F, 'NR > 1 && $1 > 3 && $1 < 13 { n++; r += $2; h += $3; t += $4 }
+  END { r /= n; h /= n; t /= n; exit !(r > 0.12 && r < 0.17 && t < -0.15 && t > -0.21 && h > -0.01 && h < 0.06) }' \
+  "$WORK/paper/strains_3000V.csv" && pass || fail "strain state at 3 kV"
+grep -q "^status: complete" "$WORK/paper/summary.txt" && pass || fail "summary status"
+finish
