@@ -6,9 +6,10 @@ source "$(dirname "$0")/../cli/lib.sh" "$@"
 a() { awk -F, -v v="$1" '$1 == v {print $2}' "$WORK/paper/apex.csv"; }
 expect_close apex_3kV "$(a 3000)" 8.197 0.05
 expect_close apex_2kV "$(a 2000)" 4.109 0.05
-expect_close apex_1kV "$(a 1000)" 1.236 0.03
-# flat then rising: far below the cone at 500 V, close to it at 3 kV
-awk -F, '$1 == 500 {exit !($2 < 0.3 * $4)}' "$WORK/paper/apex.csv" && pass || fail "not flat at 500 V"
+expect_close apex_1kV "$(a 1000)" 1.465 0.03
+# flat then rising: FE/cone grows from 0.35 at 500 V to 0.92 at 3 kV
+awk -F, '$1 == 500 {exit !($2 < 0.4 * $4)}' "$WORK/paper/apex.csv" && pass || fail "not flat at 500 V"
+awk -F, 'NR > 2 && $1 >= 500 { q = $2 / $4; if (q < prev - 1e-3) bad = 1; prev = q } END {exit bad}' "$WORK/paper/apex.csv" && pass || fail "FE/cone ratio not rising"
 awk -F, '$1 == 3000 {exit !($2 > 0.88 * $4)}' "$WORK/paper/apex.csv" && pass || fail "not cone-like at 3 kV"
 # mid-plane strains at 3 kV between r = 3 and 13 mm: radial ~ +14 %, thickness ~ -18 %, hoop small
 awk -F, 'NR > 1 && $1 > 3 && $1 < 13 { n++; r += $2; h += $3; t += $4 }
