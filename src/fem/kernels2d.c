@@ -11,6 +11,9 @@
 #include <string.h>
 
 enum { C_MODEL, C_MU, C_KAPPA, C_JLIM, C_C2, C_EPS, C_AXI, C_N };
+/* output scales after the kernel constants (length, stress, potential): the
+ * projection hands the solution's constants to the output functions */
+enum { O_L = C_N, O_S, O_V, O_N };
 
 /* component order of dm_evalax: rr, rz, zr, zz, tt; in-plane (i, j) -> 2 i + j */
 /* Axisymmetric (c[C_AXI] = 1): weight R, hoop stretch 1 + u_r/R. Plane
@@ -325,7 +328,6 @@ PetscErrorCode DMFESetMaterials(DM dm, const char *label, PetscInt nmat,
  * stress, potential): displacement (m), potential (V), spatial field
  * E = -F^-T G (V/m), Cauchy stress J^-1 P F^T as (rr, zz, tt, rz) (Pa),
  * principal log strains (in-plane max, in-plane min, hoop), material index. */
-enum { O_L = C_N, O_S, O_V, O_N };
 
 static void output(PetscInt dim, PetscInt Nf, PetscInt NfAux, const PetscInt uOff[],
                    const PetscInt uOff_x[], const PetscScalar u[], const PetscScalar u_x[],
@@ -411,6 +413,7 @@ PetscErrorCode DMFEOutputFields(DM dm, Vec localU, double length, double stress,
     for (PetscInt i = 0; i < C_N; i++) co[i] = i < n ? cst[i] : 0.0;
     co[O_L] = length, co[O_S] = stress, co[O_V] = volts;
     PetscCall(PetscDSSetConstants(dso, O_N, co));
+    PetscCall(PetscDSSetConstants(ds, O_N, co));
   }
   PetscCall(DMGetAuxiliaryVec(dm, NULL, 0, 0, &aux));
   if (aux) PetscCall(DMSetAuxiliaryVec(*odm, NULL, 0, 0, aux));
