@@ -113,99 +113,9 @@ PetscErrorCode DMSimSetVoltage(dm_sim *s, double volts)
   return 0;
 }
 
-static int cmp3(const void *a, const void *b)
-{
-  const PetscReal x = ((const PetscReal *)a)[0], y = ((const PetscReal *)b)[0];
-  return (x > y) - (x < y);
-}
-
-PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
-                               PetscReal *apex)
-{
-  Vec loc, coords;
-  PetscSection sec, csec;
-  DM cdm;
-  DMLabel top;
-  const PetscScalar *U, *X;
-  IS is;
-  PetscMPIInt rank, size;
-  MPI_Comm comm;
-
-  PetscFunctionBeginUser;
-  PetscCall(PetscObjectGetComm((PetscObject)s->dm, &comm));
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  PetscCallMPI(MPI_Comm_size(comm, &size));
-  PetscCall(DMGetLocalVector(s->dm, &loc));
-  PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
-  PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
-  PetscCall(DMGetLocalSection(s->dm, &sec));
-  PetscCall(DMGetCoordinateDM(s->dm, &cdm));
-  PetscCall(DMGetCoordinatesLocal(s->dm, &coords));
-  PetscCall(DMGetLocalSection(cdm, &csec));
-  PetscCall(DMGetLabel(s->dm, "top", &top));
-  PetscCall(DMLabelGetStratumIS(top, 1, &is));
-  PetscInt nl = 0;
-  const PetscInt *pts = NULL;
-  if (is) {
-    PetscCall(ISGetLocalSize(is, &nl));
-    PetscCall(ISGetIndices(is, &pts));
-  }
-  PetscReal *mine;
-  PetscCall(PetscMalloc1(3 * nl + 1, &mine));
-  PetscCall(VecGetArrayRead(loc, &U));
-  PetscCall(VecGetArrayRead(coords, &X));
-  for (PetscInt i = 0; i < nl; i++) {
-    PetscInt uo, xo;
-    PetscCall(PetscSectionGetFieldOffset(sec, pts[i], 0, &uo));
-    PetscCall(PetscSectionGetOffset(csec, pts[i], &xo));
-    mine[3 * i] = X[xo];
-    mine[3 * i + 1] = X[xo] + U[uo];
-    mine[3 * i + 2] = X[xo + 1] + U[uo + 1];
-  }
-  PetscCall(VecRestoreArrayRead(coords, &X));
-  PetscCall(VecRestoreArrayRead(loc, &U));
-  if (is) {
-    PetscCall(ISRestoreIndices(is, &pts));
-    PetscCall(ISDestroy(&is));
-  }
-  PetscCall(DMRestoreLocalVector(s->dm, &loc));
-  PetscMPIInt cnt = (PetscMPIInt)(3 * nl), *counts = NULL, *displ = NULL;
-  PetscReal *all = NULL;
-  if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
-  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
-  PetscInt tot = 0;
-  if (!rank) {
-    for (PetscMPIInt q = 0; q < size; q++) displ[q] = (PetscMPIInt)tot, tot += counts[q];
-    PetscCall(PetscMalloc1(tot + 1, &all));
-  }
-  PetscCallMPI(MPI_Gatherv(mine, cnt, MPIU_REAL, all, counts, displ, MPIU_REAL, 0, comm));
-  PetscCall(PetscFree(mine));
-  *n = 0, *r = *z = NULL;
-  PetscReal ap = 0;
-  if (!rank) {
-    const PetscInt np = tot / 3;
-    qsort(all, (size_t)np, 3 * sizeof(PetscReal), cmp3);
-    PetscCall(PetscMalloc2(np + 1, r, np + 1, z));
-    PetscInt k = 0;
-    for (PetscInt i = 0; i < np; i++) {
-      if (k && all[3 * i] - all[3 * (i - 1)] < 1e-9) continue; /* shared vertices */
-      (*r)[k] = all[3 * i + 1] * s->L, (*z)[k] = all[3 * i + 2] * s->L;
-      k++;
-    }
-    const PetscReal zedge = k ? (*z)[k - 1] : 0;
-    for (PetscInt i = 0; i < k; i++) (*z)[i] -= zedge;
-    ap = k ? (*z)[0] : 0;
-    *n = k;
-    PetscCall(PetscFree2(counts, displ));
-    PetscCall(PetscFree(all));
-  }
-  PetscCallMPI(MPI_Bcast(&ap, 1, MPIU_REAL, 0, comm));
-  *apex = ap;
-  PetscFunctionReturn(0);
-}
-
-/* All vertices on rank 0 as rows (R, Z, u_r, u_z), nondimensional. */
-static PetscErrorCode gather_vertices(dm_sim *s, PetscInt *n, PetscReal **rows)
+/* Vertices on rank 0 as rows (R, Z, u_r, u_z), nondimensional: all of them,
+ * or those with value 1 of the vertex label `only`. */
+static PetscErrorCode gather_vertices(dm_sim *s, const char *only, PetscInt *n, PetscReal **rows)
 {
   Vec loc, coords;
   PetscSection sec, csec;
@@ -227,21 +137,27 @@ static PetscErrorCode gather_vertices(dm_sim *s, PetscInt *n, PetscReal **rows)
   PetscCall(DMGetCoordinatesLocal(s->dm, &coords));
   PetscCall(DMGetLocalSection(cdm, &csec));
   PetscCall(DMPlexGetDepthStratum(s->dm, 0, &vs, &ve));
+  DMLabel lab = NULL;
+  if (only) PetscCall(DMGetLabel(s->dm, only, &lab));
   PetscReal *mine;
+  PetscInt nm = 0;
   PetscCall(PetscMalloc1(4 * (ve - vs) + 1, &mine));
   PetscCall(VecGetArrayRead(loc, &U));
   PetscCall(VecGetArrayRead(coords, &X));
   for (PetscInt v = vs; v < ve; v++) {
-    PetscInt uo, xo;
+    PetscInt uo, xo, val = 1;
+    if (lab) PetscCall(DMLabelGetValue(lab, v, &val));
+    if (val != 1) continue;
     PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &uo));
     PetscCall(PetscSectionGetOffset(csec, v, &xo));
-    mine[4 * (v - vs)] = X[xo], mine[4 * (v - vs) + 1] = X[xo + 1];
-    mine[4 * (v - vs) + 2] = U[uo], mine[4 * (v - vs) + 3] = U[uo + 1];
+    mine[4 * nm] = X[xo], mine[4 * nm + 1] = X[xo + 1];
+    mine[4 * nm + 2] = U[uo], mine[4 * nm + 3] = U[uo + 1];
+    nm++;
   }
   PetscCall(VecRestoreArrayRead(coords, &X));
   PetscCall(VecRestoreArrayRead(loc, &U));
   PetscCall(DMRestoreLocalVector(s->dm, &loc));
-  PetscMPIInt cnt = (PetscMPIInt)(4 * (ve - vs)), *counts = NULL, *displ = NULL;
+  PetscMPIInt cnt = (PetscMPIInt)(4 * nm), *counts = NULL, *displ = NULL;
   if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
   PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
   PetscInt tot = 0;
@@ -254,6 +170,41 @@ static PetscErrorCode gather_vertices(dm_sim *s, PetscInt *n, PetscReal **rows)
   if (!rank) PetscCall(PetscFree2(counts, displ));
   PetscCall(PetscFree(mine));
   *n = tot / 4;
+  PetscFunctionReturn(0);
+}
+
+static int cmp_r(const void *a, const void *b)
+{
+  const PetscReal x = ((const PetscReal *)a)[0], y = ((const PetscReal *)b)[0];
+  return (x > y) - (x < y);
+}
+
+PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
+                               PetscReal *apex)
+{
+  PetscInt nv = 0;
+  PetscReal *rows = NULL, ap = 0;
+  PetscFunctionBeginUser;
+  PetscCall(gather_vertices(s, "top", &nv, &rows));
+  *n = 0, *r = *z = NULL;
+  if (rows) {
+    qsort(rows, (size_t)nv, 4 * sizeof(PetscReal), cmp_r);
+    PetscCall(PetscMalloc2(nv + 1, r, nv + 1, z));
+    PetscInt k = 0;
+    for (PetscInt i = 0; i < nv; i++) {
+      if (k && rows[4 * i] - rows[4 * (i - 1)] < 1e-9) continue; /* shared vertices */
+      (*r)[k] = (rows[4 * i] + rows[4 * i + 2]) * s->L;
+      (*z)[k] = (rows[4 * i + 1] + rows[4 * i + 3]) * s->L;
+      k++;
+    }
+    const PetscReal zedge = k ? (*z)[k - 1] : 0;
+    for (PetscInt i = 0; i < k; i++) (*z)[i] -= zedge;
+    ap = k ? (*z)[0] : 0;
+    *n = k;
+    PetscCall(PetscFree(rows));
+  }
+  PetscCallMPI(MPI_Bcast(&ap, 1, MPIU_REAL, 0, PetscObjectComm((PetscObject)s->dm)));
+  *apex = ap;
   PetscFunctionReturn(0);
 }
 
@@ -290,7 +241,7 @@ PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, Petsc
   PetscMPIInt rank;
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(PetscObjectComm((PetscObject)s->dm), &rank));
-  PetscCall(gather_vertices(s, &nv, &rows));
+  PetscCall(gather_vertices(s, NULL, &nv, &rows));
   *n = 0, *r = *e = NULL;
   if (rank) PetscFunctionReturn(0);
   /* the imperfection shifts Z; strains use neighbouring vertices of a row */
