@@ -9,7 +9,7 @@ add_executable(test_models test_models.c)
 target_link_libraries(test_models PRIVATE demorph_models PkgConfig::GSL)
 add_test(NAME models COMMAND test_models)
 
-foreach(t cone actuator fit scan fem_axisym fem_planestrain)
+foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE demorph)
   add_test(NAME ${t} COMMAND test_${t})
@@ -25,6 +25,8 @@ endforeach()
 add_test(NAME paper_regression COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_paper.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(paper_regression PROPERTIES LABELS long)
+
+set_tests_properties(fem_locking PROPERTIES LABELS long)
 
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)

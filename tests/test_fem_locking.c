@@ -1,0 +1,130 @@
+/* Locking check behind the choice of Q2 (PHYSICS.md section 4): a thin
+ * nearly incompressible bilayer strip (plane strain, 20 x 2, clamped at
+ * x = 0) whose lower layer is actuated bends; its tip deflection on a coarse
+ * Q1 mesh collapses (volumetric locking: -99.5 %), while Q2 on the same mesh
+ * is within 3 % of Q2 on a 2x finer mesh (-2.6 % from 4x finer). */
+#include "demorph/fem.h"
+#include "demorph/solve.h"
+
+#include <petscdmplex.h>
+#include <petscsnes.h>
+
+static PetscErrorCode zero(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
+                           PetscScalar *u, void *ctx)
+{
+  for (PetscInt c = 0; c < Nc; c++) u[c] = 0.0;
+  return 0;
+}
+static PetscErrorCode volt(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
+                           PetscScalar *u, void *ctx)
+{
+  u[0] = *(PetscReal *)ctx;
+  return 0;
+}
+static PetscErrorCode set_phi(void *ctx, PetscReal v)
+{
+  *(PetscReal *)ctx = v;
+  return 0;
+}
+
+/* Tip deflection u_z at (20, 2) for a mesh of nx x nz cells of degree k. */
+static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, double *uz)
+{
+  DM dm;
+  SNES snes;
+  Vec u, loc;
+  DMLabel fs, el;
+  PetscInt faces[2] = {nx, nz}, left = 4, bottom = 1, top = 3, one = 1, c0 = 0;
+  PetscReal lo[2] = {0, 0}, hi[2] = {20, 2}, phi = 0, reached;
+  PetscBool ok;
+  const dm_params p = {1.0, kappa, 0, 0, 1.0};
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
+  PetscCall(DMFESetUp2D(dm, DM_FE_PLANE_STRAIN, k, dm_model_find("neohookean"), &p));
+  PetscCall(DMGetLabel(dm, "Face Sets", &fs));
+  /* the electrode between the layers: interior edges at z = 1 */
+  PetscCall(DMCreateLabel(dm, "electrode"));
+  PetscCall(DMGetLabel(dm, "electrode", &el));
+  PetscInt es, ee;
+  PetscCall(DMPlexGetDepthStratum(dm, 1, &es, &ee));
+  for (PetscInt e = es; e < ee; e++) {
+    PetscReal vol, cen[2], nrm[2];
+    PetscCall(DMPlexComputeCellGeometryFVM(dm, e, &vol, cen, nrm));
+    if (PetscAbsReal(cen[1] - 1.0) < 1e-9) PetscCall(DMLabelSetValue(el, e, 1));
+  }
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "clamp", fs, 1, &left, 0, 0, NULL, (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", fs, 1, &bottom, 1, 1, &c0, (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv_mid", el, 1, &one, 1, 1, &c0, (void (*)(void))volt, NULL, &phi, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv_top", fs, 1, &top, 1, 1, &c0, (void (*)(void))volt, NULL, &phi, NULL));
+  PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
+  PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
+  PetscCall(SNESSetDM(snes, dm));
+  {
+    KSP ksp;
+    PC pc;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPSetType(ksp, KSPPREONLY));
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCSetType(pc, PCLU));
+    PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+  }
+  PetscCall(SNESSetTolerances(snes, 1e-10, 1e-10, 0, 30, 1000));
+  PetscCall(SNESSetFromOptions(snes));
+  PetscCall(DMCreateGlobalVector(dm, &u));
+  PetscCall(VecSet(u, 0));
+  dm_continuation cont;
+  dm_continuation_defaults(&cont, 0.1);
+  PetscCall(DMContinuationRun(snes, u, &cont, 0.0, 0.3, 0, NULL, set_phi, NULL, &phi, &reached, &ok));
+  PetscCheck(ok, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED, "strip did not converge");
+  /* u_z at the top right corner vertex */
+  PetscSection sec, cs;
+  DM cdm;
+  Vec X;
+  const PetscScalar *U, *XX;
+  PetscInt vs, ve;
+  PetscCall(DMGetLocalVector(dm, &loc));
+  PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+  PetscCall(DMGlobalToLocal(dm, u, INSERT_VALUES, loc));
+  PetscCall(DMGetLocalSection(dm, &sec));
+  PetscCall(DMGetCoordinateDM(dm, &cdm));
+  PetscCall(DMGetCoordinatesLocal(dm, &X));
+  PetscCall(DMGetLocalSection(cdm, &cs));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+  PetscCall(VecGetArrayRead(loc, &U));
+  PetscCall(VecGetArrayRead(X, &XX));
+  *uz = NAN;
+  for (PetscInt v = vs; v < ve; v++) {
+    PetscInt o, xo;
+    PetscCall(PetscSectionGetOffset(cs, v, &xo));
+    if (PetscAbsReal(XX[xo] - 20) > 1e-9 || PetscAbsReal(XX[xo + 1] - 2) > 1e-9) continue;
+    PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &o));
+    *uz = U[o + 1];
+  }
+  PetscCall(VecRestoreArrayRead(X, &XX));
+  PetscCall(VecRestoreArrayRead(loc, &U));
+  PetscCall(DMRestoreLocalVector(dm, &loc));
+  PetscCall(VecDestroy(&u));
+  PetscCall(SNESDestroy(&snes));
+  PetscCall(DMDestroy(&dm));
+  PetscFunctionReturn(0);
+}
+
+int main(int argc, char **argv)
+{
+  double ref, q2, q1;
+  int fails = 0;
+  PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  const double kappa = 1e3; /* nu = 0.4995 with the paper's kappa (J-1)^2 */
+  PetscCall(tip(40, 4, 2, kappa, &ref));
+  PetscCall(tip(20, 2, 2, kappa, &q2));
+  PetscCall(tip(20, 2, 1, kappa, &q1));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                        "tip deflection: Q2 40x4 %.5f, Q2 20x2 %.5f (%.2f %%), Q1 20x2 %.5f (%.1f %%)\n",
+                        ref, q2, 100 * (q2 / ref - 1), q1, 100 * (q1 / ref - 1)));
+  if (!(fabs(ref) > 0.5)) fails++;               /* it does bend */
+  if (!(fabs(q2 / ref - 1) < 0.03)) fails++;     /* Q2 does not lock */
+  if (!(fabs(q1 / ref) < 0.8)) fails++;          /* Q1 does */
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d failed\n", fails));
+  PetscCall(PetscFinalize());
+  return fails ? 1 : 0;
+}
