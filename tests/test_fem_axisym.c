@@ -3,24 +3,13 @@
  * homogeneous solution of the same kernels, and the assembled Jacobian must
  * match central differences of the residual. */
 #include "demorph/fem.h"
+#include "fem_testing.h"
 
 #include <petscdmplex.h>
 #include <petscsnes.h>
 
 static double lam, lam3, Phi; /* homogeneous state: F = diag(lam, lam3, lam) */
 
-static PetscErrorCode zero(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
-                           PetscScalar *u, void *ctx)
-{
-  for (PetscInt c = 0; c < Nc; c++) u[c] = 0.0;
-  return 0;
-}
-static PetscErrorCode top_phi(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
-                              PetscScalar *u, void *ctx)
-{
-  u[0] = *(PetscReal *)ctx;
-  return 0;
-}
 static PetscErrorCode exact_u(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
                               PetscScalar *u, void *ctx)
 {
@@ -80,7 +69,7 @@ int main(int argc, char **argv)
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", label, 1, &bottom, 1, 1, &cp,
                           (void (*)(void))zero, NULL, NULL, NULL));
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv", label, 1, &top, 1, 1, &cp,
-                          (void (*)(void))top_phi, NULL, &vtop, NULL));
+                          (void (*)(void))volt, NULL, &vtop, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
   PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
   PetscCall(SNESSetDM(snes, dm));

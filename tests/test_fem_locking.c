@@ -5,27 +5,10 @@
  * is within 3 % of Q2 on a 2x finer mesh (-2.6 % from 4x finer). */
 #include "demorph/fem.h"
 #include "demorph/solve.h"
+#include "fem_testing.h"
 
 #include <petscdmplex.h>
 #include <petscsnes.h>
-
-static PetscErrorCode zero(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
-                           PetscScalar *u, void *ctx)
-{
-  for (PetscInt c = 0; c < Nc; c++) u[c] = 0.0;
-  return 0;
-}
-static PetscErrorCode volt(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
-                           PetscScalar *u, void *ctx)
-{
-  u[0] = *(PetscReal *)ctx;
-  return 0;
-}
-static PetscErrorCode set_phi(void *ctx, PetscReal v)
-{
-  *(PetscReal *)ctx = v;
-  return 0;
-}
 
 /* Tip deflection u_z at (20, 2) for a mesh of nx x nz cells of degree k. */
 static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, double *uz)
@@ -39,7 +22,8 @@ static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, do
   PetscBool ok;
   const dm_params p = {1.0, kappa, 0, 0, 1.0};
   PetscFunctionBeginUser;
-  PetscCall(DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
+  PetscCall(
+      DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
   PetscCall(DMFESetUp2D(dm, DM_FE_PLANE_STRAIN, k, dm_model_find("neohookean"), &p));
   PetscCall(DMGetLabel(dm, "Face Sets", &fs));
   /* the electrode between the layers: interior edges at z = 1 */
@@ -52,10 +36,14 @@ static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, do
     PetscCall(DMPlexComputeCellGeometryFVM(dm, e, &vol, cen, nrm));
     if (PetscAbsReal(cen[1] - 1.0) < 1e-9) PetscCall(DMLabelSetValue(el, e, 1));
   }
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "clamp", fs, 1, &left, 0, 0, NULL, (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", fs, 1, &bottom, 1, 1, &c0, (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv_mid", el, 1, &one, 1, 1, &c0, (void (*)(void))volt, NULL, &phi, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv_top", fs, 1, &top, 1, 1, &c0, (void (*)(void))volt, NULL, &phi, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "clamp", fs, 1, &left, 0, 0, NULL,
+                          (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", fs, 1, &bottom, 1, 1, &c0,
+                          (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv_mid", el, 1, &one, 1, 1, &c0,
+                          (void (*)(void))volt, NULL, &phi, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv_top", fs, 1, &top, 1, 1, &c0,
+                          (void (*)(void))volt, NULL, &phi, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
   PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
   PetscCall(SNESSetDM(snes, dm));
@@ -74,7 +62,8 @@ static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, do
   PetscCall(VecSet(u, 0));
   dm_continuation cont;
   dm_continuation_defaults(&cont, 0.1);
-  PetscCall(DMContinuationRun(snes, u, &cont, 0.0, 0.3, 0, NULL, set_phi, NULL, &phi, &reached, &ok));
+  PetscCall(
+      DMContinuationRun(snes, u, &cont, 0.0, 0.3, 0, NULL, set_phi, NULL, &phi, &reached, &ok));
   PetscCheck(ok, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED, "strip did not converge");
   /* u_z at the top right corner vertex */
   PetscSection sec, cs;
@@ -118,12 +107,13 @@ int main(int argc, char **argv)
   PetscCall(tip(40, 4, 2, kappa, &ref));
   PetscCall(tip(20, 2, 2, kappa, &q2));
   PetscCall(tip(20, 2, 1, kappa, &q1));
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD,
-                        "tip deflection: Q2 40x4 %.5f, Q2 20x2 %.5f (%.2f %%), Q1 20x2 %.5f (%.1f %%)\n",
-                        ref, q2, 100 * (q2 / ref - 1), q1, 100 * (q1 / ref - 1)));
-  if (!(fabs(ref) > 0.5)) fails++;               /* it does bend */
-  if (!(fabs(q2 / ref - 1) < 0.03)) fails++;     /* Q2 does not lock */
-  if (!(fabs(q1 / ref) < 0.8)) fails++;          /* Q1 does */
+  PetscCall(
+      PetscPrintf(PETSC_COMM_WORLD,
+                  "tip deflection: Q2 40x4 %.5f, Q2 20x2 %.5f (%.2f %%), Q1 20x2 %.5f (%.1f %%)\n",
+                  ref, q2, 100 * (q2 / ref - 1), q1, 100 * (q1 / ref - 1)));
+  if (!(fabs(ref) > 0.5)) fails++;           /* it does bend */
+  if (!(fabs(q2 / ref - 1) < 0.03)) fails++; /* Q2 does not lock */
+  if (!(fabs(q1 / ref) < 0.8)) fails++;      /* Q1 does */
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d failed\n", fails));
   PetscCall(PetscFinalize());
   return fails ? 1 : 0;

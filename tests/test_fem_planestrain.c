@@ -5,30 +5,13 @@
  * equal the homogeneous state of the same kernels. */
 #include "demorph/fem.h"
 #include "demorph/solve.h"
+#include "fem_testing.h"
 
 #include <petscdmplex.h>
 #include <petscsnes.h>
 
 static double l1, l3, Phi;
 
-static PetscErrorCode set_phi(void *ctx, PetscReal v)
-{
-  *(PetscReal *)ctx = v;
-  return 0;
-}
-
-static PetscErrorCode zero(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
-                           PetscScalar *u, void *ctx)
-{
-  for (PetscInt c = 0; c < Nc; c++) u[c] = 0.0;
-  return 0;
-}
-static PetscErrorCode top_phi(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
-                              PetscScalar *u, void *ctx)
-{
-  u[0] = *(PetscReal *)ctx;
-  return 0;
-}
 static PetscErrorCode exact_u(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
                               PetscScalar *u, void *ctx)
 {
@@ -81,7 +64,7 @@ static int run(const char *model, dm_params p, double step, const double *target
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", label, 1, &bottom, 1, 1, &c0,
                           (void (*)(void))zero, NULL, NULL, NULL));
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv", label, 1, &top, 1, 1, &c0,
-                          (void (*)(void))top_phi, NULL, &vtop, NULL));
+                          (void (*)(void))volt, NULL, &vtop, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
   PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
   PetscCall(SNESSetDM(snes, dm));
