@@ -52,32 +52,22 @@ static PetscErrorCode set_voltage(void *ctx, PetscReal v)
   return DMSimSetVoltage(&r->sim, v);
 }
 
-static dm_status write_profile(run_ctx *r, double volts, PetscInt n, const PetscReal *rr,
-                               const PetscReal *zz)
+/* <prefix>_<V>V.csv: r in mm, then k columns of v (stride k) times scale. */
+static dm_status write_table(run_ctx *r, const char *prefix, double volts, const char *header,
+                             PetscInt n, const PetscReal *rr, const PetscReal *v, int k,
+                             double scale)
 {
   char name[128];
   dm_outfile o;
-  snprintf(name, sizeof name, "profile_%gV.csv", volts);
+  snprintf(name, sizeof name, "%s_%gV.csv", prefix, volts);
   dm_status st = dm_outfile_open(&o, r->out.output_dir, name, 1);
   if (st) return st;
-  fprintf(o.f, "r_mm,z_mm\n");
-  for (PetscInt i = 0; i < n; i++) fprintf(o.f, "%.8g,%.8g\n", 1e3 * rr[i], 1e3 * zz[i]);
-  st = dm_outfile_commit(&o);
-  if (!st && r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
-  return st;
-}
-
-static dm_status write_strains(run_ctx *r, double volts, PetscInt n, const PetscReal *rr,
-                               const PetscReal *e)
-{
-  char name[128];
-  dm_outfile o;
-  snprintf(name, sizeof name, "strains_%gV.csv", volts);
-  dm_status st = dm_outfile_open(&o, r->out.output_dir, name, 1);
-  if (st) return st;
-  fprintf(o.f, "r_mm,radial,hoop,thickness\n");
-  for (PetscInt i = 0; i < n; i++)
-    fprintf(o.f, "%.8g,%.8g,%.8g,%.8g\n", 1e3 * rr[i], e[3 * i], e[3 * i + 1], e[3 * i + 2]);
+  fprintf(o.f, "%s\n", header);
+  for (PetscInt i = 0; i < n; i++) {
+    fprintf(o.f, "%.8g", 1e3 * rr[i]);
+    for (int j = 0; j < k; j++) fprintf(o.f, ",%.8g", scale * v[k * i + j]);
+    fprintf(o.f, "\n");
+  }
   st = dm_outfile_commit(&o);
   if (!st && r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
   return st;
@@ -114,8 +104,8 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
     PetscReal *sr, *se;
     PetscCall(DMSimMidplaneStrains(&r->sim, &ns, &sr, &se));
     if (!dm_cli_rank()) {
-      dm_status st = write_profile(r, v, n, rr, zz);
-      if (!st) st = write_strains(r, v, ns, sr, se);
+      dm_status st = write_table(r, "profile", v, "r_mm,z_mm", n, rr, zz, 1, 1e3);
+      if (!st) st = write_table(r, "strains", v, "r_mm,radial,hoop,thickness", ns, sr, se, 3, 1.0);
       /* keep for the figures */
       if (r->nprof < DM_LIST_MAX) {
         const int k = r->nprof++;

@@ -72,6 +72,19 @@ static void eval(const PetscScalar *c, const double F[5], const double G[2], uns
   cache.e = *e;
 }
 
+/* The model at a quadrature point: evaluation into e, returns the weight
+ * (R or 1). Shared by every residual and Jacobian kernel. */
+static double at_point(const PetscScalar u[], const PetscScalar u_x[], const PetscInt uOff[],
+                       const PetscInt uOff_x[], PetscInt NfAux, const PetscInt aOff[],
+                       const PetscScalar a[], const PetscReal x[], const PetscScalar c[],
+                       unsigned flags, dm_evalax *e)
+{
+  double F[5], G[2], w;
+  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
+  eval(NfAux ? &a[aOff[0]] : c, F, G, flags, e);
+  return w;
+}
+
 #define KERNEL_ARGS                                                                                \
   PetscInt dim, PetscInt Nf, PetscInt NfAux, const PetscInt uOff[], const PetscInt uOff_x[],       \
       const PetscScalar u[], const PetscScalar u_t[], const PetscScalar u_x[],                     \
@@ -82,10 +95,8 @@ static void eval(const PetscScalar *c, const double F[5], const double G[2], uns
 static void f0_u(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                  PetscScalar f0[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_STRESS, &e);
+  at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_STRESS, &e);
   f0[0] = c[C_AXI] != 0.0 ? e.P[4] : 0.0;
   f0[1] = 0.0;
 }
@@ -93,20 +104,16 @@ static void f0_u(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScala
 static void f1_u(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                  PetscScalar f1[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_STRESS, &e);
+  const double w = at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_STRESS, &e);
   for (int i = 0; i < 4; i++) f1[i] = w * e.P[i];
 }
 
 static void f1_phi(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                    PetscScalar f1[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_STRESS, &e);
+  const double w = at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_STRESS, &e);
   f1[0] = -w * e.D[0];
   f1[1] = -w * e.D[1];
 }
@@ -117,10 +124,8 @@ static void f1_phi(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscSca
 static void g0_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g0[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
+  at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_TANGENT, &e);
   g0[0] = c[C_AXI] != 0.0 ? AX(4, 4) / x[0] : 0.0;
   g0[1] = g0[2] = g0[3] = 0.0;
 }
@@ -128,10 +133,8 @@ static void g0_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
 static void g1_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g1[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
+  at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_TANGENT, &e);
   /* d f0_r / d(du_g/dX_d) = dP_tt/dF_gd; f0_z = 0 */
   const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
   for (int gc = 0; gc < 2; gc++)
@@ -144,10 +147,8 @@ static void g1_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
 static void g2_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g2[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
+  at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_TANGENT, &e);
   /* d (R P_fd) / d u_g: only u_r through F_tt = 1 + u_r/R */
   const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
   for (int fc = 0; fc < 2; fc++)
@@ -160,10 +161,8 @@ static void g2_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
 static void g3_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g3[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
+  const double w = at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_TANGENT, &e);
   for (int fc = 0; fc < 2; fc++)
     for (int gc = 0; gc < 2; gc++)
       for (int df = 0; df < 2; df++)
@@ -174,10 +173,8 @@ static void g3_uu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
 static void g1_up(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g1[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
+  at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_TANGENT, &e);
   const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
   for (int d = 0; d < 2; d++) g1[0 * 2 + d] = axi * e.B[2 * 4 + d], g1[1 * 2 + d] = 0.0;
 }
@@ -185,10 +182,8 @@ static void g1_up(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
 static void g3_up(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g3[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
+  const double w = at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_TANGENT, &e);
   for (int fc = 0; fc < 2; fc++)
     for (int df = 0; df < 2; df++)
       for (int dg = 0; dg < 2; dg++) g3[(fc * 2 + df) * 2 + dg] = w * e.B[2 * (2 * fc + df) + dg];
@@ -197,10 +192,8 @@ static void g3_up(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
 static void g2_pu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g2[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
+  at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_TANGENT, &e);
   /* d(-R D_d)/d u_r = -dD_d/dF_tt = B_tt,d */
   const double axi = c[C_AXI] != 0.0 ? 1.0 : 0.0;
   for (int d = 0; d < 2; d++) g2[0 * 2 + d] = axi * e.B[2 * 4 + d], g2[1 * 2 + d] = 0.0;
@@ -209,10 +202,8 @@ static void g2_pu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
 static void g3_pu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g3[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
+  const double w = at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_TANGENT, &e);
   /* d(-R D_df)/d(du_g/dX_dg) = R B_(g dg), df */
   for (int gc = 0; gc < 2; gc++)
     for (int df = 0; df < 2; df++)
@@ -222,10 +213,8 @@ static void g3_pu(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
 static void g3_pp(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
                   PetscScalar g3[])
 {
-  double F[5], G[2], w;
   dm_evalax e;
-  state(u, u_x, uOff, uOff_x, x, c, F, G, &w);
-  eval(NfAux ? &a[aOff[0]] : c, F, G, DM_EVAL_TANGENT, &e);
+  const double w = at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_TANGENT, &e);
   for (int i = 0; i < 4; i++) g3[i] = -w * e.C[i];
 }
 
