@@ -142,6 +142,50 @@ int main(int argc, char **argv)
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "Jacobian symmetric: %s\n", sym ? "yes" : "no"));
   if (!sym) fails++;
 
+  /* the fused element loop against the PetscDS kernels at the same state,
+   * with one material (constants) and then two (the aux field) */
+  for (int pass = 0; pass < 2; pass++) {
+    Mat J2;
+    Vec r2;
+    PetscReal nr, ndr, nj, ndj;
+    if (pass == 1) {
+      /* cells right of R = 2 get a stiffer, more compressible Gent material */
+      DMLabel mat;
+      PetscInt cs, ce;
+      PetscCall(DMCreateLabel(dm, "material"));
+      PetscCall(DMGetLabel(dm, "material", &mat));
+      PetscCall(DMPlexGetHeightStratum(dm, 0, &cs, &ce));
+      for (PetscInt c = cs; c < ce; c++) {
+        PetscReal vol, cen[2];
+        PetscCall(DMPlexComputeCellGeometryFVM(dm, c, &vol, cen, NULL));
+        PetscCall(DMLabelSetValue(mat, c, cen[0] > 2 ? 1 : 0));
+      }
+      const dm_params p2[2] = {p, {3.0, 50.0, 30.0, 0, 2.0}};
+      const dm_model *m2[2] = {m, dm_model_find("gent")};
+      PetscCall(DMFESetMaterials(dm, "material", 2, m2, p2));
+      PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
+    }
+    PetscCall(SNESComputeFunction(snes, u, r));
+    PetscCall(SNESComputeJacobian(snes, u, J, J));
+    PetscCall(DMFESetFusedAssembly(dm, pass ? &vtop : NULL));
+    PetscCall(VecDuplicate(u, &r2));
+    PetscCall(MatDuplicate(J, MAT_DO_NOT_COPY_VALUES, &J2));
+    PetscCall(SNESComputeFunction(snes, u, r2));
+    PetscCall(SNESComputeJacobian(snes, u, J2, J2));
+    PetscCall(VecNorm(r, NORM_2, &nr));
+    PetscCall(VecAXPY(r2, -1, r));
+    PetscCall(VecNorm(r2, NORM_2, &ndr));
+    PetscCall(MatNorm(J, NORM_FROBENIUS, &nj));
+    PetscCall(MatAXPY(J2, -1, J, SAME_NONZERO_PATTERN));
+    PetscCall(MatNorm(J2, NORM_FROBENIUS, &ndj));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "fused vs PetscDS (%s): residual %.2e (|r| %.2e), Jacobian %.2e\n",
+                          pass ? "two materials" : "one material", ndr / nr, nr, ndj / nj));
+    if (!(ndr / nr < 1e-11 && ndj / nj < 1e-11 && nr > 1e-6)) fails++;
+    PetscCall(VecDestroy(&r2));
+    PetscCall(MatDestroy(&J2));
+  }
+
   PetscCall(PetscRandomDestroy(&rnd));
   PetscCall(MatDestroy(&J));
   PetscCall(VecDestroy(&u));

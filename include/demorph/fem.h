@@ -34,6 +34,14 @@ PetscErrorCode DMFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_mode
 PetscErrorCode DMFESetMaterials(DM dm, const char *label, PetscInt nmat,
                                 const dm_model *const models[], const dm_params params[]);
 
+/* Replace the PetscDS residual and Jacobian on dm by a fused element loop
+ * over the same weak form (one model evaluation per quadrature point, element
+ * matrix B^T M B). Call after DMFESetUp2D, DMFESetMaterials and the boundary
+ * conditions. Boundary values are projected once per value of *key (the
+ * load they depend on, e.g. the electrode voltage) and then copied; with
+ * key = NULL they are projected on every evaluation. */
+PetscErrorCode DMFESetFusedAssembly(DM dm, const PetscReal *key);
+
 /* Output fields of a local solution (with boundary values), in SI, on one DM
  * for a single VTU file: displacement (m) and potential (V) at the vertices
  * (Q1), and per cell (P0) the electric field (V/m), the Cauchy stress (rr, zz,

@@ -1,7 +1,7 @@
 #include "dielectric_ideal.h"
 
 void dm_dielectric_ideal_add(double eps, const double Finv[9], double J, const double G[3],
-                             unsigned flags, dm_eval3 *out)
+                             unsigned flags, const int *idx, int n, dm_eval3 *out)
 {
   /* e = F^-T G (spatial gradient), h = F^-1 e = C^-1 G, s = e.e */
   double e[3], h[3], Ci[9], s = 0.0;
@@ -29,22 +29,20 @@ void dm_dielectric_ideal_add(double eps, const double Finv[9], double J, const d
       for (int i = 0; i < 3; i++) Ci[3 * a + b] += Finv[3 * a + i] * Finv[3 * b + i];
     }
   for (int a = 0; a < 9; a++) out->C[a] += eJ * Ci[a];
-  for (int i = 0; i < 3; i++)
-    for (int a = 0; a < 3; a++) {
-      const int r = 3 * i + a;
-      const double Pe = e[i] * h[a] - 0.5 * s * Finv[3 * a + i];
-      for (int k = 0; k < 3; k++)
-        for (int l = 0; l < 3; l++) {
-          /* d(J)/dF_kl = J Finv_lk; de_i = -e_k Finv_li; dh_a = -Finv_ak h_l - e_k Ci_al;
-           * ds = -2 e_k h_l; dFinv_ai = -Finv_ak Finv_li */
-          const double v = Finv[3 * l + k] * Pe - e[k] * Finv[3 * l + i] * h[a] -
-                           e[i] * (Finv[3 * a + k] * h[l] + e[k] * Ci[3 * a + l]) +
-                           e[k] * h[l] * Finv[3 * a + i] +
-                           0.5 * s * Finv[3 * a + k] * Finv[3 * l + i];
-          out->A[r * 9 + 3 * k + l] += eJ * v;
-        }
-      for (int b = 0; b < 3; b++)
-        out->B[r * 3 + b] +=
-            eJ * (Finv[3 * b + i] * h[a] + e[i] * Ci[3 * a + b] - h[b] * Finv[3 * a + i]);
+  for (int ri = 0; ri < n; ri++) {
+    const int r = idx[ri], i = r / 3, a = r % 3;
+    const double Pe = e[i] * h[a] - 0.5 * s * Finv[3 * a + i];
+    for (int ci = 0; ci < n; ci++) {
+      const int k = idx[ci] / 3, l = idx[ci] % 3;
+      /* d(J)/dF_kl = J Finv_lk; de_i = -e_k Finv_li; dh_a = -Finv_ak h_l - e_k Ci_al;
+       * ds = -2 e_k h_l; dFinv_ai = -Finv_ak Finv_li */
+      const double v = Finv[3 * l + k] * Pe - e[k] * Finv[3 * l + i] * h[a] -
+                       e[i] * (Finv[3 * a + k] * h[l] + e[k] * Ci[3 * a + l]) +
+                       e[k] * h[l] * Finv[3 * a + i] + 0.5 * s * Finv[3 * a + k] * Finv[3 * l + i];
+      out->A[r * 9 + 3 * k + l] += eJ * v;
     }
+    for (int b = 0; b < 3; b++)
+      out->B[r * 3 + b] +=
+          eJ * (Finv[3 * b + i] * h[a] + e[i] * Ci[3 * a + b] - h[b] * Finv[3 * a + i]);
+  }
 }

@@ -6,7 +6,8 @@
 #include "demorph/model.h"
 
 /* Finv is F^-1 (row-major, Finv[3J+i]), J = det F. Adds into out according
- * to flags (energy, P and D, tangents A, B, C). */
+ * to flags (energy, P and D, tangents A, B, C); the tangents A and B only in
+ * the rows/columns of the n components idx of F (see model.c). */
 void dm_dielectric_ideal_add(double eps, const double Finv[9], double J, const double G[3],
-                             unsigned flags, dm_eval3 *out);
+                             unsigned flags, const int *idx, int n, dm_eval3 *out);
 #endif

@@ -53,25 +53,40 @@ dm_status dm_model_check(const dm_model *m, const dm_params *p)
  * d2Ib = J^-pw [d2I - pw (dI (x) F^-T + F^-T (x) dI) + pw^2 I F^-T (x) F^-T
  *               + pw I Finv_Jk Finv_Li]. */
 static void iso_invariant(double pw, double Jm, double I, const double dI[9], const double *d2I,
-                          const double FiT[9], double dIb[9], double *d2Ib)
+                          const double FiT[9], const int *idx, int n, double dIb[9], double *d2Ib)
 {
   for (int a = 0; a < 9; a++) dIb[a] = Jm * (dI[a] - pw * I * FiT[a]);
   if (!d2Ib) return;
-  for (int i = 0; i < 3; i++)
-    for (int J = 0; J < 3; J++) {
-      const int r = 3 * i + J;
-      for (int k = 0; k < 3; k++)
-        for (int L = 0; L < 3; L++) {
-          const int c = 3 * k + L;
-          d2Ib[9 * r + c] =
-              Jm * (d2I[9 * r + c] - pw * (dI[r] * FiT[c] + dI[c] * FiT[r]) +
-                    pw * pw * I * FiT[r] * FiT[c] + pw * I * FiT[3 * k + J] * FiT[3 * i + L]);
-        }
+  for (int ri = 0; ri < n; ri++) {
+    const int r = idx[ri], i = r / 3, J = r % 3;
+    for (int ci = 0; ci < n; ci++) {
+      const int c = idx[ci], k = c / 3, L = c % 3;
+      d2Ib[9 * r + c] =
+          Jm * (d2I[9 * r + c] - pw * (dI[r] * FiT[c] + dI[c] * FiT[r]) +
+                pw * pw * I * FiT[r] * FiT[c] + pw * I * FiT[3 * k + J] * FiT[3 * i + L]);
     }
+  }
 }
+
+static const int all_idx[9] = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+
+/* The engine. Tangent entries are computed only between the n components
+ * idx of F (row-major 3i + J): all 9 in 3D, the 5 that an axisymmetric
+ * state without twist has (a third of the work). The other entries of A, B
+ * and C are left undefined. */
+static dm_status eval_core(const dm_model *m, const dm_params *p, const double F[9],
+                           const double G[3], unsigned flags, const int *idx, int n,
+                           dm_eval3 *out);
 
 dm_status dm_model_eval3(const dm_model *m, const dm_params *p, const double F[9],
                          const double G[3], unsigned flags, dm_eval3 *out)
+{
+  return eval_core(m, p, F, G, flags, all_idx, 9, out);
+}
+
+static dm_status eval_core(const dm_model *m, const dm_params *p, const double F[9],
+                           const double G[3], unsigned flags, const int *idx, int n,
+                           dm_eval3 *out)
 {
   const int tang = (flags & DM_EVAL_TANGENT) != 0;
   const double J = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
@@ -100,7 +115,8 @@ dm_status dm_model_eval3(const dm_model *m, const dm_params *p, const double F[9
     memset(d2I1, 0, sizeof d2I1);
     for (int a = 0; a < 9; a++) d2I1[10 * a] = 2.0;
   }
-  iso_invariant(2.0 / 3.0, J23, I1, dI1, tang ? d2I1 : NULL, FiT, dI1b, tang ? d2I1b : NULL);
+  iso_invariant(2.0 / 3.0, J23, I1, dI1, tang ? d2I1 : NULL, FiT, idx, n, dI1b,
+                tang ? d2I1b : NULL);
   const double I1b = J23 * I1;
 
   double I2b = 3.0, dI2b[9], d2I2b[81];
@@ -123,17 +139,17 @@ dm_status dm_model_eval3(const dm_model *m, const dm_params *p, const double F[9
         dI2[3 * i + a] = 2.0 * (I1 * F[3 * i + a] - FC[3 * i + a]);
       }
     if (tang)
-      for (int i = 0; i < 3; i++)
-        for (int J_ = 0; J_ < 3; J_++)
-          for (int k = 0; k < 3; k++)
-            for (int L = 0; L < 3; L++) {
-              const double dik = i == k, dJL = J_ == L;
-              d2I2[9 * (3 * i + J_) + 3 * k + L] =
-                  2.0 * (2.0 * F[3 * k + L] * F[3 * i + J_] + I1 * dik * dJL - dik * C[3 * L + J_] -
-                         F[3 * i + L] * F[3 * k + J_] - Bm[3 * i + k] * dJL);
-            }
+      for (int ri = 0; ri < n; ri++)
+        for (int ci = 0; ci < n; ci++) {
+          const int i = idx[ri] / 3, J_ = idx[ri] % 3, k = idx[ci] / 3, L = idx[ci] % 3;
+          const double dik = i == k, dJL = J_ == L;
+          d2I2[9 * (3 * i + J_) + 3 * k + L] =
+              2.0 * (2.0 * F[3 * k + L] * F[3 * i + J_] + I1 * dik * dJL - dik * C[3 * L + J_] -
+                     F[3 * i + L] * F[3 * k + J_] - Bm[3 * i + k] * dJL);
+        }
     const double J43 = J23 * J23;
-    iso_invariant(4.0 / 3.0, J43, I2, dI2, tang ? d2I2 : NULL, FiT, dI2b, tang ? d2I2b : NULL);
+    iso_invariant(4.0 / 3.0, J43, I2, dI2, tang ? d2I2 : NULL, FiT, idx, n, dI2b,
+                  tang ? d2I2b : NULL);
     I2b = J43 * I2;
   }
 
@@ -151,10 +167,10 @@ dm_status dm_model_eval3(const dm_model *m, const dm_params *p, const double F[9
     out->D[0] = out->D[1] = out->D[2] = 0.0;
   }
   if (tang) {
-    for (int r = 0; r < 9; r++)
-      for (int c = 0; c < 9; c++) {
+    for (int ri = 0; ri < n; ri++)
+      for (int ci = 0; ci < n; ci++) {
         /* volumetric: U'' J^2 F^-T(x)F^-T + U' J (F^-T(x)F^-T - Finv_Jk Finv_Li) */
-        const int i = r / 3, J_ = r % 3, k = c / 3, L = c % 3;
+        const int r = idx[ri], c = idx[ci], i = r / 3, J_ = r % 3, k = c / 3, L = c % 3;
         double v = d2w[0] * dI1b[r] * dI1b[c] + dw[0] * d2I1b[9 * r + c] +
                    (U2 * J * J + U1 * J) * FiT[r] * FiT[c] -
                    U1 * J * FiT[3 * k + J_] * FiT[3 * i + L];
@@ -166,7 +182,7 @@ dm_status dm_model_eval3(const dm_model *m, const dm_params *p, const double F[9
     memset(out->B, 0, sizeof out->B);
     memset(out->C, 0, sizeof out->C);
   }
-  if (p->eps != 0.0) dm_dielectric_ideal_add(p->eps, Finv, J, G, flags, out);
+  if (p->eps != 0.0) dm_dielectric_ideal_add(p->eps, Finv, J, G, flags, idx, n, out);
   return DM_OK;
 }
 
@@ -179,7 +195,7 @@ dm_status dm_model_eval_axisym(const dm_model *m, const dm_params *p, const doub
   const double F3[9] = {F[0], F[1], 0.0, F[2], F[3], 0.0, 0.0, 0.0, F[4]};
   const double G3[3] = {G[0], G[1], 0.0};
   dm_eval3 e;
-  dm_status st = dm_model_eval3(m, p, F3, G3, flags, &e);
+  dm_status st = eval_core(m, p, F3, G3, flags, ax_idx, 5, &e);
   if (st) return st;
   out->W = e.W;
   for (int a = 0; a < 5; a++) out->P[a] = e.P[ax_idx[a]];
