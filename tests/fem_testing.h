@@ -3,7 +3,7 @@
 #define DEMORPH_FEM_TESTING_H
 #include <petscsys.h>
 
-static PetscErrorCode zero(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
+static inline PetscErrorCode zero(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
                            PetscScalar *u, void *ctx)
 {
   for (PetscInt c = 0; c < Nc; c++) u[c] = 0.0;
@@ -11,7 +11,7 @@ static PetscErrorCode zero(PetscInt dim, PetscReal t, const PetscReal x[], Petsc
 }
 
 /* u = *(PetscReal *)ctx: an electrode at the current voltage */
-static PetscErrorCode volt(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
+static inline PetscErrorCode volt(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
                            PetscScalar *u, void *ctx)
 {
   u[0] = *(PetscReal *)ctx;

@@ -1,0 +1,176 @@
+/* Cook's membrane (PHYSICS.md section 3): the tapered panel (0,0), (48,44),
+ * (48,60), (0,44) in plane strain, clamped at x = 0, a uniform dead shear
+ * traction on x = 48; nearly incompressible neo-Hookean (nu = 0.4999:
+ * mu = 80.194, bulk K = 400889.8, i.e. kappa (J-1)^2 with kappa = K/2, in
+ * N/mm^2), total load 100 N over the 16 mm edge (6.25 N/mm^2), in load
+ * steps with the continuation of demorph simulate. Shear and volumetric
+ * locking at once on a distorted mesh: Q1 locks, Q2 converges under
+ * refinement. The traction enters as a PetscDS boundary residual. */
+#include "demorph/fem.h"
+#include "demorph/solve.h"
+#include "fem_testing.h"
+
+#include <petscdmplex.h>
+#include <petscds.h>
+#include <petscsnes.h>
+
+static const double MU = 80.194, KBULK = 400889.8, LOAD = 100.0; /* N/mm^2, N/mm */
+
+/* dead load per unit reference length, nondimensional (stress / mu) */
+static void f0_traction(PetscInt dim, PetscInt Nf, PetscInt NfAux, const PetscInt uOff[],
+                        const PetscInt uOff_x[], const PetscScalar u[], const PetscScalar u_t[],
+                        const PetscScalar u_x[], const PetscInt aOff[], const PetscInt aOff_x[],
+                        const PetscScalar a[], const PetscScalar a_t[], const PetscScalar a_x[],
+                        PetscReal t, const PetscReal x[], const PetscReal n[], PetscInt nc,
+                        const PetscScalar c[], PetscScalar f0[])
+{
+  f0[0] = 0.0;
+  f0[1] = -c[nc - 1] * (LOAD / 16.0) / MU; /* last constant: the load factor */
+}
+
+/* the load factor is the constant after the kernels' own */
+typedef struct {
+  PetscDS ds;
+  PetscInt n;
+  PetscScalar c[16];
+} load_ctx;
+
+static PetscErrorCode set_load(void *ctx, PetscReal f)
+{
+  load_ctx *lc = ctx;
+  lc->c[lc->n] = f;
+  return PetscDSSetConstants(lc->ds, lc->n + 1, lc->c);
+}
+
+/* tip u_y at (48, 60) for an n x n mesh of degree k, load ramped in nsteps */
+static PetscErrorCode cook(PetscInt n, PetscInt k, double *uy)
+{
+  DM dm;
+  SNES snes;
+  Vec u, loc, X;
+  DMLabel fs;
+  PetscDS ds;
+  PetscWeakForm wf;
+  PetscInt faces[2] = {n, n}, left = 4, right = 2, bd;
+  PetscReal lo[2] = {0, 0}, hi[2] = {1, 1};
+  const dm_params p = {1.0, 0.5 * KBULK / MU, 0, 0, 1.0};
+  PetscFunctionBeginUser;
+  PetscCall(
+      DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
+  /* unit square -> trapezoid: x = 48 s, y = 44 s + t (44 + 16 s - 44 s) */
+  {
+    PetscScalar *c;
+    PetscInt nc;
+    PetscCall(DMGetCoordinatesLocal(dm, &X));
+    PetscCall(VecGetLocalSize(X, &nc));
+    PetscCall(VecGetArray(X, &c));
+    for (PetscInt i = 0; i < nc; i += 2) {
+      const PetscReal s = c[i], t = c[i + 1];
+      c[i] = 48 * s, c[i + 1] = 44 * s + t * (44 - 28 * s);
+    }
+    PetscCall(VecRestoreArray(X, &c));
+    PetscCall(DMSetCoordinatesLocal(dm, X));
+  }
+  PetscCall(DMFESetUp2D(dm, DM_FE_PLANE_STRAIN, k, dm_model_find("neohookean"), &p));
+  PetscCall(DMGetLabel(dm, "Face Sets", &fs));
+  /* purely mechanical: phi = 0 on the clamp keeps the electric block regular */
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "clamp", fs, 1, &left, 0, 0, NULL,
+                          (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", fs, 1, &left, 1, 0, NULL,
+                          (void (*)(void))zero, NULL, NULL, NULL));
+  PetscCall(DMAddBoundary(dm, DM_BC_NATURAL, "shear", fs, 1, &right, 0, 0, NULL, NULL, NULL, NULL,
+                          &bd));
+  PetscCall(DMGetDS(dm, &ds));
+  PetscCall(PetscDSGetBoundary(ds, bd, &wf, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL,
+                               NULL, NULL));
+  PetscCall(PetscWeakFormSetIndexBdResidual(wf, fs, right, 0, 0, 0, f0_traction, 0, NULL));
+  PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
+  PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
+  PetscCall(SNESSetDM(snes, dm));
+  {
+    KSP ksp;
+    PC pc;
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPSetType(ksp, KSPPREONLY));
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCSetType(pc, PCLU));
+    PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+  }
+  {
+    SNESLineSearch ls; /* plain Newton steps, as demorph simulate (PHYSICS.md 4) */
+    PetscCall(SNESGetLineSearch(snes, &ls));
+    PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
+  }
+  PetscCall(SNESSetTolerances(snes, 1e-10, 1e-10, 0, 30, 1000));
+  PetscCall(SNESSetFromOptions(snes));
+  PetscCall(DMCreateGlobalVector(dm, &u));
+  PetscCall(VecSet(u, 0));
+  load_ctx lc = {ds, 0, {0}};
+  const PetscScalar *c0;
+  PetscCall(PetscDSGetConstants(ds, &lc.n, &c0));
+  for (PetscInt i = 0; i < lc.n; i++) lc.c[i] = c0[i];
+  dm_continuation cont;
+  PetscReal reached;
+  PetscBool ok;
+  dm_continuation_defaults(&cont, 0.1);
+  PetscCall(DMContinuationRun(snes, u, &cont, 0.0, 1.0, 0, NULL, set_load, NULL, &lc, &reached,
+                              &ok));
+  PetscCheck(ok, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED, "Cook n=%d k=%d: load %g", (int)n,
+             (int)k, (double)reached);
+  /* u_y at the corner vertex (48, 60) */
+  {
+    PetscSection sec, cs;
+    DM cdm;
+    const PetscScalar *U, *XX;
+    PetscInt vs, ve;
+    PetscCall(DMGetLocalVector(dm, &loc));
+    PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+    PetscCall(DMGlobalToLocal(dm, u, INSERT_VALUES, loc));
+    PetscCall(DMGetLocalSection(dm, &sec));
+    PetscCall(DMGetCoordinateDM(dm, &cdm));
+    PetscCall(DMGetCoordinatesLocal(dm, &X));
+    PetscCall(DMGetLocalSection(cdm, &cs));
+    PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+    PetscCall(VecGetArrayRead(loc, &U));
+    PetscCall(VecGetArrayRead(X, &XX));
+    *uy = NAN;
+    for (PetscInt v = vs; v < ve; v++) {
+      PetscInt o, xo;
+      PetscCall(PetscSectionGetOffset(cs, v, &xo));
+      if (PetscAbsReal(XX[xo] - 48) > 1e-9 || PetscAbsReal(XX[xo + 1] - 60) > 1e-9) continue;
+      PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &o));
+      *uy = U[o + 1];
+    }
+    PetscCall(VecRestoreArrayRead(X, &XX));
+    PetscCall(VecRestoreArrayRead(loc, &U));
+    PetscCall(DMRestoreLocalVector(dm, &loc));
+  }
+  PetscCall(VecDestroy(&u));
+  PetscCall(SNESDestroy(&snes));
+  PetscCall(DMDestroy(&dm));
+  PetscFunctionReturn(0);
+}
+
+int main(int argc, char **argv)
+{
+  double q1c, q2[3], q1f;
+  int fails = 0;
+  PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  PetscCall(cook(4, 1, &q1c));
+  PetscCall(cook(16, 1, &q1f));
+  PetscCall(cook(4, 2, &q2[0]));
+  PetscCall(cook(8, 2, &q2[1]));
+  PetscCall(cook(16, 2, &q2[2]));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                        "Cook tip u_y (mm): Q1 4x4 %.4f, Q1 16x16 %.4f; Q2 4x4 %.4f, 8x8 %.4f, "
+                        "16x16 %.4f\n",
+                        q1c, q1f, q2[0], q2[1], q2[2]));
+  /* Q2 converges from below towards the mixed/F-bar value ~6.9 (32x32: see
+   * docs/models.md); Q1 stays locked (volumetric and shear) */
+  if (!(q2[0] < q2[1] && q2[1] < q2[2] && q2[2] / q2[1] - 1 < 0.04)) fails++;
+  if (!(q2[2] > 6.6 && q2[2] < 7.1)) fails++;
+  if (!(q1c < 0.4 * q2[2] && q1f < 0.5 * q2[2])) fails++;
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d failed\n", fails));
+  PetscCall(PetscFinalize());
+  return fails ? 1 : 0;
+}
