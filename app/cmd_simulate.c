@@ -14,6 +14,7 @@
 
 typedef struct {
   double min_step;
+  int pseudo_steps;
   int profile_every;
 } sim_opts;
 
@@ -21,6 +22,8 @@ typedef struct {
 static const dm_optspec sim_specs[] = {
     {"continuation_min_step", DM_OPT_REAL, OFF(min_step), "0.5", "V", NULL,
      "smallest voltage step before a failed step is given up"},
+    {"continuation_pseudo_steps", DM_OPT_INT, OFF(pseudo_steps), "100", NULL, NULL,
+     "most pseudo-transient damped solves to pass a limit point (0: no damping)"},
 };
 static const dm_optgroup sim_options = {"Continuation", sim_specs,
                                         sizeof sim_specs / sizeof sim_specs[0]};
@@ -161,6 +164,9 @@ static int run_simulate(int npos, char **pos)
     st = dm_cone_init(&r->cone, a);
   if (!st && !(so.min_step > 0))
     st = dm_error_set(DM_ERR_INPUT, "option -continuation_min_step: must be > 0 V");
+  if (!st && (so.pseudo_steps < 0 || so.pseudo_steps > 10000))
+    st = dm_error_set(DM_ERR_INPUT, "option -continuation_pseudo_steps: must be 0..10000 (got %d)",
+                      so.pseudo_steps);
   if (st) {
     free(r), free(a);
     return dm_cli_fail(cmd, st);
@@ -192,6 +198,8 @@ static int run_simulate(int npos, char **pos)
   dm_continuation cont;
   dm_continuation_defaults(&cont, a->voltage_max / a->voltage_steps);
   cont.min_step = so.min_step;
+  cont.max_pseudo = so.pseudo_steps;
+  cont.damping = so.pseudo_steps > 0 ? PETSC_TRUE : PETSC_FALSE;
   PetscReal reached = 0;
   PetscBool ok = PETSC_FALSE;
   PetscErrorCode ierr = accept(r, 0.0, 0, r->sim.u);

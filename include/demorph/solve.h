@@ -22,6 +22,8 @@ typedef struct {
   PetscReal cut;       /* step reduction after a failure */
   PetscBool damping;   /* pass limit points by pseudo-transient damping */
   PetscInt mask_field; /* the field whose dofs are damped (displacement) */
+  PetscInt max_pseudo; /* most damped solves per limit point (a snap to a distant
+                          branch took 62 in tests/test_fem_snap.c) */
 } dm_continuation;
 
 void dm_continuation_defaults(dm_continuation *c, PetscReal step);
@@ -35,8 +37,8 @@ void dm_continuation_defaults(dm_continuation *c, PetscReal step);
  * alpha halved after each converged pseudo-step, then the undamped F(u) = 0
  * from the result. *ok when that final undamped solve converged; the damping
  * never enters an accepted state. */
-PetscErrorCode DMPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field, PetscBool *ok,
-                                      PetscInt *pseudo_steps);
+PetscErrorCode DMPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field, PetscInt max_steps,
+                                      PetscBool *ok, PetscInt *pseudo_steps);
 
 PetscErrorCode DMContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
                                  PetscReal to, PetscInt nstops, const PetscReal *stops,

@@ -12,6 +12,7 @@ void dm_continuation_defaults(dm_continuation *c, PetscReal step)
   c->cut = 0.5;
   c->damping = PETSC_TRUE;
   c->mask_field = 0;
+  c->max_pseudo = 100;
 }
 
 typedef struct {
@@ -46,8 +47,8 @@ static PetscErrorCode damped_j(SNES snes, Vec x, Mat J, Mat P, void *ctx)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field, PetscBool *ok,
-                                      PetscInt *pseudo_steps)
+PetscErrorCode DMPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field, PetscInt max_steps,
+                                      PetscBool *ok, PetscInt *pseudo_steps)
 {
   damp_ctx dc;
   DM dm;
@@ -90,11 +91,14 @@ PetscErrorCode DMPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field, Pet
   PetscCall(SNESSetJacobian(snes, NULL, NULL, damped_j, &dc));
   dc.alpha = 1.0;
   PetscInt fails = 0;
-  /* bounded: at most 40 damped solves, 6 failures in a row */
-  for (PetscInt it = 0; it < 40 && dc.alpha > 1e-6 && fails < 6; it++) {
+  /* bounded: at most max_steps damped solves, 6 failures in a row; alpha
+   * shrinks to 1e-6 in 20 successes when there is no equilibrium to find */
+  for (PetscInt it = 0; it < max_steps && dc.alpha > 1e-6 && fails < 6; it++) {
     PetscCall(VecCopy(u, dc.uref));
     PetscCall(SNESSolve(snes, NULL, u));
     PetscCall(SNESGetConvergedReason(snes, &reason));
+    PetscCall(PetscInfo(snes, "pseudo-step %d: alpha %g, %s\n", (int)it, (double)dc.alpha,
+                        reason > 0 ? "converged" : "failed"));
     if (reason > 0) {
       dc.alpha *= 0.5, fails = 0;
       (*pseudo_steps)++;
@@ -169,7 +173,7 @@ PetscErrorCode DMContinuationRun(SNES snes, Vec u, const dm_continuation *c, Pet
         if (c->damping) {
           const PetscReal target = PetscMin(load + PetscMax(c->min_step, 0.25 * c->step), to);
           PetscCall(setload(ctx, target));
-          PetscCall(DMPseudoTransientSolve(snes, u, c->mask_field, &passed, &np));
+          PetscCall(DMPseudoTransientSolve(snes, u, c->mask_field, c->max_pseudo, &passed, &np));
           if (passed) {
             PetscCall(PetscInfo(snes, "passed %g by %d pseudo-transient steps\n", (double)target,
                                 (int)np));
