@@ -45,6 +45,7 @@ typedef struct {
   double *pr[DM_LIST_MAX], *pz[DM_LIST_MAX];
   int sn;
   double *sr, *se, sv; /* strains at the last reported voltage */
+  double *smap, sw, sh; /* strain maps of the cross-section then (3 planes) */
   char written[64][128];
   int nwritten;
 } run_ctx;
@@ -76,6 +77,8 @@ static dm_status write_table(run_ctx *r, const char *prefix, double volts, const
   return st;
 }
 
+enum { MAP_NX = 620, MAP_NY = 48 }; /* strain map samples: radial, through the stack */
+
 static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
 {
   run_ctx *r = ctx;
@@ -106,6 +109,17 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
     PetscInt ns;
     PetscReal *sr, *se;
     PetscCall(DMSimMidplaneStrains(&r->sim, &ns, &sr, &se));
+    if (r->out.plots) {
+      PetscReal *maps, w, h;
+      PetscCall(DMSimStrainMap(&r->sim, MAP_NX, MAP_NY, &w, &h, &maps));
+      if (maps) {
+        free(r->smap);
+        r->smap = malloc(sizeof(double) * 3 * MAP_NX * MAP_NY);
+        for (int i = 0; i < 3 * MAP_NX * MAP_NY; i++) r->smap[i] = 100 * maps[i];
+        r->sw = 1e3 * w, r->sh = 1e3 * h;
+        PetscCall(PetscFree(maps));
+      }
+    }
     if (!dm_cli_rank()) {
       dm_status st = write_table(r, "profile", v, "r_mm,z_mm", n, rr, zz, 1, 1e3);
       if (!st) st = write_table(r, "strains", v, "r_mm,radial,hoop,thickness", ns, sr, se, 3, 1.0);
@@ -283,13 +297,26 @@ static int run_simulate(int npos, char **pos)
                         DM_LEGEND_TOP_RIGHT, 3, s3);
         free(e3);
       }
+      /* the strain fields on the cross-section, like the paper's Fig. 4d */
+      if (!st && r->smap) {
+        const char *titles[3] = {"radial", "hoop", "thickness"};
+        const char *zl[3] = {"%", "%", "%"};
+        const double *z3[3] = {r->smap, r->smap + MAP_NX * MAP_NY, r->smap + 2 * MAP_NX * MAP_NY};
+        char t0[96];
+        snprintf(t0, sizeof t0, "Principal log strains on the cross-section, %g kV: radial",
+                 1e-3 * r->sv);
+        titles[0] = t0;
+        st = dm_plot_maps(r->out.output_dir, "strain_map.png", 3, titles,
+                          "R (mm, undeformed)", "Z (mm)", zl, MAP_NX, MAP_NY, 0, r->sw, 0, r->sh,
+                          z3, NULL);
+      }
     }
     if (st)
       code = dm_cli_fail(cmd, st);
     else
       printf("results in %s/ (apex.csv, profile_*V.csv, strains_*V.csv, solution_*V.vtu, "
              "summary.txt%s)\n",
-             r->out.output_dir, r->out.plots ? ", apex.png, profiles.png, strains.png" : "");
+             r->out.output_dir, r->out.plots ? ", apex.png, profiles.png, strains.png, strain_map.png" : "");
   }
   if (!code && !ok) {
     dm_error_set(DM_ERR_SOLVE,
@@ -304,7 +331,7 @@ static int run_simulate(int npos, char **pos)
     PetscPrintf(PETSC_COMM_WORLD, "demorph simulate: warning: %s\n", dm_error_message());
   DMSimDestroy(&r->sim);
   for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);
-  free(r->sr), free(r->se);
+  free(r->sr), free(r->se), free(r->smap);
   free(r->V), free(r->apex), free(r->capex), free(r->its);
   free(r), free(a);
   return code;

@@ -39,6 +39,13 @@ PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal 
  * direction (radial: the in-plane principal direction closer to the
  * deformed mid-plane). Caller frees r and e (PetscFree2); e has 3 n entries. */
 PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e);
+/* Principal log strains (radial, hoop, thickness, as DMSimMidplaneStrains)
+ * over the undeformed cross-section of the stack on rank 0, sampled at the
+ * centres of an nx x ny grid on [0, radius] x [0, stack height]: maps holds 3
+ * planes of nx * ny values, index i * ny + j (i radial). width and height
+ * are the section's size in m. Caller frees maps (PetscFree). */
+PetscErrorCode DMSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *width,
+                              PetscReal *height, PetscReal **maps);
 /* VTU file: displacement (m) and potential (V) at the vertices; electric
  * field, Cauchy stress, principal log strains and material per cell. */
 PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path);

@@ -104,10 +104,11 @@ static PLINT defined_cell(PLFLT x, PLFLT y)
   return !isnan(defgrid.a[i][j]);
 }
 
-dm_status dm_plot_map(const char *dir, const char *name, const char *title, const char *xlabel,
-                      const char *ylabel, const char *zlabel, int nx, int ny, double xmin,
-                      double xmax, double ymin, double ymax, const double *z,
-                      const dm_mapopts *opts)
+/* One filled-contour panel with its colour bar in the viewport
+ * (vx0..vx1, vy0..vy1) of the current page. */
+static void map_panel(const double *z, int nx, int ny, double xmin, double xmax, double ymin,
+                      double ymax, const dm_mapopts *opts, const double vp[4], const char *title,
+                      const char *xlabel, const char *ylabel, const char *zlabel)
 {
   /* more than ~300 points a side adds nothing to a 1000-pixel figure */
   const int sx = nx > 300 ? (nx + 299) / 300 : 1, sy = ny > 300 ? (ny + 299) / 300 : 1;
@@ -136,19 +137,12 @@ dm_status dm_plot_map(const char *dir, const char *name, const char *title, cons
   for (int k = 0; k < NLEV; k++) clev[k] = zmin + (zmax - zmin) * k / (NLEV - 1);
   const double xhi = xmin + (xmax - xmin) * (double)((mx - 1) * sx) / (nx > 1 ? nx - 1 : 1);
   const double yhi = ymin + (ymax - ymin) * (double)((my - 1) * sy) / (ny > 1 ? ny - 1 : 1);
-  dm_outfile o;
-  dm_status st = plot_begin(&o, dir, name);
-  if (st) {
-    plFree2dGrid(a, mx, my);
-    return st;
-  }
   plcol0(1);
-  pladv(0);
   const double wx = xhi > xmin ? xhi - xmin : 1, wy = yhi > ymin ? yhi - ymin : 1;
   if (opts && opts->equal_aspect) {
-    plvpas(0.1, 0.82, 0.12, 0.9, wy / wx);
+    plvpas(vp[0], vp[1], vp[2], vp[3], wy / wx);
   } else
-    plvpor(0.1, 0.82, 0.12, 0.9);
+    plvpor(vp[0], vp[1], vp[2], vp[3]);
   plwind(xmin, xmin + wx, ymin, ymin + wy);
   defgrid.a = a, defgrid.mx = mx, defgrid.my = my, defgrid.x0 = xmin, defgrid.y0 = ymin;
   defgrid.dx = mx > 1 ? (xhi - xmin) / (mx - 1) : 1,
@@ -170,9 +164,61 @@ dm_status dm_plot_map(const char *dir, const char *name, const char *title, cons
   const char *labels[1] = {zlabel}, *axis[1] = {"bcvtm"};
   PLFLT ticks[1] = {0.0};
   const PLFLT *vals[1] = {clev};
-  plcolorbar(&cw, &ch, PL_COLORBAR_SHADE | PL_COLORBAR_SHADE_LABEL, PL_POSITION_RIGHT, 0.03, 0.0,
-             0.04, 0.8, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1, lopt, labels, 1, axis, ticks, sub, nval,
-             vals);
+  /* a label per level only where the bar is tall enough to hold them */
+  const PLINT bopt = PL_COLORBAR_SHADE | (vp[3] - vp[2] > 0.5 ? PL_COLORBAR_SHADE_LABEL : 0);
+  plcolorbar(&cw, &ch, bopt, PL_POSITION_RIGHT, 0.03, 0.0, 0.04, 0.8, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1,
+             lopt, labels, 1, axis, ticks, sub, nval, vals);
   plFree2dGrid(a, mx, my);
+}
+
+static int cmp_double(const void *x, const void *y)
+{
+  const double a = *(const double *)x, b = *(const double *)y;
+  return (a > b) - (a < b);
+}
+
+dm_status dm_plot_map(const char *dir, const char *name, const char *title, const char *xlabel,
+                      const char *ylabel, const char *zlabel, int nx, int ny, double xmin,
+                      double xmax, double ymin, double ymax, const double *z,
+                      const dm_mapopts *opts)
+{
+  dm_outfile o;
+  dm_status st = plot_begin(&o, dir, name);
+  if (st) return st;
+  pladv(0);
+  const double vp[4] = {0.1, 0.82, 0.12, 0.9};
+  map_panel(z, nx, ny, xmin, xmax, ymin, ymax, opts, vp, title, xlabel, ylabel, zlabel);
+  return plot_end(&o);
+}
+
+dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *const titles[],
+                       const char *xlabel, const char *ylabel, const char *const zlabels[],
+                       int nx, int ny, double xmin, double xmax, double ymin, double ymax,
+                       const double *const z[], const dm_mapopts *opts)
+{
+  dm_outfile o;
+  dm_status st = plot_begin(&o, dir, name);
+  if (st) return st;
+  pladv(0);
+  const double top = 0.93, bottom = 0.08, gap = 0.07, h = (top - bottom - gap * (np - 1)) / np;
+  double *sorted = malloc(sizeof(double) * ((size_t)nx * ny + 1));
+  for (int k = 0; k < np; k++) {
+    const double vp[4] = {0.12, 0.82, top - k * (h + gap) - h, top - k * (h + gap)};
+    /* without a given range: the 1 %..99 % quantiles, so a few singular
+     * points (corners, electrode edges) do not flatten the picture */
+    dm_mapopts po = opts ? *opts : (dm_mapopts){NAN, NAN, 0, 0};
+    if (sorted && !(po.zmin < po.zmax)) {
+      size_t n = 0;
+      for (size_t i = 0; i < (size_t)nx * ny; i++)
+        if (isfinite(z[k][i])) sorted[n++] = z[k][i];
+      if (n > 1) {
+        qsort(sorted, n, sizeof(double), cmp_double);
+        po.zmin = sorted[(size_t)(0.01 * (n - 1))], po.zmax = sorted[(size_t)(0.99 * (n - 1))];
+      }
+    }
+    map_panel(z[k], nx, ny, xmin, xmax, ymin, ymax, &po, vp, titles[k],
+              k == np - 1 ? xlabel : "", ylabel, zlabels[k]);
+  }
+  free(sorted);
   return plot_end(&o);
 }

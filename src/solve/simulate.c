@@ -235,6 +235,26 @@ static const PetscReal *find_vertex(const PetscReal *rows, PetscInt n, PetscReal
   return NULL;
 }
 
+/* Principal log strains of F = (F_rr, F_rz, F_zr, F_zz, F_tt) ordered by
+ * direction: e[0] radial (the in-plane principal direction closer to the
+ * deformed radial line F e_R), e[1] hoop, e[2] thickness. */
+static void principal(const double F[5], double e[3])
+{
+  /* left Cauchy-Green b = F F^T (current frame), its eigenpairs */
+  const double b11 = F[0] * F[0] + F[1] * F[1], b12 = F[0] * F[2] + F[1] * F[3],
+               b22 = F[2] * F[2] + F[3] * F[3];
+  const double tr = b11 + b22, det = b11 * b22 - b12 * b12,
+               disc = sqrt(fmax(0.25 * tr * tr - det, 0));
+  const double l1 = 0.5 * tr + disc, l2 = fmax(0.5 * tr - disc, 1e-300);
+  /* eigenvector of l1 against the deformed radial line F e_R */
+  double v1r = b12, v1z = l1 - b11;
+  if (fabs(v1r) + fabs(v1z) < 1e-14) v1r = 1, v1z = 0;
+  const double c1 = fabs(v1r * F[0] + v1z * F[2]) / (hypot(v1r, v1z) * hypot(F[0], F[2]));
+  e[0] = 0.5 * log(c1 >= M_SQRT1_2 ? l1 : l2);
+  e[1] = log(F[4]);
+  e[2] = 0.5 * log(c1 >= M_SQRT1_2 ? l2 : l1);
+}
+
 PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e)
 {
   PetscInt nv = 0;
@@ -277,21 +297,9 @@ PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, Petsc
     const PetscReal Frr = 1 + (a1[2] - a0[2]) / dR, Fzr = (a1[3] - a0[3]) / dR;
     const PetscReal Frz = (b1[2] - b0[2]) / dZ, Fzz = 1 + (b1[3] - b0[3]) / dZ;
     const PetscReal Ftt = c[0] > 1e-12 ? 1 + c[2] / c[0] : Frr;
-    /* left Cauchy-Green b = F F^T (current frame), its eigenpairs */
-    const PetscReal b11 = Frr * Frr + Frz * Frz, b12 = Frr * Fzr + Frz * Fzz,
-                    b22 = Fzr * Fzr + Fzz * Fzz;
-    const PetscReal tr = b11 + b22, det = b11 * b22 - b12 * b12,
-                    disc = sqrt(fmax(0.25 * tr * tr - det, 0));
-    const PetscReal l1 = 0.5 * tr + disc, l2 = 0.5 * tr - disc;
-    /* eigenvector of l1 and the deformed mid-plane tangent F e_R */
-    PetscReal v1r = b12, v1z = l1 - b11;
-    if (fabs(v1r) + fabs(v1z) < 1e-14) v1r = 1, v1z = 0;
-    const PetscReal tr_ = Frr, tz_ = Fzr;
-    const PetscReal c1 = fabs(v1r * tr_ + v1z * tz_) / (hypot(v1r, v1z) * hypot(tr_, tz_));
-    const PetscReal er = 0.5 * log(c1 >= M_SQRT1_2 ? l1 : l2),
-                    et = 0.5 * log(c1 >= M_SQRT1_2 ? l2 : l1);
+    const double Fv[5] = {Frr, Frz, Fzr, Fzz, Ftt};
+    principal(Fv, &(*e)[3 * k]);
     (*r)[k] = (c[0] + c[2]) * s->L;
-    (*e)[3 * k] = er, (*e)[3 * k + 1] = log(Ftt), (*e)[3 * k + 2] = et;
     k++;
   }
   *n = k;
@@ -315,5 +323,64 @@ PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path)
   PetscCall(PetscViewerDestroy(&vw));
   PetscCall(VecDestroy(&out));
   PetscCall(DMDestroy(&odm));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DMSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *width,
+                              PetscReal *height, PetscReal **maps)
+{
+  PetscInt nv = 0;
+  PetscReal *rows;
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(PetscObjectComm((PetscObject)s->dm), &rank));
+  PetscCall(gather_vertices(s, NULL, &nv, &rows));
+  *maps = NULL;
+  const dm_actuator *a = &s->act;
+  const PetscInt le = s->mesh.layer_elements, nz = a->layers * le;
+  const PetscReal Rn = a->radius / s->L, imp = s->mesh.imperfection / s->L;
+  *width = a->radius, *height = a->layers * s->L;
+  if (rank) PetscFunctionReturn(0);
+  for (PetscInt i = 0; i < nv; i++) rows[4 * i + 1] -= imp * (1 - pow(rows[4 * i] / Rn, 2));
+  qsort(rows, (size_t)nv, 4 * sizeof(PetscReal), cmp_zr);
+  /* the bottom row gives the radial node positions (sorted) */
+  PetscInt nr = 0;
+  while (nr < nv && fabs(rows[4 * nr + 1]) < 1e-9) nr++;
+  PetscCall(PetscMalloc1(3 * nx * ny, maps));
+  for (PetscInt i = 0; i < nx; i++)
+    for (PetscInt j = 0; j < ny; j++) {
+      const PetscReal R = Rn * (i + 0.5) / nx, Z = (PetscReal)a->layers * (j + 0.5) / ny;
+      /* the stack cell (ir, iz) holding (R, Z) and its corner vertices */
+      PetscInt lo = 0, hi = nr - 1;
+      while (hi - lo > 1) {
+        const PetscInt mid = (lo + hi) / 2;
+        if (rows[4 * mid] <= R) lo = mid;
+        else hi = mid;
+      }
+      const PetscInt iz = PetscMin((PetscInt)floor(Z * le), nz - 1);
+      const PetscReal R0 = rows[4 * lo], R1 = rows[4 * hi], Z0 = (PetscReal)iz / le,
+                      Z1 = (PetscReal)(iz + 1) / le;
+      const PetscReal *v00 = find_vertex(rows, nv, R0, Z0), *v10 = find_vertex(rows, nv, R1, Z0),
+                      *v01 = find_vertex(rows, nv, R0, Z1), *v11 = find_vertex(rows, nv, R1, Z1);
+      PetscReal *e = &(*maps)[0];
+      if (!v00 || !v10 || !v01 || !v11) {
+        for (int k = 0; k < 3; k++) e[k * nx * ny + i * ny + j] = NAN;
+        continue;
+      }
+      /* bilinear displacement in the cell: its gradient and value at (R, Z) */
+      const PetscReal x = (R - R0) / (R1 - R0), y = (Z - Z0) / (Z1 - Z0);
+      double du[2][2], ur = 0;
+      for (int c = 0; c < 2; c++) {
+        const double a00 = v00[2 + c], a10 = v10[2 + c], a01 = v01[2 + c], a11 = v11[2 + c];
+        du[c][0] = ((1 - y) * (a10 - a00) + y * (a11 - a01)) / (R1 - R0);
+        du[c][1] = ((1 - x) * (a01 - a00) + x * (a11 - a10)) / (Z1 - Z0);
+        if (!c) ur = (1 - x) * (1 - y) * a00 + x * (1 - y) * a10 + (1 - x) * y * a01 + x * y * a11;
+      }
+      const double F[5] = {1 + du[0][0], du[0][1], du[1][0], 1 + du[1][1], 1 + ur / R};
+      double ev[3];
+      principal(F, ev);
+      for (int k = 0; k < 3; k++) e[k * nx * ny + i * ny + j] = ev[k];
+    }
+  PetscCall(PetscFree(rows));
   PetscFunctionReturn(0);
 }
