@@ -61,6 +61,17 @@ int main(int argc, char **argv)
   PetscCall(best_of(s.snes, s.u, r, J, 0, pc, &rf));
   PetscCall(best_of(s.snes, s.u, r, J, 1, pc, &jf));
   PetscCall(best_of(s.snes, s.u, r, J, 2, pc, &lu));
+  double tbc = 1e30;
+  {
+    Vec loc;
+    PetscCall(DMGetLocalVector(s.dm, &loc));
+    for (int k = 0; k < 5; k++) {
+      const double t0 = MPI_Wtime();
+      PetscCall(DMPlexInsertBoundaryValues(s.dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+      tbc = PetscMin(tbc, MPI_Wtime() - t0);
+    }
+    PetscCall(DMRestoreLocalVector(s.dm, &loc));
+  }
   PetscCall(DMPlexSetSNESLocalFEM(s.dm, NULL, NULL, NULL));
   PetscCall(best_of(s.snes, s.u, r, J, 0, pc, &rp));
   PetscCall(best_of(s.snes, s.u, r, J, 1, pc, &jp));
@@ -68,9 +79,10 @@ int main(int argc, char **argv)
                         "%d unknowns, %d radial cells: factorisation %.1f ms\n"
                         "  fused:   residual %.2f ms, Jacobian %.2f ms  (assembly/factorisation "
                         "%.2f)\n"
-                        "  PetscDS: residual %.2f ms, Jacobian %.2f ms  (fused is %.1fx faster)\n",
+                        "  PetscDS: residual %.2f ms, Jacobian %.2f ms  (fused is %.1fx faster)\n"
+                        "  boundary-value projection (once per voltage): %.2f ms\n",
                         (int)s.ndofs, (int)s.ncells, 1e3 * lu, 1e3 * rf, 1e3 * jf,
-                        (rf + jf) / lu, 1e3 * rp, 1e3 * jp, (rp + jp) / (rf + jf)));
+                        (rf + jf) / lu, 1e3 * rp, 1e3 * jp, (rp + jp) / (rf + jf), 1e3 * tbc));
   PetscCall(VecDestroy(&r));
   PetscCall(MatDestroy(&J));
   PetscCall(DMSimDestroy(&s));

@@ -167,7 +167,7 @@ int main(int argc, char **argv)
     }
     PetscCall(SNESComputeFunction(snes, u, r));
     PetscCall(SNESComputeJacobian(snes, u, J, J));
-    PetscCall(DMFESetFusedAssembly(dm, pass ? &vtop : NULL));
+    PetscCall(DMFESetFusedAssembly(dm));
     PetscCall(VecDuplicate(u, &r2));
     PetscCall(MatDuplicate(J, MAT_DO_NOT_COPY_VALUES, &J2));
     PetscCall(SNESComputeFunction(snes, u, r2));

@@ -45,7 +45,7 @@ static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, do
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv_top", fs, 1, &top, 1, 1, &c0,
                           (void (*)(void))volt, NULL, &phi, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  PetscCall(DMFESetFusedAssembly(dm, &phi));
+  PetscCall(DMFESetFusedAssembly(dm));
   PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
   PetscCall(SNESSetDM(snes, dm));
   {

@@ -68,7 +68,7 @@ int main(int argc, char **argv)
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv", label, 1, &top, 1, 1, &cp,
                           (void (*)(void))volt, NULL, &vtop, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  PetscCall(DMFESetFusedAssembly(dm, &vtop));
+  PetscCall(DMFESetFusedAssembly(dm));
   PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
   PetscCall(SNESSetDM(snes, dm));
   {

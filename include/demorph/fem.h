@@ -36,11 +36,12 @@ PetscErrorCode DMFESetMaterials(DM dm, const char *label, PetscInt nmat,
 
 /* Replace the PetscDS residual and Jacobian on dm by a fused element loop
  * over the same weak form (one model evaluation per quadrature point, element
- * matrix B^T M B). Call after DMFESetUp2D, DMFESetMaterials and the boundary
- * conditions. Boundary values are projected once per value of *key (the
- * load they depend on, e.g. the electrode voltage) and then copied; with
- * key = NULL they are projected on every evaluation. */
-PetscErrorCode DMFESetFusedAssembly(DM dm, const PetscReal *key);
+ * matrix B^T M B, COO assembly). Call after DMFESetUp2D, DMFESetMaterials and
+ * the essential boundary conditions (DMAddBoundary); their functions are then
+ * evaluated at the Lagrange nodes directly on every evaluation (no
+ * projection), so they may depend on a load through their context. Natural
+ * (boundary-integral) conditions are not assembled by this loop. */
+PetscErrorCode DMFESetFusedAssembly(DM dm);
 
 /* Output fields of a local solution (with boundary values), in SI, on one DM
  * for a single VTU file: displacement (m) and potential (V) at the vertices

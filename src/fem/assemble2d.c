@@ -31,11 +31,16 @@ typedef struct {
   const dm_model **mm; /* per material */
   dm_params *pp;
   PetscInt nmat;
-  /* boundary values, cached while *key keeps its value (NULL: no cache) */
-  const PetscReal *key;
-  PetscReal keyval;
-  PetscBool bcvalid;
-  Vec bc;
+  /* essential boundary values evaluated at their nodes (nodal = PETSC_FALSE:
+   * PETSc's projection, when the nodes could not be matched) */
+  PetscBool nodal;
+  PetscInt nbc;
+  struct bcnode {
+    PetscInt idx, comp, nc;
+    PetscErrorCode (*f)(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *, void *);
+    void *ctx;
+    PetscReal x[3];
+  } *bcn;
   PetscInt ncon, *con; /* constrained local dofs */
   /* Jacobian by COO: all element matrices in one array, summed by PETSc
    * through a map built once per matrix (MatSetValues searched every row) */
@@ -50,8 +55,8 @@ static PetscErrorCode fused_destroy(void *p)
   PetscCall(PetscFree5(fc->w, fc->R, fc->N, fc->dN, fc->mat));
   PetscCall(PetscFree2(fc->lidx, fc->gidx));
   PetscCall(PetscFree(fc->con));
+  PetscCall(PetscFree(fc->bcn));
   PetscCall(PetscFree(fc->kvals));
-  PetscCall(VecDestroy(&fc->bc));
   PetscCall(PetscFree2(fc->mm, fc->pp));
   PetscCall(PetscFree(fc));
   PetscFunctionReturn(0);
@@ -153,30 +158,122 @@ static int element(const fused_ctx *fc, PetscInt cell, const PetscScalar *x, Pet
 }
 
 /* DMPlexInsertBoundaryValues projects every boundary function over its label
- * on each call (labels of cells are rebuilt each time): a third of a Newton
- * iteration here. The values only change with the load, so they are
- * projected once per load value and copied into the constrained dofs. */
+ * on each call (rebuilding labels of cells each time): 20 ms here, more than
+ * the residual. For Lagrange spaces with one node per mesh point the
+ * projection is the value at the node, so the constrained dofs are filled by
+ * calling the boundary functions at their nodes directly. */
 static PetscErrorCode fused_boundary(DM dm, Vec locX, void *ctx)
 {
   fused_ctx *fc = ctx;
-  PetscScalar *X;
-  const PetscScalar *B;
+  PetscScalar *X, v[16];
   PetscFunctionBeginUser;
-  if (!fc->key) {
+  if (!fc->nodal) {
     PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, locX, 0.0, NULL, NULL, NULL));
     PetscFunctionReturn(0);
   }
-  if (!fc->bcvalid || *fc->key != fc->keyval) {
-    if (!fc->bc) PetscCall(VecDuplicate(locX, &fc->bc));
-    PetscCall(VecZeroEntries(fc->bc));
-    PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, fc->bc, 0.0, NULL, NULL, NULL));
-    fc->keyval = *fc->key, fc->bcvalid = PETSC_TRUE;
-  }
   PetscCall(VecGetArray(locX, &X));
-  PetscCall(VecGetArrayRead(fc->bc, &B));
-  for (PetscInt i = 0; i < fc->ncon; i++) X[fc->con[i]] = B[fc->con[i]];
-  PetscCall(VecRestoreArrayRead(fc->bc, &B));
+  for (PetscInt i = 0; i < fc->nbc; i++) {
+    const struct bcnode *b = &fc->bcn[i];
+    PetscCall(b->f(2, 0.0, b->x, b->nc, v, b->ctx));
+    X[b->idx] = v[b->comp];
+  }
   PetscCall(VecRestoreArray(locX, &X));
+  PetscFunctionReturn(0);
+}
+
+/* The nodes of the essential boundary conditions: for each labelled point
+ * with dofs of the field, the point's centre (vertex, edge midpoint, cell
+ * centre: the Q1/Q2 Lagrange nodes). Falls back to the projection unless the
+ * nodes cover exactly the section's constrained dofs. */
+static PetscErrorCode bc_nodes(DM dm, fused_ctx *fc)
+{
+  PetscDS ds;
+  PetscSection ls, cs;
+  Vec coords;
+  const PetscScalar *C;
+  PetscInt nbd, cap = 64, vs, ve, nloc;
+  PetscBool ok = PETSC_TRUE;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetDS(dm, &ds));
+  PetscCall(DMGetLocalSection(dm, &ls));
+  PetscCall(DMGetCoordinateSection(dm, &cs));
+  PetscCall(DMGetCoordinatesLocal(dm, &coords));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+  PetscCall(PetscSectionGetStorageSize(ls, &nloc));
+  PetscCall(PetscDSGetNumBoundary(ds, &nbd));
+  PetscCall(PetscMalloc1(cap, &fc->bcn));
+  PetscCall(VecGetArrayRead(coords, &C));
+  for (PetscInt bd = 0; bd < nbd && ok; bd++) {
+    DMBoundaryConditionType type;
+    DMLabel label;
+    PetscInt nv, field, ncomp, nc;
+    const PetscInt *values, *comps;
+    void (*func)(void);
+    void *ctx;
+    PetscObject disc;
+    PetscCall(PetscDSGetBoundary(ds, bd, NULL, &type, NULL, &label, &nv, &values, &field, &ncomp,
+                                 &comps, &func, NULL, &ctx));
+    if (type == DM_BC_NATURAL) continue;
+    if (type != DM_BC_ESSENTIAL || !func) {
+      ok = PETSC_FALSE;
+      break;
+    }
+    PetscCall(PetscDSGetDiscretization(ds, field, &disc));
+    PetscCall(PetscFEGetNumComponents((PetscFE)disc, &nc));
+    for (PetscInt k = 0; k < nv && ok; k++) {
+      IS is;
+      const PetscInt *pts;
+      PetscInt np;
+      PetscCall(DMLabelGetStratumIS(label, values[k], &is));
+      if (!is) continue;
+      PetscCall(ISGetLocalSize(is, &np));
+      PetscCall(ISGetIndices(is, &pts));
+      for (PetscInt i = 0; i < np && ok; i++) {
+        PetscInt fd, off, ncl, *cl = NULL, nvert = 0;
+        PetscReal x[3] = {0, 0, 0};
+        PetscCall(PetscSectionGetFieldDof(ls, pts[i], field, &fd));
+        if (!fd) continue;
+        if (fd != nc) ok = PETSC_FALSE; /* more than one node on the point */
+        PetscCall(PetscSectionGetFieldOffset(ls, pts[i], field, &off));
+        PetscCall(DMPlexGetTransitiveClosure(dm, pts[i], PETSC_TRUE, &ncl, &cl));
+        for (PetscInt j = 0; j < ncl; j++) {
+          const PetscInt q = cl[2 * j];
+          PetscInt xo;
+          if (q < vs || q >= ve) continue;
+          PetscCall(PetscSectionGetOffset(cs, q, &xo));
+          x[0] += C[xo], x[1] += C[xo + 1], nvert++;
+        }
+        PetscCall(DMPlexRestoreTransitiveClosure(dm, pts[i], PETSC_TRUE, &ncl, &cl));
+        for (PetscInt c = 0; c < (ncomp ? ncomp : nc) && ok; c++) {
+          if (fc->nbc == cap) PetscCall(PetscRealloc(sizeof *fc->bcn * (cap *= 2), &fc->bcn));
+          struct bcnode *b = &fc->bcn[fc->nbc++];
+          b->idx = off + (ncomp ? comps[c] : c), b->comp = ncomp ? comps[c] : c, b->nc = nc;
+          b->f = (PetscErrorCode(*)(PetscInt, PetscReal, const PetscReal[], PetscInt,
+                                    PetscScalar *, void *))func;
+          b->ctx = ctx, b->x[0] = x[0] / nvert, b->x[1] = x[1] / nvert, b->x[2] = 0;
+          if (nc > 16 || !nvert) ok = PETSC_FALSE;
+        }
+      }
+      PetscCall(ISRestoreIndices(is, &pts));
+      PetscCall(ISDestroy(&is));
+    }
+  }
+  PetscCall(VecRestoreArrayRead(coords, &C));
+  /* exactly the constrained dofs, every one of them */
+  if (ok) {
+    char *mark;
+    PetscCall(PetscCalloc1(nloc + 1, &mark));
+    for (PetscInt i = 0; i < fc->ncon; i++) mark[fc->con[i]] = 1;
+    for (PetscInt i = 0; i < fc->nbc && ok; i++) {
+      if (fc->bcn[i].idx < 0 || fc->bcn[i].idx >= nloc || !mark[fc->bcn[i].idx]) ok = PETSC_FALSE;
+      else mark[fc->bcn[i].idx] = 2;
+    }
+    for (PetscInt i = 0; i < fc->ncon && ok; i++) ok = mark[fc->con[i]] == 2;
+    PetscCall(PetscFree(mark));
+  }
+  fc->nodal = ok;
+  PetscCall(PetscInfo(dm, "essential boundary values: %s\n",
+                      ok ? "evaluated at the nodes" : "projected by PETSc"));
   PetscFunctionReturn(0);
 }
 
@@ -257,7 +354,7 @@ static PetscErrorCode fused_jacobian(DM dm, Vec locX, Mat A, Mat P, void *ctx)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMFESetFusedAssembly(DM dm, const PetscReal *key)
+PetscErrorCode DMFESetFusedAssembly(DM dm)
 {
   fused_ctx *fc;
   PetscDS ds;
@@ -341,8 +438,7 @@ PetscErrorCode DMFESetFusedAssembly(DM dm, const PetscReal *key)
       }
     }
   }
-  /* constrained local dofs, for the boundary-value cache */
-  fc->key = key;
+  /* constrained local dofs, to check the boundary nodes against */
   {
     PetscSection ls;
     PetscInt ps, pe, n = 0;
@@ -364,6 +460,7 @@ PetscErrorCode DMFESetFusedAssembly(DM dm, const PetscReal *key)
       for (PetscInt k = 0; k < cd; k++) fc->con[fc->ncon++] = off + ci[k];
     }
   }
+  PetscCall(bc_nodes(dm, fc));
   /* materials: the aux P0 field of DMFESetMaterials (one entry per distinct
    * parameter set), else the constants */
   PetscCall(DMGetAuxiliaryVec(dm, NULL, 0, 0, &aux));

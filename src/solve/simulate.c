@@ -80,7 +80,7 @@ PetscErrorCode DMSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopt
     PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "high_voltage", bc, nh, vh, 1, 0, NULL,
                             (void (*)(void))bc_volt, NULL, &s->vhat, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
-  PetscCall(DMFESetFusedAssembly(s->dm, &s->vhat));
+  PetscCall(DMFESetFusedAssembly(s->dm));
   PetscCall(set_default("-snes_linesearch_type", "basic"));
   PetscCall(set_default("-ksp_type", "preonly"));
   PetscCall(set_default("-pc_type", "lu"));
