@@ -43,8 +43,13 @@ int main(int argc, char **argv)
     PetscCall(PetscFinalize());
     return 2;
   }
+  PetscInt nsteps = 20;
+  PetscBool fused_only = PETSC_FALSE;
+  /* for instruction counts under callgrind: fewer steps, no PetscDS part */
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-bench_steps", &nsteps, NULL));
+  PetscCall(PetscOptionsGetBool(NULL, NULL, "-bench_fused_only", &fused_only, NULL));
   PetscCall(DMSimCreate(PETSC_COMM_WORLD, &a, &mo, &s));
-  for (int k = 1; k <= 20; k++) {
+  for (int k = 1; k <= nsteps; k++) {
     PetscCall(DMSimSetVoltage(&s, 100.0 * k));
     PetscCall(SNESSolve(s.snes, NULL, s.u));
     SNESConvergedReason why;
@@ -60,6 +65,15 @@ int main(int argc, char **argv)
   PetscCall(SNESSetUp(s.snes));
   PetscCall(best_of(s.snes, s.u, r, J, 0, pc, &rf));
   PetscCall(best_of(s.snes, s.u, r, J, 1, pc, &jf));
+  if (fused_only) {
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fused: residual %.2f ms, Jacobian %.2f ms\n",
+                          1e3 * rf, 1e3 * jf));
+    PetscCall(VecDestroy(&r));
+    PetscCall(MatDestroy(&J));
+    PetscCall(DMSimDestroy(&s));
+    PetscCall(PetscFinalize());
+    return 0;
+  }
   PetscCall(best_of(s.snes, s.u, r, J, 2, pc, &lu));
   double tbc = 1e30;
   {

@@ -65,24 +65,25 @@ static PetscErrorCode fused_destroy(void *p)
 #define NB_MAX 16 /* scalar basis functions per cell (Q2: 9) */
 
 /* One element: coefficients x (closure order: u node-major, then phi) to the
- * element residual fe and, if ke, the element matrix (ndof x ndof, row-major).
+ * element residual fe and, if ke, the element matrix (ndof x ndof, by kinds).
  * Rows of B for node b: u_r -> (F_rr, F_rz, F_tt) = (N_b,R, N_b,Z, N_b/R),
  * u_z -> (F_zr, F_zz), phi -> (G_r, G_z). The products are written out per
  * dof kind over the nodes (contiguous, so the compiler vectorises them)
  * instead of multiplying zeros. Returns 1 when the model is outside its
  * domain at a point. */
-static int element(const fused_ctx *fc, PetscInt cell, const PetscScalar *x, PetscScalar *fe,
-                   PetscScalar *ke)
+static inline __attribute__((always_inline)) int
+element_nb(const fused_ctx *fc, PetscInt cell, const PetscScalar *x, PetscScalar *fe,
+           PetscScalar *ke, const PetscInt nb)
 {
-  const PetscInt nb = fc->nb, nd = fc->ndof, ci = cell - fc->cs;
+  const PetscInt nd = 3 * nb, ci = cell - fc->cs;
   const dm_model *m = fc->mm[fc->mat[ci]];
   const dm_params *p = &fc->pp[fc->mat[ci]];
-  /* element matrix by kinds: K[s][a][t][b], s, t in (r, z, phi) */
-  double K[3][NB_MAX][3][NB_MAX];
   double fr[NB_MAX], fz[NB_MAX], fp[NB_MAX];
-
+  /* ke is ordered by kinds: K(s, a, t, b), s, t in (r, z, phi), a, b nodes
+   * (coo_setup lays the matrix entries out the same way) */
+#define K(s, a, t, b) ke[(((s) * nb + (a)) * 3 + (t)) * nb + (b)]
   for (PetscInt b = 0; b < nb; b++) fr[b] = fz[b] = fp[b] = 0.0;
-  if (ke) memset(K, 0, sizeof K);
+  if (ke) memset(ke, 0, sizeof(PetscScalar) * nd * nd);
   for (PetscInt q = 0; q < fc->nq; q++) {
     const PetscReal *N = &fc->N[q * nb], *dN = &fc->dN[(ci * fc->nq + q) * nb * 2];
     const PetscReal w = fc->w[ci * fc->nq + q], R = fc->R[ci * fc->nq + q];
@@ -127,16 +128,16 @@ static int element(const fused_ctx *fc, PetscInt cell, const PetscScalar *x, Pet
       const double ax = gx[a], az = gz[a], ah = h[a];
       for (int t = 0; t < 3; t++) {
         const double *T0 = T[t][0], *T1 = T[t][1], *T4 = T[t][4];
-        double *Kr = K[0][a][t];
+        double *Kr = &K(0, a, t, 0);
         for (PetscInt b = 0; b < nb; b++) Kr[b] += ax * T0[b] + az * T1[b] + ah * T4[b];
       }
       for (int t = 1; t < 3; t++) {
         const double *T2 = T[t][2], *T3 = T[t][3];
-        double *Kz = K[1][a][t];
+        double *Kz = &K(1, a, t, 0);
         for (PetscInt b = 0; b < nb; b++) Kz[b] += ax * T2[b] + az * T3[b];
       }
       const double *T5 = T[2][5], *T6 = T[2][6];
-      double *Kp = K[2][a][2];
+      double *Kp = &K(2, a, 2, 0);
       for (PetscInt b = 0; b < nb; b++) Kp[b] += ax * T5[b] + az * T6[b];
     }
   }
@@ -144,17 +145,23 @@ static int element(const fused_ctx *fc, PetscInt cell, const PetscScalar *x, Pet
     for (int s = 1; s < 3; s++)
       for (int t = 0; t < s; t++)
         for (PetscInt a = 0; a < nb; a++)
-          for (PetscInt b = 0; b < nb; b++) K[s][a][t][b] = K[t][b][s][a];
-  /* back to closure order: dof of (kind s, node a) */
-#define DOF(s, a) ((s) < 2 ? 2 * (a) + (s) : 2 * nb + (a))
-  for (PetscInt b = 0; b < nb; b++) fe[DOF(0, b)] = fr[b], fe[DOF(1, b)] = fz[b], fe[DOF(2, b)] = fp[b];
-  if (ke)
-    for (int s = 0; s < 3; s++)
-      for (PetscInt a = 0; a < nb; a++)
-        for (int t = 0; t < 3; t++)
-          for (PetscInt b = 0; b < nb; b++) ke[DOF(s, a) * nd + DOF(t, b)] = K[s][a][t][b];
-#undef DOF
+          for (PetscInt b = 0; b < nb; b++) K(s, a, t, b) = K(t, b, s, a);
+  /* the residual in closure order: u node-major, then phi */
+  for (PetscInt b = 0; b < nb; b++) fe[2 * b] = fr[b], fe[2 * b + 1] = fz[b], fe[2 * nb + b] = fp[b];
+#undef K
   return 0;
+}
+
+/* Q2 (9 nodes) and Q1 (4) with the node count a constant, so the node
+ * loops have fixed trip counts (unrolled, vectorised) */
+static int element(const fused_ctx *fc, PetscInt cell, const PetscScalar *x, PetscScalar *fe,
+                   PetscScalar *ke)
+{
+  switch (fc->nb) {
+  case 9: return element_nb(fc, cell, x, fe, ke, 9);
+  case 4: return element_nb(fc, cell, x, fe, ke, 4);
+  default: return element_nb(fc, cell, x, fe, ke, fc->nb);
+  }
 }
 
 /* DMPlexInsertBoundaryValues projects every boundary function over its label
@@ -313,12 +320,18 @@ static PetscErrorCode coo_setup(fused_ctx *fc, Mat P)
   if (id == fc->coo_id[0] || id == fc->coo_id[1]) PetscFunctionReturn(0);
   PetscInt *ci, *cj;
   PetscCall(PetscMalloc2(ncell * nd * nd, &ci, ncell * nd * nd, &cj));
+  /* element matrices ordered by kinds (see element_nb); the closure puts
+   * u node-major (2 a + s), then phi (2 nb + a) */
+  const PetscInt nb = fc->nb;
+  PetscInt dof[3 * NB_MAX];
+  for (PetscInt k = 0; k < 3; k++)
+    for (PetscInt a = 0; a < nb; a++) dof[k * nb + a] = k < 2 ? 2 * a + k : 2 * nb + a;
   for (PetscInt c = 0; c < ncell; c++) {
     const PetscInt *g = &fc->gidx[c * nd];
     for (PetscInt i = 0; i < nd; i++)
       for (PetscInt j = 0; j < nd; j++) {
-        ci[(c * nd + i) * nd + j] = g[i];
-        cj[(c * nd + i) * nd + j] = g[j];
+        ci[(c * nd + i) * nd + j] = g[dof[i]];
+        cj[(c * nd + i) * nd + j] = g[dof[j]];
       }
   }
   PetscCall(MatSetPreallocationCOO(P, (PetscCount)ncell * nd * nd, ci, cj));
