@@ -1,7 +1,11 @@
 #include "dielectric_ideal.h"
 
-void dm_dielectric_ideal_add(double eps, const double Finv[9], double J, const double G[3],
-                             unsigned flags, const int *idx, int n, dm_eval3 *out)
+static const int all_idx[9] = {0, 1, 2, 3, 4, 5, 6, 7, 8}, ax_idx[5] = {0, 1, 3, 4, 8};
+
+/* inlined twice below: the subset is a constant in each copy */
+static inline __attribute__((always_inline)) void
+ideal_add(double eps, const double Finv[9], double J, const double G[3], unsigned flags,
+          const int *idx, int n, dm_eval3 *out)
 {
   /* e = F^-T G (spatial gradient), h = F^-1 e = C^-1 G, s = e.e */
   double e[3], h[3], Ci[9], s = 0.0;
@@ -30,10 +34,10 @@ void dm_dielectric_ideal_add(double eps, const double Finv[9], double J, const d
     }
   for (int a = 0; a < 9; a++) out->C[a] += eJ * Ci[a];
   for (int ri = 0; ri < n; ri++) {
-    const int r = idx[ri], i = r / 3, a = r % 3;
+    const int r = idx[ri], i = DIV3[r], a = MOD3[r];
     const double Pe = e[i] * h[a] - 0.5 * s * Finv[3 * a + i];
     for (int ci = 0; ci < n; ci++) {
-      const int k = idx[ci] / 3, l = idx[ci] % 3;
+      const int k = DIV3[idx[ci]], l = MOD3[idx[ci]];
       /* d(J)/dF_kl = J Finv_lk; de_i = -e_k Finv_li; dh_a = -Finv_ak h_l - e_k Ci_al;
        * ds = -2 e_k h_l; dFinv_ai = -Finv_ak Finv_li */
       const double v = Finv[3 * l + k] * Pe - e[k] * Finv[3 * l + i] * h[a] -
@@ -45,4 +49,13 @@ void dm_dielectric_ideal_add(double eps, const double Finv[9], double J, const d
       out->B[r * 3 + b] +=
           eJ * (Finv[3 * b + i] * h[a] + e[i] * Ci[3 * a + b] - h[b] * Finv[3 * a + i]);
   }
+}
+
+void dm_dielectric_ideal_add(double eps, const double Finv[9], double J, const double G[3],
+                             unsigned flags, int subset, dm_eval3 *out)
+{
+  if (subset == DM_SUBSET_AXISYM)
+    ideal_add(eps, Finv, J, G, flags, ax_idx, 5, out);
+  else
+    ideal_add(eps, Finv, J, G, flags, all_idx, 9, out);
 }

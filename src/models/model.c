@@ -52,15 +52,15 @@ dm_status dm_model_check(const dm_model *m, const dm_params *p)
  * dIb = J^-pw (dI - pw I F^-T),
  * d2Ib = J^-pw [d2I - pw (dI (x) F^-T + F^-T (x) dI) + pw^2 I F^-T (x) F^-T
  *               + pw I Finv_Jk Finv_Li]. */
-static void iso_invariant(double pw, double Jm, double I, const double dI[9], const double *d2I,
+static inline __attribute__((always_inline)) void iso_invariant(double pw, double Jm, double I, const double dI[9], const double *d2I,
                           const double FiT[9], const int *idx, int n, double dIb[9], double *d2Ib)
 {
   for (int a = 0; a < 9; a++) dIb[a] = Jm * (dI[a] - pw * I * FiT[a]);
   if (!d2Ib) return;
   for (int ri = 0; ri < n; ri++) {
-    const int r = idx[ri], i = r / 3, J = r % 3;
+    const int r = idx[ri], i = DIV3[r], J = MOD3[r];
     for (int ci = 0; ci < n; ci++) {
-      const int c = idx[ci], k = c / 3, L = c % 3;
+      const int c = idx[ci], k = DIV3[c], L = MOD3[c];
       d2Ib[9 * r + c] =
           Jm * (d2I[9 * r + c] - pw * (dI[r] * FiT[c] + dI[c] * FiT[r]) +
                 pw * pw * I * FiT[r] * FiT[c] + pw * I * FiT[3 * k + J] * FiT[3 * i + L]);
@@ -69,25 +69,20 @@ static void iso_invariant(double pw, double Jm, double I, const double dI[9], co
 }
 
 static const int all_idx[9] = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+/* Axisymmetric components in the 3D frame (x = r, y = z, z = theta). */
+static const int ax_idx[5] = {0, 1, 3, 4, 8};
 
-/* The engine. Tangent entries are computed only between the n components
- * idx of F (row-major 3i + J): all 9 in 3D, the 5 that an axisymmetric
- * state without twist has (a third of the work). The other entries of A, B
- * and C are left undefined. */
-static dm_status eval_core(const dm_model *m, const dm_params *p, const double F[9],
-                           const double G[3], unsigned flags, const int *idx, int n,
-                           dm_eval3 *out);
-
-dm_status dm_model_eval3(const dm_model *m, const dm_params *p, const double F[9],
-                         const double G[3], unsigned flags, dm_eval3 *out)
+/* The engine. Tangent entries are computed only between the components of
+ * F in the subset (row-major 3i + J): all 9 in 3D, the 5 that an
+ * axisymmetric state without twist has (a third of the work); the other
+ * entries of A and B are left undefined. Inlined into its two callers so
+ * that the subset is a constant there and the loops unroll. */
+static inline __attribute__((always_inline)) dm_status
+eval_core(const dm_model *m, const dm_params *p, const double F[9], const double G[3],
+          unsigned flags, int subset, dm_eval3 *out)
 {
-  return eval_core(m, p, F, G, flags, all_idx, 9, out);
-}
-
-static dm_status eval_core(const dm_model *m, const dm_params *p, const double F[9],
-                           const double G[3], unsigned flags, const int *idx, int n,
-                           dm_eval3 *out)
-{
+  const int *idx = subset == DM_SUBSET_AXISYM ? ax_idx : all_idx;
+  const int n = subset == DM_SUBSET_AXISYM ? 5 : 9;
   const int tang = (flags & DM_EVAL_TANGENT) != 0;
   const double J = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
                    F[2] * (F[3] * F[7] - F[4] * F[6]);
@@ -141,7 +136,7 @@ static dm_status eval_core(const dm_model *m, const dm_params *p, const double F
     if (tang)
       for (int ri = 0; ri < n; ri++)
         for (int ci = 0; ci < n; ci++) {
-          const int i = idx[ri] / 3, J_ = idx[ri] % 3, k = idx[ci] / 3, L = idx[ci] % 3;
+          const int i = DIV3[idx[ri]], J_ = MOD3[idx[ri]], k = DIV3[idx[ci]], L = MOD3[idx[ci]];
           const double dik = i == k, dJL = J_ == L;
           d2I2[9 * (3 * i + J_) + 3 * k + L] =
               2.0 * (2.0 * F[3 * k + L] * F[3 * i + J_] + I1 * dik * dJL - dik * C[3 * L + J_] -
@@ -170,7 +165,7 @@ static dm_status eval_core(const dm_model *m, const dm_params *p, const double F
     for (int ri = 0; ri < n; ri++)
       for (int ci = 0; ci < n; ci++) {
         /* volumetric: U'' J^2 F^-T(x)F^-T + U' J (F^-T(x)F^-T - Finv_Jk Finv_Li) */
-        const int r = idx[ri], c = idx[ci], i = r / 3, J_ = r % 3, k = c / 3, L = c % 3;
+        const int r = idx[ri], c = idx[ci], i = DIV3[r], J_ = MOD3[r], k = DIV3[c], L = MOD3[c];
         double v = d2w[0] * dI1b[r] * dI1b[c] + dw[0] * d2I1b[9 * r + c] +
                    (U2 * J * J + U1 * J) * FiT[r] * FiT[c] -
                    U1 * J * FiT[3 * k + J_] * FiT[3 * i + L];
@@ -182,12 +177,16 @@ static dm_status eval_core(const dm_model *m, const dm_params *p, const double F
     memset(out->B, 0, sizeof out->B);
     memset(out->C, 0, sizeof out->C);
   }
-  if (p->eps != 0.0) dm_dielectric_ideal_add(p->eps, Finv, J, G, flags, idx, n, out);
+  if (p->eps != 0.0) dm_dielectric_ideal_add(p->eps, Finv, J, G, flags, subset, out);
   return DM_OK;
 }
 
-/* Axisymmetric components in the 3D frame (x = r, y = z, z = theta). */
-static const int ax_idx[5] = {0, 1, 3, 4, 8};
+
+dm_status dm_model_eval3(const dm_model *m, const dm_params *p, const double F[9],
+                         const double G[3], unsigned flags, dm_eval3 *out)
+{
+  return eval_core(m, p, F, G, flags, DM_SUBSET_ALL, out);
+}
 
 dm_status dm_model_eval_axisym(const dm_model *m, const dm_params *p, const double F[5],
                                const double G[2], unsigned flags, dm_evalax *out)
@@ -195,7 +194,7 @@ dm_status dm_model_eval_axisym(const dm_model *m, const dm_params *p, const doub
   const double F3[9] = {F[0], F[1], 0.0, F[2], F[3], 0.0, 0.0, 0.0, F[4]};
   const double G3[3] = {G[0], G[1], 0.0};
   dm_eval3 e;
-  dm_status st = eval_core(m, p, F3, G3, flags, ax_idx, 5, &e);
+  dm_status st = eval_core(m, p, F3, G3, flags, DM_SUBSET_AXISYM, &e);
   if (st) return st;
   out->W = e.W;
   for (int a = 0; a < 5; a++) out->P[a] = e.P[ax_idx[a]];
