@@ -7,6 +7,7 @@
 #include "demorph/fit.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
+#include "demorph/simulate.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -14,6 +15,8 @@
 
 typedef struct {
   char param[DM_STR_MAX], backend[DM_STR_MAX], weighting[DM_STR_MAX];
+  double fe_scale_max;
+  int fe_steps;
 } fp_opts;
 
 #define OFF(f) offsetof(fp_opts, f)
@@ -23,12 +26,65 @@ static const dm_optspec fp_specs[] = {
     {"fit_weighting", DM_OPT_STRING, OFF(weighting), "absolute", "-", "absolute|relative",
      "apex residuals in mm (constant noise) or relative to the data"},
     {"fit_backend", DM_OPT_STRING, OFF(backend), "cone", "-", "cone|fe",
-     "model behind the fit: closed-form cone (fe: the FE solver, once available)"},
+     "model behind the fit: closed-form cone, or the FE solver (one sweep, then exact rescaling)"},
+    {"fit_fe_scale_max", DM_OPT_REAL, OFF(fe_scale_max), "1.5", "-", NULL,
+     "fe: the sweep runs to this times the largest measured voltage (fits eps up to its square "
+     "times -elastomer_permittivity)"},
+    {"fit_fe_steps", DM_OPT_INT, OFF(fe_steps), "45", NULL, NULL,
+     "fe: voltage steps of that sweep"},
 };
 static const dm_optgroup fp_options = {"Permittivity fit", fp_specs,
                                        sizeof fp_specs / sizeof fp_specs[0]};
 static const dm_optgroup *const fp_groups[] = {&fp_options, &dm_actuator_options,
-                                               &dm_output_options, NULL};
+                                               &dm_mesh_options, &dm_output_options, NULL};
+
+/* The FE backend: one sweep at the given permittivity, then the voltage
+ * scale fit (exact for an ideal dielectric, see dm_fit_voltage_scale).
+ * On success *vc, *zc hold the curve rescaled to the fitted permittivity. */
+static dm_status fit_fe(dm_actuator *a, const dm_meshopts *mo, const fp_opts *o, int n,
+                        const double *v, const double *z, int relative, dm_fitp_result *r,
+                        int *nc, double **vc, double **zc)
+{
+  double vmax = 0;
+  for (int i = 0; i < n; i++) vmax = fmax(vmax, v[i]);
+  if (!(vmax > 0)) return dm_error_set(DM_ERR_INPUT, "no data point with voltage > 0");
+  const double vtop = o->fe_scale_max * vmax, eps_ref = a->elastomer.permittivity;
+  dm_continuation cont;
+  dm_continuation_defaults(&cont, vtop / o->fe_steps);
+  cont.min_step = 0.5;
+  PetscInt np = 0;
+  double *cv = NULL, *cz = NULL;
+  PetscReal reached = 0;
+  PetscPrintf(PETSC_COMM_WORLD, "fit-permittivity: FE sweep 0..%g V at eps_r = %g\n", vtop,
+              eps_ref);
+  if (DMSimApexCurve(PETSC_COMM_WORLD, a, mo, &cont, vtop, PETSC_TRUE, &np, &cv, &cz, &reached))
+    return dm_error_set(DM_ERR_SOLVE, "the FE sweep failed");
+  if (reached < vtop)
+    PetscPrintf(PETSC_COMM_WORLD,
+                "fit-permittivity: the sweep stopped at %g V (no equilibrium beyond); fitting "
+                "on the part computed\n",
+                (double)reached);
+  dm_status st = dm_fit_voltage_scale((int)np, cv, cz, n, v, z, relative, r);
+  if (!st) {
+    const double s = r->value;
+    r->value = eps_ref * s * s, r->se = 2 * eps_ref * s * r->se;
+    for (PetscInt k = 0; k < np; k++) cv[k] /= s; /* the curve at the fitted eps */
+    *nc = (int)np, *vc = cv, *zc = cz;
+  } else {
+    PetscFree(cv);
+    PetscFree(cz);
+  }
+  return st;
+}
+
+/* linear interpolation in an increasing table (plots only) */
+static double interp(int n, const double *x, const double *y, double t)
+{
+  if (t <= x[0]) return y[0];
+  for (int k = 1; k < n; k++)
+    if (t <= x[k]) return y[k - 1] + (y[k] - y[k - 1]) * (t - x[k - 1]) / (x[k] - x[k - 1]);
+  return y[n - 1];
+}
 
 static int run_fit_permittivity(int npos, char **pos)
 {
@@ -40,19 +96,31 @@ static int run_fit_permittivity(int npos, char **pos)
   if (!a) return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
   memset(&o, 0, sizeof o);
   /* the voltage program is not used here, but its defaults keep validation whole */
+  dm_meshopts mo = {0};
   if ((st = dm_options_read(&fp_options, &o)) || (st = dm_options_read(&dm_actuator_options, a)) ||
       (st = dm_options_defaults(&dm_voltage_options, a)) || (st = dm_actuator_build(a)) ||
-      (st = dm_actuator_validate(a)) || (st = dm_cli_read_output(cmd, &out)) ||
-      (st = dm_options_check_unused())) {
+      (st = dm_actuator_validate(a)) || (st = dm_options_read(&dm_mesh_options, &mo)) ||
+      (st = dm_meshopts_check(&mo)) || (st = dm_cli_read_output(cmd, &out))) {
     free(a);
     return dm_cli_fail(cmd, st);
   }
-  if (!strcmp(o.backend, "fe")) {
+  const int fe = !strcmp(o.backend, "fe");
+  /* with the FE backend, PETSc solver options are read by the solver later */
+  if (!st && (st = dm_options_check_unused_ex(fe)))
+    ;
+  else if (fe && strcmp(o.param, "permittivity"))
+    st = dm_error_set(DM_ERR_INPUT, "option -fit_parameter %s: the fe backend fits the "
+                                    "permittivity only (the rings' stiffness ratio would change "
+                                    "with the shear modulus); use -fit_backend cone",
+                      o.param);
+  else if (fe && !(o.fe_scale_max > 1 && o.fe_scale_max <= 10))
+    st = dm_error_set(DM_ERR_INPUT, "option -fit_fe_scale_max: must be in (1, 10] (got %g)",
+                      o.fe_scale_max);
+  else if (fe && !(o.fe_steps >= 5 && o.fe_steps <= 10000))
+    st = dm_error_set(DM_ERR_INPUT, "option -fit_fe_steps: must be 5..10000 (got %d)", o.fe_steps);
+  if (st) {
     free(a);
-    return dm_cli_fail(
-        cmd, dm_error_set(DM_ERR_INPUT,
-                          "option -fit_backend fe: not implemented yet (every residual would be a "
-                          "full demorph simulate sweep), use cone"));
+    return dm_cli_fail(cmd, st);
   }
   if (npos != 1) {
     free(a);
@@ -91,8 +159,12 @@ static int run_fit_permittivity(int npos, char **pos)
   dm_fitp_result r = {0};
   int code = 0;
   if (!v || !z) st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  int nfe = 0;
+  double *vfe = NULL, *zfe = NULL; /* FE curve at the fitted permittivity */
   if (!st) {
-    st = dm_fit_cone_apex(a, what, n, v, z, !strcmp(o.weighting, "relative"), &r);
+    const int rel = !strcmp(o.weighting, "relative");
+    st = fe ? fit_fe(a, &mo, &o, n, v, z, rel, &r, &nfe, &vfe, &zfe)
+            : dm_fit_cone_apex(a, what, n, v, z, rel, &r);
     if (st == DM_ERR_INPUT) st = dm_error_prefix(st, "%s: ", pos[0]);
   }
   if (st) code = dm_cli_fail(cmd, st);
@@ -119,9 +191,9 @@ static int run_fit_permittivity(int npos, char **pos)
         fprintf(f.f, "permittivity: %.8g\nshear_modulus_Pa: %.8g\nshear_modulus_stderr_Pa: %.6g\n",
                 a->elastomer.permittivity, r.value, r.se);
       fprintf(f.f,
-              "backend: cone\nmodel: %s\nr2: %.8f\nrms_mm: %.6g\npoints: %d\niterations: %d\n"
+              "backend: %s\nmodel: %s\nr2: %.8f\nrms_mm: %.6g\npoints: %d\niterations: %d\n"
               "file: %s\n",
-              c.model->name, r.r2, 1e3 * r.rms, r.npts, r.iterations, pos[0]);
+              fe ? "fe" : "cone", c.model->name, r.r2, 1e3 * r.rms, r.npts, r.iterations, pos[0]);
       if ((st = dm_outfile_commit(&f))) code = dm_cli_fail(cmd, st);
     }
     if (!code && out.plots) {
@@ -134,18 +206,28 @@ static int run_fit_permittivity(int npos, char **pos)
                               *res = malloc(sizeof(double) * (size_t)(n + 1));
       int nc = 0;
       for (int k = 0; k < NC; k++) {
+        const double vv = vmax * k / (NC - 1);
         dm_cone_state s;
-        if (dm_cone_solve(&c, vmax * k / (NC - 1), &s)) break;
-        cv_[nc] = 1e-3 * s.voltage, cz[nc++] = 1e3 * s.apex;
+        if (fe) {
+          if (vv > vfe[nfe - 1]) break;
+          cv_[nc] = 1e-3 * vv, cz[nc++] = 1e3 * interp(nfe, vfe, zfe, vv);
+        } else {
+          if (dm_cone_solve(&c, vv, &s)) break;
+          cv_[nc] = 1e-3 * s.voltage, cz[nc++] = 1e3 * s.apex;
+        }
       }
       for (int i = 0; vk && zk && res && i < n; i++) {
         dm_cone_state s;
         vk[i] = 1e-3 * v[i], zk[i] = 1e3 * z[i];
-        res[i] = dm_cone_solve(&c, v[i], &s) ? NAN : 1e3 * (z[i] - s.apex);
+        if (fe)
+          res[i] = 1e3 * (z[i] - interp(nfe, vfe, zfe, v[i]));
+        else
+          res[i] = dm_cone_solve(&c, v[i], &s) ? NAN : 1e3 * (z[i] - s.apex);
       }
       if (vk && zk && res) {
         char lab[64];
-        snprintf(lab, sizeof lab, "cone fit (%s = %.4g)", what ? "mu" : "eps_r", r.value);
+        snprintf(lab, sizeof lab, "%s fit (%s = %.4g)", fe ? "FE" : "cone", what ? "mu" : "eps_r",
+                 r.value);
         const dm_series s2[2] = {{n, vk, zk, "measured", 0, DM_LINE_POINTS},
                                  {nc, cv_, cz, lab, 2, DM_LINE_SOLID}};
         const dm_series s1 = {n, vk, res, "measured - fit", 1, DM_LINE_POINTS};
@@ -166,6 +248,11 @@ static int run_fit_permittivity(int npos, char **pos)
              out.plots ? ", fit_apex.png, fit_residual.png" : "");
     }
   }
+  /* solver options nobody read */
+  if (fe && !code && dm_options_check_unused())
+    PetscPrintf(PETSC_COMM_WORLD, "demorph fit-permittivity: warning: %s\n", dm_error_message());
+  PetscFree(vfe);
+  PetscFree(zfe);
   free(v), free(z), free(a);
   return code;
 }

@@ -41,6 +41,15 @@ typedef struct {
 dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const double *v,
                            const double *apex, int relative, dm_fitp_result *out);
 
+/* FE backend of the permittivity fit. With an ideal dielectric, the field
+ * enters the equations only through phi sqrt(eps/mu): an apex curve computed
+ * once at eps_ref, z = g(V), gives the apex at any eps as g(V sqrt(eps /
+ * eps_ref)). Fits the voltage scale s (out->value, with its standard error)
+ * so that g(s v_i) matches the measured apex (m); eps = eps_ref s^2. The
+ * curve (nc points, vc increasing, from 0) must reach s v_max. */
+dm_status dm_fit_voltage_scale(int nc, const double *vc, const double *zc, int n, const double *v,
+                               const double *apex, int relative, dm_fitp_result *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -6,6 +6,7 @@
 
 #include "demorph/actuator.h"
 #include "demorph/mesh.h"
+#include "demorph/solve.h"
 
 #include <petscsnes.h>
 
@@ -46,6 +47,13 @@ PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, Petsc
  * are the section's size in m. Caller frees maps (PetscFree). */
 PetscErrorCode DMSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *width,
                               PetscReal *height, PetscReal **maps);
+/* Apex (m, |height at the axis|) against voltage from 0 to vtop with the
+ * continuation cont, on a's actuator: n points (the accepted steps), v in V.
+ * *reached < vtop when the continuation stopped (instability, Newton
+ * failure). Caller frees v and apex (PetscFree). progress: one line a step. */
+PetscErrorCode DMSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
+                              const dm_continuation *cont, PetscReal vtop, PetscBool progress,
+                              PetscInt *n, double **v, double **apex, PetscReal *reached);
 /* VTU file: displacement (m) and potential (V) at the vertices; electric
  * field, Cauchy stress, principal log strains and material per cell. */
 PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path);

@@ -8,6 +8,7 @@
 #include "nlls.h"
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_interp.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -156,6 +157,120 @@ dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const
   }
   dm_nlls_free(&res);
   gsl_vector_free(x);
+  free(w);
+  return st;
+}
+
+/* ---- FE backend: a voltage-scale fit on one computed apex curve ---------- */
+
+typedef struct {
+  gsl_interp *it;
+  gsl_interp_accel *acc;
+  const double *vc, *zc;
+  double vtop, smax;
+  int n;
+  const double *v, *apex, *w;
+} sfit;
+
+static double sval(const sfit *u, double y)
+{
+  return u->smax / (1.0 + exp(-y)); /* 0 < s < smax: every s V inside the curve */
+}
+
+static int sfit_f(const gsl_vector *x, void *ctx, gsl_vector *f)
+{
+  sfit *u = ctx;
+  const double s = sval(u, gsl_vector_get(x, 0));
+  for (int i = 0; i < u->n; i++) {
+    const double vv = fmin(s * u->v[i], u->vtop);
+    const double g = gsl_interp_eval(u->it, u->vc, u->zc, vv, u->acc);
+    gsl_vector_set(f, (size_t)i, (g - u->apex[i]) / u->w[i]);
+  }
+  return GSL_SUCCESS;
+}
+
+dm_status dm_fit_voltage_scale(int nc, const double *vc, const double *zc, int n, const double *v,
+                               const double *apex, int relative, dm_fitp_result *out)
+{
+  memset(out, 0, sizeof *out);
+  out->npts = n;
+  if (nc < 4) return dm_error_set(DM_ERR_INPUT, "the computed apex curve has %d points (need 4)", nc);
+  for (int k = 1; k < nc; k++)
+    if (!(vc[k] > vc[k - 1]))
+      return dm_error_set(DM_ERR_INPUT, "the computed curve's voltages must increase (point %d)",
+                          k + 1);
+  double vmax = 0, zmax = 0;
+  int nuse = 0;
+  for (int i = 0; i < n; i++) {
+    if (!(v[i] >= 0) || !isfinite(apex[i]))
+      return dm_error_set(DM_ERR_INPUT, "data point %d: voltage must be >= 0 (got %g V)", i + 1,
+                          v[i]);
+    vmax = fmax(vmax, v[i]), zmax = fmax(zmax, fabs(apex[i]));
+    if (v[i] > 0 && apex[i] > 0) nuse++;
+  }
+  if (nuse < 2)
+    return dm_error_set(DM_ERR_INPUT,
+                        "%d data point%s with voltage > 0 and apex > 0; the fit needs at least 2",
+                        nuse, nuse == 1 ? "" : "s");
+  sfit u = {0};
+  u.vc = vc, u.zc = zc, u.vtop = vc[nc - 1], u.smax = vc[nc - 1] / vmax;
+  u.n = n, u.v = v, u.apex = apex;
+  double *w = malloc(sizeof(double) * (size_t)n);
+  if (!w) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  for (int i = 0; i < n; i++) w[i] = relative ? fmax(fabs(apex[i]), 0.01 * zmax) : 1e-3;
+  u.w = w;
+  /* Steffen's monotone cubic: no overshoot between the computed voltages */
+  u.it = gsl_interp_alloc(gsl_interp_steffen, (size_t)nc);
+  u.acc = gsl_interp_accel_alloc();
+  gsl_interp_init(u.it, vc, zc, (size_t)nc);
+  /* start: the scale that matches the largest measured apex */
+  double s0 = 1.0;
+  {
+    int im = 0;
+    for (int i = 1; i < n; i++)
+      if (v[i] > v[im]) im = i;
+    for (int k = 1; k < nc; k++)
+      if (zc[k] >= apex[im]) {
+        s0 = vc[k] / v[im];
+        break;
+      }
+  }
+  s0 = fmin(fmax(s0, 0.05 * u.smax), 0.95 * u.smax);
+  gsl_multifit_nlinear_fdf fdf;
+  memset(&fdf, 0, sizeof fdf);
+  fdf.f = sfit_f;
+  fdf.n = (size_t)n;
+  fdf.p = 1;
+  fdf.params = &u;
+  gsl_vector *x = gsl_vector_alloc(1);
+  gsl_vector_set(x, 0, -log(u.smax / s0 - 1.0));
+  dm_nlls res = {0};
+  dm_status st = DM_OK;
+  const int gst = dm_nlls_solve(&fdf, x, 200, &res);
+  if (gst != GSL_SUCCESS) {
+    st = dm_error_set(DM_ERR_SOLVE, "the apex fit did not converge (%s)", gsl_strerror(gst));
+  } else {
+    const double yb = gsl_vector_get(res.x, 0), s = sval(&u, yb);
+    double mean = 0, tss = 0, rss = 0;
+    for (int i = 0; i < n; i++) mean += apex[i] / n;
+    for (int i = 0; i < n; i++) tss += (apex[i] - mean) * (apex[i] - mean);
+    for (int i = 0; i < n; i++) rss += pow(gsl_vector_get(res.f, (size_t)i) * w[i], 2);
+    const double ds = u.smax * exp(-yb) / ((1 + exp(-yb)) * (1 + exp(-yb)));
+    out->value = s;
+    out->se = n > 1 ? fabs(ds) * sqrt(res.chi2 / (n - 1) * gsl_matrix_get(res.cov, 0, 0)) : NAN;
+    out->r2 = tss > 0 ? 1.0 - rss / tss : 1.0;
+    out->rms = sqrt(rss / n);
+    out->iterations = res.iterations;
+    if (s > 0.999 * u.smax)
+      st = dm_error_set(DM_ERR_SOLVE,
+                        "the fitted voltage scale %.4g reaches the end of the computed curve "
+                        "(%.4g): compute it to a higher voltage",
+                        s, u.smax);
+  }
+  dm_nlls_free(&res);
+  gsl_vector_free(x);
+  gsl_interp_free(u.it);
+  gsl_interp_accel_free(u.acc);
   free(w);
   return st;
 }

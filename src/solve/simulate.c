@@ -384,3 +384,53 @@ PetscErrorCode DMSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *wi
   PetscCall(PetscFree(rows));
   PetscFunctionReturn(0);
 }
+
+typedef struct {
+  dm_sim *s;
+  PetscInt n, cap;
+  double *v, *z;
+  PetscBool progress;
+} curve_ctx;
+
+static PetscErrorCode curve_load(void *ctx, PetscReal v)
+{
+  return DMSimSetVoltage(((curve_ctx *)ctx)->s, v);
+}
+
+static PetscErrorCode curve_accept(void *ctx, PetscReal v, PetscInt its, Vec u)
+{
+  curve_ctx *c = ctx;
+  PetscInt n;
+  PetscReal *r, *z, apex;
+  PetscFunctionBeginUser;
+  PetscCall(DMSimTopSurface(c->s, &n, &r, &z, &apex));
+  PetscCall(PetscFree2(r, z));
+  if (c->n == c->cap) {
+    c->cap = c->cap ? 2 * c->cap : 64;
+    PetscCall(PetscRealloc(sizeof(double) * c->cap, &c->v));
+    PetscCall(PetscRealloc(sizeof(double) * c->cap, &c->z));
+  }
+  c->v[c->n] = v, c->z[c->n] = PetscAbsReal(apex), c->n++;
+  if (c->progress)
+    PetscCall(PetscPrintf(PetscObjectComm((PetscObject)c->s->dm),
+                          "V = %8.2f V  Newton %2d  apex = %8.4f mm\n", (double)v, (int)its,
+                          1e3 * PetscAbsReal(apex)));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DMSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
+                              const dm_continuation *cont, PetscReal vtop, PetscBool progress,
+                              PetscInt *n, double **v, double **apex, PetscReal *reached)
+{
+  dm_sim s;
+  curve_ctx c = {&s, 0, 0, NULL, NULL, progress};
+  PetscBool ok;
+  PetscFunctionBeginUser;
+  PetscCall(DMSimCreate(comm, a, mo, &s));
+  PetscCall(curve_accept(&c, 0.0, 0, s.u));
+  PetscCall(DMContinuationRun(s.snes, s.u, cont, 0.0, vtop, 0, NULL, curve_load, curve_accept, &c,
+                              reached, &ok));
+  PetscCall(DMSimDestroy(&s));
+  *n = c.n, *v = c.v, *apex = c.z;
+  PetscFunctionReturn(0);
+}
