@@ -35,15 +35,15 @@ static const dm_optspec fp_specs[] = {
 };
 static const dm_optgroup fp_options = {"Permittivity fit", fp_specs,
                                        sizeof fp_specs / sizeof fp_specs[0]};
-static const dm_optgroup *const fp_groups[] = {&fp_options, &dm_actuator_options,
-                                               &dm_mesh_options, &dm_output_options, NULL};
+static const dm_optgroup *const fp_groups[] = {&fp_options, &dm_actuator_options, &dm_mesh_options,
+                                               &dm_output_options, NULL};
 
 /* The FE backend: one sweep at the given permittivity, then the voltage
  * scale fit (exact for an ideal dielectric, see dm_fit_voltage_scale).
  * On success *vc, *zc hold the curve rescaled to the fitted permittivity. */
 static dm_status fit_fe(dm_actuator *a, const dm_meshopts *mo, const fp_opts *o, int n,
-                        const double *v, const double *z, int relative, dm_fitp_result *r,
-                        int *nc, double **vc, double **zc)
+                        const double *v, const double *z, int relative, dm_fitp_result *r, int *nc,
+                        double **vc, double **zc)
 {
   double vmax = 0;
   for (int i = 0; i < n; i++) vmax = fmax(vmax, v[i]);
@@ -109,9 +109,10 @@ static int run_fit_permittivity(int npos, char **pos)
   if (!st && (st = dm_options_check_unused_ex(fe)))
     ;
   else if (fe && strcmp(o.param, "permittivity"))
-    st = dm_error_set(DM_ERR_INPUT, "option -fit_parameter %s: the fe backend fits the "
-                                    "permittivity only (the rings' stiffness ratio would change "
-                                    "with the shear modulus); use -fit_backend cone",
+    st = dm_error_set(DM_ERR_INPUT,
+                      "option -fit_parameter %s: the fe backend fits the "
+                      "permittivity only (the rings' stiffness ratio would change "
+                      "with the shear modulus); use -fit_backend cone",
                       o.param);
   else if (fe && !(o.fe_scale_max > 1 && o.fe_scale_max <= 10))
     st = dm_error_set(DM_ERR_INPUT, "option -fit_fe_scale_max: must be in (1, 10] (got %g)",

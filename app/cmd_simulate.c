@@ -44,7 +44,7 @@ typedef struct {
   int pn[DM_LIST_MAX];
   double *pr[DM_LIST_MAX], *pz[DM_LIST_MAX];
   int sn;
-  double *sr, *se, sv; /* strains at the last reported voltage */
+  double *sr, *se, sv;  /* strains at the last reported voltage */
   double *smap, sw, sh; /* strain maps of the cross-section then (3 planes) */
   char written[64][128];
   int nwritten;
@@ -306,9 +306,8 @@ static int run_simulate(int npos, char **pos)
         snprintf(t0, sizeof t0, "Principal log strains on the cross-section, %g kV: radial",
                  1e-3 * r->sv);
         titles[0] = t0;
-        st = dm_plot_maps(r->out.output_dir, "strain_map.png", 3, titles,
-                          "R (mm, undeformed)", "Z (mm)", zl, MAP_NX, MAP_NY, 0, r->sw, 0, r->sh,
-                          z3, NULL);
+        st = dm_plot_maps(r->out.output_dir, "strain_map.png", 3, titles, "R (mm, undeformed)",
+                          "Z (mm)", zl, MAP_NX, MAP_NY, 0, r->sw, 0, r->sh, z3, NULL);
       }
     }
     if (st)
@@ -316,7 +315,8 @@ static int run_simulate(int npos, char **pos)
     else
       printf("results in %s/ (apex.csv, profile_*V.csv, strains_*V.csv, solution_*V.vtu, "
              "summary.txt%s)\n",
-             r->out.output_dir, r->out.plots ? ", apex.png, profiles.png, strains.png, strain_map.png" : "");
+             r->out.output_dir,
+             r->out.plots ? ", apex.png, profiles.png, strains.png, strain_map.png" : "");
   }
   if (!code && !ok) {
     dm_error_set(DM_ERR_SOLVE,

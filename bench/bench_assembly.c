@@ -15,8 +15,10 @@ static PetscErrorCode best_of(SNES snes, Vec u, Vec r, Mat J, int what, PC pc, d
   for (int k = 0; k < 10; k++) {
     if (what == 2) PetscCall(SNESComputeJacobian(snes, u, J, J)); /* new values */
     const double t0 = MPI_Wtime();
-    if (what == 0) PetscCall(SNESComputeFunction(snes, u, r));
-    else if (what == 1) PetscCall(SNESComputeJacobian(snes, u, J, J));
+    if (what == 0)
+      PetscCall(SNESComputeFunction(snes, u, r));
+    else if (what == 1)
+      PetscCall(SNESComputeJacobian(snes, u, J, J));
     else {
       PetscCall(PCSetOperators(pc, J, J));
       PetscCall(PCSetUp(pc)); /* numerical factorisation */
@@ -66,8 +68,8 @@ int main(int argc, char **argv)
   PetscCall(best_of(s.snes, s.u, r, J, 0, pc, &rf));
   PetscCall(best_of(s.snes, s.u, r, J, 1, pc, &jf));
   if (fused_only) {
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fused: residual %.2f ms, Jacobian %.2f ms\n",
-                          1e3 * rf, 1e3 * jf));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "fused: residual %.2f ms, Jacobian %.2f ms\n", 1e3 * rf,
+                          1e3 * jf));
     PetscCall(VecDestroy(&r));
     PetscCall(MatDestroy(&J));
     PetscCall(DMSimDestroy(&s));
@@ -95,8 +97,8 @@ int main(int argc, char **argv)
                         "%.2f)\n"
                         "  PetscDS: residual %.2f ms, Jacobian %.2f ms  (fused is %.1fx faster)\n"
                         "  boundary-value projection (once per voltage): %.2f ms\n",
-                        (int)s.ndofs, (int)s.ncells, 1e3 * lu, 1e3 * rf, 1e3 * jf,
-                        (rf + jf) / lu, 1e3 * rp, 1e3 * jp, (rp + jp) / (rf + jf), 1e3 * tbc));
+                        (int)s.ndofs, (int)s.ncells, 1e3 * lu, 1e3 * rf, 1e3 * jf, (rf + jf) / lu,
+                        1e3 * rp, 1e3 * jp, (rp + jp) / (rf + jf), 1e3 * tbc));
   PetscCall(VecDestroy(&r));
   PetscCall(MatDestroy(&J));
   PetscCall(DMSimDestroy(&s));

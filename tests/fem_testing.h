@@ -4,7 +4,7 @@
 #include <petscsys.h>
 
 static inline PetscErrorCode zero(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
-                           PetscScalar *u, void *ctx)
+                                  PetscScalar *u, void *ctx)
 {
   for (PetscInt c = 0; c < Nc; c++) u[c] = 0.0;
   return 0;
@@ -12,7 +12,7 @@ static inline PetscErrorCode zero(PetscInt dim, PetscReal t, const PetscReal x[]
 
 /* u = *(PetscReal *)ctx: an electrode at the current voltage */
 static inline PetscErrorCode volt(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
-                           PetscScalar *u, void *ctx)
+                                  PetscScalar *u, void *ctx)
 {
   u[0] = *(PetscReal *)ctx;
   return 0;

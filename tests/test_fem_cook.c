@@ -78,8 +78,8 @@ static PetscErrorCode cook(PetscInt n, PetscInt k, double *uy)
                           (void (*)(void))zero, NULL, NULL, NULL));
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", fs, 1, &left, 1, 0, NULL,
                           (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_NATURAL, "shear", fs, 1, &right, 0, 0, NULL, NULL, NULL, NULL,
-                          &bd));
+  PetscCall(
+      DMAddBoundary(dm, DM_BC_NATURAL, "shear", fs, 1, &right, 0, 0, NULL, NULL, NULL, NULL, &bd));
   PetscCall(DMGetDS(dm, &ds));
   PetscCall(PetscDSGetBoundary(ds, bd, &wf, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL,
                                NULL, NULL));
@@ -113,8 +113,8 @@ static PetscErrorCode cook(PetscInt n, PetscInt k, double *uy)
   PetscReal reached;
   PetscBool ok;
   dm_continuation_defaults(&cont, 0.1);
-  PetscCall(DMContinuationRun(snes, u, &cont, 0.0, 1.0, 0, NULL, set_load, NULL, &lc, &reached,
-                              &ok));
+  PetscCall(
+      DMContinuationRun(snes, u, &cont, 0.0, 1.0, 0, NULL, set_load, NULL, &lc, &reached, &ok));
   PetscCheck(ok, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED, "Cook n=%d k=%d: load %g", (int)n,
              (int)k, (double)reached);
   /* u_y at the corner vertex (48, 60) */

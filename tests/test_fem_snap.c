@@ -14,8 +14,8 @@
 #include <petscsnes.h>
 
 /* Homogeneous equibiaxial film (P_rr = P_zz = 0) by Newton from l0. */
-static void homogeneous(const dm_model *m, const dm_params *p, double phi, double l0,
-                        double *lam, double *lam3)
+static void homogeneous(const dm_model *m, const dm_params *p, double phi, double l0, double *lam,
+                        double *lam3)
 {
   double l = l0, l3 = 1 / (l0 * l0);
   for (int it = 0; it < 200; it++) {
@@ -89,8 +89,8 @@ int main(int argc, char **argv)
   PetscCall(VecSet(u, 0));
   dm_continuation cont;
   dm_continuation_defaults(&cont, 0.05);
-  PetscCall(DMContinuationRun(snes, u, &cont, 0.0, 0.75, 0, NULL, set_phi, accept, &vtop,
-                              &reached, &ok));
+  PetscCall(
+      DMContinuationRun(snes, u, &cont, 0.0, 0.75, 0, NULL, set_phi, accept, &vtop, &reached, &ok));
   /* stretch at the outer edge (R = 2, Z = 0) */
   double lfe = NAN;
   {
@@ -133,12 +133,12 @@ int main(int argc, char **argv)
                         "limit point Phi = %.4f at stretch %.4f; reached Phi = %.4f (%s), %d "
                         "accepted steps\n"
                         "stretch at Phi = 0.75: FE %.6f, stiff branch %.6f (rel. error %.1e)\n",
-                        a, lpeak, (double)reached, ok ? "ok" : "stopped", (int)naccept, lfe,
-                        lstiff, fabs(lfe / lstiff - 1)));
+                        a, lpeak, (double)reached, ok ? "ok" : "stopped", (int)naccept, lfe, lstiff,
+                        fabs(lfe / lstiff - 1)));
   if (!ok || fabs(reached - 0.75) > 1e-12) fails++;
   if (!(a > 0.65 && a < 0.75 && lpeak < 1.6)) fails++; /* the curve has a peak below 0.75 */
-  if (!(lstiff > 2.5)) fails++;                         /* and a distant stiff branch */
-  if (!(fabs(lfe / lstiff - 1) < 1e-6)) fails++;        /* the FE state is on it */
+  if (!(lstiff > 2.5)) fails++;                        /* and a distant stiff branch */
+  if (!(fabs(lfe / lstiff - 1) < 1e-6)) fails++;       /* the FE state is on it */
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "%d failed\n", fails));
   PetscCall(VecDestroy(&u));
   PetscCall(SNESDestroy(&snes));

@@ -40,8 +40,8 @@ dm_status dm_plot_map(const char *dir, const char *name, const char *title, cons
 /* np such maps of the same grid stacked in one figure (a cross-section's
  * fields, say), each with its title and colour bar; xlabel under the last. */
 dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *const titles[],
-                       const char *xlabel, const char *ylabel, const char *const zlabels[],
-                       int nx, int ny, double xmin, double xmax, double ymin, double ymax,
+                       const char *xlabel, const char *ylabel, const char *const zlabels[], int nx,
+                       int ny, double xmin, double xmax, double ymin, double ymax,
                        const double *const z[], const dm_mapopts *opts);
 
 #ifdef __cplusplus

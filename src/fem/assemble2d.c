@@ -17,7 +17,6 @@
 #include <petscsnes.h>
 #include <string.h>
 
-
 typedef struct {
   PetscInt cs, ce, nq, nb, ndof;
   int axi;
@@ -40,7 +39,7 @@ typedef struct {
     PetscErrorCode (*f)(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *, void *);
     void *ctx;
     PetscReal x[3];
-  } *bcn;
+  } * bcn;
   PetscInt ncon, *con; /* constrained local dofs */
   /* Jacobian by COO: all element matrices in one array, summed by PETSc
    * through a map built once per matrix (MatSetValues searched every row) */
@@ -71,9 +70,9 @@ static PetscErrorCode fused_destroy(void *p)
  * dof kind over the nodes (contiguous, so the compiler vectorises them)
  * instead of multiplying zeros. Returns 1 when the model is outside its
  * domain at a point. */
-static inline __attribute__((always_inline)) int
-element_nb(const fused_ctx *fc, PetscInt cell, const PetscScalar *x, PetscScalar *fe,
-           PetscScalar *ke, const PetscInt nb)
+static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc, PetscInt cell,
+                                                            const PetscScalar *x, PetscScalar *fe,
+                                                            PetscScalar *ke, const PetscInt nb)
 {
   const PetscInt nd = 3 * nb, ci = cell - fc->cs;
   const dm_model *m = fc->mm[fc->mat[ci]];
@@ -81,7 +80,7 @@ element_nb(const fused_ctx *fc, PetscInt cell, const PetscScalar *x, PetscScalar
   double fr[NB_MAX], fz[NB_MAX], fp[NB_MAX];
   /* ke is ordered by kinds: K(s, a, t, b), s, t in (r, z, phi), a, b nodes
    * (coo_setup lays the matrix entries out the same way) */
-#define K(s, a, t, b) ke[(((s) * nb + (a)) * 3 + (t)) * nb + (b)]
+#define K(s, a, t, b) ke[(((s)*nb + (a)) * 3 + (t)) * nb + (b)]
   for (PetscInt b = 0; b < nb; b++) fr[b] = fz[b] = fp[b] = 0.0;
   if (ke) memset(ke, 0, sizeof(PetscScalar) * nd * nd);
   for (PetscInt q = 0; q < fc->nq; q++) {
@@ -147,7 +146,8 @@ element_nb(const fused_ctx *fc, PetscInt cell, const PetscScalar *x, PetscScalar
         for (PetscInt a = 0; a < nb; a++)
           for (PetscInt b = 0; b < nb; b++) K(s, a, t, b) = K(t, b, s, a);
   /* the residual in closure order: u node-major, then phi */
-  for (PetscInt b = 0; b < nb; b++) fe[2 * b] = fr[b], fe[2 * b + 1] = fz[b], fe[2 * nb + b] = fp[b];
+  for (PetscInt b = 0; b < nb; b++)
+    fe[2 * b] = fr[b], fe[2 * b + 1] = fz[b], fe[2 * nb + b] = fp[b];
 #undef K
   return 0;
 }
@@ -255,8 +255,8 @@ static PetscErrorCode bc_nodes(DM dm, fused_ctx *fc)
           if (fc->nbc == cap) PetscCall(PetscRealloc(sizeof *fc->bcn * (cap *= 2), &fc->bcn));
           struct bcnode *b = &fc->bcn[fc->nbc++];
           b->idx = off + (ncomp ? comps[c] : c), b->comp = ncomp ? comps[c] : c, b->nc = nc;
-          b->f = (PetscErrorCode(*)(PetscInt, PetscReal, const PetscReal[], PetscInt,
-                                    PetscScalar *, void *))func;
+          b->f = (PetscErrorCode(*)(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *,
+                                    void *))func;
           b->ctx = ctx, b->x[0] = x[0] / nvert, b->x[1] = x[1] / nvert, b->x[2] = 0;
           if (nc > 16 || !nvert) ok = PETSC_FALSE;
         }
@@ -272,8 +272,10 @@ static PetscErrorCode bc_nodes(DM dm, fused_ctx *fc)
     PetscCall(PetscCalloc1(nloc + 1, &mark));
     for (PetscInt i = 0; i < fc->ncon; i++) mark[fc->con[i]] = 1;
     for (PetscInt i = 0; i < fc->nbc && ok; i++) {
-      if (fc->bcn[i].idx < 0 || fc->bcn[i].idx >= nloc || !mark[fc->bcn[i].idx]) ok = PETSC_FALSE;
-      else mark[fc->bcn[i].idx] = 2;
+      if (fc->bcn[i].idx < 0 || fc->bcn[i].idx >= nloc || !mark[fc->bcn[i].idx])
+        ok = PETSC_FALSE;
+      else
+        mark[fc->bcn[i].idx] = 2;
     }
     for (PetscInt i = 0; i < fc->ncon && ok; i++) ok = mark[fc->con[i]] == 2;
     PetscCall(PetscFree(mark));
@@ -323,7 +325,7 @@ static PetscErrorCode coo_setup(fused_ctx *fc, Mat P)
   /* element matrices ordered by kinds (see element_nb); the closure puts
    * u node-major (2 a + s), then phi (2 nb + a) */
   const PetscInt nb = fc->nb;
-  PetscInt dof[3 * NB_MAX];
+  PetscInt dof[3 * NB_MAX] = {0};
   for (PetscInt k = 0; k < 3; k++)
     for (PetscInt a = 0; a < nb; a++) dof[k * nb + a] = k < 2 ? 2 * a + k : 2 * nb + a;
   for (PetscInt c = 0; c < ncell; c++) {
@@ -394,8 +396,7 @@ PetscErrorCode DMFESetFusedAssembly(DM dm)
   PetscCall(PetscFEGetQuadrature(fe[1], &quad));
   PetscCall(PetscQuadratureGetData(quad, &qdim, &qnc, &fc->nq, NULL, &qw));
   fc->ndof = 3 * fc->nb;
-  PetscCheck(fc->nb <= NB_MAX, comm, PETSC_ERR_SUP, "at most %d basis functions per cell",
-             NB_MAX);
+  PetscCheck(fc->nb <= NB_MAX, comm, PETSC_ERR_SUP, "at most %d basis functions per cell", NB_MAX);
   {
     PetscInt nb0;
     PetscCall(PetscFEGetDimension(fe[0], &nb0));
@@ -440,13 +441,13 @@ PetscErrorCode DMFESetFusedAssembly(DM dm)
     for (PetscInt c = fc->cs; c < fc->ce; c++) {
       PetscInt n, *idx, *out = &fc->lidx[(c - fc->cs) * fc->ndof];
       for (int pass = 0; pass < 2; pass++) {
-        PetscCall(DMPlexGetClosureIndices(dm, ls, pass ? gs : ls, c, PETSC_TRUE, &n, &idx, NULL,
-                                          NULL));
+        PetscCall(
+            DMPlexGetClosureIndices(dm, ls, pass ? gs : ls, c, PETSC_TRUE, &n, &idx, NULL, NULL));
         PetscCheck(n == fc->ndof, comm, PETSC_ERR_PLIB, "cell %d: %d closure dofs, expected %d",
                    (int)c, (int)n, (int)fc->ndof);
         for (PetscInt i = 0; i < n; i++) out[i] = pass || idx[i] >= 0 ? idx[i] : -(idx[i] + 1);
-        PetscCall(DMPlexRestoreClosureIndices(dm, ls, pass ? gs : ls, c, PETSC_TRUE, &n, &idx,
-                                              NULL, NULL));
+        PetscCall(DMPlexRestoreClosureIndices(dm, ls, pass ? gs : ls, c, PETSC_TRUE, &n, &idx, NULL,
+                                              NULL));
         out = &fc->gidx[(c - fc->cs) * fc->ndof];
       }
     }
@@ -497,9 +498,9 @@ PetscErrorCode DMFESetFusedAssembly(DM dm)
       const dm_model *m = dm_model_at((size_t)a[0]);
       const dm_params p = {a[1], a[2], a[3], a[4], a[5]};
       PetscInt k = 0;
-      while (k < fc->nmat && !(fc->mm[k] == m && fc->pp[k].mu == p.mu &&
-                               fc->pp[k].kappa == p.kappa && fc->pp[k].jlim == p.jlim &&
-                               fc->pp[k].c2 == p.c2 && fc->pp[k].eps == p.eps))
+      while (k < fc->nmat &&
+             !(fc->mm[k] == m && fc->pp[k].mu == p.mu && fc->pp[k].kappa == p.kappa &&
+               fc->pp[k].jlim == p.jlim && fc->pp[k].c2 == p.c2 && fc->pp[k].eps == p.eps))
         k++;
       if (k == fc->nmat) fc->mm[k] = m, fc->pp[k] = p, fc->nmat++;
       fc->mat[c - fc->cs] = k;

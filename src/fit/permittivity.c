@@ -194,7 +194,8 @@ dm_status dm_fit_voltage_scale(int nc, const double *vc, const double *zc, int n
 {
   memset(out, 0, sizeof *out);
   out->npts = n;
-  if (nc < 4) return dm_error_set(DM_ERR_INPUT, "the computed apex curve has %d points (need 4)", nc);
+  if (nc < 4)
+    return dm_error_set(DM_ERR_INPUT, "the computed apex curve has %d points (need 4)", nc);
   for (int k = 1; k < nc; k++)
     if (!(vc[k] > vc[k - 1]))
       return dm_error_set(DM_ERR_INPUT, "the computed curve's voltages must increase (point %d)",

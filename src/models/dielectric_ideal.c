@@ -3,9 +3,10 @@
 static const int all_idx[9] = {0, 1, 2, 3, 4, 5, 6, 7, 8}, ax_idx[5] = {0, 1, 3, 4, 8};
 
 /* inlined twice below: the subset is a constant in each copy */
-static inline __attribute__((always_inline)) void
-ideal_add(double eps, const double Finv[9], double J, const double G[3], unsigned flags,
-          const int *idx, int n, dm_eval3 *out)
+static inline __attribute__((always_inline)) void ideal_add(double eps, const double Finv[9],
+                                                            double J, const double G[3],
+                                                            unsigned flags, const int *idx, int n,
+                                                            dm_eval3 *out)
 {
   /* e = F^-T G (spatial gradient), h = F^-1 e = C^-1 G, s = e.e */
   double e[3], h[3], Ci[9], s = 0.0;

@@ -52,8 +52,9 @@ dm_status dm_model_check(const dm_model *m, const dm_params *p)
  * dIb = J^-pw (dI - pw I F^-T),
  * d2Ib = J^-pw [d2I - pw (dI (x) F^-T + F^-T (x) dI) + pw^2 I F^-T (x) F^-T
  *               + pw I Finv_Jk Finv_Li]. */
-static inline __attribute__((always_inline)) void iso_invariant(double pw, double Jm, double I, const double dI[9], const double *d2I,
-                          const double FiT[9], const int *idx, int n, double dIb[9], double *d2Ib)
+static inline __attribute__((always_inline)) void
+iso_invariant(double pw, double Jm, double I, const double dI[9], const double *d2I,
+              const double FiT[9], const int *idx, int n, double dIb[9], double *d2Ib)
 {
   for (int a = 0; a < 9; a++) dIb[a] = Jm * (dI[a] - pw * I * FiT[a]);
   if (!d2Ib) return;
@@ -180,7 +181,6 @@ eval_core(const dm_model *m, const dm_params *p, const double F[9], const double
   if (p->eps != 0.0) dm_dielectric_ideal_add(p->eps, Finv, J, G, flags, subset, out);
   return DM_OK;
 }
-
 
 dm_status dm_model_eval3(const dm_model *m, const dm_params *p, const double F[9],
                          const double G[3], unsigned flags, dm_eval3 *out)

@@ -192,8 +192,8 @@ dm_status dm_plot_map(const char *dir, const char *name, const char *title, cons
 }
 
 dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *const titles[],
-                       const char *xlabel, const char *ylabel, const char *const zlabels[],
-                       int nx, int ny, double xmin, double xmax, double ymin, double ymax,
+                       const char *xlabel, const char *ylabel, const char *const zlabels[], int nx,
+                       int ny, double xmin, double xmax, double ymin, double ymax,
                        const double *const z[], const dm_mapopts *opts)
 {
   dm_outfile o;
@@ -216,8 +216,8 @@ dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *co
         po.zmin = sorted[(size_t)(0.01 * (n - 1))], po.zmax = sorted[(size_t)(0.99 * (n - 1))];
       }
     }
-    map_panel(z[k], nx, ny, xmin, xmax, ymin, ymax, &po, vp, titles[k],
-              k == np - 1 ? xlabel : "", ylabel, zlabels[k]);
+    map_panel(z[k], nx, ny, xmin, xmax, ymin, ymax, &po, vp, titles[k], k == np - 1 ? xlabel : "",
+              ylabel, zlabels[k]);
   }
   free(sorted);
   return plot_end(&o);

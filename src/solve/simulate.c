@@ -354,8 +354,10 @@ PetscErrorCode DMSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *wi
       PetscInt lo = 0, hi = nr - 1;
       while (hi - lo > 1) {
         const PetscInt mid = (lo + hi) / 2;
-        if (rows[4 * mid] <= R) lo = mid;
-        else hi = mid;
+        if (rows[4 * mid] <= R)
+          lo = mid;
+        else
+          hi = mid;
       }
       const PetscInt iz = PetscMin((PetscInt)floor(Z * le), nz - 1);
       const PetscReal R0 = rows[4 * lo], R1 = rows[4 * hi], Z0 = (PetscReal)iz / le,
