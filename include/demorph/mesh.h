@@ -19,6 +19,7 @@ typedef struct {
   double radial_size;  /* largest radial element, m */
   double grading;      /* largest size ratio of neighbouring elements */
   double imperfection; /* stress-free initial bump of the centre, m */
+  char support[DM_STR_MAX]; /* rim_z (bottom of the outer edge fixed in z) | clamped */
 } dm_meshopts;
 
 extern const dm_optgroup dm_mesh_options;
@@ -27,6 +28,7 @@ dm_status dm_meshopts_check(const dm_meshopts *o);
 /* Labels on the DM:
  *   "material" (cells): 0 elastomer, 1 ring
  *   "bc" (edges, vertices): 1 axis R = 0, 2 bottom face, 3 outer bottom corner,
+ *        4 outer edge R = radius,
  *        100 + k: electrode k of a->electrodes (its interface, r <= r_outer)
  *   "top" (vertices): 1 on the sheet's top face (the profile)
  * Coordinates are divided by length (nondimensional). *nr_out: radial

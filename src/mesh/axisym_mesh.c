@@ -23,6 +23,8 @@ static const dm_optspec mesh_specs[] = {
      "largest size ratio of neighbouring radial elements (1..4)"},
     {"imperfection", DM_OPT_REAL, OFF(imperfection), "0", "m", NULL,
      "stress-free initial bump (1 - (r/R)^2) of this height, to pick a branch"},
+    {"support", DM_OPT_STRING, OFF(support), "rim_z", "-", "rim_z|clamped",
+     "outer edge: bottom corner fixed in z (free to rotate and slide), or the whole edge clamped"},
 };
 const dm_optgroup dm_mesh_options = {"Mesh", mesh_specs, sizeof mesh_specs / sizeof mesh_specs[0]};
 
@@ -240,6 +242,7 @@ PetscErrorCode DMCreateActuatorMeshAxisym(MPI_Comm comm, const dm_actuator *a, c
     const double zr0 = z0 - b0, zr1 = z1 - b1;
     if (fabs(r0) < tol && fabs(r1) < tol) PetscCall(DMLabelSetValue(lbc, e, 1));
     if (fabs(zr0) < tol && fabs(zr1) < tol) PetscCall(DMLabelSetValue(lbc, e, 2));
+    if (fabs(r0 - Rn) < tol && fabs(r1 - Rn) < tol) PetscCall(DMLabelSetValue(lbc, e, 4));
     for (int k = 0; k < a->n_electrodes; k++) {
       const double zi = a->electrodes[k].interface * a->layer_thickness / length;
       if (fabs(zr0 - zi) < tol && fabs(zr1 - zi) < tol &&

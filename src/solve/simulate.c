@@ -6,6 +6,7 @@
 #include <petscdmplex.h>
 #include <petscviewer.h>
 #include <stdlib.h>
+#include <string.h>
 
 static PetscErrorCode bc_zero(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt Nc,
                               PetscScalar *u, void *ctx)
@@ -64,8 +65,13 @@ PetscErrorCode DMSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopt
   const PetscInt axis = 1, corner = 3, c0 = 0, c1 = 1;
   PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "axis", bc, 1, &axis, 0, 1, &c0,
                           (void (*)(void))bc_zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &corner, 0, 1, &c1,
-                          (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (!strcmp(mo->support, "clamped")) {
+    const PetscInt edge = 4;
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "clamped_rim", bc, 1, &edge, 0, 0, NULL,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  } else
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &corner, 0, 1, &c1,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
   PetscInt ng = 0, nh = 0, vg[DM_MAX_LAYERS + 1], vh[DM_MAX_LAYERS + 1];
   for (int k = 0; k < a->n_electrodes; k++) {
     if (a->channel_scale[a->electrodes[k].channel] == 0.0)
