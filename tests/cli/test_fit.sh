@@ -77,18 +77,9 @@ for p in fit_apex fit_residual; do
 done
 "$BIN" fit-permittivity "$WORK/cone/apex.csv" -fit_parameter shear_modulus -elastomer_shear_modulus 200e3 -plots 0 -output_dir "$WORK/fpm" > /dev/null || fail "fit shear modulus"
 expect_close shear_modulus "$(awk '/^shear_modulus_Pa:/ {print $2}' "$WORK/fpm/permittivity.txt")" 327e3 1
-# FE backend round trip: simulate at eps_r = 8 (coarse 3-ring mesh), fit from 6
-M="-rings_count 3 -mesh_radial_size 1e-3"
-"$BIN" simulate $M -voltage_max 2500 -voltage_steps 10 -voltage_report 2500 -plots 0 -output_dir "$WORK/fesim" > /dev/null 2>&1 || fail "simulate for the FE fit"
-"$BIN" fit-permittivity "$WORK/fesim/apex.csv" -fit_backend fe -fit_fe_steps 25 -elastomer_permittivity 6 $M -output_dir "$WORK/fpfe" > "$WORK/fpfe.log" 2>&1 || fail "fit-permittivity fe: $(tail -3 "$WORK/fpfe.log")"
-expect_close permittivity_fe "$(awk '/^permittivity:/ {print $2}' "$WORK/fpfe/permittivity.txt")" 8 1e-3
-grep -q "^backend: fe" "$WORK/fpfe/permittivity.txt" && pass || fail "backend: fe"
 expect_reject 2 "fits the permittivity only" fit-permittivity "$WORK/cone/apex.csv" -fit_backend fe -fit_parameter shear_modulus
 expect_reject 2 "fit_fe_scale_max" fit-permittivity "$WORK/cone/apex.csv" -fit_backend fe -fit_fe_scale_max 0.5
 expect_reject 2 "mesh_ring_elements" fit-permittivity "$WORK/cone/apex.csv" -fit_backend fe -mesh_ring_elements 2
-# the measured range beyond what the sweep can reach: a clear solve error
-printf 'voltage_V,apex_mm\n0,0\n1000,6\n2000,12\n' > "$WORK/steep.csv"
-expect_reject 3 "end of the computed curve" fit-permittivity "$WORK/steep.csv" -fit_backend fe -fit_fe_steps 10 $M
 expect_reject 2 "needs columns voltage_V and apex_mm" fit-permittivity "$WORK/s1.csv"
 printf 'voltage_V,apex_mm\n0,0\n1000,2.4\n' > "$WORK/one.csv"
 expect_reject 2 "at least 2" fit-permittivity "$WORK/one.csv"

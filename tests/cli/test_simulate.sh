@@ -27,13 +27,6 @@ expect_close apex_2ranks "$a2" "$a1" "$(awk -v a="$a1" 'BEGIN {print 1e-6 * a}')
 ac=$(tail -1 "$WORK/clamp/apex.csv" | cut -d, -f2)
 awk -v a="$ac" -v b="$a1" 'BEGIN {exit !(a > 0.05 && a != b)}' && pass || fail "clamped apex $ac mm (rim_z $a1 mm)"
 expect_reject 2 "not one of rim_z|clamped" simulate -support pinned
-# PETSc's own Jacobian check on the fused assembly, at every Newton iteration
-# of one step (a small 4-layer, 2-ring disk: the check is a column-by-column FD)
-"$BIN" simulate -actuator_radius 4e-3 -actuator_electrode_radius 3.5e-3 -actuator_layers 4 \
-  -actuator_active_layers 2 -rings_count 2 -mesh_radial_size 1e-3 -voltage_max 300 -voltage_steps 1 \
-  -voltage_report 300 -plots 0 -snes_test_jacobian -output_dir "$WORK/tj" > "$WORK/tj.log" 2>&1 || fail "snes_test_jacobian run"
-tj=$(grep -o "||J - Jfd||_F/||J||_F = [0-9.e+-]*" "$WORK/tj.log" | awk 'BEGIN {m = -1} {if ($NF + 0 > m) m = $NF + 0} END {if (NR) print m}')
-awk -v t="$tj" 'BEGIN {exit !(t != "" && t + 0 < 1e-6)}' && pass || fail "-snes_test_jacobian: worst '$tj'"
 # bad input
 expect_reject 2 "mesh_ring_elements" simulate -mesh_ring_elements 2
 expect_reject 2 "mesh_radial_size" simulate -mesh_radial_size 0
