@@ -1,8 +1,8 @@
-# The paper's actuator with the FE solver (about 2 minutes): regression
+# The paper's actuator with the FE solver (about 40 s): regression
 # values of this version (apex 8.197 mm at 3 kV; experiment ~8 mm, closed form
 # 8.935 mm), the flat-then-rising shape and the strain state at 3 kV.
 source "$(dirname "$0")/../cli/lib.sh" "$@"
-"$BIN" simulate -options_file "$SRC/examples/paper.yaml" -plots 0 -output_dir "$WORK/paper" > "$WORK/log" 2>&1 || fail "simulate: $(tail -3 "$WORK/log")"
+"$BIN" simulate -options_file "$SRC/examples/paper.yaml" -output_dir "$WORK/paper" > "$WORK/log" 2>&1 || fail "simulate: $(tail -3 "$WORK/log")"
 a() { awk -F, -v v="$1" '$1 == v {print $2}' "$WORK/paper/apex.csv"; }
 expect_close apex_3kV "$(a 3000)" 8.197 0.05
 expect_close apex_2kV "$(a 2000)" 4.109 0.05
@@ -16,4 +16,10 @@ awk -F, 'NR > 1 && $1 > 3 && $1 < 13 { n++; r += $2; h += $3; t += $4 }
   END { r /= n; h /= n; t /= n; exit !(r > 0.12 && r < 0.17 && t < -0.15 && t > -0.21 && h > -0.01 && h < 0.06) }' \
   "$WORK/paper/strains_3000V.csv" && pass || fail "strain state at 3 kV"
 grep -q "^status: complete" "$WORK/paper/summary.txt" && pass || fail "summary status"
+# the cross-section strain map is written
+head -c 8 "$WORK/paper/strain_map.png" 2>/dev/null | od -An -c | grep -q "P   N   G" && pass || fail "strain_map.png"
+# 3 rings (5 mm spacing): 7.059 mm, 14 % below 15 rings, mesh-independent
+# (docs/validation.md: the rings' hoop stiffness against a 5 mm strip)
+"$BIN" simulate -options_file "$SRC/examples/paper.yaml" -rings_count 3 -voltage_report 3000 -plots 0 -output_dir "$WORK/r3" > "$WORK/r3.log" 2>&1 || fail "3 rings: $(tail -3 "$WORK/r3.log")"
+expect_close apex_3rings "$(awk -F, '$1 == 3000 {print $2}' "$WORK/r3/apex.csv")" 7.059 0.02
 finish
