@@ -23,25 +23,6 @@ static PetscErrorCode exact_p(PetscInt dim, PetscReal t, const PetscReal x[], Pe
   return 0;
 }
 
-/* Homogeneous equibiaxial film from the kernels: P_rr = P_zz = 0. */
-static void homogeneous(const dm_model *m, const dm_params *p, double phi)
-{
-  double l = 1, l3 = 1;
-  for (int it = 0; it < 100; it++) {
-    const double F[9] = {l, 0, 0, 0, l3, 0, 0, 0, l}, G[3] = {0, phi, 0};
-    dm_eval3 e;
-    dm_model_eval3(m, p, F, G, DM_EVAL_STRESS | DM_EVAL_TANGENT, &e);
-    /* unknowns (l, l3); l enters F_rr and F_tt */
-    const double r0 = e.P[0], r1 = e.P[4];
-    const double J00 = e.A[0] + e.A[8], J01 = e.A[4], J10 = e.A[9 * 4 + 0] + e.A[9 * 4 + 8],
-                 J11 = e.A[9 * 4 + 4], det = J00 * J11 - J01 * J10;
-    l -= (J11 * r0 - J01 * r1) / det;
-    l3 -= (-J10 * r0 + J00 * r1) / det;
-    if (fabs(r0) + fabs(r1) < 1e-14) break;
-  }
-  lam = l, lam3 = l3;
-}
-
 int main(int argc, char **argv)
 {
   DM dm;
@@ -50,8 +31,7 @@ int main(int argc, char **argv)
   Mat J;
   KSP ksp;
   PC pc;
-  DMLabel label;
-  PetscInt faces[2] = {4, 2}, bottom = 1, top = 3, left = 4, cr = 0, cz = 1, cp = 0;
+  PetscInt faces[2] = {4, 2};
   PetscReal lo[2] = {0, 0}, hi[2] = {4, 1}, vtop = 0, err[2];
   int fails = 0;
   const dm_params p = {1.0, 1e2, 0, 0, 1.0};
@@ -61,15 +41,7 @@ int main(int argc, char **argv)
   PetscCall(
       DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
   PetscCall(DMFESetUp2D(dm, DM_FE_AXISYMMETRIC, 2, m, &p));
-  PetscCall(DMGetLabel(dm, "Face Sets", &label));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "axis", label, 1, &left, 0, 1, &cr,
-                          (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "bottom_uz", label, 1, &bottom, 0, 1, &cz,
-                          (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "ground", label, 1, &bottom, 1, 1, &cp,
-                          (void (*)(void))zero, NULL, NULL, NULL));
-  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv", label, 1, &top, 1, 1, &cp,
-                          (void (*)(void))volt, NULL, &vtop, NULL));
+  PetscCall(free_disk_bcs(dm, &vtop));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
   PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
   PetscCall(SNESSetDM(snes, dm));
@@ -94,7 +66,7 @@ int main(int argc, char **argv)
     }
   }
   Phi = vtop;
-  homogeneous(m, &p, Phi);
+  equibiaxial_film(m, &p, Phi, 1.0, &lam, &lam3);
   PetscErrorCode (*fu[2])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *,
                           void *) = {exact_u, exact_p};
   PetscCall(DMComputeL2FieldDiff(dm, 0.0, fu, NULL, u, err));

@@ -56,7 +56,7 @@ static PetscErrorCode tip(PetscInt n, PetscInt m, PetscInt k, double *uy)
 {
   DM dm;
   SNES snes;
-  Vec u, loc, X;
+  Vec u, X;
   DMLabel fs;
   PetscDS ds;
   PetscWeakForm wf;
@@ -99,20 +99,7 @@ static PetscErrorCode tip(PetscInt n, PetscInt m, PetscInt k, double *uy)
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
   PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
   PetscCall(SNESSetDM(snes, dm));
-  {
-    KSP ksp;
-    PC pc;
-    PetscCall(SNESGetKSP(snes, &ksp));
-    PetscCall(KSPSetType(ksp, KSPPREONLY));
-    PetscCall(KSPGetPC(ksp, &pc));
-    PetscCall(PCSetType(pc, PCLU));
-    PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
-  }
-  {
-    SNESLineSearch ls; /* plain Newton steps, as demorph simulate (PHYSICS.md 4) */
-    PetscCall(SNESGetLineSearch(snes, &ls));
-    PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
-  }
+  PetscCall(direct_newton(snes));
   PetscCall(SNESSetTolerances(snes, 1e-10, 1e-10, 0, 30, 1000));
   PetscCall(SNESSetFromOptions(snes));
   PetscCall(DMCreateGlobalVector(dm, &u));
@@ -131,33 +118,7 @@ static PetscErrorCode tip(PetscInt n, PetscInt m, PetscInt k, double *uy)
              (int)k, (double)reached);
   /* u_y at the tip vertex */
   const double xt = panel.cantilever ? panel.L : 48, yt = panel.cantilever ? 0.5 * panel.H : 60;
-  {
-    PetscSection sec, cs;
-    DM cdm;
-    const PetscScalar *U, *XX;
-    PetscInt vs, ve;
-    PetscCall(DMGetLocalVector(dm, &loc));
-    PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
-    PetscCall(DMGlobalToLocal(dm, u, INSERT_VALUES, loc));
-    PetscCall(DMGetLocalSection(dm, &sec));
-    PetscCall(DMGetCoordinateDM(dm, &cdm));
-    PetscCall(DMGetCoordinatesLocal(dm, &X));
-    PetscCall(DMGetLocalSection(cdm, &cs));
-    PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
-    PetscCall(VecGetArrayRead(loc, &U));
-    PetscCall(VecGetArrayRead(X, &XX));
-    *uy = NAN;
-    for (PetscInt v = vs; v < ve; v++) {
-      PetscInt o, xo;
-      PetscCall(PetscSectionGetOffset(cs, v, &xo));
-      if (PetscAbsReal(XX[xo] - xt) > 1e-9 || PetscAbsReal(XX[xo + 1] - yt) > 1e-9) continue;
-      PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &o));
-      *uy = U[o + 1];
-    }
-    PetscCall(VecRestoreArrayRead(X, &XX));
-    PetscCall(VecRestoreArrayRead(loc, &U));
-    PetscCall(DMRestoreLocalVector(dm, &loc));
-  }
+  PetscCall(vertex_u(dm, u, xt, yt, 1, uy));
   PetscCall(VecDestroy(&u));
   PetscCall(SNESDestroy(&snes));
   PetscCall(DMDestroy(&dm));

@@ -15,7 +15,7 @@ static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, do
 {
   DM dm;
   SNES snes;
-  Vec u, loc;
+  Vec u;
   DMLabel fs, el;
   PetscInt faces[2] = {nx, nz}, left = 4, bottom = 1, top = 3, one = 1, c0 = 0;
   PetscReal lo[2] = {0, 0}, hi[2] = {20, 2}, phi = 0, reached;
@@ -48,15 +48,7 @@ static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, do
   PetscCall(DMFESetFusedAssembly(dm));
   PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
   PetscCall(SNESSetDM(snes, dm));
-  {
-    KSP ksp;
-    PC pc;
-    PetscCall(SNESGetKSP(snes, &ksp));
-    PetscCall(KSPSetType(ksp, KSPPREONLY));
-    PetscCall(KSPGetPC(ksp, &pc));
-    PetscCall(PCSetType(pc, PCLU));
-    PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
-  }
+  PetscCall(direct_newton(snes));
   PetscCall(SNESSetTolerances(snes, 1e-10, 1e-10, 0, 30, 1000));
   PetscCall(SNESSetFromOptions(snes));
   PetscCall(DMCreateGlobalVector(dm, &u));
@@ -67,32 +59,7 @@ static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, do
       DMContinuationRun(snes, u, &cont, 0.0, 0.3, 0, NULL, set_phi, NULL, &phi, &reached, &ok));
   PetscCheck(ok, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED, "strip did not converge");
   /* u_z at the top right corner vertex */
-  PetscSection sec, cs;
-  DM cdm;
-  Vec X;
-  const PetscScalar *U, *XX;
-  PetscInt vs, ve;
-  PetscCall(DMGetLocalVector(dm, &loc));
-  PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
-  PetscCall(DMGlobalToLocal(dm, u, INSERT_VALUES, loc));
-  PetscCall(DMGetLocalSection(dm, &sec));
-  PetscCall(DMGetCoordinateDM(dm, &cdm));
-  PetscCall(DMGetCoordinatesLocal(dm, &X));
-  PetscCall(DMGetLocalSection(cdm, &cs));
-  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
-  PetscCall(VecGetArrayRead(loc, &U));
-  PetscCall(VecGetArrayRead(X, &XX));
-  *uz = NAN;
-  for (PetscInt v = vs; v < ve; v++) {
-    PetscInt o, xo;
-    PetscCall(PetscSectionGetOffset(cs, v, &xo));
-    if (PetscAbsReal(XX[xo] - 20) > 1e-9 || PetscAbsReal(XX[xo + 1] - 2) > 1e-9) continue;
-    PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &o));
-    *uz = U[o + 1];
-  }
-  PetscCall(VecRestoreArrayRead(X, &XX));
-  PetscCall(VecRestoreArrayRead(loc, &U));
-  PetscCall(DMRestoreLocalVector(dm, &loc));
+  PetscCall(vertex_u(dm, u, 20, 2, 1, uz));
   PetscCall(VecDestroy(&u));
   PetscCall(SNESDestroy(&snes));
   PetscCall(DMDestroy(&dm));

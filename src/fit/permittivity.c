@@ -57,6 +57,21 @@ static int cfit_f(const gsl_vector *x, void *ctx, gsl_vector *f)
   return GSL_SUCCESS;
 }
 
+/* R^2, RMS (m), iterations and the standard error of the fitted value,
+ * whose derivative with respect to the optimiser's parameter is dvdy */
+static void fit_summary(int n, const double *apex, const double *w, const dm_nlls *res, double dvdy,
+                        dm_fitp_result *out)
+{
+  double mean = 0, tss = 0, rss = 0;
+  for (int i = 0; i < n; i++) mean += apex[i] / n;
+  for (int i = 0; i < n; i++) tss += (apex[i] - mean) * (apex[i] - mean);
+  for (int i = 0; i < n; i++) rss += pow(gsl_vector_get(res->f, (size_t)i) * w[i], 2);
+  out->se = n > 1 ? fabs(dvdy) * sqrt(res->chi2 / (n - 1) * gsl_matrix_get(res->cov, 0, 0)) : NAN;
+  out->r2 = tss > 0 ? 1.0 - rss / tss : 1.0;
+  out->rms = sqrt(rss / n);
+  out->iterations = res->iterations;
+}
+
 static int cmp_double(const void *a, const void *b)
 {
   const double x = *(const double *)a, y = *(const double *)b;
@@ -143,17 +158,8 @@ dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const
     st = dm_error_set(DM_ERR_SOLVE, "the apex fit did not converge (%s)", gsl_strerror(gst));
   } else {
     const double yb = gsl_vector_get(res.x, 0);
-    double mean = 0, tss = 0, rss = 0;
-    for (int i = 0; i < n; i++) mean += apex[i] / n;
-    for (int i = 0; i < n; i++) tss += (apex[i] - mean) * (apex[i] - mean);
-    for (int i = 0; i < n; i++) rss += pow(gsl_vector_get(res.f, (size_t)i) * w[i], 2);
+    fit_summary(n, apex, w, &res, cderiv(&u, yb), out);
     out->value = cvalue(&u, yb);
-    out->se = n > 1
-                  ? fabs(cderiv(&u, yb)) * sqrt(res.chi2 / (n - 1) * gsl_matrix_get(res.cov, 0, 0))
-                  : NAN;
-    out->r2 = tss > 0 ? 1.0 - rss / tss : 1.0;
-    out->rms = sqrt(rss / n);
-    out->iterations = res.iterations;
   }
   dm_nlls_free(&res);
   gsl_vector_free(x);
@@ -252,16 +258,8 @@ dm_status dm_fit_voltage_scale(int nc, const double *vc, const double *zc, int n
     st = dm_error_set(DM_ERR_SOLVE, "the apex fit did not converge (%s)", gsl_strerror(gst));
   } else {
     const double yb = gsl_vector_get(res.x, 0), s = sval(&u, yb);
-    double mean = 0, tss = 0, rss = 0;
-    for (int i = 0; i < n; i++) mean += apex[i] / n;
-    for (int i = 0; i < n; i++) tss += (apex[i] - mean) * (apex[i] - mean);
-    for (int i = 0; i < n; i++) rss += pow(gsl_vector_get(res.f, (size_t)i) * w[i], 2);
-    const double ds = u.smax * exp(-yb) / ((1 + exp(-yb)) * (1 + exp(-yb)));
+    fit_summary(n, apex, w, &res, u.smax * exp(-yb) / ((1 + exp(-yb)) * (1 + exp(-yb))), out);
     out->value = s;
-    out->se = n > 1 ? fabs(ds) * sqrt(res.chi2 / (n - 1) * gsl_matrix_get(res.cov, 0, 0)) : NAN;
-    out->r2 = tss > 0 ? 1.0 - rss / tss : 1.0;
-    out->rms = sqrt(rss / n);
-    out->iterations = res.iterations;
     if (s > 0.999 * u.smax)
       st = dm_error_set(DM_ERR_SOLVE,
                         "the fitted voltage scale %.4g reaches the end of the computed curve "

@@ -261,25 +261,38 @@ static void principal(const double F[5], double e[3])
   e[2] = 0.5 * log(c1 >= M_SQRT1_2 ? l2 : l1);
 }
 
+/* All vertices on rank 0 as (R, Z, u_r, u_z) rows with the (known)
+ * imperfection removed from Z, so that the mesh rows are flat, sorted by
+ * (Z, R) for find_vertex. Other ranks: *rows = NULL. */
+static PetscErrorCode section_rows(dm_sim *s, PetscInt *nv, PetscReal **rows)
+{
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(PetscObjectComm((PetscObject)s->dm), &rank));
+  PetscCall(gather_vertices(s, NULL, nv, rows));
+  if (rank) {
+    PetscCall(PetscFree(*rows));
+    PetscFunctionReturn(0);
+  }
+  const PetscReal Rn = s->act.radius / s->L, imp = s->mesh.imperfection / s->L;
+  for (PetscInt i = 0; i < *nv; i++) (*rows)[4 * i + 1] -= imp * (1 - pow((*rows)[4 * i] / Rn, 2));
+  qsort(*rows, (size_t)*nv, 4 * sizeof(PetscReal), cmp_zr);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e)
 {
   PetscInt nv = 0;
   PetscReal *rows;
-  PetscMPIInt rank;
   PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_rank(PetscObjectComm((PetscObject)s->dm), &rank));
-  PetscCall(gather_vertices(s, NULL, &nv, &rows));
+  PetscCall(section_rows(s, &nv, &rows));
   *n = 0, *r = *e = NULL;
-  if (rank) PetscFunctionReturn(0);
-  /* the imperfection shifts Z; strains use neighbouring vertices of a row */
+  if (!rows) PetscFunctionReturn(0);
+  /* strains from neighbouring vertices of the mid-plane row */
   const dm_actuator *a = &s->act;
   const int pb = a->electrodes[0].interface;
   const PetscInt le = s->mesh.layer_elements;
   const PetscReal dz = 1.0 / le, zmid = pb + 0.5 * (a->n_electrodes - 1);
-  /* remove the (known) imperfection so rows are flat in Z */
-  const PetscReal Rn = a->radius / s->L, imp = s->mesh.imperfection / s->L;
-  for (PetscInt i = 0; i < nv; i++) rows[4 * i + 1] -= imp * (1 - pow(rows[4 * i] / Rn, 2));
-  qsort(rows, (size_t)nv, 4 * sizeof(PetscReal), cmp_zr);
   /* the mid-plane row, or the row just below it */
   const PetscReal zrow = floor(zmid * le + 1e-9) / le;
   PetscInt cnt = 0;
@@ -337,18 +350,14 @@ PetscErrorCode DMSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *wi
 {
   PetscInt nv = 0;
   PetscReal *rows;
-  PetscMPIInt rank;
   PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_rank(PetscObjectComm((PetscObject)s->dm), &rank));
-  PetscCall(gather_vertices(s, NULL, &nv, &rows));
+  PetscCall(section_rows(s, &nv, &rows));
   *maps = NULL;
   const dm_actuator *a = &s->act;
   const PetscInt le = s->mesh.layer_elements, nz = a->layers * le;
-  const PetscReal Rn = a->radius / s->L, imp = s->mesh.imperfection / s->L;
+  const PetscReal Rn = a->radius / s->L;
   *width = a->radius, *height = a->layers * s->L;
-  if (rank) PetscFunctionReturn(0);
-  for (PetscInt i = 0; i < nv; i++) rows[4 * i + 1] -= imp * (1 - pow(rows[4 * i] / Rn, 2));
-  qsort(rows, (size_t)nv, 4 * sizeof(PetscReal), cmp_zr);
+  if (!rows) PetscFunctionReturn(0);
   /* the bottom row gives the radial node positions (sorted) */
   PetscInt nr = 0;
   while (nr < nv && fabs(rows[4 * nr + 1]) < 1e-9) nr++;
