@@ -64,7 +64,11 @@ static dm_status fit_fe(dm_actuator *a, const dm_meshopts *mo, const fp_opts *o,
                 "fit-permittivity: the sweep stopped at %g V (no equilibrium beyond); fitting "
                 "on the part computed\n",
                 (double)reached);
-  dm_status st = dm_fit_voltage_scale((int)np, cv, cz, n, v, z, relative, r);
+  dm_status st = np < 4 ? dm_error_set(DM_ERR_SOLVE,
+                                       "the FE sweep converged only up to %g V (%d states): "
+                                       "nothing to fit on",
+                                       (double)reached, (int)np)
+                        : dm_fit_voltage_scale((int)np, cv, cz, n, v, z, relative, r);
   if (!st) {
     const double s = r->value;
     r->value = eps_ref * s * s, r->se = 2 * eps_ref * s * r->se;

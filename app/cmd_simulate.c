@@ -244,6 +244,7 @@ static int run_simulate(int npos, char **pos)
                 "damping failed: electromechanical instability or a limit point)\n",
                 (double)reached);
       dm_actuator_print(o.f, a);
+      fprintf(o.f, "support: %s\nassembly: fused element loop, Q2/Q2\n", r->sim.mesh.support);
       fprintf(o.f, "radial_cells: %d\nunknowns: %d\nwall_time_s: %.2f\n", (int)r->sim.ncells,
               (int)r->sim.ndofs, dm_cli_wtime() - r->t0);
       fprintf(o.f, "\n[steps] voltage_V newton apex_mm cone_apex_mm\n");
