@@ -30,7 +30,7 @@ static const dm_optspec fp_specs[] = {
     {"fit_fe_scale_max", DM_OPT_REAL, OFF(fe_scale_max), "1.5", "-", NULL,
      "fe: the sweep runs to this times the largest measured voltage (fits eps up to its square "
      "times -elastomer_permittivity)"},
-    {"fit_fe_steps", DM_OPT_INT, OFF(fe_steps), "45", NULL, NULL,
+    {"fit_fe_steps", DM_OPT_INT, OFF(fe_steps), "45", "-", NULL,
      "fe: voltage steps of that sweep"},
 };
 static const dm_optgroup fp_options = {"Permittivity fit", fp_specs,

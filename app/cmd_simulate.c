@@ -22,7 +22,7 @@ typedef struct {
 static const dm_optspec sim_specs[] = {
     {"continuation_min_step", DM_OPT_REAL, OFF(min_step), "0.5", "V", NULL,
      "smallest voltage step before a failed step is given up"},
-    {"continuation_pseudo_steps", DM_OPT_INT, OFF(pseudo_steps), "100", NULL, NULL,
+    {"continuation_pseudo_steps", DM_OPT_INT, OFF(pseudo_steps), "100", "-", NULL,
      "most pseudo-transient damped solves to pass a limit point (0: no damping)"},
 };
 static const dm_optgroup sim_options = {"Continuation", sim_specs,

@@ -61,7 +61,7 @@ static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
   case DM_OPT_REAL:
     if (dm_parse_real(s, (double *)dst))
       return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not a finite number (unit %s)",
-                          o->name, s, o->unit);
+                          o->name, s, o->unit ? o->unit : "-");
     break;
   case DM_OPT_INT:
     if (dm_parse_int(s, (int *)dst))
@@ -96,7 +96,7 @@ static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
         return dm_error_set(DM_ERR_INPUT, "option -%s: at most %d values", o->name, DM_LIST_MAX);
       if (dm_parse_real(t, &l->v[l->n]))
         return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not a finite number (unit %s)",
-                            o->name, t, o->unit);
+                            o->name, t, o->unit ? o->unit : "-");
       l->n++;
     }
   } break;
@@ -138,9 +138,10 @@ void dm_options_help(FILE *out, const dm_optgroup *g)
     const dm_optspec *o = &g->specs[i];
     char head[128];
     snprintf(head, sizeof head, "-%s <%s>", o->name, o->choices ? o->choices : tname[o->type]);
+    /* a NULL unit is unitless, like "-" */
+    const int unit = o->unit && strcmp(o->unit, "-");
     fprintf(out, "  %-44s %s\n  %-44s   default: %s%s%s\n", head, o->help, "",
-            *o->def ? o->def : "(none)", strcmp(o->unit, "-") ? "  unit: " : "",
-            strcmp(o->unit, "-") ? o->unit : "");
+            o->def && *o->def ? o->def : "(none)", unit ? "  unit: " : "", unit ? o->unit : "");
   }
 }
 

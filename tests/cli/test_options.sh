@@ -38,6 +38,12 @@ cmp -s "$WORK/paper/apex.csv" "$WORK/default/apex.csv" && pass || fail "paper.ya
 
 "$BIN" help > "$WORK/help" && grep -q "^  cone" "$WORK/help" && pass || fail "demorph help"
 "$BIN" cone -help > "$WORK/chelp" || fail "cone -help exit"
+# every command's help runs and ends with its last option group
+for c in cone simulate fit-material fit-permittivity curvature; do
+  "$BIN" $c -help > "$WORK/help_$c" 2>&1 && grep -q "default:" "$WORK/help_$c" && pass || fail "$c -help: $(tail -2 "$WORK/help_$c")"
+done
+grep -q -- "-support " "$WORK/help_simulate" && grep -q -- "-continuation_pseudo_steps " "$WORK/help_simulate" && pass || fail "simulate -help lacks the new options"
+grep -q -- "-fit_fe_steps " "$WORK/help_fit-permittivity" && grep -q -- "-mesh_radial_size " "$WORK/help_fit-permittivity" && pass || fail "fit-permittivity -help lacks the fe options"
 for o in actuator_radius actuator_electrode_radius actuator_layers actuator_active_layers \
   actuator_layer_thickness elastomer_model elastomer_shear_modulus elastomer_bulk_ratio \
   elastomer_jlim elastomer_permittivity rings_count rings_width rings_height rings_profile \
