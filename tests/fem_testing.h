@@ -82,20 +82,31 @@ static inline PetscErrorCode vertex_u(DM dm, Vec u, PetscReal x, PetscReal y, Pe
   PetscFunctionReturn(0);
 }
 
-/* The FE tests' solver: MUMPS LU, plain Newton steps (PHYSICS.md 4). */
-static inline PetscErrorCode direct_newton(SNES snes)
+/* The FE tests' solver on dm: Newton with MUMPS LU, plain Newton steps
+ * (PHYSICS.md 4) when plain, else SNES's default line search; tolerances
+ * atol, rtol, at most maxit iterations; *u the zero initial state. */
+static inline PetscErrorCode fe_test_snes(DM dm, PetscBool plain, PetscReal atol, PetscReal rtol,
+                                          PetscInt maxit, SNES *snes, Vec *u)
 {
   KSP ksp;
   PC pc;
-  SNESLineSearch ls;
   PetscFunctionBeginUser;
-  PetscCall(SNESGetKSP(snes, &ksp));
+  PetscCall(SNESCreate(PetscObjectComm((PetscObject)dm), snes));
+  PetscCall(SNESSetDM(*snes, dm));
+  PetscCall(SNESGetKSP(*snes, &ksp));
   PetscCall(KSPSetType(ksp, KSPPREONLY));
   PetscCall(KSPGetPC(ksp, &pc));
   PetscCall(PCSetType(pc, PCLU));
   PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
-  PetscCall(SNESGetLineSearch(snes, &ls));
-  PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
+  if (plain) {
+    SNESLineSearch ls;
+    PetscCall(SNESGetLineSearch(*snes, &ls));
+    PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
+  }
+  PetscCall(SNESSetTolerances(*snes, atol, rtol, 0, maxit, 1000));
+  PetscCall(SNESSetFromOptions(*snes));
+  PetscCall(DMCreateGlobalVector(dm, u));
+  PetscCall(VecSet(*u, 0));
   PetscFunctionReturn(0);
 }
 

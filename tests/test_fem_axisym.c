@@ -29,8 +29,6 @@ int main(int argc, char **argv)
   SNES snes;
   Vec u, r, v, up, um, rp, rm, Jv;
   Mat J;
-  KSP ksp;
-  PC pc;
   PetscInt faces[2] = {4, 2};
   PetscReal lo[2] = {0, 0}, hi[2] = {4, 1}, vtop = 0, err[2];
   int fails = 0;
@@ -43,17 +41,7 @@ int main(int argc, char **argv)
   PetscCall(DMFESetUp2D(dm, DM_FE_AXISYMMETRIC, 2, m, &p));
   PetscCall(free_disk_bcs(dm, &vtop));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
-  PetscCall(SNESSetDM(snes, dm));
-  PetscCall(SNESGetKSP(snes, &ksp));
-  PetscCall(KSPSetType(ksp, KSPPREONLY));
-  PetscCall(KSPGetPC(ksp, &pc));
-  PetscCall(PCSetType(pc, PCLU));
-  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
-  PetscCall(SNESSetTolerances(snes, 1e-12, 1e-10, 0, 50, 1000));
-  PetscCall(SNESSetFromOptions(snes));
-  PetscCall(DMCreateGlobalVector(dm, &u));
-  PetscCall(VecSet(u, 0));
+  PetscCall(fe_test_snes(dm, PETSC_FALSE, 1e-12, 1e-10, 50, &snes, &u));
   /* continuation to Phi = 0.5 (equibiaxial pull-in at 0.687) */
   for (int k = 1; k <= 5; k++) {
     SNESConvergedReason reason;

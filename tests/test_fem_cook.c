@@ -97,13 +97,7 @@ static PetscErrorCode tip(PetscInt n, PetscInt m, PetscInt k, double *uy)
                                NULL, NULL));
   PetscCall(PetscWeakFormSetIndexBdResidual(wf, fs, right, 0, 0, 0, f0_traction, 0, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
-  PetscCall(SNESSetDM(snes, dm));
-  PetscCall(direct_newton(snes));
-  PetscCall(SNESSetTolerances(snes, 1e-10, 1e-10, 0, 30, 1000));
-  PetscCall(SNESSetFromOptions(snes));
-  PetscCall(DMCreateGlobalVector(dm, &u));
-  PetscCall(VecSet(u, 0));
+  PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 30, &snes, &u));
   load_ctx lc = {ds, 0, {0}};
   const PetscScalar *c0;
   PetscCall(PetscDSGetConstants(ds, &lc.n, &c0));

@@ -46,13 +46,7 @@ static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, do
                           (void (*)(void))volt, NULL, &phi, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
   PetscCall(DMFESetFusedAssembly(dm));
-  PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
-  PetscCall(SNESSetDM(snes, dm));
-  PetscCall(direct_newton(snes));
-  PetscCall(SNESSetTolerances(snes, 1e-10, 1e-10, 0, 30, 1000));
-  PetscCall(SNESSetFromOptions(snes));
-  PetscCall(DMCreateGlobalVector(dm, &u));
-  PetscCall(VecSet(u, 0));
+  PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 30, &snes, &u));
   dm_continuation cont;
   dm_continuation_defaults(&cont, 0.1);
   PetscCall(

@@ -46,8 +46,6 @@ static int run(const char *model, dm_params p, double step, const double *target
   DM dm;
   SNES snes;
   Vec u;
-  KSP ksp;
-  PC pc;
   DMLabel label;
   PetscInt faces[2] = {4, 2}, bottom = 1, top = 3, left = 4, c0 = 0, c1 = 1;
   PetscReal lo[2] = {0, 0}, hi[2] = {4, 1}, vtop = 0, err[2];
@@ -66,17 +64,7 @@ static int run(const char *model, dm_params p, double step, const double *target
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv", label, 1, &top, 1, 1, &c0,
                           (void (*)(void))volt, NULL, &vtop, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
-  PetscCall(SNESSetDM(snes, dm));
-  PetscCall(SNESGetKSP(snes, &ksp));
-  PetscCall(KSPSetType(ksp, KSPPREONLY));
-  PetscCall(KSPGetPC(ksp, &pc));
-  PetscCall(PCSetType(pc, PCLU));
-  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
-  PetscCall(SNESSetTolerances(snes, 1e-11, 1e-10, 0, 50, 1000));
-  PetscCall(SNESSetFromOptions(snes));
-  PetscCall(DMCreateGlobalVector(dm, &u));
-  PetscCall(VecSet(u, 0));
+  PetscCall(fe_test_snes(dm, PETSC_FALSE, 1e-11, 1e-10, 50, &snes, &u));
   double phi = 0;
   l1 = l3 = 1;
   dm_continuation cont;

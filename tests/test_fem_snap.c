@@ -41,13 +41,7 @@ int main(int argc, char **argv)
   PetscCall(free_disk_bcs(dm, &vtop));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
   PetscCall(DMFESetFusedAssembly(dm));
-  PetscCall(SNESCreate(PETSC_COMM_WORLD, &snes));
-  PetscCall(SNESSetDM(snes, dm));
-  PetscCall(direct_newton(snes));
-  PetscCall(SNESSetTolerances(snes, 1e-10, 1e-10, 0, 25, 1000));
-  PetscCall(SNESSetFromOptions(snes));
-  PetscCall(DMCreateGlobalVector(dm, &u));
-  PetscCall(VecSet(u, 0));
+  PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 25, &snes, &u));
   dm_continuation cont;
   dm_continuation_defaults(&cont, 0.05);
   PetscCall(

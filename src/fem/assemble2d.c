@@ -9,6 +9,7 @@
  * Geometry (weights, radii, physical basis gradients) is computed once per DM.
  * test_fem_axisym checks residual and Jacobian against the PetscDS kernels. */
 #include "demorph/fem.h"
+#include "fem_internal.h"
 
 #include <math.h>
 #include <petscdmplex.h>
@@ -403,7 +404,7 @@ PetscErrorCode DMFESetFusedAssembly(DM dm)
     PetscCheck(nb0 == 2 * fc->nb, comm, PETSC_ERR_ARG_WRONG, "u and phi need the same space");
   }
   PetscCall(PetscDSGetConstants(ds, &nconst, &cst));
-  fc->axi = cst[6] != 0.0; /* C_AXI of kernels2d.c */
+  fc->axi = cst[C_AXI] != 0.0;
   const PetscInt ncell = fc->ce - fc->cs, nq = fc->nq, nb = fc->nb;
   PetscCall(PetscMalloc5(ncell * nq, &fc->w, ncell * nq, &fc->R, nq * nb, &fc->N,
                          ncell * nq * nb * 2, &fc->dN, ncell + 1, &fc->mat));
@@ -495,8 +496,8 @@ PetscErrorCode DMFESetFusedAssembly(DM dm)
         PetscCall(PetscSectionGetOffset(sec, c, &off));
         a = &A[off];
       }
-      const dm_model *m = dm_model_at((size_t)a[0]);
-      const dm_params p = {a[1], a[2], a[3], a[4], a[5]};
+      const dm_model *m = dm_fe_model(a);
+      const dm_params p = dm_fe_params(a);
       PetscInt k = 0;
       while (k < fc->nmat &&
              !(fc->mm[k] == m && fc->pp[k].mu == p.mu && fc->pp[k].kappa == p.kappa &&

@@ -3,6 +3,7 @@
  * Residual (per unit 2 pi):  f0_u = (P_tt, 0),  f1_u = R P,  f1_phi = -R D.
  * Jacobian blocks follow from the model's A = dP/dF, B = dP/dG, C = dD/dG. */
 #include "demorph/fem.h"
+#include "fem_internal.h"
 
 #include <math.h>
 #include <petscdmplex.h>
@@ -10,7 +11,6 @@
 #include <petscfe.h>
 #include <string.h>
 
-enum { C_MODEL, C_MU, C_KAPPA, C_JLIM, C_C2, C_EPS, C_AXI, C_N };
 /* output scales after the kernel constants (length, stress, potential): the
  * projection hands the solution's constants to the output functions */
 enum { O_L = C_N, O_S, O_V, O_N };
@@ -54,8 +54,8 @@ static void eval(const PetscScalar *c, const double F[5], const double G[2], uns
       return;
     }
   }
-  const dm_params p = {c[C_MU], c[C_KAPPA], c[C_JLIM], c[C_C2], c[C_EPS]};
-  const dm_model *m = dm_model_at((size_t)c[C_MODEL]);
+  const dm_params p = dm_fe_params(c);
+  const dm_model *m = dm_fe_model(c);
   if (dm_model_eval_axisym(m, &p, F, G, flags, e)) {
     /* outside the model's domain (inverted element, Gent lock): a NaN makes
      * SNES report a domain error, and the continuation cuts the step back */

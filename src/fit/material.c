@@ -79,18 +79,9 @@ dm_status dm_fit_uniaxial(const dm_model *m, int n, const double *l, const doubl
   /* relative: residuals divided by the data (floored at 1e-3 of the largest) */
   for (int i = 0; i < k; i++) ww[i] = relative ? fmax(fabs(ss[i]), 1e-3 * smax) : mu0;
   ufit u = {m, k, kind, ll, ss, ww, mu0, jmin};
-  gsl_multifit_nlinear_fdf fdf;
-  memset(&fdf, 0, sizeof fdf);
-  fdf.f = ufit_f;
-  fdf.n = (size_t)k;
-  fdf.p = (size_t)np;
-  fdf.params = &u;
-  gsl_vector *x = gsl_vector_alloc((size_t)np);
-  gsl_vector_set(x, 0, 0.0);
-  if (kind == 1) gsl_vector_set(x, 1, log(fmax(jmin, 1.0) * 2.0));
-  if (kind == 2) gsl_vector_set(x, 1, 0.0);
+  const double x0[2] = {0.0, kind == 1 ? log(fmax(jmin, 1.0) * 2.0) : 0.0};
   dm_nlls res = {0};
-  const int st = dm_nlls_solve(&fdf, x, 500, &res);
+  const int st = dm_nlls_solve(ufit_f, &u, (size_t)k, (size_t)np, x0, 500, &res);
   dm_status ret = DM_OK;
   if (st != GSL_SUCCESS) {
     ret = dm_error_set(DM_ERR_SOLVE, "the %s fit did not converge (%s after %d iterations)",
@@ -117,7 +108,6 @@ dm_status dm_fit_uniaxial(const dm_model *m, int n, const double *l, const doubl
     out->iterations = res.iterations;
   }
   dm_nlls_free(&res);
-  gsl_vector_free(x);
   free(ll), free(ss), free(ww);
   return ret;
 }

@@ -3,10 +3,16 @@
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_errno.h>
 #include <math.h>
+#include <string.h>
 
-int dm_nlls_solve(gsl_multifit_nlinear_fdf *fdf, const gsl_vector *x0, int maxiter, dm_nlls *out)
+int dm_nlls_solve(dm_nlls_fn fn, void *params, size_t n, size_t p, const double *x0v, int maxiter,
+                  dm_nlls *out)
 {
-  const size_t n = fdf->n, p = fdf->p;
+  gsl_multifit_nlinear_fdf fdf_, *fdf = &fdf_;
+  memset(fdf, 0, sizeof *fdf);
+  fdf->f = fn, fdf->n = n, fdf->p = p, fdf->params = params;
+  gsl_vector *x0 = gsl_vector_alloc(p);
+  for (size_t i = 0; i < p; i++) gsl_vector_set(x0, i, x0v[i]);
   gsl_multifit_nlinear_parameters prm = gsl_multifit_nlinear_default_parameters();
   prm.fdtype = GSL_MULTIFIT_NLINEAR_CTRDIFF;
 
@@ -81,6 +87,7 @@ int dm_nlls_solve(gsl_multifit_nlinear_fdf *fdf, const gsl_vector *x0, int maxit
   }
   out->iterations = (int)gsl_multifit_nlinear_niter(w);
   gsl_multifit_nlinear_free(w);
+  gsl_vector_free(x0);
   return st;
 }
 

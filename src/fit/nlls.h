@@ -14,11 +14,16 @@ typedef struct {
   int iterations;
 } dm_nlls;
 
-/* Minimise |f|^2 from x0 (trust region, finite-difference Jacobian). A run
- * that stops making progress at a stationary point (|J^T f| ~ 0, e.g. an
- * exact starting guess) counts as converged. Returns a GSL status; on
- * success out holds freshly allocated results (dm_nlls_free). */
-int dm_nlls_solve(gsl_multifit_nlinear_fdf *fdf, const gsl_vector *x0, int maxiter, dm_nlls *out);
+/* The residual: f(x) (n values) of the p parameters x, as GSL wants it. */
+typedef int (*dm_nlls_fn)(const gsl_vector *x, void *params, gsl_vector *f);
+
+/* Minimise |f|^2 over p parameters from x0 (trust region, finite-difference
+ * Jacobian), f having n components. A run that stops making progress at a
+ * stationary point (|J^T f| ~ 0, e.g. an exact starting guess) counts as
+ * converged. Returns a GSL status; on success out holds freshly allocated
+ * results (dm_nlls_free). */
+int dm_nlls_solve(dm_nlls_fn f, void *params, size_t n, size_t p, const double *x0, int maxiter,
+                  dm_nlls *out);
 void dm_nlls_free(dm_nlls *r);
 
 #endif

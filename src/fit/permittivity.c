@@ -144,16 +144,8 @@ dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const
     u.lim = u.eps_r / ratio, u.scale = guess;
     y0 = u.bounded ? log(fmax(guess / u.lim - 1.0, 1e-3)) : 0.0;
   }
-  gsl_multifit_nlinear_fdf fdf;
-  memset(&fdf, 0, sizeof fdf);
-  fdf.f = cfit_f;
-  fdf.n = (size_t)n;
-  fdf.p = 1;
-  fdf.params = &u;
-  gsl_vector *x = gsl_vector_alloc(1);
-  gsl_vector_set(x, 0, y0);
   dm_nlls res = {0};
-  const int gst = dm_nlls_solve(&fdf, x, 200, &res);
+  const int gst = dm_nlls_solve(cfit_f, &u, (size_t)n, 1, &y0, 200, &res);
   if (gst != GSL_SUCCESS) {
     st = dm_error_set(DM_ERR_SOLVE, "the apex fit did not converge (%s)", gsl_strerror(gst));
   } else {
@@ -162,7 +154,6 @@ dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const
     out->value = cvalue(&u, yb);
   }
   dm_nlls_free(&res);
-  gsl_vector_free(x);
   free(w);
   return st;
 }
@@ -243,17 +234,10 @@ dm_status dm_fit_voltage_scale(int nc, const double *vc, const double *zc, int n
       }
   }
   s0 = fmin(fmax(s0, 0.05 * u.smax), 0.95 * u.smax);
-  gsl_multifit_nlinear_fdf fdf;
-  memset(&fdf, 0, sizeof fdf);
-  fdf.f = sfit_f;
-  fdf.n = (size_t)n;
-  fdf.p = 1;
-  fdf.params = &u;
-  gsl_vector *x = gsl_vector_alloc(1);
-  gsl_vector_set(x, 0, -log(u.smax / s0 - 1.0));
+  const double y0 = -log(u.smax / s0 - 1.0);
   dm_nlls res = {0};
   dm_status st = DM_OK;
-  const int gst = dm_nlls_solve(&fdf, x, 200, &res);
+  const int gst = dm_nlls_solve(sfit_f, &u, (size_t)n, 1, &y0, 200, &res);
   if (gst != GSL_SUCCESS) {
     st = dm_error_set(DM_ERR_SOLVE, "the apex fit did not converge (%s)", gsl_strerror(gst));
   } else {
@@ -267,7 +251,6 @@ dm_status dm_fit_voltage_scale(int nc, const double *vc, const double *zc, int n
                         s, u.smax);
   }
   dm_nlls_free(&res);
-  gsl_vector_free(x);
   gsl_interp_free(u.it);
   gsl_interp_accel_free(u.acc);
   free(w);

@@ -126,15 +126,9 @@ dm_status dm_fit_cone_surface(const dm_grid *g, double excl_apex, double excl_ri
     num += r * fabs(p.z[i] - az), den += r * r;
   }
   const double slope = den > 0 ? num / den : 1.0;
-  gsl_vector *x = gsl_vector_alloc(6);
   const double x0[6] = {ax, ay, az, 0, 0, atan2(1.0, fmax(slope, 1e-6))};
-  for (int i = 0; i < 6; i++) gsl_vector_set(x, (size_t)i, x0[i]);
-  gsl_multifit_nlinear_fdf fdf;
-  memset(&fdf, 0, sizeof fdf);
-  fdf.f = cone_f, fdf.n = p.n, fdf.p = 6, fdf.params = &p;
   dm_nlls res = {0};
-  const int gst = dm_nlls_solve(&fdf, x, 200, &res);
-  gsl_vector_free(x);
+  const int gst = dm_nlls_solve(cone_f, &p, p.n, 6, x0, 200, &res);
   if (gst != GSL_SUCCESS) {
     pts_free(&p);
     dm_nlls_free(&res);
@@ -210,15 +204,9 @@ dm_status dm_fit_sphere_surface(const dm_grid *g, size_t max_pts, dm_spherefit *
   /* most of a dome's area lies low, near its rim: the mean sits closer to
    * the minimum, and the maximum is the top point (a bowl: the reverse) */
   const int bowl = (mz - zmin) > (zmax - mz);
-  gsl_vector *x = gsl_vector_alloc(4);
-  gsl_vector_set(x, 0, bowl ? xm : xM), gsl_vector_set(x, 1, bowl ? ym : yM);
-  gsl_vector_set(x, 2, bowl ? zmin : zmax), gsl_vector_set(x, 3, bowl ? kk[1] : kk[0]);
-  gsl_multifit_nlinear_fdf fdf;
-  memset(&fdf, 0, sizeof fdf);
-  fdf.f = sphere_f, fdf.n = p.n, fdf.p = 4, fdf.params = &p;
+  const double x0[4] = {bowl ? xm : xM, bowl ? ym : yM, bowl ? zmin : zmax, bowl ? kk[1] : kk[0]};
   dm_nlls res = {0};
-  const int gst = dm_nlls_solve(&fdf, x, 200, &res);
-  gsl_vector_free(x);
+  const int gst = dm_nlls_solve(sphere_f, &p, p.n, 4, x0, 200, &res);
   if (gst == GSL_SUCCESS) {
     const double k = gsl_vector_get(res.x, 3);
     out->centre[0] = gsl_vector_get(res.x, 0), out->centre[1] = gsl_vector_get(res.x, 1);

@@ -1,0 +1,26 @@
+/* Layout shared by the PetscDS kernels (kernels2d.c) and the fused element
+ * loop (assemble2d.c): the material of a point as PetscScalars, in the DS
+ * constants (one material) or the auxiliary P0 field (per cell). Internal. */
+#ifndef DEMORPH_FEM_INTERNAL_H
+#define DEMORPH_FEM_INTERNAL_H
+
+#include "demorph/model.h"
+
+#include <petscsys.h>
+
+/* material: model index in the registry, parameters; then the kind flag
+ * (1 axisymmetric, 0 plane strain) among the constants only */
+enum { C_MODEL, C_MU, C_KAPPA, C_JLIM, C_C2, C_EPS, C_AXI, C_N };
+
+static inline dm_params dm_fe_params(const PetscScalar *c)
+{
+  const dm_params p = {c[C_MU], c[C_KAPPA], c[C_JLIM], c[C_C2], c[C_EPS]};
+  return p;
+}
+
+static inline const dm_model *dm_fe_model(const PetscScalar *c)
+{
+  return dm_model_at((size_t)c[C_MODEL]);
+}
+
+#endif
