@@ -30,8 +30,7 @@ static const dm_optspec fp_specs[] = {
     {"fit_fe_scale_max", DM_OPT_REAL, OFF(fe_scale_max), "1.5", "-", NULL,
      "fe: the sweep runs to this times the largest measured voltage (fits eps up to its square "
      "times -elastomer_permittivity)"},
-    {"fit_fe_steps", DM_OPT_INT, OFF(fe_steps), "45", "-", NULL,
-     "fe: voltage steps of that sweep"},
+    {"fit_fe_steps", DM_OPT_INT, OFF(fe_steps), "45", "-", NULL, "fe: voltage steps of that sweep"},
 };
 static const dm_optgroup fp_options = {"Permittivity fit", fp_specs,
                                        sizeof fp_specs / sizeof fp_specs[0]};
@@ -57,7 +56,8 @@ static dm_status fit_fe(dm_actuator *a, const dm_meshopts *mo, const fp_opts *o,
   PetscReal reached = 0;
   PetscPrintf(PETSC_COMM_WORLD, "fit-permittivity: FE sweep 0..%g V at eps_r = %g\n", vtop,
               eps_ref);
-  if (DMSimApexCurve(PETSC_COMM_WORLD, a, mo, &cont, vtop, PETSC_TRUE, &np, &cv, &cz, &reached))
+  if (DemorphSimApexCurve(PETSC_COMM_WORLD, a, mo, &cont, vtop, PETSC_TRUE, &np, &cv, &cz,
+                          &reached))
     return dm_error_set(DM_ERR_SOLVE, "the FE sweep failed");
   if (reached < vtop)
     PetscPrintf(PETSC_COMM_WORLD,

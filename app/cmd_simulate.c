@@ -53,7 +53,7 @@ typedef struct {
 static PetscErrorCode set_voltage(void *ctx, PetscReal v)
 {
   run_ctx *r = ctx;
-  return DMSimSetVoltage(&r->sim, v);
+  return DemorphSimSetVoltage(&r->sim, v);
 }
 
 /* <prefix>_<V>V.csv: r in mm, then k columns of v (stride k) times scale. */
@@ -85,7 +85,7 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   PetscInt n;
   PetscReal *rr, *zz, apex;
   PetscFunctionBeginUser;
-  PetscCall(DMSimTopSurface(&r->sim, &n, &rr, &zz, &apex));
+  PetscCall(DemorphSimTopSurface(&r->sim, &n, &rr, &zz, &apex));
   if (r->nrows == r->cap) {
     r->cap = r->cap ? 2 * r->cap : 256;
     r->V = realloc(r->V, sizeof(double) * r->cap),
@@ -108,10 +108,10 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   if (report) {
     PetscInt ns;
     PetscReal *sr, *se;
-    PetscCall(DMSimMidplaneStrains(&r->sim, &ns, &sr, &se));
+    PetscCall(DemorphSimMidplaneStrains(&r->sim, &ns, &sr, &se));
     if (r->out.plots) {
       PetscReal *maps, w, h;
-      PetscCall(DMSimStrainMap(&r->sim, MAP_NX, MAP_NY, &w, &h, &maps));
+      PetscCall(DemorphSimStrainMap(&r->sim, MAP_NX, MAP_NY, &w, &h, &maps));
       if (maps) {
         free(r->smap);
         r->smap = malloc(sizeof(double) * 3 * MAP_NX * MAP_NY);
@@ -144,7 +144,7 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
     snprintf(name, sizeof name, "solution_%gV.vtu", (double)v);
     snprintf(tmp, sizeof tmp, "%s/.%s.tmp.vtu", r->out.output_dir, name);
     snprintf(fin, sizeof fin, "%s/%s", r->out.output_dir, name);
-    PetscCall(DMSimWriteVTU(&r->sim, tmp));
+    PetscCall(DemorphSimWriteVTU(&r->sim, tmp));
     if (!dm_cli_rank()) {
       PetscCheck(!rename(tmp, fin), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", fin);
       if (r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
@@ -186,17 +186,17 @@ static int run_simulate(int npos, char **pos)
     return dm_cli_fail(cmd, st);
   }
   /* solver objects read their -snes_/-ksp_/-pc_ options now */
-  if (DMSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim)) {
+  if (DemorphSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim)) {
     free(r), free(a);
     return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "could not set up the FE problem"));
   }
   if ((st = dm_options_check_unused_ex(1))) {
-    DMSimDestroy(&r->sim);
+    DemorphSimDestroy(&r->sim);
     free(r), free(a);
     return dm_cli_fail(cmd, st);
   }
   if (!dm_cli_rank() && (st = dm_output_mkdir(r->out.output_dir))) {
-    DMSimDestroy(&r->sim);
+    DemorphSimDestroy(&r->sim);
     free(r), free(a);
     return dm_cli_fail(cmd, st);
   }
@@ -218,8 +218,8 @@ static int run_simulate(int npos, char **pos)
   PetscBool ok = PETSC_FALSE;
   PetscErrorCode ierr = accept(r, 0.0, 0, r->sim.u);
   if (!ierr)
-    ierr = DMContinuationRun(r->sim.snes, r->sim.u, &cont, 0.0, a->voltage_max, ns, stops,
-                             set_voltage, accept, r, &reached, &ok);
+    ierr = DemorphContinuationRun(r->sim.snes, r->sim.u, &cont, 0.0, a->voltage_max, ns, stops,
+                                  set_voltage, accept, r, &reached, &ok);
   free(stops);
   int code = 0;
   if (ierr)
@@ -330,7 +330,7 @@ static int run_simulate(int npos, char **pos)
   /* solver options nobody read, now that the solver has run */
   if (dm_options_check_unused())
     PetscPrintf(PETSC_COMM_WORLD, "demorph simulate: warning: %s\n", dm_error_message());
-  DMSimDestroy(&r->sim);
+  DemorphSimDestroy(&r->sim);
   for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);
   free(r->sr), free(r->se), free(r->smap);
   free(r->V), free(r->apex), free(r->capex), free(r->its);

@@ -50,9 +50,9 @@ int main(int argc, char **argv)
   /* for instruction counts under callgrind: fewer steps, no PetscDS part */
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-bench_steps", &nsteps, NULL));
   PetscCall(PetscOptionsGetBool(NULL, NULL, "-bench_fused_only", &fused_only, NULL));
-  PetscCall(DMSimCreate(PETSC_COMM_WORLD, &a, &mo, &s));
+  PetscCall(DemorphSimCreate(PETSC_COMM_WORLD, &a, &mo, &s));
   for (int k = 1; k <= nsteps; k++) {
-    PetscCall(DMSimSetVoltage(&s, 100.0 * k));
+    PetscCall(DemorphSimSetVoltage(&s, 100.0 * k));
     PetscCall(SNESSolve(s.snes, NULL, s.u));
     SNESConvergedReason why;
     PetscCall(SNESGetConvergedReason(s.snes, &why));
@@ -72,7 +72,7 @@ int main(int argc, char **argv)
                           1e3 * jf));
     PetscCall(VecDestroy(&r));
     PetscCall(MatDestroy(&J));
-    PetscCall(DMSimDestroy(&s));
+    PetscCall(DemorphSimDestroy(&s));
     PetscCall(PetscFinalize());
     return 0;
   }
@@ -101,7 +101,7 @@ int main(int argc, char **argv)
                         1e3 * rp, 1e3 * jp, (rp + jp) / (rf + jf), 1e3 * tbc));
   PetscCall(VecDestroy(&r));
   PetscCall(MatDestroy(&J));
-  PetscCall(DMSimDestroy(&s));
+  PetscCall(DemorphSimDestroy(&s));
   PetscCall(PetscFinalize());
   return 0;
 }

@@ -38,7 +38,7 @@ int main(int argc, char **argv)
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   PetscCall(
       DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
-  PetscCall(DMFESetUp2D(dm, DM_FE_AXISYMMETRIC, 2, m, &p));
+  PetscCall(DemorphFESetUp2D(dm, DM_FE_AXISYMMETRIC, 2, m, &p));
   PetscCall(free_disk_bcs(dm, &vtop));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
   PetscCall(fe_test_snes(dm, PETSC_FALSE, 1e-12, 1e-10, 50, &snes, &u));
@@ -122,12 +122,12 @@ int main(int argc, char **argv)
       }
       const dm_params p2[2] = {p, {3.0, 50.0, 30.0, 0, 2.0}};
       const dm_model *m2[2] = {m, dm_model_find("gent")};
-      PetscCall(DMFESetMaterials(dm, "material", 2, m2, p2));
+      PetscCall(DemorphFESetMaterials(dm, "material", 2, m2, p2));
       PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
     }
     PetscCall(SNESComputeFunction(snes, u, r));
     PetscCall(SNESComputeJacobian(snes, u, J, J));
-    PetscCall(DMFESetFusedAssembly(dm));
+    PetscCall(DemorphFESetFusedAssembly(dm));
     PetscCall(VecDuplicate(u, &r2));
     PetscCall(MatDuplicate(J, MAT_DO_NOT_COPY_VALUES, &J2));
     PetscCall(SNESComputeFunction(snes, u, r2));

@@ -83,7 +83,7 @@ static PetscErrorCode tip(PetscInt n, PetscInt m, PetscInt k, double *uy)
     PetscCall(VecRestoreArray(X, &c));
     PetscCall(DMSetCoordinatesLocal(dm, X));
   }
-  PetscCall(DMFESetUp2D(dm, DM_FE_PLANE_STRAIN, k, dm_model_find("neohookean"), &p));
+  PetscCall(DemorphFESetUp2D(dm, DM_FE_PLANE_STRAIN, k, dm_model_find("neohookean"), &p));
   PetscCall(DMGetLabel(dm, "Face Sets", &fs));
   /* purely mechanical: phi = 0 on the clamp keeps the electric block regular */
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "clamp", fs, 1, &left, 0, 0, NULL,
@@ -106,8 +106,8 @@ static PetscErrorCode tip(PetscInt n, PetscInt m, PetscInt k, double *uy)
   PetscReal reached;
   PetscBool ok;
   dm_continuation_defaults(&cont, 0.1);
-  PetscCall(
-      DMContinuationRun(snes, u, &cont, 0.0, 1.0, 0, NULL, set_load, NULL, &lc, &reached, &ok));
+  PetscCall(DemorphContinuationRun(snes, u, &cont, 0.0, 1.0, 0, NULL, set_load, NULL, &lc, &reached,
+                                   &ok));
   PetscCheck(ok, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED, "Cook n=%d k=%d: load %g", (int)n,
              (int)k, (double)reached);
   /* u_y at the tip vertex */

@@ -24,7 +24,7 @@ static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, do
   PetscFunctionBeginUser;
   PetscCall(
       DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
-  PetscCall(DMFESetUp2D(dm, DM_FE_PLANE_STRAIN, k, dm_model_find("neohookean"), &p));
+  PetscCall(DemorphFESetUp2D(dm, DM_FE_PLANE_STRAIN, k, dm_model_find("neohookean"), &p));
   PetscCall(DMGetLabel(dm, "Face Sets", &fs));
   /* the electrode between the layers: interior edges at z = 1 */
   PetscCall(DMCreateLabel(dm, "electrode"));
@@ -45,12 +45,12 @@ static PetscErrorCode tip(PetscInt nx, PetscInt nz, PetscInt k, double kappa, do
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "hv_top", fs, 1, &top, 1, 1, &c0,
                           (void (*)(void))volt, NULL, &phi, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  PetscCall(DMFESetFusedAssembly(dm));
+  PetscCall(DemorphFESetFusedAssembly(dm));
   PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 30, &snes, &u));
   dm_continuation cont;
   dm_continuation_defaults(&cont, 0.1);
-  PetscCall(
-      DMContinuationRun(snes, u, &cont, 0.0, 0.3, 0, NULL, set_phi, NULL, &phi, &reached, &ok));
+  PetscCall(DemorphContinuationRun(snes, u, &cont, 0.0, 0.3, 0, NULL, set_phi, NULL, &phi, &reached,
+                                   &ok));
   PetscCheck(ok, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED, "strip did not converge");
   /* u_z at the top right corner vertex */
   PetscCall(vertex_u(dm, u, 20, 2, 1, uz));

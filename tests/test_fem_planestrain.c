@@ -53,7 +53,7 @@ static int run(const char *model, dm_params p, double step, const double *target
   const dm_model *m = dm_model_find(model);
   PetscCall(
       DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
-  PetscCall(DMFESetUp2D(dm, DM_FE_PLANE_STRAIN, 2, m, &p));
+  PetscCall(DemorphFESetUp2D(dm, DM_FE_PLANE_STRAIN, 2, m, &p));
   PetscCall(DMGetLabel(dm, "Face Sets", &label));
   PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, "sym", label, 1, &left, 0, 1, &c0,
                           (void (*)(void))zero, NULL, NULL, NULL));
@@ -72,8 +72,8 @@ static int run(const char *model, dm_params p, double step, const double *target
   for (int t = 0; t < nt; t++) {
     PetscBool ok;
     PetscReal reached;
-    PetscCall(DMContinuationRun(snes, u, &cont, phi, targets[t], 0, NULL, set_phi, NULL, &vtop,
-                                &reached, &ok));
+    PetscCall(DemorphContinuationRun(snes, u, &cont, phi, targets[t], 0, NULL, set_phi, NULL, &vtop,
+                                     &reached, &ok));
     if (!ok) {
       PetscCall(
           PetscPrintf(PETSC_COMM_WORLD, "%s: continuation stopped at Phi = %g\n", model, reached));

@@ -37,15 +37,15 @@ int main(int argc, char **argv)
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   PetscCall(
       DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 2, PETSC_FALSE, faces, lo, hi, NULL, PETSC_TRUE, &dm));
-  PetscCall(DMFESetUp2D(dm, DM_FE_AXISYMMETRIC, 2, m, &p));
+  PetscCall(DemorphFESetUp2D(dm, DM_FE_AXISYMMETRIC, 2, m, &p));
   PetscCall(free_disk_bcs(dm, &vtop));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  PetscCall(DMFESetFusedAssembly(dm));
+  PetscCall(DemorphFESetFusedAssembly(dm));
   PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 25, &snes, &u));
   dm_continuation cont;
   dm_continuation_defaults(&cont, 0.05);
-  PetscCall(
-      DMContinuationRun(snes, u, &cont, 0.0, 0.75, 0, NULL, set_phi, accept, &vtop, &reached, &ok));
+  PetscCall(DemorphContinuationRun(snes, u, &cont, 0.0, 0.75, 0, NULL, set_phi, accept, &vtop,
+                                   &reached, &ok));
   /* stretch at the outer edge (R = 2, Z = 0) */
   double lfe = NAN;
   PetscCall(vertex_u(dm, u, 2, 0, 0, &lfe));

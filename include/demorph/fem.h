@@ -25,31 +25,31 @@ typedef enum { DM_FE_AXISYMMETRIC, DM_FE_PLANE_STRAIN } dm_fe_kind;
  * the kernels with one material on dm (dim 2). Axisymmetric: coordinates
  * (R, Z), R > 0 at every quadrature point; plane strain: (X, Z), the
  * out-of-plane stretch fixed to 1 (the pure-shear film, locking tests). */
-PetscErrorCode DMFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_model *m,
-                           const dm_params *p);
+PetscErrorCode DemorphFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_model *m,
+                                const dm_params *p);
 
 /* Per-cell materials: cells with value k of `label` get models[k], params[k]
  * (nondimensional), through an auxiliary P0 field read by the kernels. Call
- * after DMFESetUp2D (and after distribution). */
-PetscErrorCode DMFESetMaterials(DM dm, const char *label, PetscInt nmat,
-                                const dm_model *const models[], const dm_params params[]);
+ * after DemorphFESetUp2D (and after distribution). */
+PetscErrorCode DemorphFESetMaterials(DM dm, const char *label, PetscInt nmat,
+                                     const dm_model *const models[], const dm_params params[]);
 
 /* Replace the PetscDS residual and Jacobian on dm by a fused element loop
  * over the same weak form (one model evaluation per quadrature point, element
- * matrix B^T M B, COO assembly). Call after DMFESetUp2D, DMFESetMaterials and
+ * matrix B^T M B, COO assembly). Call after DemorphFESetUp2D, DemorphFESetMaterials and
  * the essential boundary conditions (DMAddBoundary); their functions are then
  * evaluated at the Lagrange nodes directly on every evaluation (no
  * projection), so they may depend on a load through their context. Natural
  * (boundary-integral) conditions are not assembled by this loop. */
-PetscErrorCode DMFESetFusedAssembly(DM dm);
+PetscErrorCode DemorphFESetFusedAssembly(DM dm);
 
 /* Output fields of a local solution (with boundary values), in SI, on one DM
  * for a single VTU file: displacement (m) and potential (V) at the vertices
  * (Q1), and per cell (P0) the electric field (V/m), the Cauchy stress (rr, zz,
  * tt, rz; Pa), the principal log strains (in-plane max, min, hoop) and the
  * material (0 elastomer, 1 ring). Caller destroys odm and fields. */
-PetscErrorCode DMFEOutputFields(DM dm, Vec localU, double length, double stress, double volts,
-                                DM *odm, Vec *fields);
+PetscErrorCode DemorphFEOutputFields(DM dm, Vec localU, double length, double stress, double volts,
+                                     DM *odm, Vec *fields);
 
 #ifdef __cplusplus
 }

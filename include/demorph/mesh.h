@@ -16,9 +16,9 @@ typedef struct {
   int layer_elements; /* elements through each layer */
   int ring_elements;  /* elements across a ring (>= 4) */
   int ring_height_elements;
-  double radial_size;  /* largest radial element, m */
-  double grading;      /* largest size ratio of neighbouring elements */
-  double imperfection; /* stress-free initial bump of the centre, m */
+  double radial_size;       /* largest radial element, m */
+  double grading;           /* largest size ratio of neighbouring elements */
+  double imperfection;      /* stress-free initial bump of the centre, m */
   char support[DM_STR_MAX]; /* rim_z (bottom of the outer edge fixed in z) | clamped */
 } dm_meshopts;
 
@@ -33,8 +33,8 @@ dm_status dm_meshopts_check(const dm_meshopts *o);
  *   "top" (vertices): 1 on the sheet's top face (the profile)
  * Coordinates are divided by length (nondimensional). *nr_out: radial
  * cells; the sheet top vertices are found by the "top" label. */
-PetscErrorCode DMCreateActuatorMeshAxisym(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *o,
-                                          double length, DM *dm, PetscInt *ncells);
+PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *o,
+                                       double length, DM *dm, PetscInt *ncells);
 
 #ifdef __cplusplus
 }

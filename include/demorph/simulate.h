@@ -25,38 +25,39 @@ typedef struct {
   PetscInt ncells, ndofs;
 } dm_sim;
 
-PetscErrorCode DMSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *m, dm_sim *s);
-PetscErrorCode DMSimDestroy(dm_sim *s);
+PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *m,
+                                dm_sim *s);
+PetscErrorCode DemorphSimDestroy(dm_sim *s);
 /* Set the electrode voltage (V). */
-PetscErrorCode DMSimSetVoltage(dm_sim *s, double volts);
+PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts);
 /* Deformed top surface on rank 0: n points (r, z) in m, z measured from the
  * outer edge, sorted by r. Caller frees r and z (PetscFree). Other ranks get
  * n = 0. *apex = z at the axis (signed: > 0 bends up). */
-PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
-                               PetscReal *apex);
+PetscErrorCode DemorphSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
+                                    PetscReal *apex);
 
 /* Principal logarithmic strains along the mid-plane of the active stack on
  * rank 0: n points, deformed r (m) and (radial, hoop, thickness), ordered by
  * direction (radial: the in-plane principal direction closer to the
  * deformed mid-plane). Caller frees r and e (PetscFree2); e has 3 n entries. */
-PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e);
-/* Principal log strains (radial, hoop, thickness, as DMSimMidplaneStrains)
+PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e);
+/* Principal log strains (radial, hoop, thickness, as DemorphSimMidplaneStrains)
  * over the undeformed cross-section of the stack on rank 0, sampled at the
  * centres of an nx x ny grid on [0, radius] x [0, stack height]: maps holds 3
  * planes of nx * ny values, index i * ny + j (i radial). width and height
  * are the section's size in m. Caller frees maps (PetscFree). */
-PetscErrorCode DMSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *width,
-                              PetscReal *height, PetscReal **maps);
+PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *width,
+                                   PetscReal *height, PetscReal **maps);
 /* Apex (m, |height at the axis|) against voltage from 0 to vtop with the
  * continuation cont, on a's actuator: n points (the accepted steps), v in V.
  * *reached < vtop when the continuation stopped (instability, Newton
  * failure). Caller frees v and apex (PetscFree). progress: one line a step. */
-PetscErrorCode DMSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
-                              const dm_continuation *cont, PetscReal vtop, PetscBool progress,
-                              PetscInt *n, double **v, double **apex, PetscReal *reached);
+PetscErrorCode DemorphSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
+                                   const dm_continuation *cont, PetscReal vtop, PetscBool progress,
+                                   PetscInt *n, double **v, double **apex, PetscReal *reached);
 /* VTU file: displacement (m) and potential (V) at the vertices; electric
  * field, Cauchy stress, principal log strains and material per cell. */
-PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path);
+PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *path);
 
 #ifdef __cplusplus
 }

@@ -37,13 +37,14 @@ void dm_continuation_defaults(dm_continuation *c, PetscReal step);
  * alpha halved after each converged pseudo-step, then the undamped F(u) = 0
  * from the result. *ok when that final undamped solve converged; the damping
  * never enters an accepted state. */
-PetscErrorCode DMPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field, PetscInt max_steps,
-                                      PetscBool *ok, PetscInt *pseudo_steps);
+PetscErrorCode DemorphPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field,
+                                           PetscInt max_steps, PetscBool *ok,
+                                           PetscInt *pseudo_steps);
 
-PetscErrorCode DMContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
-                                 PetscReal to, PetscInt nstops, const PetscReal *stops,
-                                 dm_setload_fn setload, dm_accept_fn accept, void *ctx,
-                                 PetscReal *reached, PetscBool *ok);
+PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
+                                      PetscReal to, PetscInt nstops, const PetscReal *stops,
+                                      dm_setload_fn setload, dm_accept_fn accept, void *ctx,
+                                      PetscReal *reached, PetscBool *ok);
 
 #ifdef __cplusplus
 }

@@ -370,7 +370,7 @@ static PetscErrorCode fused_jacobian(DM dm, Vec locX, Mat A, Mat P, void *ctx)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMFESetFusedAssembly(DM dm)
+PetscErrorCode DemorphFESetFusedAssembly(DM dm)
 {
   fused_ctx *fc;
   PetscDS ds;
@@ -476,7 +476,7 @@ PetscErrorCode DMFESetFusedAssembly(DM dm)
     }
   }
   PetscCall(bc_nodes(dm, fc));
-  /* materials: the aux P0 field of DMFESetMaterials (one entry per distinct
+  /* materials: the aux P0 field of DemorphFESetMaterials (one entry per distinct
    * parameter set), else the constants */
   PetscCall(DMGetAuxiliaryVec(dm, NULL, 0, 0, &aux));
   PetscCall(PetscMalloc2(ncell + 1, &fc->mm, ncell + 1, &fc->pp));

@@ -218,8 +218,8 @@ static void g3_pp(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   for (int i = 0; i < 4; i++) g3[i] = -w * e.C[i];
 }
 
-PetscErrorCode DMFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_model *m,
-                           const dm_params *p)
+PetscErrorCode DemorphFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_model *m,
+                                const dm_params *p)
 {
   PetscFE fe[2];
   PetscDS ds;
@@ -259,8 +259,8 @@ PetscErrorCode DMFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_mode
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMFESetMaterials(DM dm, const char *label, PetscInt nmat,
-                                const dm_model *const models[], const dm_params params[])
+PetscErrorCode DemorphFESetMaterials(DM dm, const char *label, PetscInt nmat,
+                                     const dm_model *const models[], const dm_params params[])
 {
   DM adm;
   PetscFE fe;
@@ -371,8 +371,8 @@ OUTPUT(out_sigma, 3)
 OUTPUT(out_strain, 4)
 OUTPUT(out_material, 5)
 
-PetscErrorCode DMFEOutputFields(DM dm, Vec localU, double length, double stress, double volts,
-                                DM *odm, Vec *fields)
+PetscErrorCode DemorphFEOutputFields(DM dm, Vec localU, double length, double stress, double volts,
+                                     DM *odm, Vec *fields)
 {
   MPI_Comm comm;
   const char *names[6] = {"displacement_m",          "potential_V",

@@ -97,8 +97,8 @@ static double ring_height(const dm_stiffener *st, double s)
   return fmax(h, 0.15 * H);
 }
 
-PetscErrorCode DMCreateActuatorMeshAxisym(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *o,
-                                          double length, DM *dm, PetscInt *ncells)
+PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *o,
+                                       double length, DM *dm, PetscInt *ncells)
 {
   PetscMPIInt rank;
   PetscFunctionBeginUser;

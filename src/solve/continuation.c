@@ -47,8 +47,9 @@ static PetscErrorCode damped_j(SNES snes, Vec x, Mat J, Mat P, void *ctx)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field, PetscInt max_steps,
-                                      PetscBool *ok, PetscInt *pseudo_steps)
+PetscErrorCode DemorphPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field,
+                                           PetscInt max_steps, PetscBool *ok,
+                                           PetscInt *pseudo_steps)
 {
   damp_ctx dc;
   DM dm;
@@ -123,10 +124,10 @@ PetscErrorCode DMPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field, Pet
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
-                                 PetscReal to, PetscInt nstops, const PetscReal *stops,
-                                 dm_setload_fn setload, dm_accept_fn accept, void *ctx,
-                                 PetscReal *reached, PetscBool *ok)
+PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
+                                      PetscReal to, PetscInt nstops, const PetscReal *stops,
+                                      dm_setload_fn setload, dm_accept_fn accept, void *ctx,
+                                      PetscReal *reached, PetscBool *ok)
 {
   Vec ubak, uprev;
   PetscReal load = from, h = c->step, prev_load = from;
@@ -173,7 +174,8 @@ PetscErrorCode DMContinuationRun(SNES snes, Vec u, const dm_continuation *c, Pet
         if (c->damping) {
           const PetscReal target = PetscMin(load + PetscMax(c->min_step, 0.25 * c->step), to);
           PetscCall(setload(ctx, target));
-          PetscCall(DMPseudoTransientSolve(snes, u, c->mask_field, c->max_pseudo, &passed, &np));
+          PetscCall(
+              DemorphPseudoTransientSolve(snes, u, c->mask_field, c->max_pseudo, &passed, &np));
           if (passed) {
             PetscCall(PetscInfo(snes, "passed %g by %d pseudo-transient steps\n", (double)target,
                                 (int)np));

@@ -35,7 +35,8 @@ static PetscErrorCode set_default(const char *name, const char *value)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo, dm_sim *s)
+PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
+                                dm_sim *s)
 {
   DM dist = NULL;
   PetscFunctionBeginUser;
@@ -46,7 +47,7 @@ PetscErrorCode DMSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopt
   s->L = a->layer_thickness;
   s->S = pe.mu;
   s->V0 = a->layer_thickness * sqrt(pe.mu / pe.eps);
-  PetscCall(DMCreateActuatorMeshAxisym(comm, a, mo, s->L, &s->dm, &s->ncells));
+  PetscCall(DemorphMeshCreateAxisym(comm, a, mo, s->L, &s->dm, &s->ncells));
   PetscCall(DMSetFromOptions(s->dm));
   PetscCall(DMPlexDistribute(s->dm, 0, NULL, &dist));
   if (dist) {
@@ -58,8 +59,8 @@ PetscErrorCode DMSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopt
   const dm_params p[2] = {{1.0, pe.kappa / pe.mu, pe.jlim, pe.c2 / pe.mu, 1.0},
                           {ps.mu / pe.mu, ps.kappa / pe.mu, ps.jlim, 0.0, ps.eps / pe.eps}};
   const dm_model *m[2] = {dm_model_find(a->elastomer.model), dm_model_find("neohookean")};
-  PetscCall(DMFESetUp2D(s->dm, DM_FE_AXISYMMETRIC, 2, m[0], &p[0]));
-  PetscCall(DMFESetMaterials(s->dm, "material", 2, m, p));
+  PetscCall(DemorphFESetUp2D(s->dm, DM_FE_AXISYMMETRIC, 2, m[0], &p[0]));
+  PetscCall(DemorphFESetMaterials(s->dm, "material", 2, m, p));
   DMLabel bc;
   PetscCall(DMGetLabel(s->dm, "bc", &bc));
   const PetscInt axis = 1, corner = 3, c0 = 0, c1 = 1;
@@ -86,7 +87,7 @@ PetscErrorCode DMSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopt
     PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "high_voltage", bc, nh, vh, 1, 0, NULL,
                             (void (*)(void))bc_volt, NULL, &s->vhat, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
-  PetscCall(DMFESetFusedAssembly(s->dm));
+  PetscCall(DemorphFESetFusedAssembly(s->dm));
   PetscCall(set_default("-snes_linesearch_type", "basic"));
   PetscCall(set_default("-ksp_type", "preonly"));
   PetscCall(set_default("-pc_type", "lu"));
@@ -105,7 +106,7 @@ PetscErrorCode DMSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopt
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMSimDestroy(dm_sim *s)
+PetscErrorCode DemorphSimDestroy(dm_sim *s)
 {
   PetscFunctionBeginUser;
   PetscCall(VecDestroy(&s->u));
@@ -114,7 +115,7 @@ PetscErrorCode DMSimDestroy(dm_sim *s)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMSimSetVoltage(dm_sim *s, double volts)
+PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts)
 {
   s->vhat = volts / s->V0;
   return 0;
@@ -186,8 +187,8 @@ static int cmp_r(const void *a, const void *b)
   return (x > y) - (x < y);
 }
 
-PetscErrorCode DMSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
-                               PetscReal *apex)
+PetscErrorCode DemorphSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
+                                    PetscReal *apex)
 {
   PetscInt nv = 0;
   PetscReal *rows = NULL, ap = 0;
@@ -280,7 +281,7 @@ static PetscErrorCode section_rows(dm_sim *s, PetscInt *nv, PetscReal **rows)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e)
+PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e)
 {
   PetscInt nv = 0;
   PetscReal *rows;
@@ -326,7 +327,7 @@ PetscErrorCode DMSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, Petsc
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path)
+PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *path)
 {
   DM odm;
   Vec loc, out;
@@ -335,7 +336,7 @@ PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path)
   PetscCall(DMGetLocalVector(s->dm, &loc));
   PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
   PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
-  PetscCall(DMFEOutputFields(s->dm, loc, s->L, s->S, s->V0, &odm, &out));
+  PetscCall(DemorphFEOutputFields(s->dm, loc, s->L, s->S, s->V0, &odm, &out));
   PetscCall(DMRestoreLocalVector(s->dm, &loc));
   PetscCall(PetscViewerVTKOpen(PetscObjectComm((PetscObject)s->dm), path, FILE_MODE_WRITE, &vw));
   PetscCall(VecView(out, vw));
@@ -345,8 +346,8 @@ PetscErrorCode DMSimWriteVTU(dm_sim *s, const char *path)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *width,
-                              PetscReal *height, PetscReal **maps)
+PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *width,
+                                   PetscReal *height, PetscReal **maps)
 {
   PetscInt nv = 0;
   PetscReal *rows;
@@ -411,7 +412,7 @@ typedef struct {
 
 static PetscErrorCode curve_load(void *ctx, PetscReal v)
 {
-  return DMSimSetVoltage(((curve_ctx *)ctx)->s, v);
+  return DemorphSimSetVoltage(((curve_ctx *)ctx)->s, v);
 }
 
 static PetscErrorCode curve_accept(void *ctx, PetscReal v, PetscInt its, Vec u)
@@ -420,7 +421,7 @@ static PetscErrorCode curve_accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   PetscInt n;
   PetscReal *r, *z, apex;
   PetscFunctionBeginUser;
-  PetscCall(DMSimTopSurface(c->s, &n, &r, &z, &apex));
+  PetscCall(DemorphSimTopSurface(c->s, &n, &r, &z, &apex));
   PetscCall(PetscFree2(r, z));
   if (c->n == c->cap) {
     c->cap = c->cap ? 2 * c->cap : 64;
@@ -435,19 +436,19 @@ static PetscErrorCode curve_accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DMSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
-                              const dm_continuation *cont, PetscReal vtop, PetscBool progress,
-                              PetscInt *n, double **v, double **apex, PetscReal *reached)
+PetscErrorCode DemorphSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
+                                   const dm_continuation *cont, PetscReal vtop, PetscBool progress,
+                                   PetscInt *n, double **v, double **apex, PetscReal *reached)
 {
   dm_sim s;
   curve_ctx c = {&s, 0, 0, NULL, NULL, progress};
   PetscBool ok;
   PetscFunctionBeginUser;
-  PetscCall(DMSimCreate(comm, a, mo, &s));
+  PetscCall(DemorphSimCreate(comm, a, mo, &s));
   PetscCall(curve_accept(&c, 0.0, 0, s.u));
-  PetscCall(DMContinuationRun(s.snes, s.u, cont, 0.0, vtop, 0, NULL, curve_load, curve_accept, &c,
-                              reached, &ok));
-  PetscCall(DMSimDestroy(&s));
+  PetscCall(DemorphContinuationRun(s.snes, s.u, cont, 0.0, vtop, 0, NULL, curve_load, curve_accept,
+                                   &c, reached, &ok));
+  PetscCall(DemorphSimDestroy(&s));
   *n = c.n, *v = c.v, *apex = c.z;
   PetscFunctionReturn(0);
 }
