@@ -28,7 +28,7 @@ int main(int argc, char **argv)
     }
   const size_t N = (size_t)n * n;
   double *b = malloc(sizeof(double) * 6 * N);
-  dm_curvature_out co = {b, b + N, b + 2 * N, b + 3 * N, b + 4 * N, b + 5 * N};
+  dm_curvature_out co = {b, b + N, b + 2 * N, b + 3 * N, b + 4 * N, b + 5 * N, NULL};
   double tc = 1e30, tf = 1e30, ts = 1e30, tg = 1e30;
   dm_conefit c;
   dm_spherefit s;

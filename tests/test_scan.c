@@ -62,7 +62,7 @@ int main(void)
     }
   double *K = malloc(sizeof(double) * n * n), *Hm = malloc(sizeof(double) * n * n);
   double *zx = malloc(sizeof(double) * n * n), *zy = malloc(sizeof(double) * n * n);
-  dm_curvature_out co = {zx, zy, K, Hm, NULL, NULL};
+  dm_curvature_out co = {zx, zy, K, Hm, NULL, NULL, NULL};
   CHECK(dm_curvature(&g, 4.0, &co) == DM_OK);
   int nv = 0, within = 0;
   double worst = 0, mean = 0;
@@ -119,7 +119,7 @@ int main(void)
   check_cone(&g, 0.1, 0.05, "cone grid");
   K = malloc(sizeof(double) * m * m), zx = malloc(sizeof(double) * m * m),
   zy = malloc(sizeof(double) * m * m);
-  dm_curvature_out cc = {zx, zy, K, NULL, NULL, NULL};
+  dm_curvature_out cc = {zx, zy, K, NULL, NULL, NULL, NULL};
   CHECK(dm_curvature(&g, 1.0, &cc) == DM_OK);
   double frac;
   const double gb = dm_gauss_bonnet(&g, zx, zy, CA[0], CA[1], 5.0, &frac),
@@ -146,7 +146,7 @@ int main(void)
       pz[np] = t_rand() < 0.05 ? NAN : cone_z(px[np], py[np]) + 0.002 * gauss();
       np++;
     }
-  CHECK(dm_grid_from_points(np, px, py, pz, 0.1, &g) == DM_OK);
+  CHECK(dm_grid_from_points(np, px, py, pz, 0.1, &g, NULL) == DM_OK);
   int holes = 0, inside = 0;
   for (int j = 0; j < g.ny; j++)
     for (int i = 0; i < g.nx; i++)
@@ -170,7 +170,7 @@ int main(void)
 
   /* errors: too few points, window below the grid */
   double x3[3] = {0, 1, 2};
-  CHECK(dm_grid_from_points(3, x3, x3, x3, 0, &g) == DM_ERR_INPUT);
+  CHECK(dm_grid_from_points(3, x3, x3, x3, 0, &g, NULL) == DM_ERR_INPUT);
   CHECK(dm_grid_alloc(&g, 50, 50, 0, 0, 0.1) == DM_OK);
   for (int k = 0; k < 2500; k++) g.z[k] = 0;
   dm_curvature_out none = {0};

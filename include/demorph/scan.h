@@ -1,6 +1,8 @@
 /* Height maps: resampling of scanner point clouds, levelling, curvature by
- * local quadric least squares (2D Savitzky-Golay), and cone / sphere / plane
- * fits. Lengths in mm throughout (the unit of scanner files). */
+ * local quadric least squares (2D Savitzky-Golay), Gauss-Bonnet with its
+ * boundary term, height extrema, and cone / sphere / plane fits. Lengths in
+ * mm throughout: `demorph curvature` converts its SI options and the units
+ * the file's columns name. */
 #ifndef DEMORPH_SCAN_H
 #define DEMORPH_SCAN_H
 
@@ -20,21 +22,37 @@ typedef struct {
   double *z;
 } dm_grid;
 
+/* Memory the whole analysis (grid, maps, fits, figures) takes per node: the
+ * size check below refuses a grid before anything large is allocated. */
+#define DM_GRID_BYTES_PER_NODE 256.0
+/* DM_ERR_INPUT unless an nx x ny grid (given as doubles, so that overflowing
+ * sizes are caught) has at least 3 nodes each way, fits an int and needs
+ * at most half of the machine's physical memory. h (mm) is for the message. */
+dm_status dm_grid_check_size(double nx, double ny, double h);
 dm_status dm_grid_alloc(dm_grid *g, int nx, int ny, double x0, double y0, double h);
 void dm_grid_free(dm_grid *g);
 
 /* Scattered points (NaN z ignored) onto a grid of spacing h (h <= 0: from
- * the point density) covering their bounding box. Each node takes a local
- * quadric (>= 10 points) or plane (>= 3) fit of the points within 2 h, so
- * missing scanner points are bridged and curvature is not biased the way
+ * the point density) covering their bounding box. Points that lie on a
+ * square lattice (a gridded x,y,z file, 1e-3 of a spacing tolerance, each
+ * node once) whose spacing is h or h <= 0 are taken as they are
+ * (*resampled = 0; may be NULL). Otherwise each node takes a local quadric
+ * (>= 10 points) or plane (>= 3) fit of the points within 2 h, so missing
+ * scanner points are bridged and curvature is not biased the way
  * inverse-distance weighting would bias it; farther nodes stay NaN. */
 dm_status dm_grid_from_points(size_t n, const double *x, const double *y, const double *z, double h,
-                              dm_grid *g);
+                              dm_grid *g, int *resampled);
+/* Bilinear interpolation of a node field f of g at (x, y) mm; NaN outside
+ * the grid or next to a node without a value. */
+double dm_grid_interp(const dm_grid *g, const double *f, double x, double y);
 /* Fill isolated NaN nodes from valid nodes within 2 h (same local fit). */
 dm_status dm_grid_fill_holes(dm_grid *g);
-/* Subtract the plane of the rim (valid nodes beyond 90 % of the largest
- * distance from the centroid of the valid nodes); returns the plane
- * z = c[0] + c[1] x + c[2] y in c (may be NULL). */
+/* Subtract the plane of the rim: over the rim band (valid nodes beyond 90 %
+ * of the largest distance rho_max from the centroid of the valid nodes) fit
+ * z = plane(x, y) + s (rho - rho_max). The radial term takes the slope of
+ * the surface across the band, so a cone's (or dome's) fall towards the
+ * edge does not bias the plane: the edge itself ends at z = 0. Returns the
+ * plane z = c[0] + c[1] x + c[2] y in c (may be NULL). */
 dm_status dm_grid_level_rim(dm_grid *g, double c[3]);
 
 /* Curvature from a quadric z = a + b x + c y + d x^2 + e x y + f y^2 fitted
@@ -45,6 +63,7 @@ typedef struct {
   double *K;       /* Gaussian curvature, 1/mm^2 */
   double *H;       /* mean curvature, 1/mm */
   double *k1, *k2; /* principal curvatures, k1 >= k2, 1/mm */
+  double *zs;      /* the quadric's height at the node (smoothed z), mm */
 } dm_curvature_out;
 dm_status dm_curvature(const dm_grid *g, double window, dm_curvature_out *out);
 
@@ -54,6 +73,36 @@ dm_status dm_curvature(const dm_grid *g, double window, dm_curvature_out *out);
  * *frac = fraction of the disk's nodes that had a value. */
 double dm_gauss_bonnet(const dm_grid *g, const double *zx, const double *zy, double cx, double cy,
                        double rad, double *frac);
+
+/* Gauss-Bonnet on the surface over a disk: int K dA + int k_g ds = 2 pi for
+ * any (smooth, disk-like) surface, the second term the geodesic curvature
+ * of the disk's edge. The boundary term needs the slopes on the edge only,
+ * so the total curvature 2 pi - int k_g ds holds whatever happens inside
+ * (a cone's apex, a hole in the scan); the area term (dm_gauss_bonnet)
+ * computed independently checks it. */
+typedef struct {
+  double cx, cy, radius; /* the disk, mm */
+  double area_term;      /* int K dA, Gauss-image area over the disk's nodes */
+  double coverage;       /* fraction of the disk's nodes with slopes */
+  double boundary_term;  /* int k_g ds along the edge (NaN if the edge leaves the slopes) */
+  double total;          /* 2 pi - boundary_term: the total curvature of the disk */
+  double check;          /* area_term + boundary_term - 2 pi (0 up to discretisation) */
+} dm_gauss_bonnet_out;
+dm_status dm_gauss_bonnet_disk(const dm_grid *g, const double *zx, const double *zy, double cx,
+                               double cy, double rad, dm_gauss_bonnet_out *out);
+
+/* Local extrema of a (smoothed) height map: a node whose value is above
+ * (max) or below (min) every other node within `radius` (mm), all of them
+ * valid, and by more than `prominence` (mm) against the mean of that disk's
+ * edge. Positions refined to a fraction of a spacing by parabolas through
+ * the neighbours. Up to cap are stored in out (sorted by x, then y); the
+ * counts are the totals. */
+typedef struct {
+  double x, y, z;
+  int kind; /* +1 maximum, -1 minimum */
+} dm_extremum;
+dm_status dm_height_extrema(const dm_grid *g, const double *zs, double radius, double prominence,
+                            int cap, dm_extremum *out, int *nmax, int *nmin);
 
 typedef struct {
   double apex[3];    /* mm */
@@ -67,7 +116,9 @@ typedef struct {
 /* Cone fit (nonlinear least squares, orthogonal distances) to the valid
  * nodes, leaving out those within excl_apex (mm, horizontal) of the apex
  * guess and beyond the data radius minus excl_rim. At most max_pts nodes are
- * used (evenly thinned). */
+ * used (evenly thinned). DM_ERR_SOLVE if it does not converge: out then
+ * holds the best parameters met and their rms (npts > 0), so the failure
+ * can be reported with its residual. */
 dm_status dm_fit_cone_surface(const dm_grid *g, double excl_apex, double excl_rim, size_t max_pts,
                               dm_conefit *out);
 
@@ -78,6 +129,7 @@ typedef struct {
   double centre[3], radius, rms;
   int iterations;
 } dm_spherefit;
+/* Sphere fit; like the cone fit, out holds the best point met on DM_ERR_SOLVE. */
 dm_status dm_fit_sphere_surface(const dm_grid *g, size_t max_pts, dm_spherefit *out);
 /* Plane z = c0 + c1 x + c2 y; rms of orthogonal distances. */
 dm_status dm_fit_plane_surface(const dm_grid *g, double c[3], double *rms);

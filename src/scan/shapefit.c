@@ -12,7 +12,20 @@ typedef struct {
   size_t n;
   double *x, *y, *z;
   double sigma; /* axis orientation: -1 opens downwards (apex is a peak) */
+  /* the best parameters any evaluation met, to report a failed fit with its
+   * residual (the driver returns nothing on failure) */
+  double best_chi2, best[6];
 } pts;
+
+static void track_best(pts *p, const gsl_vector *x, const gsl_vector *f)
+{
+  double ss = 0;
+  for (size_t i = 0; i < f->size; i++) ss += gsl_vector_get(f, i) * gsl_vector_get(f, i);
+  if (ss < p->best_chi2 && x->size <= 6) {
+    p->best_chi2 = ss;
+    for (size_t i = 0; i < x->size; i++) p->best[i] = gsl_vector_get(x, i);
+  }
+}
 
 static void pts_free(pts *p)
 {
@@ -51,7 +64,7 @@ static void cone_axis(double tx, double ty, double sigma, double a[3])
 
 static int cone_f(const gsl_vector *x, void *ctx, gsl_vector *f)
 {
-  const pts *p = ctx;
+  pts *p = ctx;
   double a[3];
   const double x0 = gsl_vector_get(x, 0), y0 = gsl_vector_get(x, 1), z0 = gsl_vector_get(x, 2);
   cone_axis(gsl_vector_get(x, 3), gsl_vector_get(x, 4), p->sigma, a);
@@ -62,6 +75,7 @@ static int cone_f(const gsl_vector *x, void *ctx, gsl_vector *f)
     const double r0 = v0 - h * a[0], r1 = v1 - h * a[1], r2 = v2 - h * a[2];
     gsl_vector_set(f, i, sqrt(r0 * r0 + r1 * r1 + r2 * r2) * ca - h * sa);
   }
+  track_best(p, x, f);
   return GSL_SUCCESS;
 }
 
@@ -128,21 +142,25 @@ dm_status dm_fit_cone_surface(const dm_grid *g, double excl_apex, double excl_ri
   const double slope = den > 0 ? num / den : 1.0;
   const double x0[6] = {ax, ay, az, 0, 0, atan2(1.0, fmax(slope, 1e-6))};
   dm_nlls res = {0};
+  p.best_chi2 = INFINITY;
   const int gst = dm_nlls_solve(cone_f, &p, p.n, 6, x0, 200, &res);
-  if (gst != GSL_SUCCESS) {
-    pts_free(&p);
-    dm_nlls_free(&res);
-    return dm_error_set(DM_ERR_SOLVE, "the cone fit did not converge (%s)", gsl_strerror(gst));
+  const double *b = p.best;
+  double xb[6];
+  if (gst == GSL_SUCCESS) {
+    for (int i = 0; i < 6; i++) xb[i] = gsl_vector_get(res.x, (size_t)i);
+    b = xb;
   }
-  for (int i = 0; i < 3; i++) out->apex[i] = gsl_vector_get(res.x, (size_t)i);
-  cone_axis(gsl_vector_get(res.x, 3), gsl_vector_get(res.x, 4), p.sigma, out->axis);
-  out->half_angle = gsl_vector_get(res.x, 5);
+  memcpy(out->apex, b, sizeof out->apex);
+  cone_axis(b[3], b[4], p.sigma, out->axis);
+  out->half_angle = b[5];
   out->tilt = acos(fmin(1.0, fabs(out->axis[2])));
-  out->rms = sqrt(res.chi2 / p.n);
+  out->rms = sqrt((gst == GSL_SUCCESS ? res.chi2 : p.best_chi2) / p.n);
   out->npts = (int)p.n;
   out->iterations = res.iterations;
   pts_free(&p);
   dm_nlls_free(&res);
+  if (gst != GSL_SUCCESS)
+    return dm_error_set(DM_ERR_SOLVE, "the cone fit did not converge (%s)", gsl_strerror(gst));
   return DM_OK;
 }
 
@@ -162,7 +180,7 @@ double dm_cone_distance(const dm_conefit *c, double x, double y, double z)
  *   d = (k (rho^2 + dz^2) + 2 dz) / (1 + sqrt(k^2 rho^2 + (1 + k dz)^2)). */
 static int sphere_f(const gsl_vector *x, void *ctx, gsl_vector *f)
 {
-  const pts *p = ctx;
+  pts *p = ctx;
   const double a = gsl_vector_get(x, 0), b = gsl_vector_get(x, 1), zt = gsl_vector_get(x, 2),
                k = gsl_vector_get(x, 3);
   for (size_t i = 0; i < p->n; i++) {
@@ -170,6 +188,7 @@ static int sphere_f(const gsl_vector *x, void *ctx, gsl_vector *f)
     gsl_vector_set(f, i,
                    (k * (r2 + dz * dz) - 2 * dz) / (1 + sqrt(k * k * r2 + pow(1 - k * dz, 2))));
   }
+  track_best(p, x, f);
   return GSL_SUCCESS;
 }
 
@@ -206,15 +225,18 @@ dm_status dm_fit_sphere_surface(const dm_grid *g, size_t max_pts, dm_spherefit *
   const int bowl = (mz - zmin) > (zmax - mz);
   const double x0[4] = {bowl ? xm : xM, bowl ? ym : yM, bowl ? zmin : zmax, bowl ? kk[1] : kk[0]};
   dm_nlls res = {0};
+  p.best_chi2 = INFINITY;
   const int gst = dm_nlls_solve(sphere_f, &p, p.n, 4, x0, 200, &res);
-  if (gst == GSL_SUCCESS) {
-    const double k = gsl_vector_get(res.x, 3);
-    out->centre[0] = gsl_vector_get(res.x, 0), out->centre[1] = gsl_vector_get(res.x, 1);
-    out->centre[2] = k != 0 ? gsl_vector_get(res.x, 2) - 1 / k : -INFINITY;
-    out->radius = k != 0 ? 1 / fabs(k) : INFINITY;
-    out->rms = sqrt(res.chi2 / p.n);
-    out->iterations = res.iterations;
-  } else
+  double b[4];
+  for (int i = 0; i < 4; i++)
+    b[i] = gst == GSL_SUCCESS ? gsl_vector_get(res.x, (size_t)i) : p.best[i];
+  const double k = b[3];
+  out->centre[0] = b[0], out->centre[1] = b[1];
+  out->centre[2] = k != 0 ? b[2] - 1 / k : -INFINITY;
+  out->radius = k != 0 ? 1 / fabs(k) : INFINITY;
+  out->rms = sqrt((gst == GSL_SUCCESS ? res.chi2 : p.best_chi2) / p.n);
+  out->iterations = res.iterations;
+  if (gst != GSL_SUCCESS)
     st = dm_error_set(DM_ERR_SOLVE, "the sphere fit did not converge (%s)", gsl_strerror(gst));
   pts_free(&p);
   dm_nlls_free(&res);
