@@ -1,5 +1,8 @@
-/* Height-map analysis on synthetic surfaces (issue 5): sphere, saddle,
- * tilted offset cone, scanner-like point clouds with missing points. */
+/* Height-map analysis on synthetic surfaces (issues 5, 16): sphere, saddle,
+ * tilted offset cone, scanner-like point clouds with missing points; the
+ * Gauss-Bonnet balance with its boundary term on a wavy anticone and a
+ * saddle, height extrema of four bumps, unbiased levelling, regular x,y,z
+ * grids, grid size checks. */
 #include "demorph/scan.h"
 #include "testing.h"
 
@@ -48,8 +51,194 @@ static void check_cone(const dm_grid *g, double tol_deg, double tol_apex, const 
   CHECK_CLOSE(d, 0.0, tol_apex);
 }
 
+/* Total curvature of the generalised cone z = r f(theta), f = a cos(2 theta),
+ * over any disk around its apex: 2 pi minus the length of the unit
+ * direction curve u = (cos t, sin t, f)/|.|, whose speed is
+ * sqrt(1 + f^2 + f'^2) / (1 + f^2). Midpoint rule on a periodic integrand:
+ * exponentially accurate. */
+static double anticone_total(double a)
+{
+  const int n = 20000;
+  double L = 0;
+  for (int k = 0; k < n; k++) {
+    const double t = 2 * M_PI * (k + 0.5) / n, f = a * cos(2 * t), fp = -2 * a * sin(2 * t);
+    L += sqrt(1 + f * f + fp * fp) / (1 + f * f) * 2 * M_PI / n;
+  }
+  return 2 * M_PI - L;
+}
+
+/* Maps of g with the 2 mm window: slopes and smoothed height (caller frees). */
+static void maps(const dm_grid *g, double w, double **zx, double **zy, double **zs, double **K)
+{
+  const size_t N = (size_t)g->nx * g->ny;
+  *zx = malloc(sizeof(double) * N), *zy = malloc(sizeof(double) * N);
+  *zs = malloc(sizeof(double) * N), *K = malloc(sizeof(double) * N);
+  dm_curvature_out co = {*zx, *zy, *K, NULL, NULL, NULL, *zs};
+  CHECK(dm_curvature(g, w, &co) == DM_OK);
+}
+
+static void test_nonconical(void)
+{
+  /* wavy anticone z = 0.25 r cos(2 theta), 31 mm disk, 0.25 mm grid */
+  dm_grid g;
+  const double h = 0.25;
+  const int n = 125;
+  CHECK(dm_grid_alloc(&g, n, n, -15.5, -15.5, h) == DM_OK);
+  for (int j = 0; j < n; j++)
+    for (int i = 0; i < n; i++) {
+      const double x = -15.5 + i * h, y = -15.5 + j * h, r = hypot(x, y);
+      if (r <= 15.5) g.z[j * n + i] = 0.25 * r * cos(2 * atan2(y, x));
+    }
+  double *zx, *zy, *zs, *K;
+  maps(&g, 2.0, &zx, &zy, &zs, &K);
+  const double want = anticone_total(0.25);
+  dm_gauss_bonnet_out gb, gb8;
+  CHECK(dm_gauss_bonnet_disk(&g, zx, zy, 0, 0, 12.0, &gb) == DM_OK);
+  CHECK(dm_gauss_bonnet_disk(&g, zx, zy, 0, 0, 8.0, &gb8) == DM_OK);
+  printf("anticone: total curvature r < 12 mm %.5f (r < 8 mm %.5f), closed form %.5f (%.2f %%); "
+         "int K dA %.5f + int k_g ds %.5f - 2 pi = %.2e\n",
+         gb.total, gb8.total, want, 100 * (gb.total / want - 1), gb.area_term, gb.boundary_term,
+         gb.check);
+  CHECK(want < -0.27 && want > -0.28); /* ~ -1.5 pi a^2 */
+  CHECK_REL(gb.total, want, 0.02);     /* issue 16: 2 %; measured 0.5 % */
+  CHECK_REL(gb8.total, want, 0.02);    /* any disk around the apex */
+  CHECK_CLOSE(gb.check, 0.0, 0.01);    /* the balance with the independent area term */
+  CHECK_CLOSE(gb.coverage, 1.0, 1e-12);
+  int nmax, nmin;
+  dm_extremum ex[8];
+  CHECK(dm_height_extrema(&g, zs, 2.0, 1e-3, 8, ex, &nmax, &nmin) == DM_OK);
+  CHECK(nmax == 0 && nmin == 0); /* the apex is a saddle; the lobes are at the rim */
+  /* the cone fit either fails, reporting its best residual, or leaves a
+   * residual far beyond a cone's */
+  dm_conefit cf;
+  const dm_status cst = dm_fit_cone_surface(&g, 1.0, 0.5, 200000, &cf);
+  printf("anticone: cone fit status %d, rms %.3f mm over %d nodes\n", (int)cst, cf.rms, cf.npts);
+  CHECK(cf.npts > 0 && cf.rms > 0.5 && isfinite(cf.rms));
+  CHECK(cst == DM_ERR_SOLVE || cst == DM_OK);
+  free(zx), free(zy), free(zs), free(K);
+  dm_grid_free(&g);
+
+  /* saddle z = (x^2 - y^2) / (2 R): int K dA over rho < a in closed form,
+   * -2 pi (1 - 1/sqrt(1 + a^2/R^2)) (K dA = -R^-2 (1 + rho^2/R^2)^-3/2 dx dy) */
+  const double R = 20, a = 10;
+  CHECK(dm_grid_alloc(&g, 97, 97, -12, -12, h) == DM_OK);
+  for (int j = 0; j < 97; j++)
+    for (int i = 0; i < 97; i++) {
+      const double x = -12 + i * h, y = -12 + j * h;
+      g.z[j * 97 + i] = (x * x - y * y) / (2 * R);
+    }
+  maps(&g, 2.0, &zx, &zy, &zs, &K);
+  CHECK_REL(K[48 * 97 + 48], -1 / (R * R), 1e-6);
+  CHECK(dm_gauss_bonnet_disk(&g, zx, zy, 0, 0, a, &gb) == DM_OK);
+  const double ws = -2 * M_PI * (1 - 1 / sqrt(1 + a * a / (R * R)));
+  printf("saddle: total %.6f, area term %.6f, closed form %.6f, check %.2e\n", gb.total,
+         gb.area_term, ws, gb.check);
+  CHECK_REL(gb.total, ws, 0.005);
+  CHECK_REL(gb.area_term, ws, 0.005);
+  CHECK_CLOSE(gb.check, 0.0, 2e-3);
+  CHECK(dm_height_extrema(&g, zs, 2.0, 1e-3, 8, ex, &nmax, &nmin) == DM_OK);
+  CHECK(nmax == 0 && nmin == 0);
+  free(zx), free(zy), free(zs), free(K);
+  dm_grid_free(&g);
+
+  /* four Gaussian bumps (1 mm high, 1.5 mm wide) with 1 um noise */
+  const double bx[4] = {5.3, -4.1, -6.2, 3.35}, by[4] = {3.1, 6.05, -5.4, -6.3};
+  CHECK(dm_grid_alloc(&g, 97, 97, -12, -12, h) == DM_OK);
+  for (int j = 0; j < 97; j++)
+    for (int i = 0; i < 97; i++) {
+      const double x = -12 + i * h, y = -12 + j * h;
+      double z = 0.001 * gauss();
+      for (int b = 0; b < 4; b++)
+        z += exp(-(pow(x - bx[b], 2) + pow(y - by[b], 2)) / (2 * 1.5 * 1.5));
+      g.z[j * 97 + i] = z;
+    }
+  maps(&g, 2.0, &zx, &zy, &zs, &K);
+  CHECK(dm_height_extrema(&g, zs, 2.0, 0.01, 8, ex, &nmax, &nmin) == DM_OK);
+  printf("bumps: %d maxima, %d minima\n", nmax, nmin);
+  CHECK(nmax == 4);
+  for (int b = 0; b < 4; b++) {
+    double best = INFINITY;
+    for (int e = 0; e < nmax + nmin && e < 8; e++)
+      if (ex[e].kind > 0) best = fmin(best, hypot(ex[e].x - bx[b], ex[e].y - by[b]));
+    printf("  bump %d at (%.2f, %.2f): nearest maximum %.3f mm away\n", b, bx[b], by[b], best);
+    CHECK(best < h); /* issue 16: within one grid spacing */
+  }
+  free(zx), free(zy), free(zs), free(K);
+  dm_grid_free(&g);
+}
+
+/* Levelling an 8 mm cone on a tilted base keeps its height: apex 8 mm above
+ * the edge, the edge at 0 (the old plane-of-the-rim fit gave 7.7 and -0.5). */
+static void test_level_cone(void)
+{
+  dm_grid g;
+  const double h = 0.25;
+  CHECK(dm_grid_alloc(&g, 125, 125, -15.5, -15.5, h) == DM_OK);
+  for (int j = 0; j < 125; j++)
+    for (int i = 0; i < 125; i++) {
+      const double x = -15.5 + i * h, y = -15.5 + j * h, r = hypot(x, y);
+      if (r <= 15.5) g.z[j * 125 + i] = 8 * (1 - r / 15.5) + 0.3 + 0.02 * x - 0.01 * y;
+    }
+  double c[3];
+  CHECK(dm_grid_level_rim(&g, c) == DM_OK);
+  CHECK_CLOSE(g.z[62 * 125 + 62], 8.0, 1e-9);
+  CHECK_CLOSE(c[0], 0.3, 1e-9);
+  CHECK_CLOSE(c[1], 0.02, 1e-12);
+  double edge = 0;
+  for (int i = 0; i < 125; i++)
+    edge = fmax(edge, fabs(g.z[62 * 125 + i] - 8 * (1 - fabs(-15.5 + i * h) / 15.5)));
+  CHECK_CLOSE(edge, 0.0, 1e-9);
+  dm_grid_free(&g);
+}
+
+/* A regular x,y,z grid (in any order, a few nodes missing) is read as the
+ * grid it is, not resampled; quantised scattered points are not a grid. */
+static void test_lattice(void)
+{
+  const int n = 41;
+  double *x = malloc(sizeof(double) * n * n * 3), *y = x + n * n, *z = y + n * n;
+  size_t m = 0;
+  for (int j = n - 1; j >= 0; j--)
+    for (int i = 0; i < n; i++) {
+      if ((i * 7 + j * 3) % 53 == 0 && i > 2 && j > 2 && i < n - 3 && j < n - 3) continue;
+      x[m] = -5 + 0.25 * i, y[m] = 2 + 0.25 * j, z[m++] = sin(0.3 * i) + cos(0.2 * j);
+    }
+  dm_grid g;
+  int resampled = -1;
+  CHECK(dm_grid_from_points(m, x, y, z, 0, &g, &resampled) == DM_OK);
+  CHECK(resampled == 0);
+  CHECK(g.nx == n && g.ny == n);
+  CHECK_CLOSE(g.h, 0.25, 1e-12);
+  CHECK_CLOSE(g.z[10 * n + 7], sin(0.3 * 7) + cos(0.2 * 10), 1e-12);
+  int holes = 0;
+  for (int k = 0; k < n * n; k++) holes += isnan(g.z[k]);
+  CHECK(holes == 0); /* the missing nodes are isolated holes: filled */
+  dm_grid_free(&g);
+  /* the same points with another spacing asked for: resampled */
+  CHECK(dm_grid_from_points(m, x, y, z, 0.3, &g, &resampled) == DM_OK);
+  CHECK(resampled == 1);
+  dm_grid_free(&g);
+  /* scattered points on a fine quantum (1 um): not a grid */
+  for (size_t k = 0; k < m; k++)
+    x[k] = 1e-3 * floor(1e4 * t_rand()), y[k] = 1e-3 * floor(1e4 * t_rand());
+  CHECK(dm_grid_from_points(m, x, y, z, 0, &g, &resampled) == DM_OK);
+  CHECK(resampled == 1);
+  dm_grid_free(&g);
+  free(x);
+  /* sizes: refused before allocating, with the spacing to use */
+  CHECK(dm_grid_check_size(1e5, 1e5, 3e-3) == DM_ERR_INPUT);
+  CHECK(strstr(dm_error_message(), "use a spacing of at least") != NULL);
+  CHECK(dm_grid_check_size(INFINITY, 5, 1e-3) == DM_ERR_INPUT);
+  CHECK(dm_grid_check_size(100, 100, 1e-300) == DM_ERR_INPUT);
+  CHECK(dm_grid_check_size(2, 100, 0.1) == DM_ERR_INPUT);
+  CHECK(dm_grid_check_size(1000, 1000, 0.03) == DM_OK);
+}
+
 int main(void)
 {
+  test_nonconical();
+  test_level_cone();
+  test_lattice();
   dm_grid g;
   const double h = 0.1;
   const int n = 161; /* [-8, 8] mm */
@@ -128,6 +317,13 @@ int main(void)
          100 * (gb / gbx - 1), frac);
   CHECK_CLOSE(gb, gbx, 0.01 * gbx); /* issue: 2 %; measured -0.4 % */
   CHECK_CLOSE(frac, 1.0, 1e-12);
+  /* with the boundary term: the total curvature from the edge alone */
+  dm_gauss_bonnet_out gbo;
+  CHECK(dm_gauss_bonnet_disk(&g, zx, zy, CA[0], CA[1], 5.0, &gbo) == DM_OK);
+  printf("cone: total curvature from the edge %.5f (%.3f %%), check %.2e\n", gbo.total,
+         100 * (gbo.total / gbx - 1), gbo.check);
+  CHECK_REL(gbo.total, gbx, 0.003);
+  CHECK_CLOSE(gbo.check, 0.0, 0.02 * gbx);
   /* away from the apex K vanishes (developable) */
   const int far = (150 + 80) * m + 150 - 60; /* (-6, 8) mm */
   CHECK_CLOSE(K[far], 0.0, 1e-6);
@@ -175,7 +371,7 @@ int main(void)
   for (int k = 0; k < 2500; k++) g.z[k] = 0;
   dm_curvature_out none = {0};
   CHECK(dm_curvature(&g, 0.05, &none) == DM_ERR_INPUT);
-  CHECK(strstr(dm_error_message(), "-window_mm") != NULL);
+  CHECK(strstr(dm_error_message(), "window") != NULL);
   dm_grid_free(&g);
   TEST_DONE();
 }

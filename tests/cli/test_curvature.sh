@@ -1,11 +1,13 @@
 # demorph curvature on generated files: gridded sphere, scanner-like point
-# cloud of an offset cone with 5 % missing points, a solver profile, bad input.
+# cloud of an offset cone with 5 % missing points, a solver profile, a wavy
+# anticone and four bumps (no cones: maps and Gauss-Bonnet, fits reported),
+# levelling and section of an 8 mm cone, units, bad input.
 source "$(dirname "$0")/lib.sh" "$@"
 # gridded sphere R = 20 mm, 0.1 mm grid over [-8, 8] mm
 awk 'BEGIN { printf "y\\x"; for (i = 0; i <= 160; i++) printf ",%.4f", -8 + 0.1 * i; print "";
   for (j = 0; j <= 160; j++) { y = -8 + 0.1 * j; printf "%.4f", y;
     for (i = 0; i <= 160; i++) { x = -8 + 0.1 * i; printf ",%.9f", sqrt(400 - x * x - y * y) } print "" } }' > "$WORK/sphere.csv"
-"$BIN" curvature "$WORK/sphere.csv" -window_mm 4 -plots 0 -output_dir "$WORK/sph" > "$WORK/sph.log" 2>&1 || fail "sphere: $(tail -2 "$WORK/sph.log")"
+"$BIN" curvature "$WORK/sphere.csv" -window 4e-3 -plots 0 -output_dir "$WORK/sph" > "$WORK/sph.log" 2>&1 || fail "sphere: $(tail -2 "$WORK/sph.log")"
 [ "$(head -1 "$WORK/sph/curvature.csv")" = "x_mm,y_mm,z_mm,K_per_mm2,H_per_mm,k1_per_mm,k2_per_mm" ] && pass || fail "curvature.csv header"
 expect_close sphere_K_centre "$(awk -F, '$1 == 0 && $2 == 0 {print $4}' "$WORK/sph/curvature.csv")" 0.0025 0.00005
 expect_close sphere_radius "$(awk '/^sphere_radius_mm:/ {print $2}' "$WORK/sph/fit.txt")" 20 1e-4
@@ -16,7 +18,7 @@ awk 'BEGIN { srand(7); print "x_mm,y_mm,z_mm"; c = 1 / atan2(1, 0) * 0 + cos(68.
     if (rand() < 0.05) { printf "%.5f,%.5f,nan\n", x, y; continue }
     if (rand() < 0.02) continue;
     printf "%.5f,%.5f,%.7f\n", x, y, 6 - sqrt((x - 1.3) ^ 2 + (y + 0.7) ^ 2) * c } }' > "$WORK/scan.csv"
-"$BIN" curvature "$WORK/scan.csv" -grid_spacing 1e-4 -window_mm 1 -output_dir "$WORK/scan" > "$WORK/scan.log" 2>&1 || fail "scan: $(tail -2 "$WORK/scan.log")"
+"$BIN" curvature "$WORK/scan.csv" -grid_spacing 1e-4 -window 1e-3 -output_dir "$WORK/scan" > "$WORK/scan.log" 2>&1 || fail "scan: $(tail -2 "$WORK/scan.log")"
 v() { awk -v k="$1:" '$1 == k {print $2}' "$WORK/scan/fit.txt"; }
 expect_close half_angle "$(v cone_half_angle_deg)" 68.5 0.1
 expect_close apex_x "$(v cone_apex_x_mm)" 1.3 0.05
@@ -28,7 +30,7 @@ expect_close gauss_bonnet "$(v gauss_bonnet_integral)" "$gbx" "$(awk -v e="$gbx"
 for k in cone_rms_mm sphere_radius_mm plane_rms_mm gauss_bonnet_radius_mm; do
   [ -n "$(v $k)" ] && pass || fail "fit.txt lacks $k"
 done
-for p in height gaussian_curvature cone_residual; do
+for p in height gaussian_curvature mean_curvature principal_curvature_k1 principal_curvature_k2 cone_residual; do
   head -c 8 "$WORK/scan/$p.png" | od -An -c | grep -q "P   N   G" && pass || fail "$p.png"
 done
 # a solver's profile: the closed-form cone at 3 kV, half-angle atan(R / apex)
@@ -37,11 +39,75 @@ done
 expect_close profile_half_angle "$(awk '/^cone_half_angle_deg:/ {print $2}' "$WORK/prof/fit.txt")" 60.0393 0.001
 expect_close profile_apex "$(awk '/^cone_apex_z_mm:/ {print $2}' "$WORK/prof/fit.txt")" 8.9348 0.001
 
+# wavy anticone z = 0.25 r cos(2 theta), 31 mm disk, 0.25 mm x,y,z grid: no
+# cone; maps written, the cone fit reported, the total curvature of r < 12 mm
+# against 2 pi - (length of the unit direction curve) = -0.272672
+awk 'BEGIN { print "x_mm,y_mm,z_mm"; for (j = -62; j <= 62; j++) for (i = -62; i <= 62; i++) {
+  x = 0.25 * i; y = 0.25 * j; r = sqrt(x * x + y * y); if (r > 15.5) continue;
+  printf "%.4f,%.4f,%.8f\n", x, y, 0.25 * r * cos(2 * atan2(y, x)) } }' > "$WORK/wavy.csv"
+"$BIN" curvature "$WORK/wavy.csv" -gauss_bonnet_radius 12e-3 -output_dir "$WORK/wavy" > "$WORK/wavy.log" 2>&1 || fail "wavy anticone: exit $?: $(tail -2 "$WORK/wavy.log")"
+w() { awk -v k="$1:" '$1 == k {print $2}' "$WORK/wavy/fit.txt"; }
+grep -q '^cone_fit: not applicable' "$WORK/wavy/fit.txt" && pass || fail "wavy: $(grep cone_fit "$WORK/wavy/fit.txt")"
+expect_close wavy_total_curvature "$(w total_curvature)" -0.272672 "$(awk 'BEGIN {print 0.02 * 0.272672}')"
+expect_close wavy_gauss_bonnet_sum "$(w gauss_bonnet_sum)" 6.283185 0.01
+expect_close wavy_spacing "$(w grid_spacing_mm)" 0.25 1e-9
+grep -q '^input_kind: .*read as it is' "$WORK/wavy/fit.txt" && pass || fail "wavy: the regular grid was resampled"
+[ "$(wc -l < "$WORK/wavy/curvature.csv")" -eq 12062 ] && pass || fail "wavy: curvature.csv rows"
+expect_close wavy_K_nodes "$(awk -F, 'NR > 1 && $4 != "nan" {n++} END {print n}' "$WORK/wavy/curvature.csv")" 10153 50
+for p in height gaussian_curvature mean_curvature principal_curvature_k1 principal_curvature_k2; do
+  [ -s "$WORK/wavy/$p.png" ] && pass || fail "wavy: $p.png missing"
+done
+# -fits none: nothing fitted, said so
+"$BIN" curvature "$WORK/wavy.csv" -fits none -plots 0 -output_dir "$WORK/wavy0" > /dev/null 2>&1 || fail "-fits none"
+[ "$(grep -c ': not requested$' "$WORK/wavy0/fit.txt")" -eq 3 ] && pass || fail "-fits none: $(grep _fit: "$WORK/wavy0/fit.txt")"
+[ ! -e "$WORK/wavy0/cone_residual.png" ] && pass || fail "-fits none wrote cone_residual.png"
+
+# four bumps at known places: four maxima within one grid spacing
+awk 'BEGIN { print "x_mm,y_mm,z_mm"; split("5.3 -4.1 -6.2 3.35", bx, " "); split("3.1 6.05 -5.4 -6.3", by, " ");
+  for (j = -48; j <= 48; j++) for (i = -48; i <= 48; i++) { x = 0.25 * i; y = 0.25 * j; z = 0;
+    for (b = 1; b <= 4; b++) z += exp(-((x - bx[b]) ^ 2 + (y - by[b]) ^ 2) / 4.5);
+    printf "%.4f,%.4f,%.8f\n", x, y, z } }' > "$WORK/bumps.csv"
+"$BIN" curvature "$WORK/bumps.csv" -level none -plots 0 -output_dir "$WORK/bumps" > /dev/null 2>&1 || fail "bumps"
+[ "$(awk '$1 == "height_maxima:" {print $2}' "$WORK/bumps/fit.txt")" = 4 ] && pass || fail "bumps: $(grep height_ "$WORK/bumps/fit.txt")"
+for b in "5.3 3.1" "-4.1 6.05" "-6.2 -5.4" "3.35 -6.3"; do
+  d=$(awk -v p="$b" 'BEGIN { split(p, q, " ") } /^height_max_[0-9]+_xyz_mm:/ { e = sqrt(($2 - q[1]) ^ 2 + ($3 - q[2]) ^ 2); if (m == "" || e < m) m = e } END { print m }' "$WORK/bumps/fit.txt")
+  expect_close "bump ($b)" "$d" 0 0.25
+done
+
+# an 8 mm cone on a tilted base, in metres: levelled apex 8 mm, edge 0, and a
+# section through the apex comparable with a simulate profile
+awk 'BEGIN { print "x_m,y_m,z_m"; for (j = -62; j <= 62; j++) for (i = -62; i <= 62; i++) {
+  x = 0.25 * i; y = 0.25 * j; r = sqrt(x * x + y * y); if (r > 15.5) continue;
+  printf "%.7f,%.7f,%.10f\n", x / 1e3, y / 1e3, (8 * (1 - r / 15.5) + 0.2 + 0.01 * x) / 1e3 } }' > "$WORK/cone8.csv"
+"$BIN" curvature "$WORK/cone8.csv" -section 90 -plots 0 -output_dir "$WORK/cone8" > /dev/null 2>&1 || fail "cone8"
+c() { awk -v k="$1:" '$1 == k {print $2}' "$WORK/cone8/fit.txt"; }
+[ "$(head -1 "$WORK/cone8/section.csv")" = "r_mm,z_mm" ] && pass || fail "section.csv header"
+expect_close section_apex "$(awk -F, 'NR == 2 {print $2}' "$WORK/cone8/section.csv")" 8 0.01
+expect_close section_r10 "$(awk -F, '$1 == 10 {print $2}' "$WORK/cone8/section.csv")" "$(awk 'BEGIN {print 8 * (1 - 10 / 15.5)}')" 0.01
+expect_close cone8_half_angle "$(c cone_half_angle_deg)" "$(awk 'BEGIN {print atan2(15.5, 8) * 45 / atan2(1, 1)}')" 0.01
+expect_close cone8_level_slope "$(c level_plane_slope_x)" 0.01 1e-6
+expect_close cone8_spacing "$(c grid_spacing_mm)" 0.25 1e-9
+expect_close cone8_levelled_apex "$(awk -F, '$1 == 0 && $2 == 0 {print $3}' "$WORK/cone8/curvature.csv")" 8 1e-4
+
 # bad input
 expect_reject 2 "cannot read" curvature "$WORK/none.csv"
+expect_reject 2 "is a directory" curvature "$WORK"
+expect_reject 2 "/dev/zero: not a regular file" curvature /dev/zero
+expect_reject 2 "option -grid_spacing" curvature "$WORK/wavy.csv" -grid_spacing 3e-6
+awk 'BEGIN { print "x_mm,y_mm,z_mm"; for (i = 0; i < 20; i++) for (j = 0; j < 20; j++) printf "%g,%g,1\n", i * 1e-300, j * 1e-300 }' > "$WORK/tiny.csv"
+expect_reject 2 "tiny.csv: grid spacing 1e-300 mm: below 1 nm" curvature "$WORK/tiny.csv"
+expect_reject 2 "option -window: must be > 0" curvature "$WORK/wavy.csv" -window 0
+expect_reject 2 "option -window: 0.0003 m is smaller than 2 grid spacings (grid spacing 0.25 mm" curvature "$WORK/wavy.csv" -window 3e-4
+expect_reject 2 "option -fits: 'bogus'" curvature "$WORK/wavy.csv" -fits cone,bogus
+expect_reject 2 "option -section" curvature "$WORK/wavy.csv" -section abc
+expect_reject 2 "option -gauss_bonnet_center" curvature "$WORK/wavy.csv" -gauss_bonnet_center 1
+for cell in inf 1e999 x3; do
+  printf 'y\\x,0,1,2,3\n0,1,2,3,4\n1,1,%s,3,4\n2,1,2,3,4\n' "$cell" > "$WORK/cell.csv"
+  expect_reject 2 "cell.csv:3:3: '$cell' is not a number" curvature "$WORK/cell.csv"
+done
 printf 'x_mm,y_mm,z_mm\n0,0,0\n1,0,0\n0,1,0\n' > "$WORK/few.csv"
 expect_reject 2 "at least 10 points" curvature "$WORK/few.csv"
-expect_reject 2 "window_mm" curvature "$WORK/sphere.csv" -window_mm 0.15
+expect_reject 2 "option -window_mm: 0.15 mm is smaller than 2 grid spacings" curvature "$WORK/sphere.csv" -window_mm 0.15
 printf 'a,b\n1,2\n3,4\n' > "$WORK/other.csv"
 expect_reject 2 "not a height map" curvature "$WORK/other.csv"
 printf 'r_mm,z_mm\n0,5\n2,4\n1,3\n4,2\n' > "$WORK/badprof.csv"
