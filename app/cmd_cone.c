@@ -1,6 +1,7 @@
 /* demorph cone: the closed-form cone model (stretch, apex, profiles, force). */
 #include "cli.h"
 #include "demorph/actuator.h"
+#include "demorph/blas.h"
 #include "demorph/cone.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
@@ -191,6 +192,7 @@ static dm_status write_summary(cone_run *r, double wall)
   char date[64];
   strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&now));
   fprintf(o.f, "demorph %s cone (closed-form cone model)\ndate: %s\n", DEMORPH_VERSION, date);
+  dm_blas_print(o.f);
   fprintf(o.f, "status: %s\n", r->stop_msg[0] ? "stopped" : "complete");
   if (r->stop_msg[0]) fprintf(o.f, "stop_reason: %s\n", r->stop_msg);
   fprintf(o.f, "\n[parameters]\n");

@@ -1,6 +1,7 @@
 /* demorph simulate: the axisymmetric coupled FE model, continuation in voltage. */
 #include "cli.h"
 #include "demorph/actuator.h"
+#include "demorph/blas.h"
 #include "demorph/cone.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
@@ -245,6 +246,7 @@ static int run_simulate(int npos, char **pos)
                 (double)reached);
       dm_actuator_print(o.f, a);
       fprintf(o.f, "support: %s\nassembly: fused element loop, Q2/Q2\n", r->sim.mesh.support);
+      dm_blas_print(o.f);
       fprintf(o.f, "radial_cells: %d\nunknowns: %d\nwall_time_s: %.2f\n", (int)r->sim.ncells,
               (int)r->sim.ndofs, dm_cli_wtime() - r->t0);
       fprintf(o.f, "\n[steps] voltage_V newton apex_mm cone_apex_mm\n");

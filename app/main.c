@@ -1,6 +1,7 @@
 /* demorph: command dispatch. Each subcommand lives in its own file; this one
  * handles help, checks the options file, and brackets PETSc. */
 #include "cli.h"
+#include "demorph/blas.h"
 
 #include <petscsys.h>
 #include <stdlib.h>
@@ -54,7 +55,9 @@ int main(int argc, char **argv)
     return 0;
   }
   if (!strcmp(name, "version") || !strcmp(name, "--version")) {
-    printf("demorph %s\n", DEMORPH_VERSION);
+    char blas[8192];
+    dm_blas_describe(blas, sizeof blas);
+    printf("demorph %s\nblas: %s\n", DEMORPH_VERSION, blas);
     return 0;
   }
   const dm_command *cmd = NULL;
@@ -106,6 +109,7 @@ int main(int argc, char **argv)
     free(pargv);
     return 2;
   }
+  dm_blas_apply_thread_policy();
   const int code = cmd->run(npos, pos);
   PetscFinalize();
   free(pargv);

@@ -8,6 +8,7 @@ args="-rings_count 3 -mesh_radial_size 0.5e-3 -voltage_max 600 -voltage_steps 3 
 [ "$(grep -c '^V = ' "$WORK/one.log")" -eq 4 ] && pass || fail "one progress line per step"
 [ "$(head -1 "$WORK/one/profile_600V.csv")" = "r_mm,z_mm" ] && pass || fail "profile header"
 grep -q "^status: complete" "$WORK/one/summary.txt" && pass || fail "summary status"
+grep -q "^blas: OpenBLAS" "$WORK/one/summary.txt" && pass || fail "simulate summary names no BLAS"
 [ "$(head -1 "$WORK/one/strains_600V.csv")" = "r_mm,radial,hoop,thickness" ] && pass || fail "strains header"
 # near-incompressible: radial + hoop + thickness log strains ~ 0 along the mid-plane
 awk -F, 'NR > 1 { s = $2 + $3 + $4; if (s < 0) s = -s; if (s > m) m = s } END { exit !(m < 0.002) }' "$WORK/one/strains_600V.csv" && pass || fail "strains not volume preserving"
