@@ -44,6 +44,7 @@ static void command_help(const dm_command *c)
 
 int main(int argc, char **argv)
 {
+  dm_blas_apply_thread_policy(); /* before anything runs BLAS, and what `version` reports */
   if (argc < 2) {
     list_commands(stderr);
     return 2;
@@ -109,7 +110,6 @@ int main(int argc, char **argv)
     free(pargv);
     return 2;
   }
-  dm_blas_apply_thread_policy();
   const int code = cmd->run(npos, pos);
   PetscFinalize();
   free(pargv);
