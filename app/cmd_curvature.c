@@ -512,9 +512,15 @@ static int run_curvature(int npos, char **pos)
   /* height extrema of the smoothed map: the lobes, bumps, apex */
   dm_extremum ext[MAX_EXTREMA];
   int nmax = 0, nmin = 0;
-  if (!code)
-    dm_height_extrema(&g, zs, window, fmax(3 * noise, 1e-6 * range), MAX_EXTREMA, ext, &nmax,
-                      &nmin);
+  dm_extremum lobe[MAX_EXTREMA];
+  int nlobe = 0, ntrough = 0;
+  if (!code) {
+    const double prom = fmax(3 * noise, 1e-6 * range);
+    dm_height_extrema(&g, zs, window, prom, MAX_EXTREMA, ext, &nmax, &nmin);
+    /* the lobes of a wavy rim: extrema along the Gauss-Bonnet disk's edge */
+    if (rad > 0)
+      dm_circle_extrema(&g, zs, gcx, gcy, rad, window, prom, MAX_EXTREMA, lobe, &nlobe, &ntrough);
+  }
 
   if (!code && !dm_cli_rank()) {
     dm_outfile f;
@@ -589,6 +595,12 @@ static int run_curvature(int npos, char **pos)
       for (int i = 0, im = 0, in = 0; i < nmax + nmin && i < MAX_EXTREMA; i++)
         fprintf(f.f, "height_%s_%d_xyz_mm: %.4f %.4f %.6g\n", ext[i].kind > 0 ? "max" : "min",
                 ext[i].kind > 0 ? ++im : ++in, ext[i].x, ext[i].y, ext[i].z);
+      fprintf(f.f, "rim_lobes: %d\nrim_troughs: %d\n", nlobe, ntrough);
+      for (int i = 0, il = 0, it = 0; i < nlobe + ntrough && i < MAX_EXTREMA; i++) {
+        const double ang = fmod(360 + atan2(lobe[i].y - gcy, lobe[i].x - gcx) * 180 / M_PI, 360);
+        fprintf(f.f, "rim_%s_%d_angle_deg_z_mm: %.2f %.6g\n", lobe[i].kind > 0 ? "lobe" : "trough",
+                lobe[i].kind > 0 ? ++il : ++it, ang, lobe[i].z);
+      }
       if ((st = dm_outfile_commit(&f))) code = dm_cli_fail(cmd, st);
     } else if (!code)
       code = dm_cli_fail(cmd, st);
@@ -636,7 +648,8 @@ static int run_curvature(int npos, char **pos)
              gb_note[0] ? ": " : "", gb_note);
       printf("total curvature %.5f (hoop stretch equivalent %.5f)", gb.total, 1 - gb.total / tau);
       if (cone_ok) printf("; cone: 2 pi (1 - sin alpha) = %.5f", tau * (1 - sin(cf.half_angle)));
-      printf("\nheight extrema: %d maxima, %d minima\n", nmax, nmin);
+      printf("\nheight extrema: %d maxima, %d minima; along the disk's edge %d lobes, %d troughs\n",
+             nmax, nmin, nlobe, ntrough);
       printf("results in %s/ (curvature.csv, fit.txt%s%s)\n", out.output_dir,
              isfinite(section) ? ", section.csv" : "",
              !out.plots ? ""

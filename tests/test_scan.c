@@ -108,6 +108,15 @@ static void test_nonconical(void)
   dm_extremum ex[8];
   CHECK(dm_height_extrema(&g, zs, 2.0, 1e-3, 8, ex, &nmax, &nmin) == DM_OK);
   CHECK(nmax == 0 && nmin == 0); /* the apex is a saddle; the lobes are at the rim */
+  CHECK(dm_circle_extrema(&g, zs, 0, 0, 12.0, 2.0, 1e-3, 8, ex, &nmax, &nmin) == DM_OK);
+  CHECK(nmax == 2 && nmin == 2);
+  for (int e = 0; e < 4; e++) {
+    /* lobes at 0 and 180 deg, troughs at 90 and 270, in order of angle */
+    const double ang = fmod(360 + atan2(ex[e].y, ex[e].x) * 180 / M_PI, 360);
+    CHECK_CLOSE(fmod(ang + 45, 360), 90.0 * e + 45, 0.5);
+    CHECK(ex[e].kind == (e % 2 ? -1 : 1));
+    CHECK_CLOSE(ex[e].z, (e % 2 ? -1 : 1) * 0.25 * 12, 0.05);
+  }
   /* the cone fit either fails, reporting its best residual, or leaves a
    * residual far beyond a cone's */
   dm_conefit cf;

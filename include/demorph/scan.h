@@ -103,6 +103,14 @@ typedef struct {
 } dm_extremum;
 dm_status dm_height_extrema(const dm_grid *g, const double *zs, double radius, double prominence,
                             int cap, dm_extremum *out, int *nmax, int *nmin);
+/* The same along the circle of radius rad around (cx, cy): extrema of the
+ * height f as a function of the angle, each the highest (lowest) within
+ * +-arc mm along the circle and standing out from the two ends of that arc
+ * by more than prominence: the lobes of a wavy rim. Stored in order of
+ * angle from +x; DM_OK with no extrema if the circle leaves the data. */
+dm_status dm_circle_extrema(const dm_grid *g, const double *f, double cx, double cy, double rad,
+                            double arc, double prominence, int cap, dm_extremum *out, int *nmax,
+                            int *nmin);
 
 typedef struct {
   double apex[3];    /* mm */

@@ -278,3 +278,51 @@ dm_status dm_height_extrema(const dm_grid *g, const double *zs, double radius, d
   if (stored > 1) qsort(out, (size_t)stored, sizeof *out, cmp_extremum);
   return DM_OK;
 }
+
+dm_status dm_circle_extrema(const dm_grid *g, const double *f, double cx, double cy, double rad,
+                            double arc, double prominence, int cap, dm_extremum *out, int *nmax,
+                            int *nmin)
+{
+  *nmax = *nmin = 0;
+  if (!(rad > 0) || !(arc > 0))
+    return dm_error_set(DM_ERR_INPUT, "circle extrema: radius %g mm and arc %g mm must be > 0", rad,
+                        arc);
+  /* half a spacing between samples; the neighbourhood at most a quarter turn */
+  const int M = (int)fmax(64.0, ceil(4 * M_PI * rad / g->h));
+  const int W = (int)fmin(fmax(1.0, ceil(arc / (2 * M_PI * rad) * M)), M / 4.0);
+  double *v = malloc(sizeof(double) * (size_t)M);
+  if (!v) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  for (int k = 0; k < M; k++) {
+    const double t = 2 * M_PI * k / M;
+    v[k] = dm_grid_interp(g, f, cx + rad * cos(t), cy + rad * sin(t));
+    if (isnan(v[k])) {
+      free(v);
+      return DM_OK;
+    }
+  }
+  int stored = 0;
+  for (int k = 0; k < M; k++) {
+    int up = 1, down = 1;
+    /* strict against the earlier samples, >= against the later: a flat top
+     * counts once */
+    for (int d = -W; d <= W && (up || down); d++) {
+      if (!d) continue;
+      const double w = v[((k + d) % M + M) % M];
+      if (d < 0 ? !(v[k] > w) : !(v[k] >= w)) up = 0;
+      if (d < 0 ? !(v[k] < w) : !(v[k] <= w)) down = 0;
+    }
+    if (!up && !down) continue;
+    const double ends = 0.5 * (v[((k - W) % M + M) % M] + v[(k + W) % M]);
+    if (!(fabs(v[k] - ends) > prominence)) continue;
+    if (up)
+      ++*nmax;
+    else
+      ++*nmin;
+    if (stored < cap) {
+      const double t = 2 * M_PI * (k + vertex(v[(k - 1 + M) % M], v[k], v[(k + 1) % M])) / M;
+      out[stored++] = (dm_extremum){cx + rad * cos(t), cy + rad * sin(t), v[k], up ? 1 : -1};
+    }
+  }
+  free(v);
+  return DM_OK;
+}

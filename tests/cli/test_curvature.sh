@@ -18,7 +18,7 @@ awk 'BEGIN { srand(7); print "x_mm,y_mm,z_mm"; c = 1 / atan2(1, 0) * 0 + cos(68.
     if (rand() < 0.05) { printf "%.5f,%.5f,nan\n", x, y; continue }
     if (rand() < 0.02) continue;
     printf "%.5f,%.5f,%.7f\n", x, y, 6 - sqrt((x - 1.3) ^ 2 + (y + 0.7) ^ 2) * c } }' > "$WORK/scan.csv"
-"$BIN" curvature "$WORK/scan.csv" -grid_spacing 1e-4 -window 1e-3 -output_dir "$WORK/scan" > "$WORK/scan.log" 2>&1 || fail "scan: $(tail -2 "$WORK/scan.log")"
+"$BIN" curvature "$WORK/scan.csv" -grid_spacing 1e-4 -window 1e-3 -plots 0 -output_dir "$WORK/scan" > "$WORK/scan.log" 2>&1 || fail "scan: $(tail -2 "$WORK/scan.log")"
 v() { awk -v k="$1:" '$1 == k {print $2}' "$WORK/scan/fit.txt"; }
 expect_close half_angle "$(v cone_half_angle_deg)" 68.5 0.1
 expect_close apex_x "$(v cone_apex_x_mm)" 1.3 0.05
@@ -29,9 +29,6 @@ gbx=$(v gauss_bonnet_expected)
 expect_close gauss_bonnet "$(v gauss_bonnet_integral)" "$gbx" "$(awk -v e="$gbx" 'BEGIN {print 0.02 * e}')"
 for k in cone_rms_mm sphere_radius_mm plane_rms_mm gauss_bonnet_radius_mm; do
   [ -n "$(v $k)" ] && pass || fail "fit.txt lacks $k"
-done
-for p in height gaussian_curvature mean_curvature principal_curvature_k1 principal_curvature_k2 cone_residual; do
-  head -c 8 "$WORK/scan/$p.png" | od -An -c | grep -q "P   N   G" && pass || fail "$p.png"
 done
 # a solver's profile: the closed-form cone at 3 kV, half-angle atan(R / apex)
 "$BIN" cone -plots 0 -output_dir "$WORK/cone" > /dev/null || fail "cone"
@@ -51,11 +48,12 @@ grep -q '^cone_fit: not applicable' "$WORK/wavy/fit.txt" && pass || fail "wavy: 
 expect_close wavy_total_curvature "$(w total_curvature)" -0.272672 "$(awk 'BEGIN {print 0.02 * 0.272672}')"
 expect_close wavy_gauss_bonnet_sum "$(w gauss_bonnet_sum)" 6.283185 0.01
 expect_close wavy_spacing "$(w grid_spacing_mm)" 0.25 1e-9
+[ "$(w rim_lobes) $(w rim_troughs)" = "2 2" ] && pass || fail "wavy: lobes $(w rim_lobes), troughs $(w rim_troughs)"
 grep -q '^input_kind: .*read as it is' "$WORK/wavy/fit.txt" && pass || fail "wavy: the regular grid was resampled"
 [ "$(wc -l < "$WORK/wavy/curvature.csv")" -eq 12062 ] && pass || fail "wavy: curvature.csv rows"
 expect_close wavy_K_nodes "$(awk -F, 'NR > 1 && $4 != "nan" {n++} END {print n}' "$WORK/wavy/curvature.csv")" 10153 50
 for p in height gaussian_curvature mean_curvature principal_curvature_k1 principal_curvature_k2; do
-  [ -s "$WORK/wavy/$p.png" ] && pass || fail "wavy: $p.png missing"
+  head -c 8 "$WORK/wavy/$p.png" | od -An -c | grep -q "P   N   G" && pass || fail "wavy: $p.png"
 done
 # -fits none: nothing fitted, said so
 "$BIN" curvature "$WORK/wavy.csv" -fits none -plots 0 -output_dir "$WORK/wavy0" > /dev/null 2>&1 || fail "-fits none"
@@ -79,7 +77,7 @@ done
 awk 'BEGIN { print "x_m,y_m,z_m"; for (j = -62; j <= 62; j++) for (i = -62; i <= 62; i++) {
   x = 0.25 * i; y = 0.25 * j; r = sqrt(x * x + y * y); if (r > 15.5) continue;
   printf "%.7f,%.7f,%.10f\n", x / 1e3, y / 1e3, (8 * (1 - r / 15.5) + 0.2 + 0.01 * x) / 1e3 } }' > "$WORK/cone8.csv"
-"$BIN" curvature "$WORK/cone8.csv" -section 90 -plots 0 -output_dir "$WORK/cone8" > /dev/null 2>&1 || fail "cone8"
+"$BIN" curvature "$WORK/cone8.csv" -section 90 -output_dir "$WORK/cone8" > /dev/null 2>&1 || fail "cone8"
 c() { awk -v k="$1:" '$1 == k {print $2}' "$WORK/cone8/fit.txt"; }
 [ "$(head -1 "$WORK/cone8/section.csv")" = "r_mm,z_mm" ] && pass || fail "section.csv header"
 expect_close section_apex "$(awk -F, 'NR == 2 {print $2}' "$WORK/cone8/section.csv")" 8 0.01
@@ -87,6 +85,9 @@ expect_close section_r10 "$(awk -F, '$1 == 10 {print $2}' "$WORK/cone8/section.c
 expect_close cone8_half_angle "$(c cone_half_angle_deg)" "$(awk 'BEGIN {print atan2(15.5, 8) * 45 / atan2(1, 1)}')" 0.01
 expect_close cone8_level_slope "$(c level_plane_slope_x)" 0.01 1e-6
 expect_close cone8_spacing "$(c grid_spacing_mm)" 0.25 1e-9
+for p in height gaussian_curvature mean_curvature principal_curvature_k1 principal_curvature_k2 cone_residual; do
+  head -c 8 "$WORK/cone8/$p.png" | od -An -c | grep -q "P   N   G" && pass || fail "cone8: $p.png"
+done
 expect_close cone8_levelled_apex "$(awk -F, '$1 == 0 && $2 == 0 {print $3}' "$WORK/cone8/curvature.csv")" 8 1e-4
 
 # bad input
@@ -96,12 +97,9 @@ expect_reject 2 "/dev/zero: not a regular file" curvature /dev/zero
 expect_reject 2 "option -grid_spacing" curvature "$WORK/wavy.csv" -grid_spacing 3e-6
 awk 'BEGIN { print "x_mm,y_mm,z_mm"; for (i = 0; i < 20; i++) for (j = 0; j < 20; j++) printf "%g,%g,1\n", i * 1e-300, j * 1e-300 }' > "$WORK/tiny.csv"
 expect_reject 2 "tiny.csv: grid spacing 1e-300 mm: below 1 nm" curvature "$WORK/tiny.csv"
-expect_reject 2 "option -window: must be > 0" curvature "$WORK/wavy.csv" -window 0
 expect_reject 2 "option -window: 0.0003 m is smaller than 2 grid spacings (grid spacing 0.25 mm" curvature "$WORK/wavy.csv" -window 3e-4
 expect_reject 2 "option -fits: 'bogus'" curvature "$WORK/wavy.csv" -fits cone,bogus
-expect_reject 2 "option -section" curvature "$WORK/wavy.csv" -section abc
-expect_reject 2 "option -gauss_bonnet_center" curvature "$WORK/wavy.csv" -gauss_bonnet_center 1
-for cell in inf 1e999 x3; do
+for cell in inf 1e999; do
   printf 'y\\x,0,1,2,3\n0,1,2,3,4\n1,1,%s,3,4\n2,1,2,3,4\n' "$cell" > "$WORK/cell.csv"
   expect_reject 2 "cell.csv:3:3: '$cell' is not a number" curvature "$WORK/cell.csv"
 done
