@@ -40,12 +40,11 @@ dm_status dm_curvature(const dm_grid *g, double window, dm_curvature_out *out)
   const int m = (int)floor(0.5 * window / g->h + 0.5);
   if (m < 1)
     return dm_error_set(DM_ERR_INPUT,
-                        "option -window_mm: %g mm is smaller than 3 grid spacings (%g mm); the "
+                        "window %g mm is smaller than 3 grid spacings (%g mm); the "
                         "quadric needs a window of at least 3 x 3 nodes",
                         window, 3 * g->h);
   if (2 * m + 1 > g->nx || 2 * m + 1 > g->ny)
-    return dm_error_set(DM_ERR_INPUT,
-                        "option -window_mm: %g mm is larger than the map (%g x %g mm)", window,
+    return dm_error_set(DM_ERR_INPUT, "window %g mm is larger than the map (%g x %g mm)", window,
                         (g->nx - 1) * g->h, (g->ny - 1) * g->h);
   const size_t N = (size_t)g->nx * g->ny;
   const int L = 2 * m + 1;
