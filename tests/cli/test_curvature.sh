@@ -1,7 +1,8 @@
 # demorph curvature on generated files: gridded sphere, scanner-like point
 # cloud of an offset cone with 5 % missing points, a solver profile, a wavy
 # anticone and four bumps (no cones: maps and Gauss-Bonnet, fits reported),
-# levelling and section of an 8 mm cone, units, bad input.
+# levelling and section of an 8 mm cone, units (bad input:
+# test_curvature_input.sh).
 source "$(dirname "$0")/lib.sh" "$@"
 # gridded sphere R = 20 mm, 0.1 mm grid over [-8, 8] mm
 awk 'BEGIN { printf "y\\x"; for (i = 0; i <= 160; i++) printf ",%.4f", -8 + 0.1 * i; print "";
@@ -90,27 +91,4 @@ for p in height gaussian_curvature mean_curvature principal_curvature_k1 princip
 done
 expect_close cone8_levelled_apex "$(awk -F, '$1 == 0 && $2 == 0 {print $3}' "$WORK/cone8/curvature.csv")" 8 1e-4
 
-# bad input
-expect_reject 2 "cannot read" curvature "$WORK/none.csv"
-expect_reject 2 "is a directory" curvature "$WORK"
-expect_reject 2 "/dev/zero: not a regular file" curvature /dev/zero
-expect_reject 2 "option -grid_spacing" curvature "$WORK/wavy.csv" -grid_spacing 3e-6
-awk 'BEGIN { print "x_mm,y_mm,z_mm"; for (i = 0; i < 20; i++) for (j = 0; j < 20; j++) printf "%g,%g,1\n", i * 1e-300, j * 1e-300 }' > "$WORK/tiny.csv"
-expect_reject 2 "tiny.csv: grid spacing 1e-300 mm: below 1 nm" curvature "$WORK/tiny.csv"
-expect_reject 2 "option -window: 0.0003 m is smaller than 2 grid spacings (grid spacing 0.25 mm" curvature "$WORK/wavy.csv" -window 3e-4
-expect_reject 2 "option -fits: 'bogus'" curvature "$WORK/wavy.csv" -fits cone,bogus
-for cell in inf 1e999; do
-  printf 'y\\x,0,1,2,3\n0,1,2,3,4\n1,1,%s,3,4\n2,1,2,3,4\n' "$cell" > "$WORK/cell.csv"
-  expect_reject 2 "cell.csv:3:3: '$cell' is not a number" curvature "$WORK/cell.csv"
-done
-printf 'x_mm,y_mm,z_mm\n0,0,0\n1,0,0\n0,1,0\n' > "$WORK/few.csv"
-expect_reject 2 "at least 10 points" curvature "$WORK/few.csv"
-expect_reject 2 "option -window_mm: 0.15 mm is smaller than 2 grid spacings" curvature "$WORK/sphere.csv" -window_mm 0.15
-printf 'a,b\n1,2\n3,4\n' > "$WORK/other.csv"
-expect_reject 2 "not a height map" curvature "$WORK/other.csv"
-printf 'r_mm,z_mm\n0,5\n2,4\n1,3\n4,2\n' > "$WORK/badprof.csv"
-expect_reject 2 "badprof.csv:4: r_mm must increase" curvature "$WORK/badprof.csv"
-printf 'x_mm,y_mm,z_mm\n0,0,abc\n' > "$WORK/text.csv"
-expect_reject 2 "text.csv:2: column 3 (z_mm): 'abc'" curvature "$WORK/text.csv"
-expect_reject 2 "exactly one" curvature
 finish
