@@ -44,11 +44,12 @@ add_library(demorph SHARED
   src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c
   src/mesh/axisym_mesh.c src/fem/kernels2d.c src/fem/assemble2d.c
   src/solve/continuation.c src/solve/simulate.c
-  src/geometry/actuator.c
+  src/geometry/actuator.c src/geometry/stiffeners.c src/geometry/stiffeners_yaml.c
+  src/geometry/gcode.c
   src/analytic/cone.c
   src/post/output.c src/post/plot.c)
 target_link_libraries(demorph PUBLIC demorph_models PkgConfig::PETSC PkgConfig::GSL MPI::MPI_C
-  PRIVATE PkgConfig::PLPLOT)
+  PRIVATE PkgConfig::PLPLOT PkgConfig::YAML)
 target_include_directories(demorph PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)

@@ -15,6 +15,10 @@ foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook
   add_test(NAME ${t} COMMAND test_${t})
 endforeach()
 
+add_executable(test_stiffeners test_stiffeners.c)
+target_link_libraries(test_stiffeners PRIVATE demorph)
+add_test(NAME stiffeners COMMAND test_stiffeners ${CMAKE_SOURCE_DIR})
+
 file(GLOB CLI_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
 foreach(script ${CLI_TESTS})
   get_filename_component(n ${script} NAME_WE)

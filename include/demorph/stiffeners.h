@@ -51,35 +51,54 @@ dm_status dm_pattern_from_rings(const dm_actuator *a, dm_pattern *p);
  * start_deg, end_deg, from, to, points, closed, width, height, profile,
  * shear_modulus). Unknown keys and types are errors naming file:line. */
 dm_status dm_pattern_read_yaml(const char *path, const dm_actuator *a, dm_pattern *p);
-/* G-code toolpath: G0/G1 X Y [E] moves, G20/G21, G90/G91, M82/M83 (E
- * absolute/relative), G92 (set position); a G1 move whose E increases is a
- * stiffener (consecutive ones form one polyline). Printer coordinates map to
- * the disk as x_disk = scale * (x - origin[0]) (same for y), scale 1e-3
- * for a toolpath in mm (G21). Cross-section from the -rings_* values. */
+/* G-code toolpath: G0/G1 X Y [Z] [E] [F] moves, G20/G21 (inch/mm, mm by
+ * default), G90/G91 (absolute/relative, E included), M82/M83 (E
+ * absolute/relative), G92 (set position), G28 (home: named axes to 0);
+ * comments after ';' and in parentheses. A G1 move that changes x or y and
+ * extrudes (E increases) is a stiffener; consecutive ones form one polyline
+ * (closed when it returns to its start). Printer coordinates, converted to m
+ * by the units word, map to the disk as x_disk = scale * (x - origin[0])
+ * (same for y): origin (m) is the printer position of the disk centre,
+ * scale (dimensionless) 1 for a toolpath at true size. Cross-section and
+ * material from the -rings_* values. */
 dm_status dm_pattern_read_gcode(const char *path, const double origin[2], double scale,
                                 const dm_actuator *a, dm_pattern *p);
 
-/* Checks against the actuator: every curve inside the disk (its whole
- * width) and inside the electrode radius, no two curves overlapping (closer
- * than half their widths' sum) except where they meet end to end, widths and
- * heights positive. Message names the source file and line of the curve. */
+/* Checks against the actuator: widths, heights and moduli positive (a
+ * segment profile at most half as high as wide); every centreline inside the
+ * electrode radius and every curve's full width inside the disk; no two
+ * stiffeners closer than half their widths' sum except at a junction, within
+ * w_a + w_b of an open end of either (end to end, or a rib ending on a ring);
+ * crossings and parallel overlaps are errors, and so is a curve coming back
+ * within its width of itself more than 10 widths further along it. The
+ * message names the source file and line of the curve. */
 dm_status dm_pattern_check(const dm_pattern *p, const dm_actuator *a);
 
 /* 1 when every curve is a full circle centred on the axis (the 2D solver
  * accepts only such patterns). */
 int dm_pattern_is_axisymmetric(const dm_pattern *p, double tol);
 /* 1 when the pattern is mirror-symmetric about y = 0 (planes = 1) or about
- * both x = 0 and y = 0 (planes = 2), to tolerance tol (m). */
+ * both x = 0 and y = 0 (planes = 2), to tolerance tol (m): every curve maps
+ * onto curves (itself or others) with the same cross-section and material. */
 int dm_pattern_is_symmetric(const dm_pattern *p, int planes, double tol);
+/* The same as a check of -symmetry none|half|quarter: DM_ERR_INPUT naming
+ * the file and line of a curve whose mirror image is missing. */
+dm_status dm_pattern_check_symmetry(const dm_pattern *p, const char *symmetry, double tol);
 
 /* Straight segments of every curve, none longer than h (m): the input of the
- * embedded curve elements. */
+ * embedded curve elements. Lines and polyline edges are cut into
+ * ceil(L / h) equal pieces; arcs and circles into max(ceil(L / h),
+ * ceil(sweep / 15 deg)) equal-angle chords with their end points on the
+ * curve. Each segment carries the profile's area and centroid. */
 typedef struct {
   double x0[2], x1[2]; /* end points, m */
   double area;         /* cross-section area, m^2 */
   double centroid;     /* centroid height above the top face, m */
   double shear_modulus;
-  int curve; /* index of the curve it belongs to */
+  int curve;            /* index of the curve it belongs to */
+  double width, height; /* cross-section, m */
+  double inertia;       /* second moment of area about the centroid's horizontal axis, m^4 */
+  dm_profile profile;
 } dm_segment;
 
 dm_status dm_pattern_segments(const dm_pattern *p, double h, int *nseg, dm_segment **seg);
@@ -88,6 +107,29 @@ dm_status dm_pattern_segments(const dm_pattern *p, double h, int *nseg, dm_segme
  * segment of chord width and height; rectangle). */
 void dm_profile_section(dm_profile prof, double width, double height, double *area,
                         double *centroid);
+/* Second moment of area of the profile about its centroid's horizontal axis. */
+double dm_profile_inertia(dm_profile prof, double width, double height);
+
+/* Where the command's pattern comes from: -stiffeners_file,
+ * -stiffeners_gcode (with -gcode_origin, -gcode_scale), else the rings. */
+typedef struct {
+  char file[DM_STR_MAX];
+  char gcode[DM_STR_MAX];
+  dm_reallist gcode_origin; /* m, printer position of the disk centre */
+  double gcode_scale;
+} dm_stiffener_opts;
+extern const dm_optgroup dm_stiffener_options;
+
+/* Read the pattern o names (file, toolpath or a's rings) and check it. */
+dm_status dm_pattern_load(const dm_stiffener_opts *o, const dm_actuator *a, dm_pattern *p);
+/* dm_options_read(dm_stiffener_options) then dm_pattern_load. */
+dm_status dm_pattern_from_options(const dm_actuator *a, dm_pattern *p);
+/* The axisymmetric solver's view of a pattern read from a file: its circles
+ * (all centred on the axis) become a's rings, sorted by radius, each with its
+ * width, height and profile (one stiffener material: the shear moduli must
+ * agree). DM_ERR_INPUT pointing to -dimension 3 otherwise. A pattern from the
+ * -rings_* options (source "") leaves a unchanged. */
+dm_status dm_pattern_apply_axisym(const dm_pattern *p, dm_actuator *a);
 
 #ifdef __cplusplus
 }

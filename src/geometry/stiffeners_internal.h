@@ -1,0 +1,13 @@
+/* Pieces the pattern readers (YAML, G-code) share with the pattern layer. */
+#ifndef DEMORPH_STIFFENERS_INTERNAL_H
+#define DEMORPH_STIFFENERS_INTERNAL_H
+
+#include "demorph/stiffeners.h"
+
+/* A curve of the given type carrying a's -rings_* cross-section and
+ * material, with no points yet. */
+dm_curve dm_curve_default(const dm_actuator *a, dm_curve_type t, int line);
+/* Append c (the pattern takes over c.pts). */
+dm_status dm_pattern_add(dm_pattern *p, const dm_curve *c);
+
+#endif
