@@ -6,6 +6,7 @@
 #include "demorph/plot.h"
 #include "demorph/simulate.h"
 #include "demorph/solve.h"
+#include "demorph/stiffeners.h"
 
 #include <math.h>
 #include <petscsnes.h>
@@ -27,9 +28,23 @@ static const dm_optspec sim_specs[] = {
 };
 static const dm_optgroup sim_options = {"Continuation", sim_specs,
                                         sizeof sim_specs / sizeof sim_specs[0]};
-static const dm_optgroup *const sim_groups[] = {&dm_actuator_options, &dm_voltage_options,
-                                                &dm_mesh_options,     &sim_options,
-                                                &dm_output_options,   NULL};
+static const dm_optgroup *const sim_groups[] = {&dm_actuator_options,
+                                                &dm_stiffener_options,
+                                                &dm_voltage_options,
+                                                &dm_mesh_options,
+                                                &sim_options,
+                                                &dm_output_options,
+                                                NULL};
+
+/* The axisymmetric run takes a pattern file only as concentric rings. */
+static dm_status pattern_axisym(dm_actuator *a)
+{
+  dm_pattern p;
+  dm_status st = dm_pattern_from_options(a, &p);
+  if (!st) st = dm_pattern_apply_axisym(&p, a);
+  dm_pattern_free(&p);
+  return st;
+}
 
 typedef struct {
   dm_sim sim;
@@ -172,9 +187,9 @@ static int run_simulate(int npos, char **pos)
   r->t0 = dm_cli_wtime();
   if (npos)
     st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
-  else if (!(st = dm_actuator_from_options(a)) && !(st = dm_options_read(&dm_mesh_options, &mo)) &&
-           !(st = dm_meshopts_check(&mo)) && !(st = dm_options_read(&sim_options, &so)) &&
-           !(st = dm_cli_read_output(cmd, &r->out)))
+  else if (!(st = dm_actuator_from_options(a)) && !(st = pattern_axisym(a)) &&
+           !(st = dm_options_read(&dm_mesh_options, &mo)) && !(st = dm_meshopts_check(&mo)) &&
+           !(st = dm_options_read(&sim_options, &so)) && !(st = dm_cli_read_output(cmd, &r->out)))
     st = dm_cone_init(&r->cone, a);
   if (!st && !(so.min_step > 0))
     st = dm_error_set(DM_ERR_INPUT, "option -continuation_min_step: must be > 0 V");

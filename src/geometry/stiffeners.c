@@ -508,11 +508,10 @@ static dm_status check_overlaps(const dm_pattern *p, const dm_actuator *a)
   const double tol = 2 * sag + 1e-9 * a->radius;
   for (long i = 0; i < n && !st; i++) {
     const chord *ci = &ch[i];
-    const dm_curve *A = &p->curves[ci->curve];
     for (long j = i + 1; j < n && ch[j].xmin <= ci->xmax + wmax; j++) {
       const chord *cj = &ch[j];
       if (cj->ymin > ci->ymax + wmax || cj->ymax < ci->ymin - wmax) continue;
-      const dm_curve *B = &p->curves[cj->curve];
+      const dm_curve *A = &p->curves[ci->curve], *B = &p->curves[cj->curve];
       const double d0 = 0.5 * (A->width + B->width);
       if (ci->curve == cj->curve) {
         /* neighbours along one curve touch by construction, and so do the
@@ -531,6 +530,10 @@ static dm_status check_overlaps(const dm_pattern *p, const dm_actuator *a)
       if (end_distance(A, pa) <= jr || end_distance(B, pb) <= jr || end_distance(A, pb) <= jr ||
           end_distance(B, pa) <= jr)
         continue;
+      if (ci->curve > cj->curve) { /* name the earlier curve first */
+        const dm_curve *t = A;
+        A = B, B = t;
+      }
       if (ci->curve == cj->curve)
         st = dm_error_set(DM_ERR_INPUT,
                           "%s:%d: %s overlaps itself near (%g, %g) m: its centreline comes "
