@@ -269,9 +269,5 @@ dm_status dm_pattern_read_gcode(const char *path, const double origin[2], double
                       path);
   free(buf), free(g.pts);
   fclose(f);
-  if (st)
-    dm_pattern_free(p);
-  else
-    snprintf(p->source, sizeof p->source, "%s", path);
-  return st;
+  return dm_pattern_read_done(p, path, st);
 }

@@ -4,6 +4,7 @@
 #include "stiffeners_internal.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -47,6 +48,15 @@ dm_status dm_pattern_add(dm_pattern *p, const dm_curve *c)
   }
   p->curves[p->n++] = *c;
   return DM_OK;
+}
+
+dm_status dm_pattern_read_done(dm_pattern *p, const char *path, dm_status st)
+{
+  if (st)
+    dm_pattern_free(p);
+  else
+    snprintf(p->source, sizeof p->source, "%s", path);
+  return st;
 }
 
 /* ---- cross-sections ---------------------------------------------------- */

@@ -10,4 +10,8 @@ dm_curve dm_curve_default(const dm_actuator *a, dm_curve_type t, int line);
 /* Append c (the pattern takes over c.pts). */
 dm_status dm_pattern_add(dm_pattern *p, const dm_curve *c);
 
+/* End of a reader: on success p remembers its source file, on failure it
+ * is freed (nothing half-read reaches a caller). Returns st. */
+dm_status dm_pattern_read_done(dm_pattern *p, const char *path, dm_status st);
+
 #endif

@@ -321,9 +321,5 @@ dm_status dm_pattern_read_yaml(const char *path, const dm_actuator *a, dm_patter
   }
   yaml_parser_delete(&parser);
   fclose(f);
-  if (st)
-    dm_pattern_free(p);
-  else
-    snprintf(p->source, sizeof p->source, "%s", path);
-  return st;
+  return dm_pattern_read_done(p, path, st);
 }

@@ -3,9 +3,10 @@
 # file or toolpath, exits 2 naming file:line (pointing to -dimension 3 when
 # only the 3D solver could take it) and writes nothing.
 source "$(dirname "$0")/lib.sh" "$@"
-args="-mesh_radial_size 0.5e-3 -voltage_max 600 -voltage_steps 1 -voltage_report 600 -plots 0"
+# a 3-layer sheet, coarse mesh, one step: seconds even under ASan
+args="-actuator_layers 3 -actuator_active_layers 1 -mesh_radial_size 1e-3 -voltage_max 300 -voltage_steps 1 -voltage_report 300 -plots 0"
 cat > "$WORK/rings.yaml" << 'YAML'
-# three centred rings, the middle one wider and rectangular
+# three centred rings, listed out of order
 curves:
   - {type: circle, center: [0, 0], radius: 10e-3}
   - {type: circle, center: [0, 0], radius: 5e-3}
@@ -16,13 +17,13 @@ YAML
 af=$(tail -1 "$WORK/file/apex.csv" | cut -d, -f2)
 ar=$(tail -1 "$WORK/radii/apex.csv" | cut -d, -f2)
 expect_close apex_file_vs_radii "$af" "$ar" "$(awk -v a="$ar" 'BEGIN {print 1e-9 * a}')"
-awk -v a="$af" 'BEGIN {exit !(a > 0.05)}' && pass || fail "apex $af mm"
+awk -v a="$af" 'BEGIN {exit !(a > 0.05 && a < 2)}' && pass || fail "apex $af mm"
 grep -q "rings: 3" "$WORK/file/summary.txt" && pass || fail "summary: 3 rings"
-# a wider, higher ring stiffens the sheet more: a different apex
+# a wider, higher rectangular ring at 5 mm stiffens the sheet: the apex differs (10 % here)
 sed 's|radius: 5e-3}|radius: 5e-3, width: 400e-6, height: 100e-6, profile: rectangle}|' "$WORK/rings.yaml" > "$WORK/rings2.yaml"
 "$BIN" simulate $args -stiffeners_file "$WORK/rings2.yaml" -output_dir "$WORK/file2" > "$WORK/file2.log" 2>&1 || fail "per-ring section exited $?: $(tail -3 "$WORK/file2.log")"
 a2=$(tail -1 "$WORK/file2/apex.csv" | cut -d, -f2)
-awk -v a="$a2" -v b="$af" 'BEGIN {d = a - b; if (d < 0) d = -d; exit !(a > 0.05 && d > 1e-4 * b)}' && pass || fail "per-ring section ignored: apex $a2 vs $af mm"
+awk -v a="$a2" -v b="$af" 'BEGIN {d = a - b; if (d < 0) d = -d; exit !(a > 0.05 && d > 0.02 * b)}' && pass || fail "per-ring section ignored: apex $a2 vs $af mm"
 # patterns only the 3D solver takes
 expect_reject 2 "oblique.yaml:.*-dimension 3" simulate -stiffeners_file "$SRC/examples/oblique.yaml"
 expect_reject 2 "anticone.yaml:.*-dimension 3" simulate -stiffeners_file "$SRC/examples/anticone.yaml"
