@@ -379,6 +379,9 @@ static void test_yaml_errors(const dm_actuator *a)
        "bad31.yaml:3", "shear_modulus"},
       {"curves:\n  - {type: circle, center: [0, 0], radius: 0.05e-3}\n", "bad32.yaml:2",
        "half the width"},
+      /* a width so small that the overlap check would need 10^11 chords */
+      {"width: 1e-12\nheight: 1e-13\ncurves:\n  - {type: circle, center: [0, 0], radius: 5e-3}\n",
+       "bad33.yaml:4", "needs more than"},
   };
   const int n = (int)(sizeof bad / sizeof bad[0]);
   for (int i = 0; i < n; i++) {
@@ -512,6 +515,7 @@ static void test_gcode(const dm_actuator *a)
       {"G10 L2 P1 X0\n", ":1:", "unknown axis word 'L'"},
       {"G1 X1 E1\nG1 X2 E\n", ":2:", "malformed word"},
       {"G1.5 X1\n", ":1:", "unsupported command G1.5"},
+      {"G99999999999999999999 X1\n", ":1:", "unsupported command"},
   };
   for (int i = 0; i < (int)(sizeof bad / sizeof bad[0]); i++) {
     char name[32];

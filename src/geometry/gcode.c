@@ -150,7 +150,7 @@ static dm_status do_line(gstate *g, gmachine *m, char *s, int line)
     snprintf(msg, sizeof msg, "'%c' (expected a G, M or T command)", L);
     return gerr(g, line, "line starts with ", msg);
   }
-  const int code = (int)v;
+  const int code = fabs(v) < 1e6 ? (int)v : -1;
   if (v != code || code < 0) {
     snprintf(msg, sizeof msg, "G%g", v);
     return gerr(g, line, "unsupported command ", msg);

@@ -9,8 +9,9 @@
 #include <string.h>
 
 #define DEG (M_PI / 180.0)
-#define MAX_CHORD_DEG 15.0    /* arcs: at most this angle per chord */
-#define MAX_SEGMENTS 20000000 /* refuse discretisations larger than this */
+#define MAX_CHORD_DEG 15.0   /* arcs: at most this angle per chord */
+#define MAX_SEGMENTS 1000000 /* refuse discretisations larger than this (100 m of 0.1 mm chords)   \
+                              */
 
 void dm_pattern_init(dm_pattern *p)
 {
@@ -200,7 +201,7 @@ static dm_status chord_curve(const dm_curve *c, double h, chorded *v)
       v->xy[2 * k + 1] = c->center[1] + c->radius * sin(t);
       v->s[k] = c->radius * sw * (double)k / (double)m;
     }
-    v->length = 2 * c->radius * sin(0.5 * sw / (double)m) * (double)m;
+    v->length = c->radius * sw; /* arc length, as v->s */
     v->sagitta = c->radius * (1 - cos(0.5 * sw / (double)m));
   } else {
     const int ne = n_edges(c);
@@ -261,7 +262,11 @@ dm_status dm_pattern_segments(const dm_pattern *p, double h, int *nseg, dm_segme
     const dm_curve *c = &p->curves[k];
     chorded v;
     dm_status st = chord_curve(c, h, &v);
-    if (st) return free(out), st;
+    if (st) {
+      free(out);
+      return dm_error_prefix(st, "%s:%d: ", p->source[0] ? p->source : "-rings_* options",
+                             c->source_line);
+    }
     const int m = chord_segments(&v);
     if (total + m > MAX_SEGMENTS) {
       chorded_free(&v), free(out);
@@ -488,9 +493,20 @@ static dm_status check_overlaps(const dm_pattern *p, const dm_actuator *a)
   dm_status st = len ? DM_OK : dm_error_set(DM_ERR_SYSTEM, "out of memory");
   for (int k = 0; k < p->n && !st; k++) {
     chorded v;
-    if ((st = chord_curve(&p->curves[k], h, &v))) break;
+    if ((st = chord_curve(&p->curves[k], h, &v))) {
+      st = dm_error_prefix(st, "%s:%d: ", src_name(p), p->curves[k].source_line);
+      break;
+    }
     const int m = chord_segments(&v);
     len[k] = v.length, sag = fmax(sag, v.sagitta);
+    if (n + m > MAX_SEGMENTS) {
+      chorded_free(&v);
+      st = dm_error_set(DM_ERR_INPUT,
+                        "%s: the overlap check needs more than %d chords of %g m (half the "
+                        "narrowest width)",
+                        src_name(p), MAX_SEGMENTS, h);
+      break;
+    }
     if (n + m > cap) {
       cap = 2 * (n + m);
       chord *nc = realloc(ch, sizeof(chord) * (size_t)cap);
