@@ -169,6 +169,34 @@ static void test_segments(const dm_actuator *a)
   dm_pattern_free(&p);
 }
 
+static void test_clip(void)
+{
+  dm_segment s[4];
+  memset(s, 0, sizeof s);
+  for (int i = 0; i < 4; i++) s[i].area = 1, s[i].inertia = 2;
+  /* crossing y = 0 from (1, -1) to (3, 1): cut at (2, 0) */
+  s[0].x0[0] = 1, s[0].x0[1] = -1, s[0].x1[0] = 3, s[0].x1[1] = 1;
+  /* on y = 0 */
+  s[1].x0[0] = 1, s[1].x1[0] = 2;
+  /* below */
+  s[2].x0[1] = -1, s[2].x1[0] = 1, s[2].x1[1] = -2;
+  /* above, crossing x = 0 from (-1, 1) to (1, 3) */
+  s[3].x0[0] = -1, s[3].x0[1] = 1, s[3].x1[0] = 1, s[3].x1[1] = 3;
+  dm_segment q[4];
+  memcpy(q, s, sizeof s);
+  CHECK(dm_segments_clip(4, q, 1, 1e-12) == 3);
+  CHECK_CLOSE(q[0].x0[0], 2, 1e-15);
+  CHECK_CLOSE(q[0].x0[1], 0, 0);
+  CHECK_CLOSE(q[0].x1[0], 3, 0);
+  CHECK_CLOSE(q[1].area, 0.5, 0);
+  CHECK_CLOSE(q[1].inertia, 1, 0);
+  CHECK_CLOSE(q[2].x0[0], -1, 0);
+  memcpy(q, s, sizeof s);
+  CHECK(dm_segments_clip(4, q, 2, 1e-12) == 3);
+  CHECK_CLOSE(q[2].x0[0], 0, 0);
+  CHECK_CLOSE(q[2].x0[1], 2, 1e-15);
+}
+
 static void test_rings(const dm_actuator *a)
 {
   dm_pattern p;
@@ -234,6 +262,7 @@ static void test_examples(const dm_actuator *a)
         CHECK_REL(r, 15e-3 * (k + 1) / 14, 1e-8);
         int m = (int)ceil(2 * M_PI * r / 0.5e-3 - 1e-9);
         if (m < 24) m = 24;
+        m = 4 * ((m + 3) / 4);
         want += m, wl += 2 * m * r * sin(M_PI / m);
       }
       CHECK(n == want);
@@ -249,6 +278,26 @@ static void test_examples(const dm_actuator *a)
         want += 4 * (m < 16 ? 16 : m);
       }
       CHECK(n == want);
+    }
+    /* the symmetric part holds exactly half (a quarter) of the stiffener
+     * volume, sum of area x length, and nothing outside it */
+    for (int planes = 1; planes <= 2; planes++) {
+      if (planes == 2 && !ex[e].quarter) continue;
+      dm_segment *c = malloc(sizeof(dm_segment) * (size_t)n);
+      if (!c) continue;
+      memcpy(c, s, sizeof(dm_segment) * (size_t)n);
+      const int nc = dm_segments_clip(n, c, planes, 1e-12);
+      double v0 = 0, v1 = 0, below = 0;
+      for (int i = 0; i < n; i++)
+        v0 += s[i].area * hypot(s[i].x1[0] - s[i].x0[0], s[i].x1[1] - s[i].x0[1]);
+      for (int i = 0; i < nc; i++) {
+        v1 += c[i].area * hypot(c[i].x1[0] - c[i].x0[0], c[i].x1[1] - c[i].x0[1]);
+        below = fmin(below, fmin(c[i].x0[1], c[i].x1[1]));
+        if (planes == 2) below = fmin(below, fmin(c[i].x0[0], c[i].x1[0]));
+      }
+      CHECK_REL(v1, v0 / (planes == 1 ? 2 : 4), 1e-9);
+      CHECK(below >= -1e-12);
+      free(c);
     }
     free(s);
     /* the oblique design lacks the x = 0 mirror: -symmetry quarter names a curve */
@@ -718,6 +767,7 @@ int main(int argc, char **argv)
   dm_actuator_defaults(&a);
   test_sections();
   test_segments(&a);
+  test_clip();
   test_rings(&a);
   test_examples(&a);
   test_symmetry(&a);

@@ -89,7 +89,9 @@ dm_status dm_pattern_check_symmetry(const dm_pattern *p, const char *symmetry, d
  * embedded curve elements. Lines and polyline edges are cut into
  * ceil(L / h) equal pieces; arcs and circles into max(ceil(L / h),
  * ceil(sweep / 15 deg)) equal-angle chords with their end points on the
- * curve. Each segment carries the profile's area and centroid. */
+ * curve, circles from angle 0 in a multiple of 4 (a centred circle then has
+ * chord ends on the planes x = 0 and y = 0). Each segment carries the
+ * profile's area, centroid and second moment. */
 typedef struct {
   double x0[2], x1[2]; /* end points, m */
   double area;         /* cross-section area, m^2 */
@@ -102,6 +104,12 @@ typedef struct {
 } dm_segment;
 
 dm_status dm_pattern_segments(const dm_pattern *p, double h, int *nseg, dm_segment **seg);
+/* The segments of the symmetric part for -symmetry half (planes = 1: y >= 0)
+ * or quarter (planes = 2: x >= 0 and y >= 0), in place: segments crossing a
+ * plane are cut at it, those outside dropped, and those lying on a plane
+ * (within tol, m) keep half their area and second moment, the other half
+ * belonging to their mirror image. Returns the new count. */
+int dm_segments_clip(int nseg, dm_segment *seg, int planes, double tol);
 
 /* Cross-section area and centroid height of a profile (segment: circular
  * segment of chord width and height; rectangle). */

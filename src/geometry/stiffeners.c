@@ -9,9 +9,10 @@
 #include <string.h>
 
 #define DEG (M_PI / 180.0)
-#define MAX_CHORD_DEG 15.0   /* arcs: at most this angle per chord */
-#define MAX_SEGMENTS 1000000 /* refuse discretisations larger than this (100 m of 0.1 mm chords)   \
-                              */
+#define MAX_CHORD_DEG 15.0 /* arcs: at most this angle per chord */
+#define MAX_SEGMENTS                                                                               \
+  1000000 /* refuse discretisations larger than this (100 m of 0.1 mm chords)                      \
+           */
 
 void dm_pattern_init(dm_pattern *p)
 {
@@ -190,8 +191,9 @@ static dm_status chord_curve(const dm_curve *c, double h, chorded *v)
   if (is_round(c)) {
     double a0, sw;
     arc_angles(c, &a0, &sw);
-    const long m = piece_count(c->radius * sw, sw, h);
+    long m = piece_count(c->radius * sw, sw, h);
     if (m < 0) goto toomany;
+    if (c->type == DM_CURVE_CIRCLE) m = 4 * ((m + 3) / 4);
     n = v->closed ? m : m + 1;
     v->xy = malloc(sizeof(double) * 2 * (size_t)n), v->s = malloc(sizeof(double) * (size_t)n);
     if (!v->xy || !v->s) goto oom;
@@ -300,6 +302,37 @@ dm_status dm_pattern_segments(const dm_pattern *p, double h, int *nseg, dm_segme
   }
   *nseg = (int)total, *seg = out;
   return DM_OK;
+}
+
+/* Clip segment s to the side axis coordinate >= 0 (axis 0: x, 1: y). 0:
+ * dropped, 1: kept (maybe cut or halved). */
+static int clip_one(dm_segment *s, int axis, double tol)
+{
+  const double a = s->x0[axis], b = s->x1[axis];
+  if (fabs(a) <= tol && fabs(b) <= tol) { /* on the plane: half of it is ours */
+    s->area *= 0.5, s->inertia *= 0.5;
+    return 1;
+  }
+  if (a >= -tol && b >= -tol) return 1;
+  if (a <= tol && b <= tol) return 0;
+  /* crossing: keep the part on the positive side */
+  const double t = a / (a - b);
+  double *out = a < 0 ? s->x0 : s->x1;
+  for (int i = 0; i < 2; i++) out[i] = s->x0[i] + t * (s->x1[i] - s->x0[i]);
+  out[axis] = 0;
+  return 1;
+}
+
+int dm_segments_clip(int nseg, dm_segment *seg, int planes, double tol)
+{
+  int n = 0;
+  for (int i = 0; i < nseg; i++) {
+    dm_segment s = seg[i];
+    if (planes >= 1 && !clip_one(&s, 1, tol)) continue;
+    if (planes >= 2 && !clip_one(&s, 0, tol)) continue;
+    seg[n++] = s;
+  }
+  return n;
 }
 
 /* ---- checks ------------------------------------------------------------ */

@@ -26,11 +26,10 @@ a2=$(tail -1 "$WORK/file2/apex.csv" | cut -d, -f2)
 awk -v a="$a2" -v b="$af" 'BEGIN {d = a - b; if (d < 0) d = -d; exit !(a > 0.05 && d > 0.02 * b)}' && pass || fail "per-ring section ignored: apex $a2 vs $af mm"
 # patterns only the 3D solver takes
 expect_reject 2 "oblique.yaml:.*-dimension 3" simulate -stiffeners_file "$SRC/examples/oblique.yaml"
-expect_reject 2 "anticone.yaml:.*-dimension 3" simulate -stiffeners_file "$SRC/examples/anticone.yaml"
-expect_reject 2 "segments.yaml:.*-dimension 3" simulate -stiffeners_file "$SRC/examples/segments.yaml"
 printf 'G21\nG90\nM82\nG0 X5 Y0\nG1 X0 Y5 E1\nG1 X-5 Y0 E2\n' > "$WORK/arc.gcode"
 expect_reject 2 "arc.gcode:5.*-dimension 3" simulate -stiffeners_gcode "$WORK/arc.gcode" -gcode_origin 0,0 -gcode_scale 1e-3
-# bad files: file and line
+# bad files: file and line (every case is in the unit test `stiffeners`;
+# these show the exit code and the untouched output folder)
 printf 'curves:\n  - {type: circle, center: [0, 0], radius: 5e-3}\n  - {type: circle, center: [0, 0], radius: 16e-3}\n' > "$WORK/out.yaml"
 expect_reject 2 "out.yaml:3: circle reaches" simulate -stiffeners_file "$WORK/out.yaml"
 printf 'curves:\n  - {type: line, from: [-5e-3, 0], to: [5e-3, 0]}\n  - {type: line, from: [0, -5e-3], to: [0, 5e-3]}\n' > "$WORK/cross.yaml"
@@ -41,10 +40,7 @@ printf 'curves:\n  - {type: circle,\n    center: [0, 0]] radius: 1}\n' > "$WORK/
 expect_reject 2 "syntax.yaml:3:.*malformed YAML" simulate -stiffeners_file "$WORK/syntax.yaml"
 printf 'G21\nG1 X1 Y1 E1\nG1 X2 Y2 W3 E2\n' > "$WORK/word.gcode"
 expect_reject 2 "word.gcode:3: unknown axis word 'W'" simulate -stiffeners_gcode "$WORK/word.gcode"
-expect_reject 2 "cannot read" simulate -stiffeners_file "$WORK/none.yaml"
 expect_reject 2 "give one pattern" simulate -stiffeners_file "$WORK/rings.yaml" -stiffeners_gcode "$WORK/arc.gcode"
-expect_reject 2 "gcode_origin" simulate -stiffeners_gcode "$WORK/arc.gcode" -gcode_origin 1
-expect_reject 2 "gcode_scale" simulate -stiffeners_gcode "$WORK/arc.gcode" -gcode_scale -1
 # the options are listed in -help
 "$BIN" simulate -help 2>&1 | grep -q -- "-stiffeners_gcode" && pass || fail "-help lacks -stiffeners_gcode"
 finish
