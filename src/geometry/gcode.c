@@ -150,7 +150,7 @@ static dm_status do_line(gstate *g, gmachine *m, char *s, int line)
     snprintf(msg, sizeof msg, "'%c' (expected a G, M or T command)", L);
     return gerr(g, line, "line starts with ", msg);
   }
-  const int code = (int)v;
+  const int code = fabs(v) < 1e6 ? (int)v : -1;
   if (v != code || code < 0) {
     snprintf(msg, sizeof msg, "G%g", v);
     return gerr(g, line, "unsupported command ", msg);
@@ -269,9 +269,5 @@ dm_status dm_pattern_read_gcode(const char *path, const double origin[2], double
                       path);
   free(buf), free(g.pts);
   fclose(f);
-  if (st)
-    dm_pattern_free(p);
-  else
-    snprintf(p->source, sizeof p->source, "%s", path);
-  return st;
+  return dm_pattern_read_done(p, path, st);
 }

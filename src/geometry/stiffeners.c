@@ -4,12 +4,15 @@
 #include "stiffeners_internal.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define DEG (M_PI / 180.0)
-#define MAX_CHORD_DEG 15.0    /* arcs: at most this angle per chord */
-#define MAX_SEGMENTS 20000000 /* refuse discretisations larger than this */
+#define MAX_CHORD_DEG 15.0 /* arcs: at most this angle per chord */
+#define MAX_SEGMENTS                                                                               \
+  1000000 /* refuse discretisations larger than this (100 m of 0.1 mm chords)                      \
+           */
 
 void dm_pattern_init(dm_pattern *p)
 {
@@ -47,6 +50,15 @@ dm_status dm_pattern_add(dm_pattern *p, const dm_curve *c)
   }
   p->curves[p->n++] = *c;
   return DM_OK;
+}
+
+dm_status dm_pattern_read_done(dm_pattern *p, const char *path, dm_status st)
+{
+  if (st)
+    dm_pattern_free(p);
+  else
+    snprintf(p->source, sizeof p->source, "%s", path);
+  return st;
 }
 
 /* ---- cross-sections ---------------------------------------------------- */
@@ -179,8 +191,9 @@ static dm_status chord_curve(const dm_curve *c, double h, chorded *v)
   if (is_round(c)) {
     double a0, sw;
     arc_angles(c, &a0, &sw);
-    const long m = piece_count(c->radius * sw, sw, h);
+    long m = piece_count(c->radius * sw, sw, h);
     if (m < 0) goto toomany;
+    if (c->type == DM_CURVE_CIRCLE) m = 4 * ((m + 3) / 4);
     n = v->closed ? m : m + 1;
     v->xy = malloc(sizeof(double) * 2 * (size_t)n), v->s = malloc(sizeof(double) * (size_t)n);
     if (!v->xy || !v->s) goto oom;
@@ -190,7 +203,7 @@ static dm_status chord_curve(const dm_curve *c, double h, chorded *v)
       v->xy[2 * k + 1] = c->center[1] + c->radius * sin(t);
       v->s[k] = c->radius * sw * (double)k / (double)m;
     }
-    v->length = 2 * c->radius * sin(0.5 * sw / (double)m) * (double)m;
+    v->length = c->radius * sw; /* arc length, as v->s */
     v->sagitta = c->radius * (1 - cos(0.5 * sw / (double)m));
   } else {
     const int ne = n_edges(c);
@@ -251,7 +264,11 @@ dm_status dm_pattern_segments(const dm_pattern *p, double h, int *nseg, dm_segme
     const dm_curve *c = &p->curves[k];
     chorded v;
     dm_status st = chord_curve(c, h, &v);
-    if (st) return free(out), st;
+    if (st) {
+      free(out);
+      return dm_error_prefix(st, "%s:%d: ", p->source[0] ? p->source : "-rings_* options",
+                             c->source_line);
+    }
     const int m = chord_segments(&v);
     if (total + m > MAX_SEGMENTS) {
       chorded_free(&v), free(out);
@@ -285,6 +302,37 @@ dm_status dm_pattern_segments(const dm_pattern *p, double h, int *nseg, dm_segme
   }
   *nseg = (int)total, *seg = out;
   return DM_OK;
+}
+
+/* Clip segment s to the side axis coordinate >= 0 (axis 0: x, 1: y). 0:
+ * dropped, 1: kept (maybe cut or halved). */
+static int clip_one(dm_segment *s, int axis, double tol)
+{
+  const double a = s->x0[axis], b = s->x1[axis];
+  if (fabs(a) <= tol && fabs(b) <= tol) { /* on the plane: half of it is ours */
+    s->area *= 0.5, s->inertia *= 0.5;
+    return 1;
+  }
+  if (a >= -tol && b >= -tol) return 1;
+  if (a <= tol && b <= tol) return 0;
+  /* crossing: keep the part on the positive side */
+  const double t = a / (a - b);
+  double *out = a < 0 ? s->x0 : s->x1;
+  for (int i = 0; i < 2; i++) out[i] = s->x0[i] + t * (s->x1[i] - s->x0[i]);
+  out[axis] = 0;
+  return 1;
+}
+
+int dm_segments_clip(int nseg, dm_segment *seg, int planes, double tol)
+{
+  int n = 0;
+  for (int i = 0; i < nseg; i++) {
+    dm_segment s = seg[i];
+    if (planes >= 1 && !clip_one(&s, 1, tol)) continue;
+    if (planes >= 2 && !clip_one(&s, 0, tol)) continue;
+    seg[n++] = s;
+  }
+  return n;
 }
 
 /* ---- checks ------------------------------------------------------------ */
@@ -478,9 +526,20 @@ static dm_status check_overlaps(const dm_pattern *p, const dm_actuator *a)
   dm_status st = len ? DM_OK : dm_error_set(DM_ERR_SYSTEM, "out of memory");
   for (int k = 0; k < p->n && !st; k++) {
     chorded v;
-    if ((st = chord_curve(&p->curves[k], h, &v))) break;
+    if ((st = chord_curve(&p->curves[k], h, &v))) {
+      st = dm_error_prefix(st, "%s:%d: ", src_name(p), p->curves[k].source_line);
+      break;
+    }
     const int m = chord_segments(&v);
     len[k] = v.length, sag = fmax(sag, v.sagitta);
+    if (n + m > MAX_SEGMENTS) {
+      chorded_free(&v);
+      st = dm_error_set(DM_ERR_INPUT,
+                        "%s: the overlap check needs more than %d chords of %g m (half the "
+                        "narrowest width)",
+                        src_name(p), MAX_SEGMENTS, h);
+      break;
+    }
     if (n + m > cap) {
       cap = 2 * (n + m);
       chord *nc = realloc(ch, sizeof(chord) * (size_t)cap);
