@@ -1,7 +1,13 @@
 #include "cli.h"
 
+#include "demorph/csv.h"
+#include "demorph/output.h"
+
+#include <limits.h>
 #include <petscsys.h>
+#include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <yaml.h>
 
 #define OFF(f) offsetof(dm_outopts, f)
@@ -13,11 +19,31 @@ static const dm_optspec output_specs[] = {
 const dm_optgroup dm_output_options = {"Output", output_specs,
                                        sizeof output_specs / sizeof output_specs[0]};
 
+static dm_status check_inputs_outside(const char *dir);
+
 dm_status dm_cli_read_output(const char *cmd, dm_outopts *o)
 {
   dm_status st = dm_options_read(&dm_output_options, o);
   if (st) return st;
   if (!o->output_dir[0]) snprintf(o->output_dir, sizeof o->output_dir, "results/%s", cmd);
+  if ((st = check_inputs_outside(o->output_dir))) return st;
+  /* the run: rank 0 locks the folder and opens the staging folder every
+   * rank writes into (see output.h); main commits or discards it */
+  struct {
+    int st;
+    char staging[PATH_MAX];
+    char msg[1024];
+  } b = {0};
+  if (!dm_cli_rank()) {
+    b.st = (int)dm_run_open(o->output_dir, b.staging, sizeof b.staging);
+    if (b.st) snprintf(b.msg, sizeof b.msg, "%s", dm_error_message());
+  }
+  MPI_Bcast(&b, (int)sizeof b, MPI_BYTE, 0, PETSC_COMM_WORLD);
+  if (b.st) return dm_error_set((dm_status)b.st, "%s", b.msg);
+  if (dm_cli_rank())
+    dm_run_adopt(o->output_dir, b.staging);
+  else
+    dm_run_catch_signals();
   return DM_OK;
 }
 
@@ -44,22 +70,95 @@ double dm_cli_wtime(void)
   return MPI_Wtime();
 }
 
-int dm_cli_check_yaml(const char *path, char *msg, size_t n)
+int dm_cli_is_yaml_name(const char *path)
 {
   const size_t len = strlen(path);
-  const int is_yaml =
-      (len > 5 && !strcmp(path + len - 5, ".yaml")) || (len > 4 && !strcmp(path + len - 4, ".yml"));
-  if (!is_yaml) return 0;
-  FILE *f = fopen(path, "rb");
-  if (!f) {
-    snprintf(msg, n, "cannot read '%s'", path);
+  return (len > 5 && !strcasecmp(path + len - 5, ".yaml")) ||
+         (len > 4 && !strcasecmp(path + len - 4, ".yml"));
+}
+
+int dm_cli_slurp(const char *path, size_t max, char **text, size_t *n, char *msg, size_t nmsg)
+{
+  if (dm_input_slurp(path, max, text, n)) {
+    snprintf(msg, nmsg, "%s", dm_error_message());
     return 1;
   }
+  return 0;
+}
+
+const char *dm_cli_petsc_message(void)
+{
+  const char *text = NULL;
+  char *specific = NULL;
+  PetscErrorMessage(0, &text, &specific);
+  /* one line: PETSc's messages may hold newlines */
+  static char line[512];
+  snprintf(line, sizeof line, "%s", specific && *specific ? specific : "PETSc error");
+  for (char *p = line; *p; p++)
+    if (*p == '\n') *p = ' ';
+  return line;
+}
+
+dm_status dm_cli_petsc_status(int ierr, const char *when)
+{
+  const char *msg = dm_cli_petsc_message();
+  /* errors PETSc raises on option values are the user's input */
+  const int input = ierr == PETSC_ERR_USER_INPUT || ierr == PETSC_ERR_ARG_UNKNOWN_TYPE ||
+                    ierr == PETSC_ERR_ARG_OUTOFRANGE || ierr == PETSC_ERR_ARG_WRONG ||
+                    ierr == PETSC_ERR_ARG_INCOMP || ierr == PETSC_ERR_ARG_WRONGSTATE ||
+                    ierr == PETSC_ERR_SUP || ierr == PETSC_ERR_ARG_SIZ;
+  if (!input) return dm_error_set(DM_ERR_SYSTEM, "PETSc error %d %s: %s", ierr, when, msg);
+  /* name the option whose value the message quotes */
+  char *all = NULL, opt[256] = "";
+  if (!PetscOptionsGetAll(NULL, &all) && all) {
+    char *save = NULL, *prev = NULL;
+    for (char *t = strtok_r(all, " ", &save); t; t = strtok_r(NULL, " ", &save)) {
+      if (prev && t[0] != '-' && strlen(t) > 1 && strstr(msg, t)) {
+        snprintf(opt, sizeof opt, "option %.120s %.120s: ", prev, t);
+        break;
+      }
+      prev = t[0] == '-' ? t : NULL;
+    }
+    PetscFree(all);
+  }
+  return dm_error_set(DM_ERR_INPUT, "%s%s (PETSc, %s)", opt, msg, when);
+}
+
+static int ninputs;
+static const char *const *inputs;
+static int nopt_files;
+static const char *const *opt_files;
+
+void dm_cli_set_inputs(int n, const char *const *in, int nfiles, const char *const *files)
+{
+  ninputs = n, inputs = in, nopt_files = nfiles, opt_files = files;
+}
+
+/* An input inside the output folder would be replaced with the folder's
+ * contents at the end of the run: refuse before anything is computed. */
+static dm_status check_inputs_outside(const char *dir)
+{
+  char rd[PATH_MAX], ri[PATH_MAX];
+  if (!realpath(dir, rd)) return DM_OK; /* a new folder holds nothing */
+  const size_t n = strlen(rd);
+  for (int k = 0; k < ninputs + nopt_files; k++) {
+    const char *in = k < ninputs ? inputs[k] : opt_files[k - ninputs];
+    if (realpath(in, ri) && !strncmp(ri, rd, n) && ri[n] == '/')
+      return dm_error_set(DM_ERR_INPUT,
+                          "option -output_dir: the input '%s' lies in '%s', whose contents a run "
+                          "replaces; move the input or choose another -output_dir",
+                          in, dir);
+  }
+  return DM_OK;
+}
+
+int dm_cli_check_yaml_text(const char *path, const char *text, size_t len, char *msg, size_t n)
+{
   yaml_parser_t p;
   yaml_event_t ev;
   int bad = 0, done = 0, depth = 0, top_mapping = -1;
   yaml_parser_initialize(&p);
-  yaml_parser_set_input_file(&p, f);
+  yaml_parser_set_input_string(&p, (const unsigned char *)text, len);
   while (!done) {
     if (!yaml_parser_parse(&p, &ev)) {
       snprintf(msg, n, "%s:%zu:%zu: %s%s%s", path, (size_t)p.problem_mark.line + 1,
@@ -77,14 +176,20 @@ int dm_cli_check_yaml(const char *path, char *msg, size_t n)
     }
     if (ev.type == YAML_MAPPING_START_EVENT || ev.type == YAML_SEQUENCE_START_EVENT) depth++;
     if (ev.type == YAML_MAPPING_END_EVENT || ev.type == YAML_SEQUENCE_END_EVENT) depth--;
+    /* PETSc's reader recurses per level and holds no lists of mappings */
+    if (!bad && depth > 32) {
+      snprintf(msg, n, "%s:%zu: nested deeper than 32 levels", path,
+               (size_t)ev.start_mark.line + 1);
+      bad = 1;
+    }
     done = ev.type == YAML_STREAM_END_EVENT;
     yaml_event_delete(&ev);
+    if (bad) break;
   }
   if (!bad && top_mapping == 0) {
     snprintf(msg, n, "%s:1:1: the top level must be a mapping of options (key: value)", path);
     bad = 1;
   }
   yaml_parser_delete(&p);
-  fclose(f);
   return bad;
 }

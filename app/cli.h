@@ -27,9 +27,21 @@ dm_status dm_cli_read_output(const char *cmd, dm_outopts *o);
 /* Print "demorph <cmd>: error: ..." and map a status to an exit code. */
 int dm_cli_fail(const char *cmd, dm_status st);
 int dm_cli_rank(void);
-/* Syntax check of a .yaml/.yml options file before PETSc reads it: 0 if fine,
- * else 1 with "file:line:column: problem" in msg. */
-int dm_cli_check_yaml(const char *path, char *msg, size_t n);
+/* Syntax check of a YAML options file's text before PETSc reads it: 0 if
+ * fine, else 1 with "file:line:column: problem" in msg. */
+int dm_cli_check_yaml_text(const char *path, const char *text, size_t len, char *msg, size_t n);
+int dm_cli_is_yaml_name(const char *path);
+/* Read a whole file of at most max bytes (dm_input_slurp); 1 with msg on error. */
+int dm_cli_slurp(const char *path, size_t max, char **text, size_t *n, char *msg, size_t nmsg);
+/* PETSc's message for its last error, on one line. */
+const char *dm_cli_petsc_message(void);
+/* A PETSc error code as a status: an error about option values (unknown
+ * type, bad number, unsupported choice, mesh too large) is DM_ERR_INPUT with
+ * one line naming the option whose value PETSc quotes; others DM_ERR_SYSTEM. */
+dm_status dm_cli_petsc_status(int ierr, const char *when);
+/* The positional inputs and options files, which must not lie in the
+ * output folder (its contents are replaced at the end of the run). */
+void dm_cli_set_inputs(int n, const char *const *in, int nfiles, const char *const *files);
 double dm_cli_wtime(void);
 
 extern const dm_command dm_cmd_cone;

@@ -157,6 +157,13 @@ static int run_fit_permittivity(int npos, char **pos)
     if (!(v[i] >= 0) && !st)
       st = dm_error_set(DM_ERR_INPUT, "%s:%zu: voltage_V must be >= 0 (got %g)", pos[0], t.lines[i],
                         v[i]);
+    /* data no actuator can produce are bad input, not a fit that fails */
+    if (!st && !(v[i] <= 1e6))
+      st = dm_error_set(DM_ERR_INPUT, "%s:%zu: voltage_V %g is outside 0..1e6 V", pos[0],
+                        t.lines[i], v[i]);
+    if (!st && !(fabs(z[i]) <= a->radius))
+      st = dm_error_set(DM_ERR_INPUT, "%s:%zu: apex_mm %g is larger than the disk radius (%g mm)",
+                        pos[0], t.lines[i], 1e3 * z[i], 1e3 * a->radius);
   }
   dm_csv_free(&t);
   const dm_fit_param what =

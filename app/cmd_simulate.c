@@ -142,8 +142,9 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
      * from the .vtu ending) */
     char name[128], tmp[PATH_MAX], fin[PATH_MAX];
     snprintf(name, sizeof name, "solution_%gV.vtu", (double)v);
-    snprintf(tmp, sizeof tmp, "%s/.%s.tmp.vtu", r->out.output_dir, name);
-    snprintf(fin, sizeof fin, "%s/%s", r->out.output_dir, name);
+    const char *dir = dm_run_dir(r->out.output_dir); /* the run's staging folder */
+    snprintf(tmp, sizeof tmp, "%s/.%s.tmp.vtu", dir, name);
+    snprintf(fin, sizeof fin, "%s/%s", dir, name);
     PetscCall(DemorphSimWriteVTU(&r->sim, tmp));
     if (!dm_cli_rank()) {
       PetscCheck(!rename(tmp, fin), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", fin);
@@ -185,12 +186,15 @@ static int run_simulate(int npos, char **pos)
     free(r), free(a);
     return dm_cli_fail(cmd, st);
   }
-  /* solver objects read their -snes_/-ksp_/-pc_ options now */
-  if (DemorphSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim)) {
+  /* solver objects read their -snes_/-ksp_/-pc_ options now: a bad value or
+   * a misspelt name is an input error before the first solve */
+  PetscErrorCode ierr0 = DemorphSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim);
+  if (ierr0) {
+    DemorphSimDestroy(&r->sim);
     free(r), free(a);
-    return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "could not set up the FE problem"));
+    return dm_cli_fail(cmd, dm_cli_petsc_status(ierr0, "setting up the FE problem"));
   }
-  if ((st = dm_options_check_unused_ex(1))) {
+  if ((st = dm_options_check_unused_ex(DM_CHECK_SKIP_PETSC_LAZY))) {
     DemorphSimDestroy(&r->sim);
     free(r), free(a);
     return dm_cli_fail(cmd, st);
@@ -222,9 +226,7 @@ static int run_simulate(int npos, char **pos)
                                   set_voltage, accept, r, &reached, &ok);
   free(stops);
   int code = 0;
-  if (ierr)
-    code =
-        dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "PETSc error %d during the solve", (int)ierr));
+  if (ierr) code = dm_cli_fail(cmd, dm_cli_petsc_status(ierr, "during the solve"));
   if (!code && !dm_cli_rank()) {
     dm_outfile o;
     if (!(st = dm_outfile_open(&o, r->out.output_dir, "apex.csv", 1))) {
@@ -328,7 +330,7 @@ static int run_simulate(int npos, char **pos)
     code = dm_cli_rank() ? 3 : dm_cli_fail(cmd, DM_ERR_SOLVE);
   }
   /* solver options nobody read, now that the solver has run */
-  if (dm_options_check_unused())
+  if (dm_options_check_unused_ex(DM_CHECK_STRICT))
     PetscPrintf(PETSC_COMM_WORLD, "demorph simulate: warning: %s\n", dm_error_message());
   DemorphSimDestroy(&r->sim);
   for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);

@@ -2,6 +2,9 @@
  * handles help, checks the options file, and brackets PETSc. */
 #include "cli.h"
 
+#include "demorph/output.h"
+
+#include <gsl/gsl_errno.h>
 #include <petscsys.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,8 +44,79 @@ static void command_help(const dm_command *c)
          "(actuator: {radius: 15.5e-3} is -actuator_radius 15.5e-3); the command line wins.\n");
 }
 
+/* An options file is read by demorph first, whole and bounded, so that a
+ * directory, a device, /proc/self/mem or a CSV given by mistake is one
+ * line naming the file instead of a PETSc trace or an endless read. */
+enum { OPTIONS_FILE_MAX = 1 << 20, OPTIONS_LINE_MAX = 65536 };
+
+static int check_options_file(const char *name, const char *path)
+{
+  char msg[1024];
+  const char *why = NULL;
+  char *buf = NULL;
+  size_t n = 0;
+  int rc = dm_cli_slurp(path, OPTIONS_FILE_MAX, &buf, &n, msg, sizeof msg);
+  if (rc) {
+    fprintf(stderr, "demorph %s: error: option -options_file: %s\n", name, msg);
+    return 2;
+  }
+  size_t line = 1, col = 0;
+  for (size_t i = 0; i < n && !why; i++) {
+    if (buf[i] == '\0') why = "holds a NUL byte (not a text file)";
+    if (buf[i] == '\n')
+      line++, col = 0;
+    else if (++col > OPTIONS_LINE_MAX)
+      why = "has a line longer than 65536 characters";
+  }
+  if (!why && dm_cli_is_yaml_name(path)) {
+    if (dm_cli_check_yaml_text(path, buf, n, msg, sizeof msg)) {
+      free(buf);
+      fprintf(stderr, "demorph %s: error: option -options_file: %s\n", name, msg);
+      return 2;
+    }
+  } else if (!why) {
+    /* PETSc's plain format: "-name value" per line, '#' comments */
+    line = 1;
+    for (char *p = buf; p < buf + n && !why; line++) {
+      char *e = memchr(p, '\n', (size_t)(buf + n - p));
+      if (!e) e = buf + n;
+      char *q = p;
+      while (q < e && (*q == ' ' || *q == '\t' || *q == '\r')) q++;
+      if (q < e && *q != '#' && *q != '-') why = "is not an options file";
+      p = e + 1;
+    }
+    if (why) line--;
+  }
+  free(buf);
+  if (why) {
+    if (strcmp(why, "is not an options file"))
+      fprintf(stderr, "demorph %s: error: option -options_file: '%s' %s\n", name, path, why);
+    else
+      fprintf(stderr,
+              "demorph %s: error: option -options_file: %s:%zu: not an option line; a YAML "
+              "file must end in .yaml or .yml, any other file holds '-name value' lines\n",
+              name, path, line);
+    return 2;
+  }
+  return 0;
+}
+
+/* Split the words after the command into options (with their values, in
+ * order, for PETSc) and positional arguments, wherever these come. An option
+ * of a demorph table takes the next word as its value (a boolean only if
+ * that word is a boolean); any other option (PETSc's) takes the next word
+ * unless it is an option itself, as PETSc does. */
+static int is_option_word(const char *w)
+{
+  double x;
+  return w[0] == '-' && w[1] && dm_parse_real(w, &x);
+}
+
 int main(int argc, char **argv)
 {
+  gsl_set_error_handler_off(); /* GSL's default aborts: its errors are status codes here */
+  for (size_t i = 0; i < NCMD; i++)
+    for (const dm_optgroup *const *g = commands[i]->groups; *g; g++) dm_options_register(*g);
   if (argc < 2) {
     list_commands(stderr);
     return 2;
@@ -64,50 +138,85 @@ int main(int argc, char **argv)
     fprintf(stderr, "demorph: error: unknown command '%s' (see 'demorph help')\n", name);
     return 2;
   }
-  /* positional arguments come before the first option */
-  int npos = 0;
-  while (2 + npos < argc && argv[2 + npos][0] != '-') npos++;
-  char **pos = argv + 2;
-  for (int i = 2 + npos; i < argc; i++) {
-    if (!strcmp(argv[i], "-help") || !strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+  char **pos = malloc(sizeof(char *) * (size_t)argc);
+  char **pargv = malloc(sizeof(char *) * (size_t)(argc + 1));
+  char *isval = calloc((size_t)argc + 1, 1);
+  const char **files = malloc(sizeof(char *) * (size_t)argc);
+  if (!pos || !pargv || !files || !isval) return 1;
+  int npos = 0, pargc = 1, nfiles = 0;
+  pargv[0] = argv[0];
+  for (int i = 2; i < argc; i++) {
+    const char *w = argv[i];
+    if (!is_option_word(w)) {
+      pos[npos++] = argv[i];
+      continue;
+    }
+    if (!strcmp(w, "-help") || !strcmp(w, "--help") || !strcmp(w, "-h")) {
       command_help(cmd);
       return 0;
     }
-    if (!strcmp(argv[i], "-options_file")) {
+    const char *opt = w + 1;
+    int is_bool = 0, has_value;
+    if (!strcmp(opt, "options_file")) {
       if (i + 1 >= argc) {
         fprintf(stderr, "demorph %s: error: option -options_file needs a file name\n", name);
         return 2;
       }
-      FILE *f = fopen(argv[i + 1], "r");
-      if (!f) {
-        fprintf(stderr, "demorph %s: error: option -options_file: cannot read '%s'\n", name,
-                argv[i + 1]);
-        return 2;
-      }
-      fclose(f);
-      char msg[1024];
-      if (dm_cli_check_yaml(argv[i + 1], msg, sizeof msg)) {
-        fprintf(stderr, "demorph %s: error: option -options_file: %s\n", name, msg);
-        return 2;
-      }
+      const int rc = check_options_file(name, argv[i + 1]);
+      if (rc) return rc;
+      files[nfiles++] = argv[++i]; /* inserted after PetscInitialize, see below */
+      continue;
     }
+    if (dm_options_takes_value(opt, &is_bool))
+      has_value = i + 1 < argc && (!is_bool || dm_options_is_bool_word(argv[i + 1]));
+    else
+      has_value = i + 1 < argc && !is_option_word(argv[i + 1]);
+    pargv[pargc++] = argv[i];
+    if (has_value) isval[pargc] = 1, pargv[pargc++] = argv[++i];
   }
-  /* PETSc sees only the options: argv[0] followed by argv[2 + npos ..] */
-  int pargc = argc - 1 - npos;
-  char **pargv = malloc(sizeof(char *) * (size_t)(pargc + 1));
-  if (!pargv) return 1;
-  pargv[0] = argv[0];
-  for (int i = 1; i < pargc; i++) pargv[i] = argv[1 + npos + i];
   pargv[pargc] = NULL;
+  dm_cli_set_inputs(npos, (const char *const *)pos, nfiles, files);
+  const int pargc0 = pargc;
   char **pargv_mut = pargv;
   if (PetscInitialize(&pargc, &pargv_mut, NULL, NULL)) {
-    fprintf(stderr, "demorph %s: error: could not read the options (malformed -options_file?)\n",
-            name);
-    free(pargv);
+    fprintf(stderr, "demorph %s: error: could not read the options\n", name);
     return 2;
   }
-  const int code = cmd->run(npos, pos);
+  /* PETSc errors return to the caller, which reports them in one line */
+  PetscPushErrorHandler(PetscReturnErrorHandler, NULL);
+  int code = 0;
+  for (int k = 0; k < nfiles && !code; k++) {
+    const PetscErrorCode ierr =
+        dm_cli_is_yaml_name(files[k])
+            ? PetscOptionsInsertFileYAML(PETSC_COMM_WORLD, NULL, files[k], PETSC_TRUE)
+            : PetscOptionsInsertFile(PETSC_COMM_WORLD, NULL, files[k], PETSC_TRUE);
+    if (ierr) {
+      fprintf(stderr, "demorph %s: error: option -options_file: %s: %s\n", name, files[k],
+              dm_cli_petsc_message());
+      code = 2;
+    }
+  }
+  /* the command line wins over the files */
+  for (int i = 1; i < pargc0 && !code; i++) {
+    const int val = i + 1 < pargc0 && isval[i + 1];
+    if (PetscOptionsSetValue(NULL, pargv[i], val ? pargv[i + 1] : NULL)) {
+      fprintf(stderr, "demorph %s: error: option %s: %s\n", name, pargv[i], dm_cli_petsc_message());
+      code = 2;
+    }
+    i += val;
+  }
+  if (!code) code = cmd->run(npos, pos);
+  /* the run's files replace the output folder's contents now, or never */
+  MPI_Barrier(PETSC_COMM_WORLD);
+  if (dm_run_active()) {
+    if (code == 0 || code == 3) {
+      const dm_status st = dm_run_commit(cmd->name, code, dm_options_unused());
+      if (st) code = dm_cli_fail(cmd->name, st);
+    } else
+      dm_run_discard();
+  }
+  PetscPopErrorHandler();
   PetscFinalize();
-  free(pargv);
+  free(pargv), free(pos), free(files), free(isval);
   return code;
 }

@@ -5,6 +5,7 @@
 #include "demorph/error.h"
 
 #include <stddef.h>
+#include <stdio.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -26,7 +27,18 @@ enum {
   DM_CSV_NO_HEADER_OK = 2u /* reserved */
 };
 
-/* Read the whole file. DM_ERR_INPUT naming file and line for an unreadable
+#define DM_CSV_LINE_MAX (1 << 20) /* longest line read (a NUL-free /dev/zero ends here) */
+
+/* Open an input file for reading: DM_ERR_INPUT naming it if it cannot be
+ * opened or is a directory or a device. */
+dm_status dm_input_open(const char *path, FILE **fp);
+/* Read a whole input file of at most max bytes into *text (NUL-terminated,
+ * free() it); DM_ERR_INPUT naming the file if unreadable or larger. */
+dm_status dm_input_slurp(const char *path, size_t max, char **text, size_t *n);
+
+/* Read the whole file (RFC 4180 quoting; LF, CR LF or CR line ends; a UTF-8
+ * byte-order mark is skipped; a NUL byte or a line over DM_CSV_LINE_MAX is an
+ * error naming the line). DM_ERR_INPUT naming file and line for an unreadable
  * or empty file or a ragged row. Non-numeric cells are stored as NaN and
  * remembered: columns the caller does not use may hold anything. */
 dm_status dm_csv_read(const char *path, unsigned flags, dm_csv *t);

@@ -22,6 +22,11 @@ typedef struct {
   char support[DM_STR_MAX]; /* rim_z (bottom of the outer edge fixed in z) | clamped */
 } dm_meshopts;
 
+/* Largest mesh built: past these the options are refused (an input error
+ * naming them), never silently coarsened. */
+#define DM_MESH_MAX_RADIAL 20000
+#define DM_MESH_MAX_CELLS 500000
+
 extern const dm_optgroup dm_mesh_options;
 dm_status dm_meshopts_check(const dm_meshopts *o);
 

@@ -82,6 +82,16 @@ dm_status dm_actuator_from_options(dm_actuator *a)
   memset(a, 0, sizeof *a);
   if ((st = dm_options_read(&dm_actuator_options, a))) return st;
   if ((st = dm_options_read(&dm_voltage_options, a))) return st;
+  /* the default report list follows the ramp: its values within
+   * -voltage_max, and always the end; only a list the user gave is checked */
+  if (!dm_options_given("voltage_report") && a->voltage_max >= 0) {
+    dm_reallist *l = &a->voltage_report;
+    int n = 0;
+    for (int k = 0; k < l->n; k++)
+      if (l->v[k] < a->voltage_max * (1 - 1e-12)) l->v[n++] = l->v[k];
+    l->v[n++] = a->voltage_max;
+    l->n = n;
+  }
   if ((st = dm_actuator_build(a))) return st;
   return dm_actuator_validate(a);
 }

@@ -55,17 +55,36 @@ static int cmp_d(const void *a, const void *b)
   return (x > y) - (x < y);
 }
 
-/* Cell sizes for [a, b]: grow from ha (at a) and hb (at b) by g up to hmax. */
-static int gap_cells(double a, double b, double ha, double hb, double hmax, double g, double *out,
-                     int cap)
+/* Cell sizes for [a, b]: grow from ha (at a) and hb (at b) by g up to hmax.
+ * *out is allocated (free it); returns the count, -1 out of memory, -2 more
+ * than limit cells. No fixed-size arrays: the count follows the options. */
+static int gap_cells(double a, double b, double ha, double hb, double hmax, double g, int limit,
+                     double **out)
 {
-  double L = b - a, left[512], right[512];
-  int nl = 0, nr = 0;
+  const double L = b - a;
+  double *left = NULL, *right = NULL;
+  int nl = 0, nr = 0, cap = 0;
   double used = 0, sl = ha, sr = hb;
-  while (nl + nr < 1000 && used < L) {
+  *out = NULL;
+  while (used < L) {
     const int side_left = sl <= sr;
-    double s = side_left ? sl : sr;
+    const double s = side_left ? sl : sr;
     if (s >= hmax || used + s > L) break;
+    if (nl + nr >= limit) {
+      free(left), free(right);
+      return -2;
+    }
+    if (nl >= cap || nr >= cap) {
+      cap = cap ? 2 * cap : 64;
+      double *nlp = realloc(left, sizeof(double) * (size_t)cap);
+      if (nlp) left = nlp;
+      double *nrp = nlp ? realloc(right, sizeof(double) * (size_t)cap) : NULL;
+      if (nrp) right = nrp;
+      if (!nlp || !nrp) {
+        free(left), free(right);
+        return -1;
+      }
+    }
     if (side_left)
       left[nl++] = s, sl *= g;
     else
@@ -73,15 +92,27 @@ static int gap_cells(double a, double b, double ha, double hb, double hmax, doub
     used += s;
   }
   const double rest = L - used;
-  const int nm = rest > 1e-12 * L ? (int)ceil(rest / hmax - 1e-9) : 0;
+  const double nmd = rest > 1e-12 * L ? ceil(rest / hmax - 1e-9) : 0;
+  if (nmd + nl + nr > limit) {
+    free(left), free(right);
+    return -2;
+  }
+  const int nm = (int)nmd;
+  double *o = malloc(sizeof(double) * (size_t)(nl + nm + nr + 1));
+  if (!o) {
+    free(left), free(right);
+    return -1;
+  }
   int n = 0;
-  for (int i = 0; i < nl && n < cap; i++) out[n++] = left[i];
-  for (int i = 0; i < nm && n < cap; i++) out[n++] = rest / nm;
-  for (int i = nr - 1; i >= 0 && n < cap; i--) out[n++] = right[i];
-  if (n == 0) out[n++] = L;
+  for (int i = 0; i < nl; i++) o[n++] = left[i];
+  for (int i = 0; i < nm; i++) o[n++] = rest / nm;
+  for (int i = nr - 1; i >= 0; i--) o[n++] = right[i];
+  if (n == 0) o[n++] = L;
   double sum = 0;
-  for (int i = 0; i < n; i++) sum += out[i];
-  for (int i = 0; i < n; i++) out[i] *= L / sum;
+  for (int i = 0; i < n; i++) sum += o[i];
+  for (int i = 0; i < n; i++) o[i] *= L / sum;
+  free(left), free(right);
+  *out = o;
   return n;
 }
 
@@ -118,29 +149,60 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
     if (!nu || bp[i] - bp[nu - 1] > 1e-9 * a->radius) bp[nu++] = bp[i];
   /* which segments lie inside a ring */
   const double hring = a->n_stiffeners ? a->rings_width / o->ring_elements : o->radial_size;
-  const int cap = 200000;
-  double *rn = malloc(sizeof(double) * cap); /* radial node positions */
-  int nr = 0;
+  /* radial nodes, grown as the gaps are filled; a mesh past these bounds is
+   * an input error naming the options that size it */
+  int cap = 1024, nr = 0, fail = 0;
+  double *rn = malloc(sizeof(double) * (size_t)cap);
+  PetscCheck(bp && rn, comm, PETSC_ERR_MEM, "out of memory building the mesh");
   rn[nr++] = 0;
-  double *sz = malloc(sizeof(double) * 1024);
-  for (int s = 0; s + 1 < nu; s++) {
+  for (int s = 0; s + 1 < nu && !fail; s++) {
     const double x0 = bp[s], x1 = bp[s + 1], mid = 0.5 * (x0 + x1);
     int inring = 0;
     for (int k = 0; k < a->n_stiffeners; k++)
       if (fabs(mid - a->stiffeners[k].radius) < 0.5 * a->stiffeners[k].width) inring = 1;
     int n;
+    double *sz = NULL;
+    const int room = DM_MESH_MAX_RADIAL - (nr - 1);
     if (inring) {
-      n = (int)ceil((x1 - x0) / hring - 1e-6);
+      const double nd = ceil((x1 - x0) / hring - 1e-6);
+      n = nd > room ? -2 : (int)nd;
+      sz = n > 0 ? malloc(sizeof(double) * (size_t)n) : NULL;
+      if (n > 0 && !sz) n = -1;
       for (int i = 0; i < n; i++) sz[i] = (x1 - x0) / n;
     } else {
       const double ha = s == 0 ? o->radial_size : hring, hb = hring;
       n = gap_cells(x0, x1, PetscMin(ha, o->radial_size), PetscMin(hb, o->radial_size),
-                    o->radial_size, o->grading, sz, 1024);
+                    o->radial_size, o->grading, room, &sz);
     }
-    for (int i = 0; i < n && nr < cap; i++) rn[nr] = rn[nr - 1] + sz[i], nr++;
+    if (n < 0) {
+      fail = n;
+      break;
+    }
+    if (nr + n > cap) {
+      while (nr + n > cap) cap *= 2;
+      double *nrn = realloc(rn, sizeof(double) * (size_t)cap);
+      if (!nrn) {
+        free(sz);
+        fail = -1;
+        break;
+      }
+      rn = nrn;
+    }
+    for (int i = 0; i < n; i++) rn[nr] = rn[nr - 1] + sz[i], nr++;
     rn[nr - 1] = x1;
+    free(sz);
   }
-  free(sz);
+  if (!fail && (double)(nr - 1) * a->layers * o->layer_elements > DM_MESH_MAX_CELLS) fail = -2;
+  if (fail) {
+    free(bp), free(rn);
+    PetscCheck(fail != -1, comm, PETSC_ERR_MEM, "out of memory building the mesh");
+    SETERRQ(comm, PETSC_ERR_USER_INPUT,
+            "options -mesh_radial_size %g m, -mesh_grading %g, -mesh_ring_elements %d, "
+            "-mesh_layer_elements %d: the mesh would need more than %d radial cells or %d cells "
+            "in all; use coarser values",
+            o->radial_size, o->grading, o->ring_elements, o->layer_elements, DM_MESH_MAX_RADIAL,
+            DM_MESH_MAX_CELLS);
+  }
   const int NR = nr - 1; /* radial cells */
   const int NZ = a->layers * o->layer_elements;
   /* vertex grid of the sheet, then ring vertices above it */

@@ -41,16 +41,29 @@ static int parse_bool(const char *s, int *v)
   return 1;
 }
 
-static int in_choices(const char *choices, const char *s)
+/* Case-insensitive match of s against "a|b|c"; the table's spelling is
+ * copied to out (size > strlen(choices)) so code compares one spelling. */
+static int in_choices(const char *choices, const char *s, char *out)
 {
   const size_t n = strlen(s);
   for (const char *c = choices; c && *c;) {
     const char *bar = strchr(c, '|');
     const size_t len = bar ? (size_t)(bar - c) : strlen(c);
-    if (len == n && !strncmp(c, s, n)) return 1;
+    if (len == n && !strncasecmp(c, s, n)) {
+      memcpy(out, c, n);
+      out[n] = '\0';
+      return 1;
+    }
     c = bar ? bar + 1 : NULL;
   }
   return 0;
+}
+
+/* Values past these are typing errors (1e-300 m, 1e200 V) that would only
+ * overflow or underflow the models: refused for every real option. */
+static int absurd(double x)
+{
+  return x != 0 && (fabs(x) < DM_REAL_TINY || fabs(x) > DM_REAL_HUGE);
 }
 
 static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
@@ -62,6 +75,11 @@ static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
     if (dm_parse_real(s, (double *)dst))
       return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not a finite number (unit %s)",
                           o->name, s, o->unit ? o->unit : "-");
+    if (absurd(*(double *)dst))
+      return dm_error_set(DM_ERR_INPUT,
+                          "option -%s: %s %s is an absurd magnitude (SI values between %g and %g "
+                          "in size, or 0)",
+                          o->name, s, o->unit ? o->unit : "", DM_REAL_TINY, DM_REAL_HUGE);
     break;
   case DM_OPT_INT:
     if (dm_parse_int(s, (int *)dst))
@@ -78,14 +96,16 @@ static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
     if (strlen(s) >= DM_STR_MAX)
       return dm_error_set(DM_ERR_INPUT, "option -%s: value longer than %d characters", o->name,
                           DM_STR_MAX - 1);
-    if (o->choices && !in_choices(o->choices, s))
-      return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not one of %s", o->name, s,
-                          o->choices);
-    strcpy(dst, s);
+    if (o->choices) {
+      if (!in_choices(o->choices, s, dst))
+        return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not one of %s", o->name, s,
+                            o->choices);
+    } else
+      strcpy(dst, s);
     break;
   case DM_OPT_REALLIST: {
     dm_reallist *l = (dm_reallist *)dst;
-    char buf[4096], *save = NULL;
+    char buf[DM_VALUE_MAX + 1], *save = NULL;
     l->n = 0;
     if (strlen(s) >= sizeof buf)
       return dm_error_set(DM_ERR_INPUT, "option -%s: list too long", o->name);
@@ -94,8 +114,9 @@ static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
     for (char *t = strtok_r(buf, ",[] ", &save); t; t = strtok_r(NULL, ",[] ", &save)) {
       if (l->n == DM_LIST_MAX)
         return dm_error_set(DM_ERR_INPUT, "option -%s: at most %d values", o->name, DM_LIST_MAX);
-      if (dm_parse_real(t, &l->v[l->n]))
-        return dm_error_set(DM_ERR_INPUT, "option -%s: '%s' is not a finite number (unit %s)",
+      if (dm_parse_real(t, &l->v[l->n]) || absurd(l->v[l->n]))
+        return dm_error_set(DM_ERR_INPUT,
+                            "option -%s: '%s' is not a finite number of sensible size (unit %s)",
                             o->name, t, o->unit ? o->unit : "-");
       l->n++;
     }
@@ -119,15 +140,29 @@ dm_status dm_options_read(const dm_optgroup *g, void *obj)
   if (st) return st;
   for (size_t i = 0; i < g->n; i++) {
     const dm_optspec *o = &g->specs[i];
-    char key[DM_STR_MAX + 2], val[4096];
+    char key[DM_STR_MAX + 2];
+    const char *val = NULL;
     PetscBool set = PETSC_FALSE;
     snprintf(key, sizeof key, "-%s", o->name);
-    val[0] = '\0';
-    if (PetscOptionsGetString(NULL, NULL, key, val, sizeof val, &set))
+    /* the raw value: a fixed buffer would truncate long values silently */
+    if (PetscOptionsFindPair(NULL, NULL, key, &val, &set))
       return dm_error_set(DM_ERR_INPUT, "option -%s: cannot read its value", o->name);
-    if (set && (st = parse_value(o, val, obj))) return st;
+    if (!set) continue;
+    if (val && strlen(val) > DM_VALUE_MAX)
+      return dm_error_set(DM_ERR_INPUT, "option -%s: value longer than %d characters", o->name,
+                          DM_VALUE_MAX);
+    if ((st = parse_value(o, val ? val : "", obj))) return st;
   }
   return DM_OK;
+}
+
+int dm_options_given(const char *name)
+{
+  char key[DM_STR_MAX + 2];
+  PetscBool set = PETSC_FALSE;
+  snprintf(key, sizeof key, "-%s", name);
+  if (PetscOptionsHasName(NULL, NULL, key, &set)) return 0;
+  return set == PETSC_TRUE;
 }
 
 void dm_options_help(FILE *out, const dm_optgroup *g)
@@ -145,16 +180,78 @@ void dm_options_help(FILE *out, const dm_optgroup *g)
   }
 }
 
-/* PETSc's own objects read some options only when they run (viewers and
- * monitors at SNESSolve): those prefixes are checked after the run. */
+/* Every option table of every command, so that an option another command
+ * defines (one YAML file for the whole workflow) is accepted and listed as
+ * unused rather than refused. */
+enum { MAX_KNOWN = 64 };
+static const dm_optgroup *known[MAX_KNOWN];
+static int nknown;
+static char unused_list[2048];
+
+void dm_options_register(const dm_optgroup *g)
+{
+  for (int i = 0; i < nknown; i++)
+    if (known[i] == g) return;
+  if (nknown < MAX_KNOWN) known[nknown++] = g;
+}
+
+static int known_option(const char *name)
+{
+  for (int i = 0; i < nknown; i++)
+    for (size_t k = 0; k < known[i]->n; k++)
+      if (!strcmp(known[i]->specs[k].name, name)) return 1;
+  return 0;
+}
+
+int dm_options_takes_value(const char *name, int *is_bool)
+{
+  for (int i = 0; i < nknown; i++)
+    for (size_t k = 0; k < known[i]->n; k++)
+      if (!strcmp(known[i]->specs[k].name, name)) {
+        *is_bool = known[i]->specs[k].type == DM_OPT_BOOL;
+        return 1;
+      }
+  return 0;
+}
+
+int dm_options_is_bool_word(const char *s)
+{
+  int v;
+  return !parse_bool(s, &v);
+}
+
+const char *dm_options_unused(void)
+{
+  return unused_list;
+}
+
+/* PETSc options of the solver family (what `simulate` passes to SNES/KSP/PC). */
 static int petsc_prefix(const char *name)
 {
-  static const char *pre[] = {"snes_",   "ksp_",     "pc_",      "mat_",    "log",
-                              "info",    "malloc",   "vec_",     "dm_",     "petsc",
-                              "ts_",     "options_", "viewer",   "draw",    "mpi",
-                              "history", "help",     "on_error", "fp_trap", "check_pointer"};
+  static const char *pre[] = {"snes_",   "ksp_",        "pc_",      "mat_",    "log",
+                              "info",    "malloc",      "vec_",     "dm_",     "petsc",
+                              "ts_",     "options_",    "viewer",   "draw",    "mpi",
+                              "history", "help",        "on_error", "fp_trap", "check_pointer",
+                              "sub_",    "fieldsplit_", "mg_",      "memory",  "tao_"};
   for (size_t i = 0; i < sizeof pre / sizeof pre[0]; i++)
     if (!strncmp(name, pre[i], strlen(pre[i]))) return 1;
+  return 0;
+}
+
+/* Options PETSc reads only while a solve runs or at exit (viewers,
+ * monitors, Jacobian tests, factorisation packages, inner solvers, logging):
+ * all others have been read once the solver objects are set up. */
+static int petsc_lazy(const char *name)
+{
+  static const char *pre[] = {"log",     "info",          "malloc",  "options_",   "viewer",
+                              "draw",    "mpi",           "history", "help",       "on_error",
+                              "fp_trap", "check_pointer", "memory",  "petsc",      "mat_",
+                              "sub_",    "fieldsplit_",   "mg_",     "snes_test_", "ksp_test_"};
+  static const char *inside[] = {"view", "monitor", "converged_reason", "_test_"};
+  for (size_t i = 0; i < sizeof pre / sizeof pre[0]; i++)
+    if (!strncmp(name, pre[i], strlen(pre[i]))) return 1;
+  for (size_t i = 0; i < sizeof inside / sizeof inside[0]; i++)
+    if (strstr(name, inside[i])) return 1;
   return 0;
 }
 
@@ -165,11 +262,22 @@ dm_status dm_options_check_unused_ex(int skip_petsc)
   if (PetscOptionsLeftGet(NULL, &n, &names, &values))
     return dm_error_set(DM_ERR_SYSTEM, "cannot query the options database");
   char msg[2048] = "";
-  size_t used = 0;
+  size_t used = 0, lu = 0;
+  unused_list[0] = '\0';
   for (PetscInt i = 0; i < n; i++) {
-    if (skip_petsc && petsc_prefix(names[i])) continue;
-    used += (size_t)snprintf(msg + used, used < sizeof msg ? sizeof msg - used : 0, "%s-%s",
-                             bad ? ", " : "", names[i]);
+    if (skip_petsc == DM_CHECK_SKIP_PETSC && petsc_prefix(names[i])) continue;
+    if (skip_petsc == DM_CHECK_SKIP_PETSC_LAZY && petsc_lazy(names[i])) continue;
+    /* another command's option, or a solver option of `simulate` in a command
+     * without a solver: accepted, listed as unused */
+    if ((known_option(names[i]) && !(skip_petsc == DM_CHECK_STRICT && petsc_prefix(names[i]))) ||
+        (skip_petsc == DM_CHECK_ALL && petsc_prefix(names[i]))) {
+      if (lu < sizeof unused_list)
+        lu += (size_t)snprintf(unused_list + lu, sizeof unused_list - lu, "%s-%s", lu ? ", " : "",
+                               names[i]);
+      continue;
+    }
+    if (used < sizeof msg)
+      used += (size_t)snprintf(msg + used, sizeof msg - used, "%s-%s", bad ? ", " : "", names[i]);
     bad++;
   }
   const PetscInt nleft = bad;
@@ -183,5 +291,5 @@ dm_status dm_options_check_unused_ex(int skip_petsc)
 
 dm_status dm_options_check_unused(void)
 {
-  return dm_options_check_unused_ex(0);
+  return dm_options_check_unused_ex(DM_CHECK_ALL);
 }
