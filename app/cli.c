@@ -3,6 +3,7 @@
 #include "demorph/csv.h"
 #include "demorph/output.h"
 
+#include <ctype.h>
 #include <limits.h>
 #include <petscsys.h>
 #include <stdlib.h>
@@ -99,6 +100,18 @@ const char *dm_cli_petsc_message(void)
   return line;
 }
 
+/* 1 if w occurs in msg as a whole word */
+static int quotes_word(const char *msg, const char *w)
+{
+  const size_t n = strlen(w);
+  for (const char *p = strstr(msg, w); n && p; p = strstr(p + 1, w)) {
+    const int before = p == msg || !(isalnum((unsigned char)p[-1]) || p[-1] == '_');
+    const int after = !(isalnum((unsigned char)p[n]) || p[n] == '_');
+    if (before && after) return 1;
+  }
+  return 0;
+}
+
 dm_status dm_cli_petsc_status(int ierr, const char *when)
 {
   const char *msg = dm_cli_petsc_message();
@@ -106,14 +119,15 @@ dm_status dm_cli_petsc_status(int ierr, const char *when)
   const int input = ierr == PETSC_ERR_USER_INPUT || ierr == PETSC_ERR_ARG_UNKNOWN_TYPE ||
                     ierr == PETSC_ERR_ARG_OUTOFRANGE || ierr == PETSC_ERR_ARG_WRONG ||
                     ierr == PETSC_ERR_ARG_INCOMP || ierr == PETSC_ERR_ARG_WRONGSTATE ||
-                    ierr == PETSC_ERR_SUP || ierr == PETSC_ERR_ARG_SIZ;
+                    ierr == PETSC_ERR_SUP || ierr == PETSC_ERR_ARG_SIZ ||
+                    ierr == PETSC_ERR_MISSING_FACTOR;
   if (!input) return dm_error_set(DM_ERR_SYSTEM, "PETSc error %d %s: %s", ierr, when, msg);
   /* name the option whose value the message quotes */
   char *all = NULL, opt[256] = "";
   if (!PetscOptionsGetAll(NULL, &all) && all) {
     char *save = NULL, *prev = NULL;
     for (char *t = strtok_r(all, " ", &save); t; t = strtok_r(NULL, " ", &save)) {
-      if (prev && t[0] != '-' && strlen(t) > 1 && strstr(msg, t)) {
+      if (prev && t[0] != '-' && quotes_word(msg, t)) {
         snprintf(opt, sizeof opt, "option %.120s %.120s: ", prev, t);
         break;
       }
@@ -121,6 +135,7 @@ dm_status dm_cli_petsc_status(int ierr, const char *when)
     }
     PetscFree(all);
   }
+  if (ierr == PETSC_ERR_USER_INPUT) return dm_error_set(DM_ERR_INPUT, "%s", msg);
   return dm_error_set(DM_ERR_INPUT, "%s%s (PETSc, %s)", opt, msg, when);
 }
 
@@ -191,5 +206,54 @@ int dm_cli_check_yaml_text(const char *path, const char *text, size_t len, char 
     bad = 1;
   }
   yaml_parser_delete(&p);
+  return bad;
+}
+
+/* An options file is read by demorph first, whole and bounded, so that a
+ * directory, a device, /proc/self/mem or a CSV given by mistake is one
+ * line naming the file instead of a PETSc trace or an endless read. */
+enum { OPTIONS_FILE_MAX = 1 << 20, OPTIONS_LINE_MAX = 65536 };
+
+int dm_cli_check_options_file(const char *path, char *msg, size_t nmsg)
+{
+  const char *why = NULL;
+  char *buf = NULL;
+  size_t n = 0;
+  if (dm_cli_slurp(path, OPTIONS_FILE_MAX, &buf, &n, msg, nmsg)) return 1;
+  size_t line = 1, col = 0;
+  for (size_t i = 0; i < n && !why; i++) {
+    if (buf[i] == '\0') why = "holds a NUL byte (not a text file)";
+    if (buf[i] == '\n')
+      line++, col = 0;
+    else if (++col > OPTIONS_LINE_MAX)
+      why = "has a line longer than 65536 characters";
+  }
+  if (why) {
+    snprintf(msg, nmsg, "%s:%zu: %s", path, line, why);
+    free(buf);
+    return 1;
+  }
+  int bad = 0;
+  if (dm_cli_is_yaml_name(path))
+    bad = dm_cli_check_yaml_text(path, buf, n, msg, nmsg);
+  else {
+    /* PETSc's plain format: "-name value" per line, '#' comments */
+    line = 1;
+    for (char *p = buf; p < buf + n && !bad; line++) {
+      char *e = memchr(p, '\n', (size_t)(buf + n - p));
+      if (!e) e = buf + n;
+      char *q = p;
+      while (q < e && (*q == ' ' || *q == '\t' || *q == '\r')) q++;
+      if (q < e && *q != '#' && *q != '-') {
+        snprintf(msg, nmsg,
+                 "%s:%zu: not an option line; a YAML file must end in .yaml or .yml, any other "
+                 "file holds '-name value' lines",
+                 path, line);
+        bad = 1;
+      }
+      p = e + 1;
+    }
+  }
+  free(buf);
   return bad;
 }

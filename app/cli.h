@@ -31,6 +31,11 @@ int dm_cli_rank(void);
  * fine, else 1 with "file:line:column: problem" in msg. */
 int dm_cli_check_yaml_text(const char *path, const char *text, size_t len, char *msg, size_t n);
 int dm_cli_is_yaml_name(const char *path);
+/* The options file as main reads it before PETSc: a regular text file of at
+ * most 1 MiB without NUL bytes or lines over 65536 characters, YAML (by its
+ * .yaml/.yml name) or PETSc's "-name value" lines. 0 if fine, else 1 with
+ * "file:line: problem" in msg. */
+int dm_cli_check_options_file(const char *path, char *msg, size_t n);
 /* Read a whole file of at most max bytes (dm_input_slurp); 1 with msg on error. */
 int dm_cli_slurp(const char *path, size_t max, char **text, size_t *n, char *msg, size_t nmsg);
 /* PETSc's message for its last error, on one line. */

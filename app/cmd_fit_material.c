@@ -191,7 +191,8 @@ static int run_fit_material(int npos, char **pos)
     } else {
       fprintf(f.f, "file,model,mu_Pa,mu_stderr_Pa,jlim,jlim_stderr,c2_Pa,c2_stderr_Pa,r2,rms_Pa\n");
       for (int i = 0, j = 0; i < npos; i++) {
-        fprintf(f.f, "%s,%s", pos[i], m->name);
+        dm_csv_put_field(f.f, pos[i]);
+        fprintf(f.f, ",%s", m->name);
         if (!ok[i]) {
           fprintf(f.f, ",,,,,,,,\n");
           continue;

@@ -44,61 +44,12 @@ static void command_help(const dm_command *c)
          "(actuator: {radius: 15.5e-3} is -actuator_radius 15.5e-3); the command line wins.\n");
 }
 
-/* An options file is read by demorph first, whole and bounded, so that a
- * directory, a device, /proc/self/mem or a CSV given by mistake is one
- * line naming the file instead of a PETSc trace or an endless read. */
-enum { OPTIONS_FILE_MAX = 1 << 20, OPTIONS_LINE_MAX = 65536 };
-
 static int check_options_file(const char *name, const char *path)
 {
   char msg[1024];
-  const char *why = NULL;
-  char *buf = NULL;
-  size_t n = 0;
-  int rc = dm_cli_slurp(path, OPTIONS_FILE_MAX, &buf, &n, msg, sizeof msg);
-  if (rc) {
-    fprintf(stderr, "demorph %s: error: option -options_file: %s\n", name, msg);
-    return 2;
-  }
-  size_t line = 1, col = 0;
-  for (size_t i = 0; i < n && !why; i++) {
-    if (buf[i] == '\0') why = "holds a NUL byte (not a text file)";
-    if (buf[i] == '\n')
-      line++, col = 0;
-    else if (++col > OPTIONS_LINE_MAX)
-      why = "has a line longer than 65536 characters";
-  }
-  if (!why && dm_cli_is_yaml_name(path)) {
-    if (dm_cli_check_yaml_text(path, buf, n, msg, sizeof msg)) {
-      free(buf);
-      fprintf(stderr, "demorph %s: error: option -options_file: %s\n", name, msg);
-      return 2;
-    }
-  } else if (!why) {
-    /* PETSc's plain format: "-name value" per line, '#' comments */
-    line = 1;
-    for (char *p = buf; p < buf + n && !why; line++) {
-      char *e = memchr(p, '\n', (size_t)(buf + n - p));
-      if (!e) e = buf + n;
-      char *q = p;
-      while (q < e && (*q == ' ' || *q == '\t' || *q == '\r')) q++;
-      if (q < e && *q != '#' && *q != '-') why = "is not an options file";
-      p = e + 1;
-    }
-    if (why) line--;
-  }
-  free(buf);
-  if (why) {
-    if (strcmp(why, "is not an options file"))
-      fprintf(stderr, "demorph %s: error: option -options_file: '%s' %s\n", name, path, why);
-    else
-      fprintf(stderr,
-              "demorph %s: error: option -options_file: %s:%zu: not an option line; a YAML "
-              "file must end in .yaml or .yml, any other file holds '-name value' lines\n",
-              name, path, line);
-    return 2;
-  }
-  return 0;
+  if (!dm_cli_check_options_file(path, msg, sizeof msg)) return 0;
+  fprintf(stderr, "demorph %s: error: option -options_file: %s\n", name, msg);
+  return 2;
 }
 
 /* Split the words after the command into options (with their values, in

@@ -15,6 +15,11 @@ foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook
   add_test(NAME ${t} COMMAND test_${t})
 endforeach()
 
+# seeded mutation fuzzing of the CSV, options-file/YAML and option readers
+add_executable(test_fuzz_readers test_fuzz_readers.c ${CMAKE_SOURCE_DIR}/app/cli.c)
+target_link_libraries(test_fuzz_readers PRIVATE demorph PkgConfig::YAML)
+add_test(NAME fuzz_readers COMMAND test_fuzz_readers)
+
 file(GLOB CLI_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
 foreach(script ${CLI_TESTS})
   get_filename_component(n ${script} NAME_WE)

@@ -46,6 +46,9 @@ dm_status dm_csv_read(const char *path, unsigned flags, dm_csv *t);
  * that column has a non-numeric cell. *col = -1 (DM_OK) if absent. */
 dm_status dm_csv_use(const dm_csv *t, const char *name, int *col);
 void dm_csv_free(dm_csv *t);
+/* Write one text field of an output CSV, quoted (RFC 4180) when it holds a
+ * comma, quote, line break or edge space (file names in fit.csv). */
+void dm_csv_put_field(FILE *f, const char *s);
 /* Column index by exact (case-sensitive) name, -1 if absent. */
 int dm_csv_col(const dm_csv *t, const char *name);
 static inline double dm_csv_at(const dm_csv *t, size_t row, int col)

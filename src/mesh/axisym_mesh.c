@@ -196,12 +196,15 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
   if (fail) {
     free(bp), free(rn);
     PetscCheck(fail != -1, comm, PETSC_ERR_MEM, "out of memory building the mesh");
-    SETERRQ(comm, PETSC_ERR_USER_INPUT,
-            "options -mesh_radial_size %g m, -mesh_grading %g, -mesh_ring_elements %d, "
-            "-mesh_layer_elements %d: the mesh would need more than %d radial cells or %d cells "
-            "in all; use coarser values",
-            o->radial_size, o->grading, o->ring_elements, o->layer_elements, DM_MESH_MAX_RADIAL,
-            DM_MESH_MAX_CELLS);
+    /* formatted here: PETSc's printf appends a '.' to %g */
+    char msg[512];
+    snprintf(msg, sizeof msg,
+             "options -mesh_radial_size %g m, -mesh_grading %g, -mesh_ring_elements %d, "
+             "-mesh_layer_elements %d: the mesh would need more than %d radial cells or %d "
+             "cells in all; use coarser values",
+             o->radial_size, o->grading, o->ring_elements, o->layer_elements, DM_MESH_MAX_RADIAL,
+             DM_MESH_MAX_CELLS);
+    SETERRQ(comm, PETSC_ERR_USER_INPUT, "%s", msg);
   }
   const int NR = nr - 1; /* radial cells */
   const int NZ = a->layers * o->layer_elements;

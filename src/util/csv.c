@@ -264,3 +264,18 @@ dm_status dm_csv_use(const dm_csv *t, const char *name, int *col)
                         t->bad_line[*col], *col + 1, name, t->bad_text[*col]);
   return DM_OK;
 }
+
+void dm_csv_put_field(FILE *f, const char *s)
+{
+  if (!strpbrk(s, ",\"\r\n") && !(s[0] == ' ' || (s[0] && s[strlen(s) - 1] == ' '))) {
+    fputs(s, f);
+    return;
+  }
+  /* RFC 4180: quoted, inner quotes doubled */
+  fputc('"', f);
+  for (; *s; s++) {
+    if (*s == '"') fputc('"', f);
+    fputc(*s, f);
+  }
+  fputc('"', f);
+}

@@ -33,9 +33,9 @@ expect_reject 2 "mesh_radial_size" simulate -mesh_radial_size 0
 expect_reject 2 "mesh_grading" simulate -mesh_grading 9
 expect_reject 2 "overlap" simulate -rings_count 100
 expect_reject 2 "unknown option -rings_cuont" simulate -rings_cuont 3
-# solver options are PETSc's: an unused one is reported after the run
-"$BIN" simulate $args -snes_typo 1 -output_dir "$WORK/typo" > "$WORK/typo.log" 2>&1
-grep -q "warning: unknown option -snes_typo" "$WORK/typo.log" && pass || fail "unused solver option not reported"
+# solver options are PETSc's: one the solver set-up left unread is misspelt,
+# an input error before the first solve
+expect_reject 2 "unknown option -snes_typo" simulate $args -snes_typo 1
 # a Newton that cannot converge: steps are cut back to the minimum, the last
 # converged state (0 V) is written and flagged, exit 3
 d="$WORK/fail"
