@@ -31,6 +31,30 @@ static dm_status plot_end(dm_outfile *o)
   return dm_outfile_commit(o);
 }
 
+/* A figure shows at most DRAW_MAX points per series (1e6-row inputs would
+ * take cairo tens of seconds for what no reader can see): every stride-th
+ * point, the last one always. The axis ranges still come from all points. */
+enum { DRAW_MAX = 4000 };
+static void draw_decimated(const dm_series *s, int points)
+{
+  if (s->n <= DRAW_MAX) {
+    if (points)
+      plpoin(s->n, s->x, s->y, 17);
+    else
+      plline(s->n, s->x, s->y);
+    return;
+  }
+  const int stride = (s->n + DRAW_MAX - 1) / DRAW_MAX;
+  PLFLT x[DRAW_MAX + 2], y[DRAW_MAX + 2];
+  int m = 0;
+  for (int i = 0; i < s->n; i += stride) x[m] = s->x[i], y[m++] = s->y[i];
+  x[m] = s->x[s->n - 1], y[m++] = s->y[s->n - 1];
+  if (points)
+    plpoin(m, x, y, 17);
+  else
+    plline(m, x, y);
+}
+
 dm_status dm_plot_xy(const char *dir, const char *name, const char *title, const char *xlabel,
                      const char *ylabel, dm_legend_pos legend, int ns, const dm_series *s)
 {
@@ -60,11 +84,11 @@ dm_status dm_plot_xy(const char *dir, const char *name, const char *title, const
     plcol0(1 + s[k].color % 8);
     if (s[k].style == DM_LINE_POINTS) {
       plssym(0.0, 0.8);
-      plpoin(s[k].n, s[k].x, s[k].y, 17);
+      draw_decimated(&s[k], 1);
     } else {
       pllsty(s[k].style == DM_LINE_DASHED ? 2 : 1);
       plwidth(2.0);
-      plline(s[k].n, s[k].x, s[k].y);
+      draw_decimated(&s[k], 0);
       plwidth(1.0);
       pllsty(1);
     }
