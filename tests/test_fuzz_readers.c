@@ -85,9 +85,7 @@ static void mutate(buf *x)
     memcpy(tmp, x->b + at, k <= x->n - at ? k : x->n - at);
     insert(x, at, tmp, k <= x->n - at ? k : x->n - at);
   } break;
-  default:
-    x->n = at;
-    x->b[x->n] = '\0';
+  default: x->n = at; x->b[x->n] = '\0';
   }
 }
 
@@ -152,16 +150,17 @@ static void fuzz_csv(int ncase)
   CHECK(refused > ncase / 10);
   /* garbage that must be refused */
   const char *garbage[] = {
-      "stretch,nominal_stress_Pa\n1,0\n1.1,30000\0junk\n1.2,55000\n",   /* NUL */
-      "stretch,nominal_stress_Pa\n1,0\n1.1,abc\n",                      /* not a number */
-      "stretch,nominal_stress_Pa\n1,0\n1.1,1e999\n",                    /* overflow */
-      "stretch,nominal_stress_Pa\n1,0\n1.1,inf\n",                      /* infinite */
-      "stretch,nominal_stress_Pa\n1,0\n\"1.1,2\n",                      /* unclosed quote */
-      "stretch,nominal_stress_Pa\n1,0,7\n",                             /* ragged */
-      "stretch;nominal_stress_Pa\n1;0\n",                               /* wrong separator */
-      "",                                                               /* empty */
-      "# only a comment\n",                                             /* no header */
-      "\xff\xfe" "s\0t\0r\0e\0t\0c\0h\0",                               /* UTF-16 */
+      "stretch,nominal_stress_Pa\n1,0\n1.1,30000\0junk\n1.2,55000\n", /* NUL */
+      "stretch,nominal_stress_Pa\n1,0\n1.1,abc\n",                    /* not a number */
+      "stretch,nominal_stress_Pa\n1,0\n1.1,1e999\n",                  /* overflow */
+      "stretch,nominal_stress_Pa\n1,0\n1.1,inf\n",                    /* infinite */
+      "stretch,nominal_stress_Pa\n1,0\n\"1.1,2\n",                    /* unclosed quote */
+      "stretch,nominal_stress_Pa\n1,0,7\n",                           /* ragged */
+      "stretch;nominal_stress_Pa\n1;0\n",                             /* wrong separator */
+      "",                                                             /* empty */
+      "# only a comment\n",                                           /* no header */
+      "\xff\xfe"
+      "s\0t\0r\0e\0t\0c\0h\0", /* UTF-16 */
   };
   const size_t glen[] = {61, 0, 0, 0, 0, 0, 0, 0, 0, 16};
   for (size_t g = 0; g < sizeof garbage / sizeof garbage[0]; g++) {
@@ -280,9 +279,9 @@ static void fuzz_values(int ncase)
   static const char *names[] = {"actuator_radius", "actuator_layers",  "voltage_report",
                                 "voltage_max",     "elastomer_model",  "mesh_grading",
                                 "rings_profile",   "mesh_radial_size", "rings_radii"};
-  static const char *values[] = {"1e-3", "12",   "1000,2000", "nan", "inf", "1e999", "-0",
-                                 "[1,2", ",,,",  "0x10",      "",    "1 2", "GENT",  "1e-300",
-                                 "abc",  "3000", "segment",   "1e308"};
+  static const char *values[] = {"1e-3", "12",     "1000,2000", "nan",  "inf",     "1e999",
+                                 "-0",   "[1,2",   ",,,",       "0x10", "",        "1 2",
+                                 "GENT", "1e-300", "abc",       "3000", "segment", "1e308"};
   buf x = {0};
   int refused = 0;
   for (int c = 0; c < ncase; c++) {
@@ -304,10 +303,14 @@ static void fuzz_values(int ncase)
   }
   CHECK(refused > ncase / 10);
   /* garbage values that must be refused, one option at a time */
-  const char *bad[][2] = {{"-actuator_radius", "abc"},   {"-actuator_radius", "1e999"},
-                          {"-actuator_radius", "nan"},   {"-actuator_layers", "2.5"},
-                          {"-voltage_max", "1e200"},     {"-elastomer_model", "hooke"},
-                          {"-voltage_report", "1,,x"},   {"-mesh_grading", "inf"},
+  const char *bad[][2] = {{"-actuator_radius", "abc"},
+                          {"-actuator_radius", "1e999"},
+                          {"-actuator_radius", "nan"},
+                          {"-actuator_layers", "2.5"},
+                          {"-voltage_max", "1e200"},
+                          {"-elastomer_model", "hooke"},
+                          {"-voltage_report", "1,,x"},
+                          {"-mesh_grading", "inf"},
                           {"-actuator_layer_thickness", "1e-300"}};
   for (size_t g = 0; g < sizeof bad / sizeof bad[0]; g++) {
     PetscCallAbort(PETSC_COMM_SELF, PetscOptionsClear(NULL));

@@ -47,7 +47,7 @@ static int split(char *line, char **f, int max)
       while (*r && *r != ',') *w++ = *r++;
     const int more = *r == ',';
     *w++ = '\0';
-    if (n < max) f[n] = start;
+    if (f && n < max) f[n] = start;
     n++;
     if (!more) break;
     r++;
