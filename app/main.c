@@ -1,6 +1,7 @@
 /* demorph: command dispatch. Each subcommand lives in its own file; this one
  * handles help, checks the options file, and brackets PETSc. */
 #include "cli.h"
+#include "demorph/blas.h"
 
 #include "demorph/output.h"
 
@@ -65,6 +66,7 @@ static int is_option_word(const char *w)
 
 int main(int argc, char **argv)
 {
+  dm_blas_apply_thread_policy(); /* before anything runs BLAS, and what `version` reports */
   gsl_set_error_handler_off(); /* GSL's default aborts: its errors are status codes here */
   for (size_t i = 0; i < NCMD; i++)
     for (const dm_optgroup *const *g = commands[i]->groups; *g; g++) dm_options_register(*g);
@@ -79,7 +81,9 @@ int main(int argc, char **argv)
     return 0;
   }
   if (!strcmp(name, "version") || !strcmp(name, "--version")) {
-    printf("demorph %s\n", DEMORPH_VERSION);
+    char blas[8192];
+    dm_blas_describe(blas, sizeof blas);
+    printf("demorph %s\nblas: %s\n", DEMORPH_VERSION, blas);
     return 0;
   }
   const dm_command *cmd = NULL;
