@@ -11,6 +11,7 @@
 #include "demorph/csv.h"
 #include "demorph/mesh.h"
 #include "demorph/options.h"
+#include "demorph/stiffeners.h"
 #include "testing.h"
 
 #include <petscsys.h>
@@ -342,6 +343,74 @@ static void fuzz_values(int ncase)
   free(x.b);
 }
 
+/* ---- stiffener patterns: G-code toolpaths and pattern YAML files ---- */
+static dm_status pattern_case(int gcode, const dm_actuator *a)
+{
+  dm_pattern p;
+  const double origin[2] = {0, 0};
+  dm_status st =
+      gcode ? dm_pattern_read_gcode(path, origin, 1.0, a, &p) : dm_pattern_read_yaml(path, a, &p);
+  if (st) return st;
+  st = dm_pattern_check(&p, a);
+  dm_pattern_free(&p);
+  return st;
+}
+
+static void fuzz_patterns(int ncase)
+{
+  static const char *seeds[2] = {
+      "width: 200e-6\ncurves:\n  - {type: circle, center: [0, 0], radius: 5.0e-3}\n"
+      "  - {type: arc, center: [0, 0], radius: 8.0e-3, start_deg: 10, end_deg: 80}\n"
+      "  - {type: line, from: [2.0e-3, 0], to: [4.5e-3, 0]}\n",
+      "G21\nG90\nM82\nG0 X-5 Y0\nG1 X5 Y0 E1 ; a rib\nG0 X0 Y-10\n(move)\nG1 X0 Y-6 E2 "
+      "F1200\nG91\nG1 X2 Y0 E0.5\n"};
+  dm_actuator *a = calloc(1, sizeof *a);
+  dm_actuator_defaults(a);
+  buf x = {0};
+  int refused[2] = {0, 0};
+  char keep[200];
+  snprintf(keep, sizeof keep, "%.190s", path);
+  for (int c = 0; c < ncase; c++) {
+    const int g = (int)rnd(2);
+    snprintf(path, sizeof path, "%s.%s", keep, g ? "gcode" : "yaml");
+    set(&x, seeds[g], strlen(seeds[g]));
+    const int nm = 1 + (int)rnd(3);
+    for (int m = 0; m < nm; m++) mutate(&x);
+    write_file(&x);
+    alarm(10);
+    refused[g] += pattern_case(g, a) != DM_OK;
+    alarm(0);
+    unlink(path);
+  }
+  CHECK(refused[0] > 0 && refused[1] > 0);
+  /* the seeds are valid; garbage is refused */
+  const char *garbage[2][3] = {{"curves:\n  - {type: spiral, radius: 1e-3}\n",
+                                "curves:\n  - {type: circle, rad: 1}\n", "width: [1,\n"},
+                               {"G21\nG1 Xabc Y0 E1\n",
+                                "G21\nG0 X0 Y0\nG1 X5 Y0 E1\0\nG1 X5 Y5 E2\n",
+                                "G21\nG0 X0 Y0\nG0 X5 Y5\n"}};
+  const size_t glen[2][3] = {{0, 0, 0}, {0, 40, 0}};
+  for (int g = 0; g < 2; g++) {
+    snprintf(path, sizeof path, "%s.%s", keep, g ? "gcode" : "yaml");
+    set(&x, seeds[g], strlen(seeds[g]));
+    write_file(&x);
+    const dm_status st = pattern_case(g, a);
+    if (st) fprintf(stderr, "pattern seed %d refused: %s\n", g, dm_error_message());
+    CHECK(st == DM_OK);
+    for (int k = 0; k < 3; k++) {
+      set(&x, garbage[g][k], glen[g][k] ? glen[g][k] : strlen(garbage[g][k]));
+      write_file(&x);
+      const dm_status sg = pattern_case(g, a);
+      if (sg != DM_ERR_INPUT) fprintf(stderr, "pattern garbage %d.%d accepted\n", g, k);
+      CHECK(sg == DM_ERR_INPUT);
+    }
+    unlink(path);
+  }
+  snprintf(path, sizeof path, "%s", keep);
+  free(a);
+  free(x.b);
+}
+
 int main(int argc, char **argv)
 {
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
@@ -362,6 +431,7 @@ int main(int argc, char **argv)
   fuzz_yaml(300);
   unlink(path);
   fuzz_values(300);
+  fuzz_patterns(300);
   PetscCall(PetscOptionsClear(NULL));
   PetscCall(PetscPopErrorHandler());
   PetscCall(PetscFinalize());

@@ -13,6 +13,8 @@
  * move the nozzle and is refused with its line. */
 #include "stiffeners_internal.h"
 
+#include "demorph/csv.h"
+
 #include <ctype.h>
 #include <math.h>
 #include <stdio.h>
@@ -252,15 +254,27 @@ dm_status dm_pattern_read_gcode(const char *path, const double origin[2], double
     return dm_error_set(DM_ERR_INPUT, "option -gcode_scale: must be > 0 (got %g)", scale);
   if (!isfinite(origin[0]) || !isfinite(origin[1]))
     return dm_error_set(DM_ERR_INPUT, "option -gcode_origin: must be finite");
-  FILE *f = fopen(path, "rb");
-  if (!f) return dm_error_set(DM_ERR_INPUT, "%s: cannot read the toolpath", path);
+  FILE *f;
+  dm_status st0 = dm_input_open(path, &f); /* a directory or a device: refused */
+  if (st0) return st0;
   gstate g = {path, a, p, {origin[0], origin[1]}, scale, NULL, 0, 0, 0};
   gmachine m = {1e-3, 1, 1, {0, 0, 0}, 0};
   char *buf = NULL;
   size_t cap = 0;
   int line = 0;
   dm_status st = DM_OK;
-  while (!st && getline(&buf, &cap, f) >= 0) st = do_line(&g, &m, buf, ++line);
+  ssize_t len;
+  while (!st && (len = getline(&buf, &cap, f)) >= 0) {
+    ++line;
+    /* a NUL would end the line silently; an endless line is no toolpath */
+    if ((size_t)len != strlen(buf))
+      st = dm_error_set(DM_ERR_INPUT, "%s:%d: holds a NUL byte (a binary file?)", path, line);
+    else if (len > DM_CSV_LINE_MAX)
+      st = dm_error_set(DM_ERR_INPUT, "%s:%d: line longer than %d characters", path, line,
+                        DM_CSV_LINE_MAX);
+    else
+      st = do_line(&g, &m, buf, line);
+  }
   if (!st) st = finish(&g);
   if (!st && p->n == 0)
     st = dm_error_set(DM_ERR_INPUT,

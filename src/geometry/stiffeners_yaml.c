@@ -3,6 +3,8 @@
  * and says what is allowed there. */
 #include "stiffeners_internal.h"
 
+#include "demorph/csv.h"
+
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -287,8 +289,9 @@ static dm_status read_document(const ydoc *y, const dm_actuator *a, dm_pattern *
 dm_status dm_pattern_read_yaml(const char *path, const dm_actuator *a, dm_pattern *p)
 {
   dm_pattern_init(p);
-  FILE *f = fopen(path, "rb");
-  if (!f) return dm_error_set(DM_ERR_INPUT, "%s: cannot read the stiffener pattern file", path);
+  FILE *f;
+  dm_status st0 = dm_input_open(path, &f); /* a directory or a device: refused */
+  if (st0) return st0;
   yaml_parser_t parser;
   yaml_document_t doc;
   yaml_parser_initialize(&parser);
