@@ -13,7 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <sys/stat.h>
 
 typedef struct {
   double spacing, window, excl_apex, excl_rim, gb_radius;
@@ -195,11 +194,6 @@ static dm_status load_gridded(dm_csv *t, double h, dm_grid *g, char *kind, size_
 /* Build the grid from whichever layout the file has. */
 static dm_status load_grid(const char *path, double h, dm_grid *g, char *kind, size_t nk)
 {
-  struct stat sb;
-  if (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode))
-    return dm_error_set(DM_ERR_INPUT, "%s: is a directory, not a height-map file", path);
-  if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode) && !S_ISFIFO(sb.st_mode))
-    return dm_error_set(DM_ERR_INPUT, "%s: not a regular file (a device?): give a CSV file", path);
   dm_csv t;
   dm_status st = dm_csv_read(path, DM_CSV_ALLOW_NAN, &t);
   if (st) return st;

@@ -7,8 +7,8 @@ awk 'BEGIN { print "x_mm,y_mm,z_mm"; for (j = -62; j <= 62; j++) for (i = -62; i
   printf "%.4f,%.4f,%.8f\n", x, y, 0.25 * r * cos(2 * atan2(y, x)) } }' > "$WORK/wavy.csv"
 # bad input
 expect_reject 2 "cannot read" curvature "$WORK/none.csv"
-expect_reject 2 "is a directory" curvature "$WORK"
-expect_reject 2 "/dev/zero: not a regular file" curvature /dev/zero
+expect_reject 2 ": is a directory" curvature "$WORK"
+expect_reject 2 "/dev/zero: is a device" curvature /dev/zero
 expect_reject 2 "option -grid_spacing" curvature "$WORK/wavy.csv" -grid_spacing 3e-6
 awk 'BEGIN { print "x_mm,y_mm,z_mm"; for (i = 0; i < 20; i++) for (j = 0; j < 20; j++) printf "%g,%g,1\n", i * 1e-300, j * 1e-300 }' > "$WORK/tiny.csv"
 expect_reject 2 "tiny.csv: grid spacing 1e-300 mm: below 1 nm" curvature "$WORK/tiny.csv"
