@@ -672,15 +672,121 @@ static int same_section(const dm_curve *a, const dm_curve *b)
          fabs(a->shear_modulus - b->shear_modulus) <= r * a->shear_modulus;
 }
 
+/* The pieces (chords) of every curve in a uniform grid, each registered in
+ * the cells its box, padded by tol and the sagitta, touches: a point within
+ * tol of a curve then finds a piece of it in its own cell. */
+typedef struct {
+  long n;
+  double *ab; /* 4 per piece: end points */
+  int *curve;
+  double x0, y0, cell;
+  long nx, ny;
+  long *start, *idx; /* cell -> pieces (CSR) */
+} piece_grid;
+
+static void grid_free(piece_grid *g)
+{
+  free(g->ab), free(g->curve), free(g->start), free(g->idx);
+  memset(g, 0, sizeof *g);
+}
+
+static void cell_range(const piece_grid *g, const double *ab, double pad, long r[4])
+{
+  const double lo[2] = {fmin(ab[0], ab[2]) - pad, fmin(ab[1], ab[3]) - pad};
+  const double hi[2] = {fmax(ab[0], ab[2]) + pad, fmax(ab[1], ab[3]) + pad};
+  r[0] = (long)floor((lo[0] - g->x0) / g->cell), r[1] = (long)floor((hi[0] - g->x0) / g->cell);
+  r[2] = (long)floor((lo[1] - g->y0) / g->cell), r[3] = (long)floor((hi[1] - g->y0) / g->cell);
+  r[0] = r[0] < 0 ? 0 : r[0], r[2] = r[2] < 0 ? 0 : r[2];
+  r[1] = r[1] >= g->nx ? g->nx - 1 : r[1], r[3] = r[3] >= g->ny ? g->ny - 1 : r[3];
+}
+
+static int grid_build(const dm_pattern *p, double h, double tol, piece_grid *g)
+{
+  memset(g, 0, sizeof *g);
+  long cap = 0;
+  double sag = 0, lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+  for (int k = 0; k < p->n; k++) {
+    chorded v;
+    if (chord_curve(&p->curves[k], h, &v)) return grid_free(g), 1;
+    const int m = chord_segments(&v);
+    sag = fmax(sag, v.sagitta);
+    if (g->n + m > cap) {
+      cap = 2 * (g->n + m);
+      double *nab = realloc(g->ab, sizeof(double) * 4 * (size_t)cap);
+      if (nab) g->ab = nab;
+      int *nc = nab ? realloc(g->curve, sizeof(int) * (size_t)cap) : NULL;
+      if (nc) g->curve = nc;
+      if (!nab || !nc) return chorded_free(&v), grid_free(g), 1;
+    }
+    for (int i = 0; i < m; i++) {
+      const int j = (i + 1) % v.n;
+      double *ab = g->ab + 4 * g->n;
+      ab[0] = v.xy[2 * i], ab[1] = v.xy[2 * i + 1], ab[2] = v.xy[2 * j], ab[3] = v.xy[2 * j + 1];
+      for (int d = 0; d < 2; d++)
+        lo[d] = fmin(lo[d], fmin(ab[d], ab[2 + d])), hi[d] = fmax(hi[d], fmax(ab[d], ab[2 + d]));
+      g->curve[g->n++] = k;
+    }
+    chorded_free(&v);
+  }
+  if (!g->n) return 0;
+  const double pad = tol + sag;
+  g->x0 = lo[0] - pad, g->y0 = lo[1] - pad;
+  const double ext = fmax(hi[0] - lo[0], hi[1] - lo[1]) + 2 * pad;
+  g->cell = fmax(h + 2 * pad, ext / 1024);
+  g->nx = (long)ceil((hi[0] - lo[0] + 2 * pad) / g->cell) + 1;
+  g->ny = (long)ceil((hi[1] - lo[1] + 2 * pad) / g->cell) + 1;
+  g->start = calloc((size_t)(g->nx * g->ny + 1), sizeof(long));
+  if (!g->start) return grid_free(g), 1;
+  long r[4], total = 0;
+  for (long q = 0; q < g->n; q++) {
+    cell_range(g, g->ab + 4 * q, pad, r);
+    for (long j = r[2]; j <= r[3]; j++)
+      for (long i = r[0]; i <= r[1]; i++) g->start[j * g->nx + i + 1]++, total++;
+  }
+  for (long c = 0; c < g->nx * g->ny; c++) g->start[c + 1] += g->start[c];
+  g->idx = malloc(sizeof(long) * (size_t)(total + 1));
+  long *fill = malloc(sizeof(long) * (size_t)(g->nx * g->ny + 1));
+  if (!g->idx || !fill) return free(fill), grid_free(g), 1;
+  memcpy(fill, g->start, sizeof(long) * (size_t)(g->nx * g->ny));
+  for (long q = 0; q < g->n; q++) {
+    cell_range(g, g->ab + 4 * q, pad, r);
+    for (long j = r[2]; j <= r[3]; j++)
+      for (long i = r[0]; i <= r[1]; i++) g->idx[fill[j * g->nx + i]++] = q;
+  }
+  free(fill);
+  return 0;
+}
+
+/* Is x within tol of a curve with curve k's cross-section? */
+static int grid_hit(const piece_grid *g, const dm_pattern *p, int k, const double *x, double tol)
+{
+  if (!g->n) return 0;
+  const long i = (long)floor((x[0] - g->x0) / g->cell), j = (long)floor((x[1] - g->y0) / g->cell);
+  if (i < 0 || j < 0 || i >= g->nx || j >= g->ny) return 0;
+  const long c = j * g->nx + i;
+  for (long e = g->start[c]; e < g->start[c + 1]; e++) {
+    const long q = g->idx[e];
+    const dm_curve *cq = &p->curves[g->curve[q]];
+    if (!same_section(&p->curves[k], cq)) continue;
+    /* round curves: the exact distance; a polyline's chord is part of it */
+    const double d =
+        is_round(cq) ? point_curve(cq, x) : point_segment(x, g->ab + 4 * q, g->ab + 4 * q + 2);
+    if (d <= tol) return 1;
+  }
+  return 0;
+}
+
 /* The first curve (index) whose mirror image (x -> sx x, y -> sy y) is not
  * on the pattern, or -1; *at is the first point that misses. */
 static int mirror_miss(const dm_pattern *p, double sx, double sy, double tol, double *at)
 {
   double wmin = INFINITY;
   for (int k = 0; k < p->n; k++) wmin = fmin(wmin, p->curves[k].width);
+  piece_grid g;
+  if (p->n && grid_build(p, 0.5 * wmin, tol, &g)) return 0;
   for (int k = 0; k < p->n; k++) {
     chorded v;
-    if (chord_curve(&p->curves[k], 0.5 * wmin, &v)) return k;
+    if (chord_curve(&p->curves[k], 0.5 * wmin, &v)) return grid_free(&g), k;
     for (int i = 0; i < v.n; i++) {
       /* vertices and chord midpoints, each on the curve or its chord */
       for (int half = 0; half < 2; half++) {
@@ -691,19 +797,16 @@ static int mirror_miss(const dm_pattern *p, double sx, double sy, double tol, do
           x[0] = 0.5 * (x[0] + v.xy[2 * j]), x[1] = 0.5 * (x[1] + v.xy[2 * j + 1]);
         }
         const double m[2] = {sx * x[0], sy * x[1]};
-        int found = 0;
-        for (int q = 0; q < p->n && !found; q++)
-          found =
-              same_section(&p->curves[k], &p->curves[q]) && point_curve(&p->curves[q], m) <= tol;
-        if (!found) {
+        if (!grid_hit(&g, p, k, m, tol)) {
           at[0] = x[0], at[1] = x[1];
-          chorded_free(&v);
+          chorded_free(&v), grid_free(&g);
           return k;
         }
       }
     }
     chorded_free(&v);
   }
+  if (p->n) grid_free(&g);
   return -1;
 }
 
