@@ -46,6 +46,7 @@ add_library(demorph SHARED
   src/solve/continuation.c src/solve/simulate.c
   src/geometry/actuator.c
   src/analytic/cone.c
+  src/design/target.c src/design/closed_form.c src/design/fe.c
   src/post/output.c src/post/plot.c)
 target_link_libraries(demorph PUBLIC demorph_models PkgConfig::PETSC PkgConfig::GSL MPI::MPI_C
   PRIVATE PkgConfig::PLPLOT)
@@ -55,7 +56,7 @@ set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c app/cmd_fit_material.c
   app/cmd_fit_permittivity.c app/cmd_curvature.c
-  app/cmd_simulate.c)
+  app/cmd_simulate.c app/cmd_design.c)
 set_target_properties(demorph_cli PROPERTIES OUTPUT_NAME demorph
   INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 target_link_libraries(demorph_cli PRIVATE demorph PkgConfig::YAML)

@@ -16,7 +16,8 @@ extern "C" {
 #define DM_EPS0 8.8541878128e-12 /* vacuum permittivity, F/m */
 #define DM_MAX_LAYERS 256
 #define DM_MAX_STIFFENERS 1024
-#define DM_MAX_CHANNELS 8
+#define DM_MAX_CHANNELS 66 /* ground + one per electrode zone (DM_LIST_MAX) + 1 */
+#define DM_MAX_ELECTRODES 4096
 
 typedef struct {
   char model[DM_STR_MAX]; /* registry name, see dm_model_names() */
@@ -61,11 +62,15 @@ typedef struct {
   double voltage_max;
   int voltage_steps;
   dm_reallist voltage_report;
+  /* electrode zones (inverse design): outer radii of annular zones, the
+   * active layers of each (centred in the active stack) and each zone's
+   * voltage as a fraction of the applied voltage (one channel per zone) */
+  dm_reallist zone_radii, zone_layers, zone_scale;
 
   /* derived by dm_actuator_build() */
   dm_material stiffener_material;
   int n_electrodes;
-  dm_electrode electrodes[DM_MAX_LAYERS + 1];
+  dm_electrode electrodes[DM_MAX_ELECTRODES];
   int n_channels;
   double channel_scale[DM_MAX_CHANNELS]; /* channel voltage = scale * applied voltage */
   int n_stiffeners;

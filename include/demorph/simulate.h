@@ -20,15 +20,16 @@ typedef struct {
   DM dm;
   SNES snes;
   Vec u;
-  double L, S, V0; /* length, stress, potential scales (m, Pa, V) */
-  PetscReal vhat;  /* applied (nondimensional) voltage */
+  double L, S, V0;                 /* length, stress, potential scales (m, Pa, V) */
+  PetscReal vhat;                  /* applied (nondimensional) voltage */
+  PetscReal chat[DM_MAX_CHANNELS]; /* channel potentials: channel_scale x vhat */
   PetscInt ncells, ndofs;
 } dm_sim;
 
 PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *m,
                                 dm_sim *s);
 PetscErrorCode DemorphSimDestroy(dm_sim *s);
-/* Set the electrode voltage (V). */
+/* Set the applied voltage (V): channel c gets act.channel_scale[c] times it. */
 PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts);
 /* Deformed top surface on rank 0: n points (r, z) in m, z measured from the
  * outer edge, sorted by r. Caller frees r and z (PetscFree). Other ranks get

@@ -42,6 +42,13 @@ static const dm_optspec actuator_specs[] = {
      "ring material kappa / mu"},
     {"rings_permittivity", DM_OPT_REAL, OFF(rings_permittivity), "8", "-", NULL,
      "ring material relative permittivity"},
+    {"electrodes_zone_radii", DM_OPT_REALLIST, OFF(zone_radii), "", "m", NULL,
+     "outer radii of annular electrode zones r1,...,rN (rN = electrode radius; empty: one zone)"},
+    {"electrodes_zone_layers", DM_OPT_REALLIST, OFF(zone_layers), "", "-", NULL,
+     "active layers per zone, 0..active_layers, centred in the active stack (empty: all)"},
+    {"electrodes_zone_scale", DM_OPT_REALLIST, OFF(zone_scale), "", "-", NULL,
+     "voltage of each zone as a fraction of the applied voltage, one channel per zone "
+     "(empty: 1)"},
 };
 
 static const dm_optspec voltage_specs[] = {
@@ -112,22 +119,104 @@ static dm_status check_counts(const dm_actuator *a)
   return DM_OK;
 }
 
+/* Electrode zones: zone i (radii r_{i-1}..r_i) carries n_i active layers
+ * centred in the active stack (no bending moment from an off-centre active
+ * part); the interface's parity relative to the stack's bottom decides ground
+ * (even) or high voltage (odd), so that an interface has one polarity over
+ * every zone and the electrode of an interface covers exactly the zones that
+ * need it. High-voltage electrodes of zone i are on channel 1 + i when zone
+ * scales are given (one voltage per zone), else on channel 1. Adjacent
+ * annuli of the same interface and channel merge into one electrode. */
+static dm_status build_zones(dm_actuator *a, int pb)
+{
+  const int nz = a->zone_radii.n ? a->zone_radii.n : 1;
+  const double tol = 1e-9 * a->radius;
+  if (a->zone_layers.n && a->zone_layers.n != nz)
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -electrodes_zone_layers: %d values for %d zones "
+                        "(-electrodes_zone_radii)",
+                        a->zone_layers.n, nz);
+  if (a->zone_scale.n && a->zone_scale.n != nz)
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -electrodes_zone_scale: %d values for %d zones "
+                        "(-electrodes_zone_radii)",
+                        a->zone_scale.n, nz);
+  if (nz + 1 > DM_MAX_CHANNELS)
+    return dm_error_set(DM_ERR_INPUT, "option -electrodes_zone_radii: at most %d zones",
+                        DM_MAX_CHANNELS - 1);
+  for (int i = 0; i < a->zone_radii.n; i++) {
+    const double r0 = i ? a->zone_radii.v[i - 1] : 0.0, r1 = a->zone_radii.v[i];
+    if (!(r1 > r0 + tol) || !isfinite(r1))
+      return dm_error_set(DM_ERR_INPUT,
+                          "option -electrodes_zone_radii: radii must increase from 0 (zone %d: "
+                          "%g m after %g m)",
+                          i + 1, r1, r0);
+  }
+  if (a->zone_radii.n && fabs(a->zone_radii.v[nz - 1] - a->electrode_radius) > tol)
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -electrodes_zone_radii: the last radius (%g m) must equal "
+                        "-actuator_electrode_radius (%g m)",
+                        a->zone_radii.v[nz - 1], a->electrode_radius);
+  for (int i = 0; i < a->zone_layers.n; i++) {
+    const double n = a->zone_layers.v[i];
+    if (!(n >= 0 && n <= a->active_layers) || n != floor(n))
+      return dm_error_set(DM_ERR_INPUT,
+                          "option -electrodes_zone_layers: zone %d has %g layers; allowed: an "
+                          "integer 0..%d (-actuator_active_layers)",
+                          i + 1, n, a->active_layers);
+  }
+  for (int i = 0; i < a->zone_scale.n; i++)
+    if (!(a->zone_scale.v[i] >= 0) || !isfinite(a->zone_scale.v[i]))
+      return dm_error_set(DM_ERR_INPUT,
+                          "option -electrodes_zone_scale: zone %d: %g is not a fraction >= 0",
+                          i + 1, a->zone_scale.v[i]);
+  a->n_channels = a->zone_scale.n ? nz + 1 : 2;
+  a->channel_scale[0] = 0.0;
+  for (int c = 1; c < a->n_channels; c++)
+    a->channel_scale[c] = a->zone_scale.n ? a->zone_scale.v[c - 1] : 1.0;
+  a->n_electrodes = 0;
+  const int n = a->active_layers;
+  for (int k = 0; k <= n; k++)
+    for (int i = 0; i < nz; i++) {
+      const int ni = a->zone_layers.n ? (int)a->zone_layers.v[i] : n, off = (n - ni) / 2;
+      if (!ni || k < off || k > off + ni) continue;
+      const double r0 = i ? a->zone_radii.v[i - 1] : 0.0,
+                   r1 = a->zone_radii.n ? a->zone_radii.v[i] : a->electrode_radius;
+      const int ch = k % 2 ? (a->zone_scale.n ? 1 + i : 1) : 0;
+      dm_electrode *last = a->n_electrodes ? &a->electrodes[a->n_electrodes - 1] : NULL;
+      if (last && last->interface == pb + k && last->channel == ch &&
+          fabs(last->r_outer - r0) < tol) {
+        last->r_outer = r1;
+        continue;
+      }
+      if (a->n_electrodes == DM_MAX_ELECTRODES)
+        return dm_error_set(DM_ERR_INPUT, "option -electrodes_zone_radii: more than %d electrodes",
+                            DM_MAX_ELECTRODES);
+      a->electrodes[a->n_electrodes++] = (dm_electrode){pb + k, r0, r1, ch};
+    }
+  return DM_OK;
+}
+
 dm_status dm_actuator_build(dm_actuator *a)
 {
   dm_status st = check_counts(a);
   if (st) return st;
   const int pb = a->passive_bottom >= 0 ? a->passive_bottom : (a->layers - a->active_layers) / 2;
-  /* n+1 interdigitated electrodes, the outermost ones on ground (channel 0) */
-  a->n_electrodes = a->active_layers + 1;
-  for (int k = 0; k < a->n_electrodes; k++) {
-    a->electrodes[k].interface = pb + k;
-    a->electrodes[k].r_inner = 0.0;
-    a->electrodes[k].r_outer = a->electrode_radius;
-    a->electrodes[k].channel = k % 2;
+  if (a->zone_radii.n || a->zone_layers.n || a->zone_scale.n) {
+    if ((st = build_zones(a, pb))) return st;
+  } else {
+    /* n+1 interdigitated electrodes, the outermost ones on ground (channel 0) */
+    a->n_electrodes = a->active_layers + 1;
+    for (int k = 0; k < a->n_electrodes; k++) {
+      a->electrodes[k].interface = pb + k;
+      a->electrodes[k].r_inner = 0.0;
+      a->electrodes[k].r_outer = a->electrode_radius;
+      a->electrodes[k].channel = k % 2;
+    }
+    a->n_channels = 2;
+    a->channel_scale[0] = 0.0;
+    a->channel_scale[1] = 1.0;
   }
-  a->n_channels = 2;
-  a->channel_scale[0] = 0.0;
-  a->channel_scale[1] = 1.0;
 
   a->stiffener_material = a->elastomer;
   strcpy(a->stiffener_material.model, "neohookean");
@@ -246,6 +335,12 @@ dm_status dm_actuator_validate(const dm_actuator *a)
 int dm_actuator_active_count(const dm_actuator *a)
 {
   int n = 0;
+  if (a->zone_radii.n || a->zone_layers.n) { /* zones: the most active layers of a zone */
+    if (!a->zone_layers.n) return a->active_layers;
+    for (int i = 0; i < a->zone_layers.n; i++)
+      n = n > (int)a->zone_layers.v[i] ? n : (int)a->zone_layers.v[i];
+    return n;
+  }
   for (int k = 1; k < a->n_electrodes; k++)
     if (a->electrodes[k].interface == a->electrodes[k - 1].interface + 1 &&
         a->channel_scale[a->electrodes[k].channel] !=

@@ -104,7 +104,7 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   /* radial breakpoints */
-  const int nb_max = 4 * a->n_stiffeners + 8;
+  const int nb_max = 4 * a->n_stiffeners + 2 * a->n_electrodes + 8;
   double *bp = malloc(sizeof(double) * (size_t)nb_max);
   int nb = 0;
   bp[nb++] = 0, bp[nb++] = a->radius, bp[nb++] = a->electrode_radius;
@@ -112,6 +112,8 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
     bp[nb++] = a->stiffeners[k].radius - 0.5 * a->stiffeners[k].width;
     bp[nb++] = a->stiffeners[k].radius + 0.5 * a->stiffeners[k].width;
   }
+  for (int k = 0; k < a->n_electrodes; k++) /* electrode (zone) edges */
+    bp[nb++] = a->electrodes[k].r_inner, bp[nb++] = a->electrodes[k].r_outer;
   qsort(bp, (size_t)nb, sizeof(double), cmp_d);
   int nu = 0;
   for (int i = 0; i < nb; i++)

@@ -73,19 +73,21 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
   } else
     PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &corner, 0, 1, &c1,
                             (void (*)(void))bc_zero, NULL, NULL, NULL));
-  PetscInt ng = 0, nh = 0, vg[DM_MAX_LAYERS + 1], vh[DM_MAX_LAYERS + 1];
-  for (int k = 0; k < a->n_electrodes; k++) {
-    if (a->channel_scale[a->electrodes[k].channel] == 0.0)
-      vg[ng++] = 100 + k;
-    else
-      vh[nh++] = 100 + k;
+  /* one essential condition per voltage channel, its value s->chat[c]
+   * (channel 0 is ground), so that channels can be driven independently */
+  PetscInt *ids;
+  PetscCall(PetscMalloc1(a->n_electrodes + 1, &ids));
+  for (int c = 0; c < a->n_channels; c++) {
+    PetscInt ne = 0;
+    char name[32];
+    for (int k = 0; k < a->n_electrodes; k++)
+      if (a->electrodes[k].channel == c) ids[ne++] = 100 + k;
+    if (!ne) continue;
+    snprintf(name, sizeof name, c ? "channel_%d" : "ground", c);
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, name, bc, ne, ids, 1, 0, NULL,
+                            (void (*)(void))bc_volt, NULL, &s->chat[c], NULL));
   }
-  if (ng)
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "ground", bc, ng, vg, 1, 0, NULL,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-  if (nh)
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "high_voltage", bc, nh, vh, 1, 0, NULL,
-                            (void (*)(void))bc_volt, NULL, &s->vhat, NULL));
+  PetscCall(PetscFree(ids));
   PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
   PetscCall(DemorphFESetFusedAssembly(s->dm));
   PetscCall(set_default("-snes_linesearch_type", "basic"));
@@ -118,6 +120,7 @@ PetscErrorCode DemorphSimDestroy(dm_sim *s)
 PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts)
 {
   s->vhat = volts / s->V0;
+  for (int c = 0; c < s->act.n_channels; c++) s->chat[c] = s->act.channel_scale[c] * s->vhat;
   return 0;
 }
 

@@ -1,0 +1,527 @@
+/* demorph design: target shape -> electrode zones with active layers or
+ * voltages; closed form, FE verification, FE refinement (adjoint + TAO),
+ * final FE verification. */
+#include "cli.h"
+#include "demorph/design.h"
+#include "demorph/output.h"
+#include "demorph/plot.h"
+
+#include <math.h>
+#include <petscsys.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+  char profile[DM_STR_MAX], shape[DM_STR_MAX], vars[DM_STR_MAX];
+  double height, width, voltage;
+  int zones, max_it, passes;
+  dm_reallist radii;
+} design_opts;
+
+#define OFF(f) offsetof(design_opts, f)
+static const dm_optspec design_specs[] = {
+    {"target_profile", DM_OPT_STRING, OFF(profile), "", "-", NULL,
+     "target surface FILE.csv with columns r_mm,z_mm (height above the outer edge)"},
+    {"target_shape", DM_OPT_STRING, OFF(shape), "", "-", NULL,
+     "or a named target: cone|cap|paraboloid|gaussian"},
+    {"target_height", DM_OPT_REAL, OFF(height), "0", "m", NULL, "height of the named target"},
+    {"target_width", DM_OPT_REAL, OFF(width), "0", "m", NULL,
+     "base radius of the named target (gaussian: standard deviation); 0: the electrode radius "
+     "(gaussian: a third of it)"},
+    {"design_voltage", DM_OPT_REAL, OFF(voltage), "3000", "V", NULL,
+     "applied voltage (layers) or the largest zone voltage (voltages)"},
+    {"design_zones", DM_OPT_INT, OFF(zones), "8", "-", NULL,
+     "equal annular zones of the electrode"},
+    {"design_zone_radii", DM_OPT_REALLIST, OFF(radii), "", "m", NULL,
+     "outer radii of the zones r1,...,rN (rN = electrode radius), instead of -design_zones"},
+    {"design_variables", DM_OPT_STRING, OFF(vars), "voltages", "-", "layers|voltages",
+     "integer active layers per zone at one voltage, or one voltage per zone"},
+    {"design_max_it", DM_OPT_INT, OFF(max_it), "30", "-", NULL,
+     "most optimiser (TAO BLMVM) iterations per refinement"},
+    {"design_search_passes", DM_OPT_INT, OFF(passes), "2", "-", NULL,
+     "passes of the +-1 layer search (layers)"},
+};
+static const dm_optgroup design_options = {"Design", design_specs,
+                                           sizeof design_specs / sizeof design_specs[0]};
+static const dm_optgroup *const design_groups[] = {&design_options,     &dm_actuator_options,
+                                                   &dm_voltage_options, &dm_mesh_options,
+                                                   &dm_output_options,  NULL};
+
+enum { NCF = 401, NSTAGE = 4 };
+
+typedef struct {
+  const char *name;
+  double rms, maxerr; /* m */
+  int done;
+} stage_t;
+
+typedef struct {
+  dm_outopts out;
+  double t0;
+  int nsolves, nnewton, ngrad;
+  double t_eval; /* time in refinement objective + gradient */
+  int nevals;
+  stage_t st[NSTAGE];
+  double *pr[3], *pz[3]; /* FE profiles (mm): closed form, refined/final */
+  int pn[3];
+} run_t;
+
+static void tally(run_t *r, const dm_design_fe *fe)
+{
+  r->nsolves += fe->nsolves, r->nnewton += fe->nnewton, r->ngrad += fe->ngrad;
+}
+
+static PetscErrorCode keep_profile(run_t *r, int k, dm_design_fe *fe)
+{
+  PetscInt n;
+  PetscReal *rr, *zz;
+  PetscFunctionBeginUser;
+  PetscCall(DemorphDesignFEProfile(fe, &n, &rr, &zz));
+  free(r->pr[k]), free(r->pz[k]);
+  r->pr[k] = malloc(sizeof(double) * (n + 1)), r->pz[k] = malloc(sizeof(double) * (n + 1));
+  for (PetscInt i = 0; i < n; i++) r->pr[k][i] = 1e3 * rr[i], r->pz[k][i] = 1e3 * zz[i];
+  r->pn[k] = (int)n;
+  PetscCall(PetscFree2(rr, zz));
+  PetscFunctionReturn(0);
+}
+
+static void report(run_t *r, int k, double rms, double maxerr, double H)
+{
+  r->st[k].rms = rms, r->st[k].maxerr = maxerr, r->st[k].done = 1;
+  PetscPrintf(PETSC_COMM_WORLD, "%-28s RMS %.4f mm (%.2f %% of H), max %.4f mm (%.2f %%)  %.1f s\n",
+              r->st[k].name, 1e3 * rms, 100 * rms / H, 1e3 * maxerr, 100 * maxerr / H,
+              dm_cli_wtime() - r->t0);
+}
+
+/* parameters of a design: zone voltages, or the applied voltage */
+static int design_params(const dm_design *d, int *chan, double *p)
+{
+  if (d->vars == DM_DESIGN_LAYERS) {
+    chan[0] = 1, p[0] = d->voltage;
+    return 1;
+  }
+  for (int i = 0; i < d->nz; i++) chan[i] = 1 + i, p[i] = d->volts[i];
+  return d->nz;
+}
+
+/* Set up the FE problem of design d and solve it by a ramp from zero, or
+ * from the state of `from` (same mesh) when given. */
+static PetscErrorCode fe_of_design(const dm_actuator *base, const dm_meshopts *mo,
+                                   const dm_target *t, const dm_design *d, dm_design_fe *from,
+                                   run_t *r, dm_design_fe *fe, PetscBool *ok)
+{
+  dm_actuator *a = malloc(sizeof *a);
+  int chan[DM_LIST_MAX];
+  double p[DM_LIST_MAX];
+  PetscFunctionBeginUser;
+  *a = *base;
+  PetscCheck(!dm_design_apply(d, a), PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s", dm_error_message());
+  const int np = design_params(d, chan, p);
+  PetscCall(DemorphDesignFECreate(a, mo, t, np, chan, a->voltage_steps, fe));
+  free(a);
+  fe->progress = 1, fe->t0 = r->t0;
+  if (from) {
+    /* same mesh and fields: the local vectors share their layout */
+    Vec l0, l1;
+    PetscCall(DMGetLocalVector(from->sim.dm, &l0));
+    PetscCall(DMGetLocalVector(fe->sim.dm, &l1));
+    PetscCall(VecSet(l0, 0.0));
+    PetscCall(DMGlobalToLocal(from->sim.dm, from->sim.u, INSERT_VALUES, l0));
+    PetscCall(VecCopy(l0, l1));
+    PetscCall(DMLocalToGlobal(fe->sim.dm, l1, INSERT_VALUES, fe->sim.u));
+    PetscCall(DMRestoreLocalVector(from->sim.dm, &l0));
+    PetscCall(DMRestoreLocalVector(fe->sim.dm, &l1));
+    fe->sigma = from->sigma;
+    for (int j = 0; j < np; j++) fe->p[j] = p[j];
+  }
+  PetscCall(DemorphDesignFESolve(fe, p, ok));
+  PetscFunctionReturn(0);
+}
+
+static double stage_err_closed_form(const dm_actuator *a, const dm_design *d, const dm_target *t,
+                                    double *rr, double *zz, double *maxerr)
+{
+  dm_design_closed_form_profile(a, d, NCF, rr, zz);
+  double s = 0, m = 0;
+  for (int k = 0; k < NCF; k++) {
+    const double e = zz[k] - dm_target_eval(t, rr[k], NULL);
+    s += (k == 0 || k == NCF - 1 ? 0.5 : 1.0) * e * e, m = fmax(m, fabs(e));
+  }
+  *maxerr = m;
+  return sqrt(s / (NCF - 1));
+}
+
+/* name: value lines of an option table, read back by -options_file */
+static void write_group(FILE *f, const dm_optgroup *g, const void *obj)
+{
+  for (size_t i = 0; i < g->n; i++) {
+    const dm_optspec *o = &g->specs[i];
+    const char *p = (const char *)obj + o->offset;
+    switch (o->type) {
+    case DM_OPT_REAL: fprintf(f, "%s: %.17g\n", o->name, *(const double *)p); break;
+    case DM_OPT_INT:
+    case DM_OPT_BOOL: fprintf(f, "%s: %d\n", o->name, *(const int *)p); break;
+    case DM_OPT_STRING:
+      if (*p) fprintf(f, "%s: %s\n", o->name, p);
+      break;
+    case DM_OPT_REALLIST: {
+      const dm_reallist *l = (const dm_reallist *)p;
+      if (!l->n) break;
+      fprintf(f, "%s: [", o->name);
+      for (int k = 0; k < l->n; k++) fprintf(f, "%s%.17g", k ? ", " : "", l->v[k]);
+      fprintf(f, "]\n");
+    } break;
+    }
+  }
+}
+
+static dm_status write_outputs(run_t *r, const dm_actuator *a, const dm_meshopts *mo,
+                               const dm_target *t, const dm_design *cf, const dm_design *fin,
+                               const design_opts *o, const double *cfr, const double *cfz)
+{
+  dm_outfile f;
+  const char *dir = r->out.output_dir;
+  dm_status st = dm_outfile_open(&f, dir, "design.yaml", 1);
+  if (st) return st;
+  fprintf(f.f,
+          "# demorph %s design (%s, %d zones): the complete actuator of the final design.\n"
+          "# Reproduce it with: demorph simulate -options_file design.yaml\n",
+          DEMORPH_VERSION, o->vars, fin->nz);
+  write_group(f.f, &dm_actuator_options, a);
+  write_group(f.f, &dm_voltage_options, a);
+  write_group(f.f, &dm_mesh_options, mo);
+  if ((st = dm_outfile_commit(&f))) return st;
+
+  if ((st = dm_outfile_open(&f, dir, "design.csv", 1))) return st;
+  fprintf(f.f, "zone,r_inner_mm,r_outer_mm,active_layers,voltage_V\n");
+  for (int i = 0; i < fin->nz; i++) {
+    const double v =
+        fin->vars == DM_DESIGN_LAYERS ? (fin->layers[i] ? fin->voltage : 0.0) : fin->volts[i];
+    fprintf(f.f, "%d,%.6f,%.6f,%d,%.6f\n", i + 1, 1e3 * fin->edge[i], 1e3 * fin->edge[i + 1],
+            fin->layers[i], v);
+  }
+  if ((st = dm_outfile_commit(&f))) return st;
+
+  if ((st = dm_outfile_open(&f, dir, "design_profile.csv", 1))) return st;
+  fprintf(f.f, "r_mm,z_mm,target_z_mm\n");
+  for (int i = 0; i < r->pn[1]; i++)
+    fprintf(f.f, "%.8g,%.8g,%.8g\n", r->pr[1][i], r->pz[1][i],
+            1e3 * dm_target_eval(t, 1e-3 * r->pr[1][i], NULL));
+  if ((st = dm_outfile_commit(&f))) return st;
+
+  if ((st = dm_outfile_open(&f, dir, "summary.txt", 1))) return st;
+  const double H = t->height;
+  fprintf(f.f, "demorph %s design (inverse design, axisymmetric FE)\nstatus: complete\n",
+          DEMORPH_VERSION);
+  fprintf(f.f, "target: %s\ntarget_height_mm: %.6f\ndesign_variables: %s\nzones: %d\n",
+          *o->profile ? o->profile : o->shape, 1e3 * H, o->vars, fin->nz);
+  fprintf(f.f, "design_voltage_V: %g\napplied_voltage_V: %.6f\n", o->voltage, fin->voltage);
+  dm_actuator_print(f.f, a);
+  fprintf(f.f, "\n[stages] stage rms_mm rms_pct_of_height max_mm max_pct_of_height\n");
+  for (int k = 0; k < NSTAGE; k++)
+    if (r->st[k].done)
+      fprintf(f.f, "%s %.6f %.4f %.6f %.4f\n", r->st[k].name, 1e3 * r->st[k].rms,
+              100 * r->st[k].rms / H, 1e3 * r->st[k].maxerr, 100 * r->st[k].maxerr / H);
+  fprintf(f.f, "\n[zones] zone r_inner_mm r_outer_mm closed_form_layers closed_form_voltage_V "
+               "final_layers final_voltage_V\n");
+  for (int i = 0; i < fin->nz; i++)
+    fprintf(f.f, "%d %.4f %.4f %d %.3f %d %.3f\n", i + 1, 1e3 * fin->edge[i],
+            1e3 * fin->edge[i + 1], cf->layers[i],
+            cf->vars == DM_DESIGN_LAYERS ? (cf->layers[i] ? cf->voltage : 0) : cf->volts[i],
+            fin->layers[i],
+            fin->vars == DM_DESIGN_LAYERS ? (fin->layers[i] ? fin->voltage : 0) : fin->volts[i]);
+  fprintf(f.f, "\nfe_solves: %d\nnewton_iterations: %d\nadjoint_gradients: %d\n", r->nsolves,
+          r->nnewton, r->ngrad);
+  if (r->nevals) fprintf(f.f, "time_per_objective_and_gradient_s: %.3f\n", r->t_eval / r->nevals);
+  fprintf(f.f, "wall_time_s: %.2f\n", dm_cli_wtime() - r->t0);
+  fprintf(f.f, "files: design.yaml design.csv design_profile.csv summary.txt%s\n",
+          r->out.plots ? " design_profile.png electrodes.png" : "");
+  if ((st = dm_outfile_commit(&f))) return st;
+  if (!r->out.plots) return DM_OK;
+
+  /* profiles */
+  double tr[NCF], tz[NCF], cr[NCF], cz[NCF];
+  for (int k = 0; k < NCF; k++) {
+    tr[k] = 1e3 * a->radius * k / (NCF - 1);
+    tz[k] = 1e3 * dm_target_eval(t, 1e-3 * tr[k], NULL);
+    cr[k] = 1e3 * cfr[k], cz[k] = 1e3 * cfz[k];
+  }
+  dm_series s[4] = {
+      {NCF, tr, tz, "target", 0, DM_LINE_SOLID},
+      {NCF, cr, cz, "closed-form design", 3, DM_LINE_DASHED},
+      {r->pn[0], r->pr[0], r->pz[0], "FE of the closed-form design", 1, DM_LINE_SOLID},
+      {r->pn[1], r->pr[1], r->pz[1], "FE of the refined design", 2, DM_LINE_SOLID}};
+  char title[DM_STR_MAX + 64];
+  snprintf(title, sizeof title, "Inverse design (%s, %d zones)", o->vars, fin->nz);
+  if ((st = dm_plot_xy(dir, "design_profile.png", title, "r (mm)", "height above the rim (mm)",
+                       DM_LEGEND_TOP_RIGHT, 4, s)))
+    return st;
+  /* electrodes: one segment per electrode at its interface */
+  const int ne = a->n_electrodes;
+  dm_series *es = calloc((size_t)ne + 3, sizeof *es);
+  double *xy = malloc(sizeof(double) * 4 * ((size_t)ne + 3));
+  int gl = 0, hl = 0;
+  for (int k = 0; k < ne; k++) {
+    const dm_electrode *e = &a->electrodes[k];
+    double *x = xy + 4 * k, *y = x + 2;
+    x[0] = 1e3 * e->r_inner, x[1] = 1e3 * e->r_outer, y[0] = y[1] = e->interface;
+    const int hv = e->channel != 0;
+    es[k] = (dm_series){2, x, y, NULL, hv ? 2 + (e->channel - 1) % 6 : 0, DM_LINE_SOLID};
+    if (!hv && !gl++) es[k].label = "ground";
+    if (hv && !hl++) es[k].label = "high voltage";
+  }
+  /* the stack's faces (grey, dashed) */
+  double *x = xy + 4 * ne, *y = x + 2;
+  x[0] = 0, x[1] = 1e3 * a->radius, y[0] = y[1] = 0;
+  double *x2 = xy + 4 * (ne + 1), *y2 = x2 + 2;
+  x2[0] = 0, x2[1] = 1e3 * a->radius, y2[0] = y2[1] = a->layers;
+  es[ne] = (dm_series){2, x, y, "sheet faces", 6, DM_LINE_DASHED};
+  es[ne + 1] = (dm_series){2, x2, y2, NULL, 6, DM_LINE_DASHED};
+  st = dm_plot_xy(
+      dir, "electrodes.png", "Electrodes: interface and radii (high voltage coloured by channel)",
+      "r (mm, undeformed)", "interface (0 = bottom face)", DM_LEGEND_TOP_RIGHT, ne + 2, es);
+  free(es), free(xy);
+  return st;
+}
+
+static int run_design(int npos, char **pos)
+{
+  const char *cmd = "design";
+  dm_actuator *a = calloc(1, sizeof *a);
+  run_t *r = calloc(1, sizeof *r);
+  dm_meshopts mo = {0};
+  design_opts o;
+  dm_target t = {0};
+  dm_design cf, fin;
+  dm_status st;
+  if (!a || !r) return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
+  memset(&o, 0, sizeof o), memset(&cf, 0, sizeof cf);
+  r->t0 = dm_cli_wtime();
+  r->st[0].name = "1 closed-form", r->st[1].name = "2 FE of closed-form";
+  r->st[2].name = "3 FE refined", r->st[3].name = "4 final FE verification";
+  if (npos)
+    st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
+  else if (!(st = dm_actuator_from_options(a)) && !(st = dm_options_read(&dm_mesh_options, &mo)) &&
+           !(st = dm_meshopts_check(&mo)) && !(st = dm_options_read(&design_options, &o)))
+    st = dm_cli_read_output(cmd, &r->out);
+  if (!st && !*o.profile == !*o.shape)
+    st = dm_error_set(DM_ERR_INPUT, "give one of -target_profile FILE.csv or -target_shape "
+                                    "cone|cap|paraboloid|gaussian");
+  if (!st && !(o.voltage > 0 && isfinite(o.voltage)))
+    st = dm_error_set(DM_ERR_INPUT, "option -design_voltage: must be > 0 V (got %g)", o.voltage);
+  if (!st && (o.max_it < 0 || o.max_it > 1000))
+    st = dm_error_set(DM_ERR_INPUT, "option -design_max_it: %d is outside 0..1000", o.max_it);
+  if (!st && (o.passes < 0 || o.passes > 100))
+    st = dm_error_set(DM_ERR_INPUT, "option -design_search_passes: %d is outside 0..100", o.passes);
+  if (!st) {
+    if (*o.profile)
+      st = dm_target_read_csv(o.profile, a->radius, &t);
+    else {
+      const double W = o.width > 0 ? o.width
+                                   : (!strcmp(o.shape, "gaussian") ? a->electrode_radius / 3
+                                                                   : a->electrode_radius);
+      st = dm_target_shape(o.shape, o.height, W, a->radius, &t);
+    }
+  }
+  cf.vars = !strcmp(o.vars, "layers") ? DM_DESIGN_LAYERS : DM_DESIGN_VOLTAGES;
+  if (!st) st = dm_design_zones(a, o.zones, &o.radii, 2 * mo.radial_size, &cf);
+  if (!st) {
+    const double tp = dm_target_turning_point(&t);
+    if (tp >= 0)
+      PetscPrintf(PETSC_COMM_WORLD,
+                  "demorph design: warning: the target is not monotone (its slope changes sign "
+                  "at r = %.3f mm). The stretch sets |dz/dr| only, not its sign: the design "
+                  "matches the mean |slope| of each zone and the sheet bends one way, so the "
+                  "shape comes out monotone and the errors show what is out of reach.\n",
+                  1e3 * tp);
+    st = dm_design_closed_form(a, &t, o.voltage, &cf);
+  }
+  if (!st) st = dm_options_check_unused_ex(1);
+  if (!st && (st = dm_output_mkdir(r->out.output_dir))) {
+  }
+  if (st) {
+    dm_target_free(&t);
+    free(a), free(r);
+    return dm_cli_fail(cmd, st);
+  }
+  const double H = t.height;
+  PetscPrintf(PETSC_COMM_WORLD, "design: %s, %d zones, target height %.4f mm, %g V\n", o.vars,
+              cf.nz, 1e3 * H, o.voltage);
+  for (int i = 0; i < cf.nz; i++)
+    PetscPrintf(PETSC_COMM_WORLD,
+                "  zone %d  %.3f..%.3f mm  slope %.4f  stretch %.4f  layers %d  voltage %.1f V\n",
+                i + 1, 1e3 * cf.edge[i], 1e3 * cf.edge[i + 1], cf.slope[i], cf.stretch[i],
+                cf.layers[i], cf.vars == DM_DESIGN_LAYERS ? o.voltage : cf.volts[i]);
+  double cfr[NCF], cfz[NCF], me;
+  const double e1 = stage_err_closed_form(a, &cf, &t, cfr, cfz, &me);
+  report(r, 0, e1, me, H);
+
+  /* 2: FE of the closed-form design */
+  dm_design_fe fe, fe2;
+  PetscBool ok;
+  PetscErrorCode ierr = 0;
+  int code = 0;
+  double J;
+  fin = cf;
+  PetscPrintf(PETSC_COMM_WORLD, "stage 2: FE of the closed-form design (ramp from 0 V)\n");
+  ierr = fe_of_design(a, &mo, &t, &cf, NULL, r, &fe, &ok);
+  if (ierr || !ok) {
+    code = ierr ? dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "PETSc error %d", (int)ierr))
+                : dm_cli_fail(cmd, dm_error_set(DM_ERR_SOLVE,
+                                                "no FE equilibrium for the closed-form design"));
+    goto done;
+  }
+  DemorphDesignFEObjective(&fe, &J, NULL);
+  report(r, 1, fe.rms, fe.maxerr, H);
+  keep_profile(r, 0, &fe);
+
+  /* 3: refinement */
+  {
+    double lo[DM_LIST_MAX], hi[DM_LIST_MAX], p[DM_LIST_MAX];
+    int chan[DM_LIST_MAX];
+    const double te = MPI_Wtime();
+    if (cf.vars == DM_DESIGN_VOLTAGES) {
+      const int np = design_params(&cf, chan, p);
+      for (int j = 0; j < np; j++) lo[j] = 0, hi[j] = o.voltage;
+      PetscPrintf(PETSC_COMM_WORLD,
+                  "stage 3: FE refinement of %d zone voltages (TAO BLMVM, "
+                  "adjoint gradients)\n",
+                  np);
+      const int g0 = fe.ngrad;
+      ierr = DemorphDesignFEOptimise(&fe, p, lo, hi, o.max_it, &ok);
+      r->nevals += fe.ngrad - g0, r->t_eval += MPI_Wtime() - te;
+      for (int j = 0; j < np; j++) fin.volts[j] = p[j];
+      if (!ierr) ierr = DemorphDesignFEObjective(&fe, &J, NULL);
+      report(r, 2, fe.rms, fe.maxerr, H);
+      tally(r, &fe);
+      DemorphDesignFEDestroy(&fe);
+    } else {
+      /* relaxed: every layer active, a voltage per zone; n_i ~ n (V_i / V)^2 */
+      dm_design rel = cf;
+      rel.vars = DM_DESIGN_VOLTAGES;
+      const int nmax = a->active_layers;
+      for (int i = 0; i < rel.nz; i++) rel.layers[i] = nmax;
+      PetscPrintf(PETSC_COMM_WORLD,
+                  "stage 3a: relaxed refinement (all %d layers, a voltage per "
+                  "zone)\n",
+                  nmax);
+      ierr = fe_of_design(a, &mo, &t, &rel, &fe, r, &fe2, &ok);
+      if (!ierr && ok) {
+        const int np = design_params(&rel, chan, p);
+        for (int j = 0; j < np; j++) lo[j] = 0, hi[j] = o.voltage;
+        const int g0 = fe2.ngrad;
+        const double ta = MPI_Wtime();
+        ierr = DemorphDesignFEOptimise(&fe2, p, lo, hi, o.max_it, &ok);
+        r->nevals += fe2.ngrad - g0, r->t_eval += MPI_Wtime() - ta;
+        for (int i = 0; i < rel.nz; i++) {
+          const long n = lround(nmax * pow(p[i] / o.voltage, 2));
+          fin.layers[i] = (int)(n < 0 ? 0 : n > nmax ? nmax : n);
+        }
+        if (!ierr) ierr = DemorphDesignFEObjective(&fe2, &J, NULL);
+        PetscPrintf(PETSC_COMM_WORLD, "  relaxed optimum: RMS %.4f mm (%.2f %%)\n", 1e3 * fe2.rms,
+                    100 * fe2.rms / H);
+      }
+      tally(r, &fe);
+      DemorphDesignFEDestroy(&fe);
+      if (ierr || !ok) {
+        code = dm_cli_fail(cmd, dm_error_set(DM_ERR_SOLVE, "relaxed refinement failed"));
+        tally(r, &fe2);
+        DemorphDesignFEDestroy(&fe2);
+        goto done;
+      }
+      /* the rounded layers, then +-1 per zone while it helps */
+      PetscPrintf(PETSC_COMM_WORLD, "stage 3b: integer layers, +-1 local search\n");
+      ierr = fe_of_design(a, &mo, &t, &fin, &fe2, r, &fe, &ok);
+      double best = INFINITY;
+      if (!ierr && ok) {
+        DemorphDesignFEObjective(&fe, &J, NULL);
+        best = fe.rms;
+        PetscPrintf(PETSC_COMM_WORLD, "  rounded layers: RMS %.4f mm  %.1f s\n", 1e3 * best,
+                    dm_cli_wtime() - r->t0);
+      }
+      tally(r, &fe2);
+      DemorphDesignFEDestroy(&fe2);
+      for (int pass = 0; !ierr && ok && pass < o.passes; pass++) {
+        int improved = 0;
+        for (int i = 0; i < fin.nz && !ierr; i++)
+          for (int dn = -1; dn <= 1 && !ierr; dn += 2) {
+            dm_design c = fin;
+            c.layers[i] += dn;
+            if (c.layers[i] < 0 || c.layers[i] > nmax) continue;
+            PetscBool cok;
+            ierr = fe_of_design(a, &mo, &t, &c, &fe, r, &fe2, &cok);
+            if (ierr) break;
+            if (cok) DemorphDesignFEObjective(&fe2, &J, NULL);
+            PetscPrintf(PETSC_COMM_WORLD, "  zone %d: %d -> %d layers: RMS %.4f mm%s  %.1f s\n",
+                        i + 1, fin.layers[i], c.layers[i], cok ? 1e3 * fe2.rms : NAN,
+                        cok && fe2.rms < best ? " (kept)" : "", dm_cli_wtime() - r->t0);
+            if (cok && fe2.rms < best) {
+              best = fe2.rms, fin = c, improved = 1;
+              tally(r, &fe);
+              DemorphDesignFEDestroy(&fe);
+              fe = fe2;
+              break;
+            }
+            tally(r, &fe2);
+            DemorphDesignFEDestroy(&fe2);
+          }
+        if (!improved) break;
+      }
+      if (!ierr && ok) {
+        PetscPrintf(PETSC_COMM_WORLD, "stage 3c: applied voltage for these layers\n");
+        const double tc = MPI_Wtime();
+        const int g0 = fe.ngrad;
+        p[0] = fin.voltage, lo[0] = 0.5 * o.voltage, hi[0] = o.voltage;
+        ierr = DemorphDesignFEOptimise(&fe, p, lo, hi, o.max_it, &ok);
+        r->nevals += fe.ngrad - g0, r->t_eval += MPI_Wtime() - tc;
+        fin.voltage = p[0];
+        if (!ierr) ierr = DemorphDesignFEObjective(&fe, &J, NULL);
+        report(r, 2, fe.rms, fe.maxerr, H);
+      }
+      tally(r, &fe);
+      DemorphDesignFEDestroy(&fe);
+    }
+    if (ierr || !ok) {
+      code = dm_cli_fail(cmd, dm_error_set(ierr ? DM_ERR_SYSTEM : DM_ERR_SOLVE,
+                                           "FE refinement failed (%s)",
+                                           ierr ? "PETSc error" : "no equilibrium"));
+      goto done;
+    }
+  }
+  /* 4: the final design from scratch, as `demorph simulate` runs it */
+  PetscPrintf(PETSC_COMM_WORLD, "stage 4: final FE verification (ramp from 0 V)\n");
+  ierr = fe_of_design(a, &mo, &t, &fin, NULL, r, &fe, &ok);
+  if (ierr || !ok) {
+    code = dm_cli_fail(cmd, dm_error_set(DM_ERR_SOLVE, "no FE equilibrium for the final design"));
+    if (!ierr) DemorphDesignFEDestroy(&fe);
+    goto done;
+  }
+  DemorphDesignFEObjective(&fe, &J, NULL);
+  report(r, 3, fe.rms, fe.maxerr, H);
+  keep_profile(r, 1, &fe);
+  tally(r, &fe);
+  {
+    dm_actuator *af = malloc(sizeof *af);
+    *af = *a;
+    dm_design_apply(&fin, af);
+    DemorphDesignFEDestroy(&fe);
+    if ((st = write_outputs(r, af, &mo, &t, &cf, &fin, &o, cfr, cfz)))
+      code = dm_cli_fail(cmd, st);
+    else
+      printf("results in %s/ (design.yaml, design.csv, design_profile.csv, summary.txt%s)\n",
+             r->out.output_dir, r->out.plots ? ", design_profile.png, electrodes.png" : "");
+    free(af);
+  }
+done:
+  if (dm_options_check_unused())
+    PetscPrintf(PETSC_COMM_WORLD, "demorph design: warning: %s\n", dm_error_message());
+  for (int k = 0; k < 3; k++) free(r->pr[k]), free(r->pz[k]);
+  dm_target_free(&t);
+  free(a), free(r);
+  return code;
+}
+
+const dm_command dm_cmd_design = {"design",
+                                  "inverse design: target shape -> electrode zones, layers or "
+                                  "voltages (closed form, FE-refined)",
+                                  NULL, design_groups, run_design};
