@@ -10,6 +10,7 @@
 #include <petscsys.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 typedef struct {
   char profile[DM_STR_MAX], shape[DM_STR_MAX], vars[DM_STR_MAX];
@@ -38,7 +39,7 @@ static const dm_optspec design_specs[] = {
      "integer active layers per zone at one voltage, or one voltage per zone"},
     {"design_max_it", DM_OPT_INT, OFF(max_it), "30", "-", NULL,
      "most optimiser (TAO BLMVM) iterations per refinement"},
-    {"design_search_passes", DM_OPT_INT, OFF(passes), "2", "-", NULL,
+    {"design_search_passes", DM_OPT_INT, OFF(passes), "1", "-", NULL,
      "passes of the +-1 layer search (layers)"},
 };
 static const dm_optgroup design_options = {"Design", design_specs,
@@ -117,7 +118,8 @@ static PetscErrorCode fe_of_design(const dm_actuator *base, const dm_meshopts *m
   *a = *base;
   PetscCheck(!dm_design_apply(d, a), PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s", dm_error_message());
   const int np = design_params(d, chan, p);
-  PetscCall(DemorphDesignFECreate(a, mo, t, np, chan, a->voltage_steps, fe));
+  const int a_steps = a->voltage_steps;
+  PetscCall(DemorphDesignFECreate(a, mo, t, np, chan, a_steps, fe));
   free(a);
   fe->progress = 1, fe->t0 = r->t0;
   if (from) {
@@ -132,6 +134,8 @@ static PetscErrorCode fe_of_design(const dm_actuator *base, const dm_meshopts *m
     PetscCall(DMRestoreLocalVector(from->sim.dm, &l0));
     PetscCall(DMRestoreLocalVector(fe->sim.dm, &l1));
     fe->sigma = from->sigma;
+    /* should Newton fail from there, a coarser ramp (it cuts back itself) */
+    fe->steps = a_steps > 24 ? a_steps / 3 : 8;
     for (int j = 0; j < np; j++) fe->p[j] = p[j];
   }
   PetscCall(DemorphDesignFESolve(fe, p, ok));
@@ -233,7 +237,8 @@ static dm_status write_outputs(run_t *r, const dm_actuator *a, const dm_meshopts
   fprintf(f.f, "\nfe_solves: %d\nnewton_iterations: %d\nadjoint_gradients: %d\n", r->nsolves,
           r->nnewton, r->ngrad);
   if (r->nevals) fprintf(f.f, "time_per_objective_and_gradient_s: %.3f\n", r->t_eval / r->nevals);
-  fprintf(f.f, "wall_time_s: %.2f\n", dm_cli_wtime() - r->t0);
+  fprintf(f.f, "wall_time_s: %.2f\ncpu_time_s: %.2f\n", dm_cli_wtime() - r->t0,
+          (double)clock() / CLOCKS_PER_SEC);
   fprintf(f.f, "files: design.yaml design.csv design_profile.csv summary.txt%s\n",
           r->out.plots ? " design_profile.png electrodes.png" : "");
   if ((st = dm_outfile_commit(&f))) return st;
@@ -246,15 +251,18 @@ static dm_status write_outputs(run_t *r, const dm_actuator *a, const dm_meshopts
     tz[k] = 1e3 * dm_target_eval(t, 1e-3 * tr[k], NULL);
     cr[k] = 1e3 * cfr[k], cz[k] = 1e3 * cfz[k];
   }
-  dm_series s[4] = {
+  /* a one-point series draws nothing: headroom for the legend */
+  double hx = 0, hy = 1.45 * 1e3 * t->height;
+  dm_series s[5] = {
       {NCF, tr, tz, "target", 0, DM_LINE_SOLID},
       {NCF, cr, cz, "closed-form design", 3, DM_LINE_DASHED},
       {r->pn[0], r->pr[0], r->pz[0], "FE of the closed-form design", 1, DM_LINE_SOLID},
-      {r->pn[1], r->pr[1], r->pz[1], "FE of the refined design", 2, DM_LINE_SOLID}};
+      {r->pn[1], r->pr[1], r->pz[1], "FE of the refined design", 2, DM_LINE_SOLID},
+      {1, &hx, &hy, NULL, 0, DM_LINE_SOLID}};
   char title[DM_STR_MAX + 64];
   snprintf(title, sizeof title, "Inverse design (%s, %d zones)", o->vars, fin->nz);
   if ((st = dm_plot_xy(dir, "design_profile.png", title, "r (mm)", "height above the rim (mm)",
-                       DM_LEGEND_TOP_RIGHT, 4, s)))
+                       DM_LEGEND_TOP_RIGHT, 5, s)))
     return st;
   /* electrodes: one segment per electrode at its interface */
   const int ne = a->n_electrodes;
@@ -277,9 +285,11 @@ static dm_status write_outputs(run_t *r, const dm_actuator *a, const dm_meshopts
   x2[0] = 0, x2[1] = 1e3 * a->radius, y2[0] = y2[1] = a->layers;
   es[ne] = (dm_series){2, x, y, "sheet faces", 6, DM_LINE_DASHED};
   es[ne + 1] = (dm_series){2, x2, y2, NULL, 6, DM_LINE_DASHED};
+  double hy2 = 1.45 * a->layers;
+  es[ne + 2] = (dm_series){1, x2, &hy2, NULL, 0, DM_LINE_SOLID};
   st = dm_plot_xy(
       dir, "electrodes.png", "Electrodes: interface and radii (high voltage coloured by channel)",
-      "r (mm, undeformed)", "interface (0 = bottom face)", DM_LEGEND_TOP_RIGHT, ne + 2, es);
+      "r (mm, undeformed)", "interface (0 = bottom face)", DM_LEGEND_TOP_RIGHT, ne + 3, es);
   free(es), free(xy);
   return st;
 }

@@ -37,6 +37,13 @@ static dm_status target_init(dm_target *t, int n, const double *rz, double R)
     t->z[i] -= zR;
     lo = fmin(lo, t->z[i]), hi = fmax(hi, t->z[i]);
   }
+  /* heights count in the direction the sheet bends: a profile that lies
+   * mostly below its rim (as `simulate` writes a sheet bending down) flips */
+  if (-lo > hi) {
+    for (int i = 0; i < n; i++) t->z[i] = -t->z[i];
+    const double l0 = lo;
+    lo = -hi, hi = -l0;
+  }
   gsl_spline_init(s, t->r, t->z, (size_t)n);
   t->height = hi - lo;
   if (!(t->height > 0))

@@ -104,7 +104,7 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   /* radial breakpoints */
-  const int nb_max = 4 * a->n_stiffeners + 2 * a->n_electrodes + 8;
+  const int nb_max = 4 * a->n_stiffeners + 2 * a->n_electrodes + a->zone_radii.n + 8;
   double *bp = malloc(sizeof(double) * (size_t)nb_max);
   int nb = 0;
   bp[nb++] = 0, bp[nb++] = a->radius, bp[nb++] = a->electrode_radius;
@@ -114,6 +114,8 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
   }
   for (int k = 0; k < a->n_electrodes; k++) /* electrode (zone) edges */
     bp[nb++] = a->electrodes[k].r_inner, bp[nb++] = a->electrodes[k].r_outer;
+  for (int k = 0; k < a->zone_radii.n; k++) /* zones without electrodes too: one mesh */
+    bp[nb++] = a->zone_radii.v[k];
   qsort(bp, (size_t)nb, sizeof(double), cmp_d);
   int nu = 0;
   for (int i = 0; i < nb; i++)
