@@ -160,13 +160,13 @@ static void write_group(FILE *f, const dm_optgroup *g, const void *obj)
 {
   for (size_t i = 0; i < g->n; i++) {
     const dm_optspec *o = &g->specs[i];
-    const char *p = (const char *)obj + o->offset;
+    const void *p = (const char *)obj + o->offset;
     switch (o->type) {
     case DM_OPT_REAL: fprintf(f, "%s: %.17g\n", o->name, *(const double *)p); break;
     case DM_OPT_INT:
     case DM_OPT_BOOL: fprintf(f, "%s: %d\n", o->name, *(const int *)p); break;
     case DM_OPT_STRING:
-      if (*p) fprintf(f, "%s: %s\n", o->name, p);
+      if (*(const char *)p) fprintf(f, "%s: %s\n", o->name, (const char *)p);
       break;
     case DM_OPT_REALLIST: {
       const dm_reallist *l = (const dm_reallist *)p;

@@ -30,6 +30,9 @@ add_test(NAME fe_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_fe_ch
 set_tests_properties(fe_checks PROPERTIES LABELS long)
 
 set_tests_properties(fem_locking PROPERTIES LABELS long)
+add_test(NAME design_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_design_checks.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(design_checks PROPERTIES LABELS long)
 
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)

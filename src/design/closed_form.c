@@ -32,7 +32,8 @@ dm_status dm_design_zones(const dm_actuator *a, int nz, const dm_reallist *radii
   d->edge[0] = 0.0;
   for (int i = 1; i <= nz; i++) {
     const double r = given ? radii->v[i - 1] : Re * i / nz;
-    if (given && (!(r > d->edge[i - 1]) || r > Re + tol))
+    const double prev = i > 1 && given ? radii->v[i - 2] : 0.0;
+    if (given && (!(r > prev) || r > Re + tol))
       return dm_error_set(DM_ERR_INPUT,
                           "option -design_zone_radii: outer radii must increase within the "
                           "electrode (0, %g m] (zone %d: %g m)",

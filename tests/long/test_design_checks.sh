@@ -1,0 +1,32 @@
+# demorph design, longer checks on a coarse actuator: the round trip (the
+# profile simulate computes for a zone design gives back its voltages within
+# 1 %), a ridge (non-monotone) target, and a small layers design.
+source "$(dirname "$0")/../cli/lib.sh" "$@"
+coarse="-rings_count 3 -mesh_radial_size 1.5e-3 -voltage_steps 6"
+# round trip
+"$BIN" simulate $coarse -electrodes_zone_radii 4e-3,9e-3,15e-3 -electrodes_zone_scale 0.8,0.6,0.9 \
+  -voltage_max 3000 -voltage_report 3000 -plots 0 -output_dir "$WORK/sim" > "$WORK/sim.log" 2>&1 || fail "simulate: $(tail -3 "$WORK/sim.log")"
+awk -F, 'NR == 1 || $1 <= 15.5' "$WORK/sim/profile_3000V.csv" > "$WORK/target.csv"
+"$BIN" design -target_profile "$WORK/target.csv" -design_zone_radii 4e-3,9e-3,15e-3 -design_max_it 40 $coarse \
+  -output_dir "$WORK/rt" > "$WORK/rt.log" 2>&1 || fail "round trip design: $(tail -3 "$WORK/rt.log")"
+i=0
+for want in 2400 1800 2700; do
+  i=$((i + 1))
+  got=$(awk -F, -v z=$i '$1 == z { print $5 }' "$WORK/rt/design.csv")
+  expect_close "round_trip_zone_${i}_V" "$got" "$want" "$(awk -v w=$want 'BEGIN { print 0.01 * w }')"
+done
+# a ridge: the stretch fixes |dz/dr|, not its sign; demorph says so, designs
+# for the mean |slope| per zone, and the sheet comes out monotone
+printf 'r_mm,z_mm\n0,2\n2.5,3\n5,4\n7.5,3\n10,2\n12.5,1\n15,0\n15.5,0\n' > "$WORK/ridge.csv"
+"$BIN" design -target_profile "$WORK/ridge.csv" -design_zones 3 -design_max_it 4 $coarse \
+  -output_dir "$WORK/ridge" > "$WORK/ridge.log" 2>&1 || fail "ridge design exited $?"
+grep -q "warning: the target is not monotone (its slope changes sign at r = 5.000 mm)" "$WORK/ridge.log" && pass || fail "ridge warning"
+awk -F, 'NR > 2 && $2 > prev + 1e-3 { bad = 1 } NR > 1 { prev = $2 } END { exit bad }' "$WORK/ridge/design_profile.csv" && pass || fail "ridge design not monotone"
+# layers: integer active layers per zone, electrodes follow them
+"$BIN" design -target_shape cap -target_height 3e-3 -design_zones 3 -design_variables layers -design_max_it 6 $coarse \
+  -output_dir "$WORK/lay" > "$WORK/lay.log" 2>&1 || fail "layers design exited $?: $(tail -3 "$WORK/lay.log")"
+awk -F, 'NR > 1 && ($4 != int($4) || $4 < 0 || $4 > 10) { bad = 1 } END { exit bad }' "$WORK/lay/design.csv" && pass || fail "layers not integers 0..10"
+rms() { awk -v s="$1" '$1 == s { print $(NF - 3) }' "$WORK/lay/summary.txt"; }
+awk -v a="$(rms 2)" -v b="$(rms 4)" 'BEGIN { exit !(b < a) }' && pass || fail "layers: final $(rms 4) % not below FE of closed form $(rms 2) %"
+grep -q "electrodes_zone_layers: \[" "$WORK/lay/design.yaml" && pass || fail "design.yaml lacks the zone layers"
+finish
