@@ -314,9 +314,9 @@ PetscErrorCode DemorphDesignFEOptimise(dm_design_fe *fe, double *p0, const doubl
   PetscCall(TaoSetSolution(tao, x));
   PetscCall(TaoSetVariableBounds(tao, xl, xu));
   PetscCall(TaoSetObjectiveAndGradient(tao, NULL, tao_fg, &tc));
-  /* J = (RMS/H)^2: stop when the projected gradient fell by 1e3 (the
+  /* J = (RMS/H)^2: stop when the projected gradient fell by 1e4 (the
    * stagnation of the RMS beyond that is below the solver's accuracy) */
-  PetscCall(TaoSetTolerances(tao, 1e-10, 0.0, 1e-3));
+  PetscCall(TaoSetTolerances(tao, 1e-12, 0.0, 1e-4));
   PetscCall(TaoSetMaximumIterations(tao, max_it));
   PetscCall(TaoSetMaximumFunctionEvaluations(tao, 3 * max_it + 10));
   PetscCall(TaoSetFromOptions(tao));

@@ -11,6 +11,9 @@
 #include <string.h>
 
 enum { MIN_POINTS = 4 };
+/* a profile of the deformed sheet (as `simulate` writes it) may end a little
+ * beyond the reference radius: the rim moves out with the hoop strain */
+#define RIM_SLACK 0.05
 
 static int cmp_pair(const void *a, const void *b)
 {
@@ -30,8 +33,9 @@ static dm_status target_init(dm_target *t, int n, const double *rz, double R)
   gsl_spline *s = gsl_spline_alloc(gsl_interp_steffen, (size_t)n);
   gsl_spline_init(s, t->r, t->z, (size_t)n);
   t->spline = s, t->acc = gsl_interp_accel_alloc();
-  /* heights above the outer edge */
-  const double zR = dm_target_eval(t, R, NULL);
+  /* heights above the outer edge: the value at R, or at the last point of a
+   * profile that passes R (the deformed rim) */
+  const double zR = dm_target_eval(t, fmax(R, t->r[n - 1]), NULL);
   double lo = INFINITY, hi = -INFINITY;
   for (int i = 0; i < n; i++) {
     t->z[i] -= zR;
@@ -103,9 +107,11 @@ dm_status dm_target_read_csv(const char *path, double R, dm_target *t)
     const double r = 1e-3 * dm_csv_at(&c, i, cr), z = 1e-3 * dm_csv_at(&c, i, cz);
     if (!isfinite(r) || !isfinite(z))
       st = dm_error_set(DM_ERR_INPUT, "%s:%zu: r_mm and z_mm must be numbers", path, c.lines[i]);
-    else if (r < 0 || r > R * (1 + 1e-12))
-      st = dm_error_set(DM_ERR_INPUT, "%s:%zu: r = %g mm is outside the disk 0..%g mm", path,
-                        c.lines[i], 1e3 * r, 1e3 * R);
+    else if (r < 0 || r > R * (1 + RIM_SLACK))
+      st = dm_error_set(DM_ERR_INPUT,
+                        "%s:%zu: r = %g mm is outside the disk 0..%g mm (deformed radii may "
+                        "pass the rim by %g %%)",
+                        path, c.lines[i], 1e3 * r, 1e3 * R, 100 * RIM_SLACK);
     rz[2 * i] = r, rz[2 * i + 1] = z;
   }
   if (!st) {

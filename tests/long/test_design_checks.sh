@@ -6,7 +6,7 @@ coarse="-rings_count 3 -mesh_radial_size 1.5e-3 -voltage_steps 6"
 # round trip
 "$BIN" simulate $coarse -electrodes_zone_radii 4e-3,9e-3,15e-3 -electrodes_zone_scale 0.8,0.6,0.9 \
   -voltage_max 3000 -voltage_report 3000 -plots 0 -output_dir "$WORK/sim" > "$WORK/sim.log" 2>&1 || fail "simulate: $(tail -3 "$WORK/sim.log")"
-awk -F, 'NR == 1 || $1 <= 15.5' "$WORK/sim/profile_3000V.csv" > "$WORK/target.csv"
+cp "$WORK/sim/profile_3000V.csv" "$WORK/target.csv"
 "$BIN" design -target_profile "$WORK/target.csv" -design_zone_radii 4e-3,9e-3,15e-3 -design_max_it 40 $coarse \
   -output_dir "$WORK/rt" > "$WORK/rt.log" 2>&1 || fail "round trip design: $(tail -3 "$WORK/rt.log")"
 i=0
