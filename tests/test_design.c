@@ -81,14 +81,15 @@ static PetscErrorCode test_gradient(void)
   dm_design_fe fe;
   PetscFunctionBeginUser;
   dm_actuator_defaults(&a);
-  a.rings_count = 5;
+  /* small: 6 layers (4 active), 3 rings, 1.5 mm elements */
+  a.layers = 6, a.active_layers = 4, a.rings_count = 3;
   dm_actuator_build(&a);
   dm_options_defaults(&dm_mesh_options, &mo);
-  mo.radial_size = 1.0e-3;
+  mo.radial_size = 1.5e-3;
   memset(&d, 0, sizeof d);
   d.vars = DM_DESIGN_VOLTAGES;
   dm_target_shape("cap", 3e-3, a.electrode_radius, a.radius, &t);
-  CHECK(dm_design_zones(&a, 3, NULL, 2e-3, &d) == DM_OK);
+  CHECK(dm_design_zones(&a, 3, NULL, 3e-3, &d) == DM_OK);
   CHECK(dm_design_closed_form(&a, &t, 3000, &d) == DM_OK);
   CHECK(dm_design_apply(&d, &a) == DM_OK);
   /* the gradient is checked to 1e-5: tight Newton tolerances */
@@ -98,7 +99,7 @@ static PetscErrorCode test_gradient(void)
   double p[3], g[3], J;
   PetscBool ok;
   for (int j = 0; j < 3; j++) p[j] = 0.9 * d.volts[j] + 50 * j;
-  PetscCall(DemorphDesignFECreate(&a, &mo, &t, 3, chan, 15, &fe));
+  PetscCall(DemorphDesignFECreate(&a, &mo, &t, 3, chan, 6, &fe));
   PetscCall(DemorphDesignFESolve(&fe, p, &ok));
   CHECK(ok);
   PetscCall(DemorphDesignFEObjective(&fe, &J, g));

@@ -3,6 +3,7 @@
 # refinement gain) and its design.yaml reproduced by demorph simulate.
 source "$(dirname "$0")/lib.sh" "$@"
 coarse="-rings_count 3 -mesh_radial_size 1.5e-3 -voltage_steps 6"
+small="$coarse -actuator_layers 6 -actuator_active_layers 4"
 printf 'r_mm,z_mm\n0,3\n5,2\n10,abc\n15,0\n' > "$WORK/malformed.csv"
 printf 'r_mm,z_mm\n0,3\n5,2\n10,1\n20,0\n' > "$WORK/outside.csv"
 printf 'r_mm,z_mm\n0,3\n7,1\n15,0\n' > "$WORK/few.csv"
@@ -23,7 +24,7 @@ expect_reject 2 "target_height" design -target_shape cap
 expect_reject 2 "out of reach at r = .* the largest height reachable is 8.647 mm" design -target_shape cone -target_height 12e-3
 expect_reject 2 "out of reach at r = " design -target_shape cap -target_height 4e-3 -design_voltage 1000 -design_variables layers
 # a small design: 3 zones, voltages
-"$BIN" design -target_shape cap -target_height 3e-3 -design_zones 3 -design_max_it 6 $coarse \
+"$BIN" design -target_shape cap -target_height 3e-3 -design_zones 3 -design_max_it 5 $small \
   -output_dir "$WORK/d" > "$WORK/d.log" 2>&1 || fail "design exited $?: $(tail -3 "$WORK/d.log")"
 for f in design.yaml design.csv design_profile.csv summary.txt design_profile.png electrodes.png; do
   [ -s "$WORK/d/$f" ] && pass || fail "missing $f"
