@@ -1,8 +1,32 @@
-# demorph design, longer checks on a coarse actuator: the round trip (the
-# profile simulate computes for a zone design gives back its voltages within
-# 1 %), a ridge (non-monotone) target, and a small layers design.
+# demorph design, FE runs on a coarse actuator: a small voltages design
+# (files, stages, refinement gain) and its design.yaml reproduced by demorph
+# simulate; the round trip (the profile simulate computes for a zone design
+# gives back its voltages within 1 %); a ridge (non-monotone) target; a small
+# layers design.
 source "$(dirname "$0")/../cli/lib.sh" "$@"
 coarse="-rings_count 3 -mesh_radial_size 1.5e-3 -voltage_steps 6"
+small="$coarse -actuator_layers 6 -actuator_active_layers 4"
+# a small design: 3 zones, voltages
+"$BIN" design -target_shape cap -target_height 3e-3 -design_zones 3 -design_max_it 5 $small \
+  -output_dir "$WORK/d" > "$WORK/d.log" 2>&1 || fail "design exited $?: $(tail -3 "$WORK/d.log")"
+for f in design.yaml design.csv design_profile.csv summary.txt design_profile.png electrodes.png; do
+  [ -s "$WORK/d/$f" ] && pass || fail "missing $f"
+done
+[ "$(head -1 "$WORK/d/design.csv")" = "zone,r_inner_mm,r_outer_mm,active_layers,voltage_V" ] && pass || fail "design.csv header"
+[ "$(wc -l < "$WORK/d/design.csv")" -eq 4 ] && pass || fail "design.csv rows"
+grep -q "refine eval .* s$" "$WORK/d.log" && pass || fail "progress lines with elapsed time"
+rms() { awk -v s="$1" '$1 == s { print $(NF - 3) }' "$WORK/d/summary.txt"; }
+r2=$(rms 2); r3=$(rms 3); r4=$(rms 4)
+awk -v a="$r2" -v b="$r3" 'BEGIN { exit !(b < 0.5 * a) }' && pass || fail "refinement gain: FE of closed form $r2 %, refined $r3 %"
+awk -v b="$r4" 'BEGIN { exit !(b < 4) }' && pass || fail "final RMS $r4 % of the height"
+expect_close final_equals_refined "$r4" "$r3" 0.01
+grep -q "^fe_solves: [1-9]" "$WORK/d/summary.txt" && pass || fail "fe_solves in summary"
+# design.yaml as it is: simulate reproduces the final shape
+"$BIN" simulate -options_file "$WORK/d/design.yaml" -plots 0 -output_dir "$WORK/s" > "$WORK/s.log" 2>&1 || fail "simulate design.yaml: $(tail -3 "$WORK/s.log")"
+V=$(awk -F': ' '$1 == "voltage_max" { print $2 }' "$WORK/d/design.yaml")
+prof=$(ls "$WORK"/s/profile_*V.csv | tail -1)
+d=$(paste -d, "$WORK/d/design_profile.csv" "$prof" | awk -F, 'NR > 1 { x = $2 - ($5 < 0 ? -$5 : $5); if (x < 0) x = -x; if (x > m) m = x } END { print m + 0 }')
+expect_close simulate_reproduces_mm "$d" 0 1e-4
 # round trip
 "$BIN" simulate $coarse -electrodes_zone_radii 4e-3,9e-3,15e-3 -electrodes_zone_scale 0.8,0.6,0.9 \
   -voltage_max 3000 -voltage_report 3000 -plots 0 -output_dir "$WORK/sim" > "$WORK/sim.log" 2>&1 || fail "simulate: $(tail -3 "$WORK/sim.log")"
