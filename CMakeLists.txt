@@ -43,7 +43,7 @@ add_library(demorph SHARED
   src/fit/nlls.c src/fit/material.c src/fit/permittivity.c
   src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c
   src/mesh/axisym_mesh.c src/fem/kernels2d.c src/fem/assemble2d.c
-  src/solve/continuation.c src/solve/simulate.c
+  src/solve/continuation.c src/solve/arclength.c src/solve/simulate.c
   src/geometry/actuator.c
   src/analytic/cone.c
   src/post/output.c src/post/plot.c)

@@ -13,6 +13,61 @@ void dm_continuation_defaults(dm_continuation *c, PetscReal step)
   c->damping = PETSC_TRUE;
   c->mask_field = 0;
   c->max_pseudo = 100;
+  c->predictor = DM_PREDICT_TANGENT;
+  c->reuse_rate = 0.0;
+  c->stats = NULL;
+}
+
+/* Work accounting and modified Newton around the SNES's Jacobian: the
+ * Jacobian function is wrapped to count evaluations (each one is followed by
+ * a numeric factorisation), and the convergence test, which SNES calls
+ * after every new residual and before the next Jacobian, decides through
+ * the Jacobian lag whether the next iteration refactorises. */
+typedef struct {
+  PetscErrorCode (*jac)(SNES, Vec, Mat, Mat, void *);
+  void *jctx;
+  PetscReal rate, fprev;
+  PetscReal fref;     /* residual the load step causes at the unpredicted state */
+  PetscBool active;   /* off during pseudo-transient damping */
+  PetscBool factored; /* the KSP holds a factorisation of this problem */
+  dm_continuation_stats *stats;
+  PetscInt nfact;
+} work_ctx;
+
+static PetscErrorCode counted_j(SNES snes, Vec x, Mat J, Mat P, void *ctx)
+{
+  work_ctx *wc = ctx;
+  PetscFunctionBeginUser;
+  PetscCall(wc->jac(snes, x, J, P, wc->jctx));
+  wc->nfact++;
+  wc->factored = PETSC_TRUE;
+  if (wc->stats) wc->stats->factorizations++;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode reuse_test(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm,
+                                 PetscReal fnorm, SNESConvergedReason *reason, void *ctx)
+{
+  work_ctx *wc = ctx;
+  PetscFunctionBeginUser;
+  PetscCall(SNESConvergedDefault(snes, it, xnorm, snorm, fnorm, reason, NULL));
+  /* rtol keeps its meaning relative to the residual of the load step: a
+   * good predictor makes the first residual small, and rtol times that
+   * would ask for less than round-off */
+  if (!*reason && it > 0 && wc->fref > 0) {
+    PetscReal atol, rtol, stol;
+    PetscInt maxit, maxf;
+    PetscCall(SNESGetTolerances(snes, &atol, &rtol, &stol, &maxit, &maxf));
+    if (fnorm <= rtol * wc->fref) *reason = SNES_CONVERGED_FNORM_RELATIVE;
+  }
+  /* keep the factorisation (the previous step's at iteration 0) while the
+   * residual falls at least `rate` per iteration: the iterates stay
+   * undamped Newton-type steps and the tolerances are unchanged */
+  PetscBool reuse =
+      wc->active && wc->rate > 0 && wc->factored && (it == 0 || fnorm <= wc->rate * wc->fprev);
+  PetscCall(SNESSetLagJacobian(snes, reuse ? -1 : -2));
+  wc->fprev = fnorm;
+  PetscFunctionReturn(0);
 }
 
 typedef struct {
@@ -129,14 +184,33 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
                                       dm_setload_fn setload, dm_accept_fn accept, void *ctx,
                                       PetscReal *reached, PetscBool *ok)
 {
-  Vec ubak, uprev;
-  PetscReal load = from, h = c->step, prev_load = from;
-  PetscBool have_prev = PETSC_FALSE;
+  Vec ubak, uprev, dudl = NULL;
+  PetscReal load = from, h = c->step, prev_load = from, rlnorm = 0;
+  PetscBool have_prev = PETSC_FALSE, have_tangent = PETSC_FALSE;
   PetscInt next = 0;
+  work_ctx wc;
+  KSP ksp;
 
   PetscFunctionBeginUser;
   PetscCall(VecDuplicate(u, &ubak));
   PetscCall(VecDuplicate(u, &uprev));
+  PetscCall(PetscMemzero(&wc, sizeof wc));
+  PetscCall(SNESSetUp(snes));
+  PetscCall(SNESGetKSP(snes, &ksp));
+  PetscCall(SNESGetJacobian(snes, NULL, NULL, &wc.jac, &wc.jctx));
+  wc.rate = c->reuse_rate, wc.active = PETSC_TRUE, wc.stats = c->stats;
+  {
+    /* a stale Jacobian's direction is no descent direction a backtracking
+     * line search can rely on: modified Newton only with plain steps */
+    SNESLineSearch ls;
+    PetscBool basic;
+    PetscCall(SNESGetLineSearch(snes, &ls));
+    PetscCall(PetscObjectTypeCompare((PetscObject)ls, SNESLINESEARCHBASIC, &basic));
+    if (!basic) wc.rate = 0;
+  }
+  PetscCall(SNESSetJacobian(snes, NULL, NULL, counted_j, &wc));
+  PetscCall(SNESSetConvergenceTest(snes, reuse_test, &wc, NULL));
+  if (c->predictor == DM_PREDICT_TANGENT) PetscCall(VecDuplicate(u, &dudl));
   *ok = PETSC_TRUE;
   while (next < nstops && stops[next] <= from) next++;
   while (load < to - 1e-12 * PetscMax(1.0, PetscAbsReal(to))) {
@@ -146,7 +220,11 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
     PetscCall(VecCopy(u, ubak));
     /* secant predictor from the last two converged states: Newton then
      * starts on the branch instead of at the previous load */
-    if (have_prev && load > prev_load) {
+    wc.fref = have_tangent ? rlnorm * PetscAbsReal(trial - load) : 0;
+    if (have_tangent) {
+      /* tangent predictor: du/dload from K du/dload = -dR/dload */
+      PetscCall(VecAXPY(u, trial - load, dudl));
+    } else if (c->predictor == DM_PREDICT_SECANT && have_prev && load > prev_load) {
       const PetscReal s = (trial - load) / (load - prev_load);
       PetscCall(VecAXPBYPCZ(u, -s, s, 1.0, uprev, ubak)); /* u += s (u - uprev) */
     }
@@ -156,15 +234,30 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
     PetscCall(SNESSolve(snes, NULL, u));
     PetscCall(SNESGetConvergedReason(snes, &reason));
     PetscCall(SNESGetIterationNumber(snes, &its));
+    if (c->stats) c->stats->newton += its;
     if (reason > 0) {
       PetscCall(VecCopy(ubak, uprev));
       prev_load = load, have_prev = PETSC_TRUE;
       load = trial;
       while (next < nstops && stops[next] <= load * (1 + 1e-12)) next++; /* duplicates too */
+      if (c->stats) c->stats->steps++;
+      if (dudl && wc.factored) {
+        /* with the last factorisation (this solve's, at most one iterate
+         * old): one solve and two residuals, no factorisation */
+        KSPConvergedReason kr;
+        PetscCall(DemorphLoadDerivative(snes, u, load, setload, ctx, dudl));
+        PetscCall(VecNorm(dudl, NORM_2, &rlnorm));
+        PetscCall(KSPSolve(ksp, dudl, dudl));
+        PetscCall(KSPGetConvergedReason(ksp, &kr));
+        PetscCall(VecScale(dudl, -1.0));
+        have_tangent = kr >= 0 ? PETSC_TRUE : PETSC_FALSE;
+      }
       if (accept) PetscCall(accept(ctx, load, its, u));
       if (its <= c->easy_its) h = PetscMin(h * c->growth, c->step);
     } else {
       PetscCall(VecCopy(ubak, u));
+      wc.factored = PETSC_FALSE; /* J of a rejected iterate: not reused */
+      if (c->stats) c->stats->rejected++;
       h *= c->cut;
       if (h < c->min_step) {
         /* a limit point (or a hard step): try to pass it at this load with
@@ -174,13 +267,16 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
         if (c->damping) {
           const PetscReal target = PetscMin(load + PetscMax(c->min_step, 0.25 * c->step), to);
           PetscCall(setload(ctx, target));
+          wc.active = PETSC_FALSE;
           PetscCall(
               DemorphPseudoTransientSolve(snes, u, c->mask_field, c->max_pseudo, &passed, &np));
+          wc.active = PETSC_TRUE;
           if (passed) {
             PetscCall(PetscInfo(snes, "passed %g by %d pseudo-transient steps\n", (double)target,
                                 (int)np));
             PetscCall(VecCopy(ubak, uprev));
             prev_load = load, have_prev = PETSC_FALSE; /* no secant across a jump */
+            have_tangent = PETSC_FALSE;
             load = target;
             while (next < nstops && stops[next] <= load * (1 + 1e-12)) next++;
             PetscCall(SNESGetIterationNumber(snes, &its));
@@ -197,6 +293,10 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
   }
   PetscCall(setload(ctx, load));
   *reached = load;
+  PetscCall(SNESSetJacobian(snes, NULL, NULL, wc.jac, wc.jctx));
+  PetscCall(SNESSetConvergenceTest(snes, SNESConvergedDefault, NULL, NULL));
+  PetscCall(SNESSetLagJacobian(snes, 1));
+  PetscCall(VecDestroy(&dudl));
   PetscCall(VecDestroy(&ubak));
   PetscCall(VecDestroy(&uprev));
   PetscFunctionReturn(0);
