@@ -16,6 +16,9 @@ typedef struct {
   double min_step;
   int pseudo_steps;
   int profile_every;
+  char continuation[DM_STR_MAX], control[DM_STR_MAX], predictor[DM_STR_MAX];
+  double reuse_rate, arc_step, arc_max_step, charge_max;
+  int arc_max_steps, charge_steps, bisections;
 } sim_opts;
 
 #define OFF(f) offsetof(sim_opts, f)
@@ -24,6 +27,29 @@ static const dm_optspec sim_specs[] = {
      "smallest voltage step before a failed step is given up"},
     {"continuation_pseudo_steps", DM_OPT_INT, OFF(pseudo_steps), "100", "-", NULL,
      "most pseudo-transient damped solves to pass a limit point (0: no damping)"},
+    {"continuation", DM_OPT_STRING, OFF(continuation), "voltage", "-", "voltage|arclength",
+     "voltage steps landing on the requested voltages, or pseudo-arclength in (u, V) through "
+     "limit points (path.csv)"},
+    {"control", DM_OPT_STRING, OFF(control), "voltage", "-", "voltage|charge",
+     "prescribe the electrode voltage, or the total electrode charge (-charge_max): the voltage "
+     "is then an unknown"},
+    {"continuation_predictor", DM_OPT_STRING, OFF(predictor), "tangent", "-", "tangent|secant|none",
+     "start of each voltage step's Newton: K du/dV = -dR/dV, or the secant"},
+    {"continuation_reuse_rate", DM_OPT_REAL, OFF(reuse_rate), "0", "-", NULL,
+     "modified Newton: keep a factorisation while the residual falls by at least this factor "
+     "per iteration (0: refactorise every iteration)"},
+    {"arclength_step", DM_OPT_REAL, OFF(arc_step), "0", "-", NULL,
+     "first arclength step (nondimensional; 0: the voltage step over t0 sqrt(mu/eps))"},
+    {"arclength_max_step", DM_OPT_REAL, OFF(arc_max_step), "0", "-", NULL,
+     "largest arclength step (0: 50 x the first)"},
+    {"arclength_max_steps", DM_OPT_INT, OFF(arc_max_steps), "400", "-", NULL,
+     "most accepted steps of a path (arclength or charge control)"},
+    {"charge_max", DM_OPT_REAL, OFF(charge_max), "0", "C", NULL,
+     "final total charge of the high-voltage electrodes (-control charge)"},
+    {"charge_steps", DM_OPT_INT, OFF(charge_steps), "30", "-", NULL,
+     "charge steps (-control charge): the largest step is charge_max / charge_steps"},
+    {"path_bisections", DM_OPT_INT, OFF(bisections), "8", "-", NULL,
+     "bisections locating each change of stability on a path (0: none)"},
 };
 static const dm_optgroup sim_options = {"Continuation", sim_specs,
                                         sizeof sim_specs / sizeof sim_specs[0]};
@@ -48,6 +74,14 @@ typedef struct {
   double *smap, sw, sh; /* strain maps of the cross-section then (3 planes) */
   char written[64][128];
   int nwritten;
+  int quiet; /* path mode prints its own progress line */
+  /* path.csv rows (every accepted state and critical point) */
+  int np, pcap;
+  struct path_row {
+    int step, stable, negative, its, fact, critical;
+    double V, apex, q, s;
+  } * path;
+  double qscale; /* C per nondimensional charge */
 } run_ctx;
 
 static PetscErrorCode set_voltage(void *ctx, PetscReal v)
@@ -98,9 +132,10 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   r->V[r->nrows] = v, r->apex[r->nrows] = apex, r->capex[r->nrows] = ca,
   r->its[r->nrows] = (int)its;
   r->nrows++;
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD,
-                        "V = %8.2f V  Newton %2d  apex = %8.4f mm  (cone %.4f mm)  %.1f s\n",
-                        (double)v, (int)its, 1e3 * apex, 1e3 * ca, dm_cli_wtime() - r->t0));
+  if (!r->quiet)
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "V = %8.2f V  Newton %2d  apex = %8.4f mm  (cone %.4f mm)  %.1f s\n",
+                          (double)v, (int)its, 1e3 * apex, 1e3 * ca, dm_cli_wtime() - r->t0));
   /* profiles, strains and fields at the reported voltages */
   int report = 0;
   for (int k = 0; k < r->sim.act.voltage_report.n; k++)
@@ -154,6 +189,73 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode path_add(run_ctx *r, int step, double v, double apex, int stable,
+                               int negative, double q, double s, int its, int fact, int critical)
+{
+  PetscFunctionBeginUser;
+  if (r->np == r->pcap) {
+    r->pcap = r->pcap ? 2 * r->pcap : 256;
+    r->path = realloc(r->path, sizeof *r->path * (size_t)r->pcap);
+    PetscCheck(r->path, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  }
+  r->path[r->np++] = (struct path_row){step, stable, negative, its, fact, critical, v, apex, q, s};
+  PetscFunctionReturn(0);
+}
+
+/* voltage continuation: the state's stability from the last factorisation
+ * (LDL^T inertia, one Newton iterate old) and its charge */
+static PetscErrorCode voltage_accept(void *ctx, PetscReal v, PetscInt its, Vec u)
+{
+  run_ctx *r = ctx;
+  PetscInt neg, nphi;
+  PetscReal q;
+  PetscFunctionBeginUser;
+  PetscCall(accept(ctx, v, its, u));
+  PetscCall(DemorphInertia(r->sim.snes, &neg));
+  PetscCall(DemorphFreeDofsOutside(r->sim.snes, 0, &nphi));
+  PetscCall(DemorphCharge(r->sim.snes, u, v, set_voltage, r, &q, NULL));
+  PetscCall(path_add(r, r->np, v, fabs(r->apex[r->nrows - 1]), neg < 0 ? -1 : neg == nphi, (int)neg,
+                     q * r->qscale * r->sim.V0, 0, (int)its, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode set_vhat(void *ctx, PetscReal l)
+{
+  run_ctx *r = ctx;
+  r->sim.vhat = l;
+  return 0;
+}
+
+static PetscErrorCode path_accept(void *ctx, const dm_path_point *p, Vec u)
+{
+  run_ctx *r = ctx;
+  const double v = p->load * r->sim.V0;
+  double apex;
+  PetscFunctionBeginUser;
+  if (!p->critical) {
+    PetscCall(accept(ctx, v, p->its, u));
+    apex = fabs(r->apex[r->nrows - 1]);
+  } else {
+    PetscInt n;
+    PetscReal *rr, *zz, a;
+    PetscCall(DemorphSimTopSurface(&r->sim, &n, &rr, &zz, &a));
+    if (!dm_cli_rank()) PetscCall(PetscFree2(rr, zz));
+    apex = fabs(a);
+  }
+  PetscCall(path_add(r, (int)p->step, v, apex, (int)p->stable, (int)p->negative,
+                     p->charge * r->qscale + 0.0, p->s, (int)p->its, (int)p->factorizations,
+                     p->critical ? 1 : 0));
+  PetscCall(PetscPrintf(
+      PETSC_COMM_WORLD,
+      "%s %4d  V = %8.2f V  apex = %8.4f mm  q = %.4g C  %s  Newton %2d  %.1f s\n",
+      p->critical ? "critical" : "step    ", (int)p->step, v, 1e3 * apex, p->charge * r->qscale,
+      p->stable < 0 ? "stability ?"
+      : p->stable   ? "stable  "
+                    : "UNSTABLE",
+      (int)p->its, dm_cli_wtime() - r->t0));
+  PetscFunctionReturn(0);
+}
+
 static int cmp_d(const void *a, const void *b)
 {
   const double x = *(const double *)a, y = *(const double *)b;
@@ -181,6 +283,19 @@ static int run_simulate(int npos, char **pos)
   if (!st && (so.pseudo_steps < 0 || so.pseudo_steps > 10000))
     st = dm_error_set(DM_ERR_INPUT, "option -continuation_pseudo_steps: must be 0..10000 (got %d)",
                       so.pseudo_steps);
+  const int charge = !st && !strcmp(so.control, "charge"),
+            arc = !st && !strcmp(so.continuation, "arclength");
+  if (!st && charge && !(so.charge_max > 0))
+    st = dm_error_set(DM_ERR_INPUT, "option -charge_max: must be > 0 C with -control charge");
+  if (!st && !(so.reuse_rate >= 0 && so.reuse_rate < 1))
+    st = dm_error_set(DM_ERR_INPUT, "option -continuation_reuse_rate: must be in [0, 1) (got %g)",
+                      so.reuse_rate);
+  if (!st && !(so.arc_step >= 0 && so.arc_max_step >= 0))
+    st = dm_error_set(DM_ERR_INPUT, "options -arclength_step, -arclength_max_step: must be >= 0");
+  if (!st &&
+      (so.arc_max_steps < 1 || so.charge_steps < 1 || so.bisections < 0 || so.bisections > 50))
+    st = dm_error_set(DM_ERR_INPUT, "options -arclength_max_steps, -charge_steps: must be >= 1; "
+                                    "-path_bisections: 0..50");
   if (st) {
     free(r), free(a);
     return dm_cli_fail(cmd, st);
@@ -214,20 +329,67 @@ static int run_simulate(int npos, char **pos)
   cont.min_step = so.min_step;
   cont.max_pseudo = so.pseudo_steps;
   cont.damping = so.pseudo_steps > 0 ? PETSC_TRUE : PETSC_FALSE;
+  cont.predictor = !strcmp(so.predictor, "tangent")  ? DM_PREDICT_TANGENT
+                   : !strcmp(so.predictor, "secant") ? DM_PREDICT_SECANT
+                                                     : DM_PREDICT_NONE;
+  cont.reuse_rate = so.reuse_rate;
+  dm_continuation_stats stats = {0};
+  cont.stats = &stats;
+  /* charge: the residual's reactions are per radian, nondimensional */
+  r->qscale = 2 * M_PI * r->sim.S * pow(r->sim.L, 3) / r->sim.V0;
   PetscReal reached = 0;
   PetscBool ok = PETSC_FALSE;
-  PetscErrorCode ierr = accept(r, 0.0, 0, r->sim.u);
-  if (!ierr)
-    ierr = DemorphContinuationRun(r->sim.snes, r->sim.u, &cont, 0.0, a->voltage_max, ns, stops,
-                                  set_voltage, accept, r, &reached, &ok);
+  PetscErrorCode ierr = 0;
+  dm_path path;
+  if (arc || charge) {
+    const double dl = a->voltage_max / a->voltage_steps / r->sim.V0;
+    dm_path_defaults(&path, charge ? DM_PATH_CHARGE : DM_PATH_ARCLENGTH,
+                     charge ? so.charge_max / r->qscale / so.charge_steps
+                            : (so.arc_step > 0 ? so.arc_step : dl));
+    if (!charge) path.ds_max = so.arc_max_step > 0 ? so.arc_max_step : 50 * path.ds;
+    path.ds_min = path.ds / 4096;
+    path.q_to = so.charge_max / r->qscale;
+    path.max_steps = so.arc_max_steps;
+    path.bisections = so.bisections;
+    path.reuse_rate = so.reuse_rate;
+    path.stats = &stats;
+    r->quiet = 1;
+    ierr = DemorphPathRun(r->sim.snes, r->sim.u, &path, 0.0, a->voltage_max / r->sim.V0, set_vhat,
+                          path_accept, r, &reached, &ok);
+    reached *= r->sim.V0;
+  } else {
+    /* the state at 0 V, factorised for its inertia */
+    Mat J, P;
+    KSP ksp;
+    ierr = SNESSetUp(r->sim.snes) || SNESGetJacobian(r->sim.snes, &J, &P, NULL, NULL) ||
+           SNESComputeJacobian(r->sim.snes, r->sim.u, J, P) || SNESGetKSP(r->sim.snes, &ksp) ||
+           KSPSetOperators(ksp, J, P) || KSPSetUp(ksp);
+    if (!ierr) ierr = voltage_accept(r, 0.0, 0, r->sim.u);
+    if (!ierr)
+      ierr = DemorphContinuationRun(r->sim.snes, r->sim.u, &cont, 0.0, a->voltage_max, ns, stops,
+                                    set_voltage, voltage_accept, r, &reached, &ok);
+  }
   free(stops);
   int code = 0;
   if (ierr)
     code =
         dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "PETSc error %d during the solve", (int)ierr));
+  /* a path that used up its steps stopped where it was asked to */
+  const int limited = (arc || charge) && !ok && stats.steps >= so.arc_max_steps;
+  if (limited) ok = PETSC_TRUE;
   if (!code && !dm_cli_rank()) {
     dm_outfile o;
-    if (!(st = dm_outfile_open(&o, r->out.output_dir, "apex.csv", 1))) {
+    if (!(st = dm_outfile_open(&o, r->out.output_dir, "path.csv", 1))) {
+      fprintf(o.f, "step,voltage_V,apex_mm,stable,charge_C,arclength,negative_eigenvalues,"
+                   "newton_iterations,factorizations,critical\n");
+      for (int k = 0; k < r->np; k++) {
+        const struct path_row *w = &r->path[k];
+        fprintf(o.f, "%d,%.10g,%.10g,%d,%.10g,%.10g,%d,%d,%d,%d\n", w->step, w->V, 1e3 * w->apex,
+                w->stable, w->q, w->s, w->negative, w->its, w->fact, w->critical);
+      }
+      st = dm_outfile_commit(&o);
+    }
+    if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, "apex.csv", 1))) {
       fprintf(o.f, "voltage_V,apex_mm,newton_iterations,cone_apex_mm\n");
       for (int k = 0; k < r->nrows; k++)
         fprintf(o.f, "%.8g,%.8g,%d,%.8g\n", r->V[k], 1e3 * fabs(r->apex[k]), r->its[k],
@@ -237,8 +399,13 @@ static int run_simulate(int npos, char **pos)
     if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, "summary.txt", 1))) {
       fprintf(o.f, "demorph %s simulate (axisymmetric FE, Q2 displacement and potential)\n",
               DEMORPH_VERSION);
-      fprintf(o.f, "status: %s\n", ok ? "complete" : "stopped");
-      if (!ok)
+      fprintf(o.f, "status: %s\n", limited ? "complete (step limit)" : ok ? "complete" : "stopped");
+      if (!ok && (arc || charge))
+        fprintf(o.f,
+                "stop_reason: the path corrector failed below the smallest step at %g V (a "
+                "bifurcation or the model's domain, e.g. the Gent lock)\n",
+                (double)reached);
+      else if (!ok)
         fprintf(o.f,
                 "stop_reason: no converged state beyond %g V (Newton and pseudo-transient "
                 "damping failed: electromechanical instability or a limit point)\n",
@@ -247,6 +414,33 @@ static int run_simulate(int npos, char **pos)
       fprintf(o.f, "support: %s\nassembly: fused element loop, Q2/Q2\n", r->sim.mesh.support);
       fprintf(o.f, "radial_cells: %d\nunknowns: %d\nwall_time_s: %.2f\n", (int)r->sim.ncells,
               (int)r->sim.ndofs, dm_cli_wtime() - r->t0);
+      fprintf(o.f, "continuation: %s\ncontrol: %s\n", so.continuation, so.control);
+      fprintf(o.f,
+              "accepted_steps: %d\nnewton_iterations: %d\nfactorizations: %d (%.2f per accepted "
+              "step)\nrejected_attempts: %d\n",
+              (int)stats.steps, (int)stats.newton, (int)stats.factorizations,
+              stats.steps ? (double)stats.factorizations / (double)stats.steps : 0.0,
+              (int)stats.rejected);
+      int nstab = 0, nuns = 0, nunk = 0, ncrit = 0;
+      for (int k = 0; k < r->np; k++)
+        if (r->path[k].critical)
+          ncrit++;
+        else if (r->path[k].stable < 0)
+          nunk++;
+        else if (r->path[k].stable)
+          nstab++;
+        else
+          nuns++;
+      fprintf(o.f,
+              "states: %d stable, %d unstable, %d unknown (inertia needs -pc_type cholesky "
+              "with MUMPS)\n",
+              nstab, nuns, nunk);
+      fprintf(o.f, "\n[critical points] voltage_V apex_mm charge_C becomes\n");
+      for (int k = 0; k < r->np; k++)
+        if (r->path[k].critical)
+          fprintf(o.f, "%.6f %.6f %.8g %s\n", r->path[k].V, 1e3 * r->path[k].apex, r->path[k].q,
+                  r->path[k].stable ? "stable" : "unstable");
+      if (!ncrit) fprintf(o.f, "none\n");
       fprintf(o.f, "\n[steps] voltage_V newton apex_mm cone_apex_mm\n");
       for (int k = 0; k < r->nrows; k++)
         fprintf(o.f, "%g %d %.6f %.6f\n", r->V[k], r->its[k], 1e3 * fabs(r->apex[k]),
@@ -254,16 +448,38 @@ static int run_simulate(int npos, char **pos)
       st = dm_outfile_commit(&o);
     }
     if (!st && r->out.plots) {
-      double *vk = malloc(sizeof(double) * (r->nrows + 1)),
-             *zk = malloc(sizeof(double) * (r->nrows + 1)),
-             *ck = malloc(sizeof(double) * (r->nrows + 1));
-      for (int k = 0; k < r->nrows; k++)
-        vk[k] = 1e-3 * r->V[k], zk[k] = 1e3 * fabs(r->apex[k]), ck[k] = 1e3 * r->capex[k];
-      const dm_series s2[2] = {{r->nrows, vk, zk, "FE (axisymmetric)", 1, DM_LINE_SOLID},
-                               {r->nrows, vk, ck, "closed-form cone", 2, DM_LINE_DASHED}};
-      st = dm_plot_xy(r->out.output_dir, "apex.png", "Apex displacement", "voltage (kV)",
-                      "apex (mm)", DM_LEGEND_TOP_LEFT, 2, s2);
-      free(vk), free(zk), free(ck);
+      /* the path in pieces of one stability: unstable ones dashed */
+      enum { MAXSEG = 48, NCONE = 61 };
+      const int n = r->np;
+      double *vk = malloc(sizeof(double) * (n + 1)), *zk = malloc(sizeof(double) * (n + 1));
+      double cv[NCONE], cz[NCONE];
+      dm_series ser[MAXSEG + 1];
+      int nser = 0, seen_s = 0, seen_u = 0, ncone = 0;
+      for (int k = 0; k < n; k++) vk[k] = 1e-3 * r->path[k].V, zk[k] = 1e3 * r->path[k].apex;
+      for (int k = 0; k < n && nser < MAXSEG;) {
+        const int unst = r->path[k].stable == 0;
+        int e = k + 1;
+        while (e < n && (r->path[e].stable == 0) == unst) e++;
+        /* share the boundary state with the next piece */
+        const int len = e - k + (e < n ? 1 : 0);
+        const char *lab = NULL;
+        if (unst && !seen_u) lab = "FE, unstable", seen_u = 1;
+        if (!unst && !seen_s) lab = "FE, stable", seen_s = 1;
+        ser[nser++] = (dm_series){len, vk + k,       zk + k,
+                                  lab, unst ? 2 : 1, unst ? DM_LINE_DASHED : DM_LINE_SOLID};
+        k = e;
+      }
+      for (int k = 0; k < NCONE; k++) {
+        dm_cone_state cs;
+        const double v = a->voltage_max * k / (NCONE - 1);
+        if (dm_cone_solve(&r->cone, v, &cs)) break;
+        cv[ncone] = 1e-3 * v, cz[ncone] = 1e3 * cs.apex, ncone++;
+      }
+      ser[nser++] = (dm_series){ncone, cv, cz, "closed-form cone", 6, DM_LINE_DASHED};
+      st = dm_plot_xy(r->out.output_dir, "apex.png",
+                      seen_u ? "Apex displacement (unstable states dashed)" : "Apex displacement",
+                      "voltage (kV)", "apex (mm)", DM_LEGEND_TOP_LEFT, nser, ser);
+      free(vk), free(zk);
       /* profiles: FE (solid) and closed-form cone (dashed) */
       if (!st && r->nprof) {
         dm_series ser[2 * DM_LIST_MAX];
@@ -314,12 +530,18 @@ static int run_simulate(int npos, char **pos)
     if (st)
       code = dm_cli_fail(cmd, st);
     else
-      printf("results in %s/ (apex.csv, profile_*V.csv, strains_*V.csv, solution_*V.vtu, "
+      printf("results in %s/ (apex.csv, path.csv, profile_*V.csv, strains_*V.csv, solution_*V.vtu, "
              "summary.txt%s)\n",
              r->out.output_dir,
              r->out.plots ? ", apex.png, profiles.png, strains.png, strain_map.png" : "");
   }
-  if (!code && !ok) {
+  if (!code && !ok && (arc || charge)) {
+    dm_error_set(DM_ERR_SOLVE,
+                 "the path stopped at %g V: its corrector failed below the smallest step; the "
+                 "states traced so far are written and flagged",
+                 (double)reached);
+    code = dm_cli_rank() ? 3 : dm_cli_fail(cmd, DM_ERR_SOLVE);
+  } else if (!code && !ok) {
     dm_error_set(DM_ERR_SOLVE,
                  "no converged state beyond %g V: Newton failed below -continuation_min_step and "
                  "pseudo-transient damping found no equilibrium there (electromechanical "
@@ -333,7 +555,7 @@ static int run_simulate(int npos, char **pos)
   DemorphSimDestroy(&r->sim);
   for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);
   free(r->sr), free(r->se), free(r->smap);
-  free(r->V), free(r->apex), free(r->capex), free(r->its);
+  free(r->V), free(r->apex), free(r->capex), free(r->its), free(r->path);
   free(r), free(a);
   return code;
 }

@@ -90,7 +90,7 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
   PetscCall(DemorphFESetFusedAssembly(s->dm));
   PetscCall(set_default("-snes_linesearch_type", "basic"));
   PetscCall(set_default("-ksp_type", "preonly"));
-  PetscCall(set_default("-pc_type", "lu"));
+  PetscCall(set_default("-pc_type", "cholesky")); /* LDL^T: half the flops, and the inertia */
   PetscCall(set_default("-pc_factor_mat_solver_type", "mumps"));
   PetscCall(set_default("-snes_atol", "1e-9"));
   PetscCall(set_default("-snes_rtol", "1e-9"));
