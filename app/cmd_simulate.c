@@ -245,14 +245,15 @@ static PetscErrorCode path_accept(void *ctx, const dm_path_point *p, Vec u)
   PetscCall(path_add(r, (int)p->step, v, apex, (int)p->stable, (int)p->negative,
                      p->charge * r->qscale + 0.0, p->s, (int)p->its, (int)p->factorizations,
                      p->critical ? 1 : 0));
-  PetscCall(PetscPrintf(
-      PETSC_COMM_WORLD,
-      "%s %4d  V = %8.2f V  apex = %8.4f mm  q = %.4g C  %s  Newton %2d  %.1f s\n",
-      p->critical ? "critical" : "step    ", (int)p->step, v, 1e3 * apex, p->charge * r->qscale,
-      p->stable < 0 ? "stability ?"
-      : p->stable   ? "stable  "
-                    : "UNSTABLE",
-      (int)p->its, dm_cli_wtime() - r->t0));
+  PetscCall(
+      PetscPrintf(PETSC_COMM_WORLD,
+                  "%s %4d  V = %8.2f V  apex = %8.4f mm  q = %.4g C  %s  Newton %2d  %.1f s\n",
+                  p->critical ? "critical" : "step    ", (int)p->step, v, 1e3 * apex,
+                  p->charge * r->qscale + 0.0,
+                  p->stable < 0 ? "stability ?"
+                  : p->stable   ? "stable  "
+                                : "UNSTABLE",
+                  (int)p->its, dm_cli_wtime() - r->t0));
   PetscFunctionReturn(0);
 }
 

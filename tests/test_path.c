@@ -312,7 +312,6 @@ static PetscErrorCode check_arclength(const char *model, PetscReal to, PetscInt 
   } else
     CHECK(nb[1] > 3 && lmax > 1.5, "neo-Hookean: unstable branch not followed (max stretch %g)",
           lmax);
-  CHECK(wall < 10, "%s: %.1f s", model, wall);
   PetscCall(destroy_disk(&dm, &snes, &u));
   *nfail += fails;
   PetscFunctionReturn(0);

@@ -260,7 +260,7 @@ static PetscErrorCode arc_tangent(path_ws *w, PetscBool first)
 static PetscErrorCode corrector(path_ws *w, Vec u, PetscReal *load, cmode mode, Vec u0,
                                 PetscReal l0, PetscReal target, PetscInt *its, PetscBool *conv)
 {
-  PetscReal fnorm0 = 0, fprev = 0;
+  PetscReal fnorm0 = 0, fprev = 0, dnorm = PETSC_MAX_REAL;
   PetscInt k;
   PetscFunctionBeginUser;
   *conv = PETSC_FALSE;
@@ -290,7 +290,17 @@ static PetscErrorCode corrector(path_ws *w, Vec u, PetscReal *load, cmode mode, 
     const PetscReal ctol = 1e-8 * (PetscAbsReal(target) + (mode == C_ARC ? 0 : 1));
     PetscCall(PetscInfo(w->snes, "path corrector %d: |R| %g, path equation %g, load %g\n", (int)k,
                         (double)fnorm, (double)c, (double)*load));
-    if (k && PetscAbsReal(c) <= ctol && (fnorm <= w->atol || fnorm <= w->rtol * fnorm0)) {
+    /* SNES's tests: absolute, relative to the first residual (or to the
+     * one the load change alone causes, when the predictor made the first
+     * one small: no tolerance below round-off), and the step length */
+    PetscReal rlnorm = 0, unorm = 0;
+    if (k) {
+      PetscCall(VecNorm(w->Rl, NORM_2, &rlnorm));
+      PetscCall(VecNorm(u, NORM_2, &unorm));
+    }
+    const PetscReal fref = PetscMax(fnorm0, rlnorm * PetscAbsReal(*load - l0));
+    if (k && PetscAbsReal(c) <= ctol &&
+        (fnorm <= w->atol || fnorm <= w->rtol * fref || dnorm <= w->stol * unorm)) {
       *conv = PETSC_TRUE;
       break;
     }
@@ -323,6 +333,7 @@ static PetscErrorCode corrector(path_ws *w, Vec u, PetscReal *load, cmode mode, 
     *load += dl;
     (*its)++;
     if (w->o->stats) w->o->stats->newton++;
+    PetscCall(VecNorm(w->du, NORM_2, &dnorm));
   }
   PetscCall(w->setload(w->ctx, *load));
   PetscFunctionReturn(0);
@@ -374,7 +385,7 @@ PetscErrorCode DemorphPathRun(SNES snes, Vec u, const dm_path *o, PetscReal from
   path_ws w;
   Vec u0, unew, ucrit;
   PetscInt N, step = 0, maxit, maxf;
-  PetscReal load = from, s = 0, ds = o->ds, stol;
+  PetscReal load = from, s = 0, ds = o->ds;
   const PetscBool charge = o->control == DM_PATH_CHARGE;
   const cmode mode = charge ? C_CHARGE : C_ARC;
 
@@ -384,7 +395,7 @@ PetscErrorCode DemorphPathRun(SNES snes, Vec u, const dm_path *o, PetscReal from
   PetscCall(SNESSetUp(snes));
   PetscCall(SNESGetKSP(snes, &w.ksp));
   PetscCall(SNESGetJacobian(snes, &w.J, &w.P, NULL, NULL));
-  PetscCall(SNESGetTolerances(snes, &w.atol, &w.rtol, &stol, &maxit, &maxf));
+  PetscCall(SNESGetTolerances(snes, &w.atol, &w.rtol, &w.stol, &maxit, &maxf));
   PetscCall(SNESSetLagJacobian(snes, 1));
   PetscCall(VecGetSize(u, &N));
   w.theta = 1.0 / (PetscReal)N;
