@@ -1,11 +1,13 @@
 /* demorph simulate: the axisymmetric coupled FE model, continuation in voltage. */
 #include "cli.h"
 #include "demorph/actuator.h"
+#include "demorph/blas.h"
 #include "demorph/cone.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
 #include "demorph/simulate.h"
 #include "demorph/solve.h"
+#include "demorph/stiffeners.h"
 
 #include <math.h>
 #include <petscsnes.h>
@@ -53,9 +55,23 @@ static const dm_optspec sim_specs[] = {
 };
 static const dm_optgroup sim_options = {"Continuation", sim_specs,
                                         sizeof sim_specs / sizeof sim_specs[0]};
-static const dm_optgroup *const sim_groups[] = {&dm_actuator_options, &dm_voltage_options,
-                                                &dm_mesh_options,     &sim_options,
-                                                &dm_output_options,   NULL};
+static const dm_optgroup *const sim_groups[] = {&dm_actuator_options,
+                                                &dm_stiffener_options,
+                                                &dm_voltage_options,
+                                                &dm_mesh_options,
+                                                &sim_options,
+                                                &dm_output_options,
+                                                NULL};
+
+/* The axisymmetric run takes a pattern file only as concentric rings. */
+static dm_status pattern_axisym(dm_actuator *a)
+{
+  dm_pattern p;
+  dm_status st = dm_pattern_from_options(a, &p);
+  if (!st) st = dm_pattern_apply_axisym(&p, a);
+  dm_pattern_free(&p);
+  return st;
+}
 
 typedef struct {
   dm_sim sim;
@@ -177,8 +193,9 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
      * from the .vtu ending) */
     char name[128], tmp[PATH_MAX], fin[PATH_MAX];
     snprintf(name, sizeof name, "solution_%gV.vtu", (double)v);
-    snprintf(tmp, sizeof tmp, "%s/.%s.tmp.vtu", r->out.output_dir, name);
-    snprintf(fin, sizeof fin, "%s/%s", r->out.output_dir, name);
+    const char *dir = dm_run_dir(r->out.output_dir); /* the run's staging folder */
+    snprintf(tmp, sizeof tmp, "%s/.%s.tmp.vtu", dir, name);
+    snprintf(fin, sizeof fin, "%s/%s", dir, name);
     PetscCall(DemorphSimWriteVTU(&r->sim, tmp));
     if (!dm_cli_rank()) {
       PetscCheck(!rename(tmp, fin), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", fin);
@@ -275,9 +292,9 @@ static int run_simulate(int npos, char **pos)
   r->t0 = dm_cli_wtime();
   if (npos)
     st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
-  else if (!(st = dm_actuator_from_options(a)) && !(st = dm_options_read(&dm_mesh_options, &mo)) &&
-           !(st = dm_meshopts_check(&mo)) && !(st = dm_options_read(&sim_options, &so)) &&
-           !(st = dm_cli_read_output(cmd, &r->out)))
+  else if (!(st = dm_actuator_from_options(a)) && !(st = pattern_axisym(a)) &&
+           !(st = dm_options_read(&dm_mesh_options, &mo)) && !(st = dm_meshopts_check(&mo)) &&
+           !(st = dm_options_read(&sim_options, &so)) && !(st = dm_cli_read_output(cmd, &r->out)))
     st = dm_cone_init(&r->cone, a);
   if (!st && !(so.min_step > 0))
     st = dm_error_set(DM_ERR_INPUT, "option -continuation_min_step: must be > 0 V");
@@ -301,12 +318,15 @@ static int run_simulate(int npos, char **pos)
     free(r), free(a);
     return dm_cli_fail(cmd, st);
   }
-  /* solver objects read their -snes_/-ksp_/-pc_ options now */
-  if (DemorphSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim)) {
+  /* solver objects read their -snes_/-ksp_/-pc_ options now: a bad value or
+   * a misspelt name is an input error before the first solve */
+  PetscErrorCode ierr0 = DemorphSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim);
+  if (ierr0) {
+    DemorphSimDestroy(&r->sim);
     free(r), free(a);
-    return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "could not set up the FE problem"));
+    return dm_cli_fail(cmd, dm_cli_petsc_status(ierr0, "setting up the FE problem"));
   }
-  if ((st = dm_options_check_unused_ex(1))) {
+  if ((st = dm_options_check_unused_ex(DM_CHECK_SKIP_PETSC_LAZY))) {
     DemorphSimDestroy(&r->sim);
     free(r), free(a);
     return dm_cli_fail(cmd, st);
@@ -372,9 +392,7 @@ static int run_simulate(int npos, char **pos)
   }
   free(stops);
   int code = 0;
-  if (ierr)
-    code =
-        dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "PETSc error %d during the solve", (int)ierr));
+  if (ierr) code = dm_cli_fail(cmd, dm_cli_petsc_status(ierr, "during the solve"));
   /* a path that used up its steps stopped where it was asked to */
   const int limited = (arc || charge) && !ok && stats.steps >= so.arc_max_steps;
   if (limited) ok = PETSC_TRUE;
@@ -413,6 +431,7 @@ static int run_simulate(int npos, char **pos)
                 (double)reached);
       dm_actuator_print(o.f, a);
       fprintf(o.f, "support: %s\nassembly: fused element loop, Q2/Q2\n", r->sim.mesh.support);
+      dm_blas_print(o.f);
       fprintf(o.f, "radial_cells: %d\nunknowns: %d\nwall_time_s: %.2f\n", (int)r->sim.ncells,
               (int)r->sim.ndofs, dm_cli_wtime() - r->t0);
       fprintf(o.f, "continuation: %s\ncontrol: %s\n", so.continuation, so.control);
@@ -551,7 +570,7 @@ static int run_simulate(int npos, char **pos)
     code = dm_cli_rank() ? 3 : dm_cli_fail(cmd, DM_ERR_SOLVE);
   }
   /* solver options nobody read, now that the solver has run */
-  if (dm_options_check_unused())
+  if (dm_options_check_unused_ex(DM_CHECK_STRICT))
     PetscPrintf(PETSC_COMM_WORLD, "demorph simulate: warning: %s\n", dm_error_message());
   DemorphSimDestroy(&r->sim);
   for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);
