@@ -37,12 +37,12 @@ target_link_libraries(demorph_models PUBLIC m)
 
 # the fused element loop is the solver's hot loop: -O3 vectorises its
 # runtime-length node loops (-O2's cheap cost model does not)
-set_source_files_properties(src/fem/assemble2d.c PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(src/fem/assemble.c PROPERTIES COMPILE_OPTIONS "-O3")
 add_library(demorph SHARED
   src/util/options.c src/util/csv.c
   src/fit/nlls.c src/fit/material.c src/fit/permittivity.c
   src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c
-  src/mesh/axisym_mesh.c src/fem/kernels2d.c src/fem/assemble2d.c
+  src/mesh/axisym_mesh.c src/fem/kernels2d.c src/fem/assemble.c
   src/solve/continuation.c src/solve/simulate.c
   src/geometry/actuator.c
   src/analytic/cone.c

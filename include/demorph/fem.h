@@ -19,7 +19,7 @@
 extern "C" {
 #endif
 
-typedef enum { DM_FE_AXISYMMETRIC, DM_FE_PLANE_STRAIN } dm_fe_kind;
+typedef enum { DM_FE_AXISYMMETRIC, DM_FE_PLANE_STRAIN, DM_FE_3D } dm_fe_kind;
 
 /* Create the fields (Lagrange of degree order for u and phi on quads) and
  * the kernels with one material on dm (dim 2). Axisymmetric: coordinates
@@ -27,6 +27,15 @@ typedef enum { DM_FE_AXISYMMETRIC, DM_FE_PLANE_STRAIN } dm_fe_kind;
  * out-of-plane stretch fixed to 1 (the pure-shear film, locking tests). */
 PetscErrorCode DemorphFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_model *m,
                                 const dm_params *p);
+
+/* Any kind (2D axisymmetric / plane strain, 3D on hexahedra): Lagrange of
+ * degree order for u, and for phi when potential is true (2D coupled: the
+ * same as DemorphFESetUp2D, PetscDS kernels included). Without the
+ * potential, or in 3D, only the fused loop assembles (DemorphFESetFusedAssemblyEx
+ * with the prescribed field): the fields and the material constants are set
+ * here. */
+PetscErrorCode DemorphFESetUp(DM dm, dm_fe_kind kind, PetscInt order, PetscBool potential,
+                              const dm_model *m, const dm_params *p);
 
 /* Per-cell materials: cells with value k of `label` get models[k], params[k]
  * (nondimensional), through an auxiliary P0 field read by the kernels. Call
@@ -42,6 +51,33 @@ PetscErrorCode DemorphFESetMaterials(DM dm, const char *label, PetscInt nmat,
  * projection), so they may depend on a load through their context. Natural
  * (boundary-integral) conditions are not assembled by this loop. */
 PetscErrorCode DemorphFESetFusedAssembly(DM dm);
+
+/* An embedded line stiffener (3D): a straight piece of its centroid line
+ * from x0 to x1 (nondimensional reference coordinates, at the centroid
+ * height above the top face), cross-section area (nondimensional), and the
+ * stiffener material (stress nondimensional): it adds int area w(|F T|) ds,
+ * w the model's uniaxial incompressible energy, F at the centroid. */
+typedef struct {
+  PetscReal x0[3], x1[3], area;
+  const dm_model *model;
+  dm_params params;
+} dm_fe_line;
+
+typedef struct {
+  /* prescribed referential field (no potential field): G(X) per unit load
+   * at a reference point X, times *field_scale (NULL: 1) when assembled */
+  PetscErrorCode (*field)(const PetscReal X[], void *ctx, PetscReal G[3]);
+  void *field_ctx;
+  const PetscReal *field_scale;
+  /* embedded lines, located in the cells at height locate_z (in the sheet) */
+  PetscInt nlines;
+  const dm_fe_line *lines;
+  PetscReal locate_z;
+} dm_fe_fused_opts;
+
+/* The fused loop with a prescribed field (when the DM has no potential
+ * field) and embedded lines; o = NULL is DemorphFESetFusedAssembly. */
+PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o);
 
 /* Output fields of a local solution (with boundary values), in SI, on one DM
  * for a single VTU file: displacement (m) and potential (V) at the vertices

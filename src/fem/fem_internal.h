@@ -1,5 +1,5 @@
 /* Layout shared by the PetscDS kernels (kernels2d.c) and the fused element
- * loop (assemble2d.c): the material of a point as PetscScalars, in the DS
+ * loop (assemble.c): the material of a point as PetscScalars, in the DS
  * constants (one material) or the auxiliary P0 field (per cell). Internal. */
 #ifndef DEMORPH_FEM_INTERNAL_H
 #define DEMORPH_FEM_INTERNAL_H

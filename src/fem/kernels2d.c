@@ -259,6 +259,49 @@ PetscErrorCode DemorphFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode DemorphFESetUp(DM dm, dm_fe_kind kind, PetscInt order, PetscBool potential,
+                              const dm_model *m, const dm_params *p)
+{
+  PetscFE fe[2];
+  PetscDS ds;
+  MPI_Comm comm;
+  PetscInt idx = -1;
+  const PetscInt dim = kind == DM_FE_3D ? 3 : 2;
+
+  PetscFunctionBeginUser;
+  if (kind != DM_FE_3D && potential) {
+    PetscCall(DemorphFESetUp2D(dm, kind, order, m, p));
+    PetscFunctionReturn(0);
+  }
+  for (size_t i = 0; i < dm_model_count(); i++)
+    if (dm_model_at(i) == m) idx = (PetscInt)i;
+  PetscCheck(idx >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "model not in the registry");
+  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
+  PetscCall(PetscFECreateLagrange(comm, dim, dim, PETSC_FALSE, order, PETSC_DETERMINE, &fe[0]));
+  PetscCall(PetscObjectSetName((PetscObject)fe[0], "displacement"));
+  PetscCall(DMSetField(dm, 0, NULL, (PetscObject)fe[0]));
+  if (potential) {
+    PetscCall(PetscFECreateLagrange(comm, dim, 1, PETSC_FALSE, order, PETSC_DETERMINE, &fe[1]));
+    PetscCall(PetscFECopyQuadrature(fe[0], fe[1]));
+    PetscCall(PetscObjectSetName((PetscObject)fe[1], "potential"));
+    PetscCall(DMSetField(dm, 1, NULL, (PetscObject)fe[1]));
+    PetscCall(PetscFEDestroy(&fe[1]));
+  }
+  PetscCall(DMCreateDS(dm));
+  PetscCall(DMGetDS(dm, &ds));
+  /* no pointwise kernels: the fused loop is the only assembly of these forms */
+  const PetscScalar c[C_N] = {(PetscScalar)idx,
+                              p->mu,
+                              p->kappa,
+                              p->jlim,
+                              p->c2,
+                              p->eps,
+                              kind == DM_FE_AXISYMMETRIC ? 1.0 : 0.0};
+  PetscCall(PetscDSSetConstants(ds, C_N, (PetscScalar *)c));
+  PetscCall(PetscFEDestroy(&fe[0]));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphFESetMaterials(DM dm, const char *label, PetscInt nmat,
                                      const dm_model *const models[], const dm_params params[])
 {
@@ -276,7 +319,9 @@ PetscErrorCode DemorphFESetMaterials(DM dm, const char *label, PetscInt nmat,
   PetscCall(DMGetLabel(dm, label, &lab));
   PetscCheck(lab, comm, PETSC_ERR_ARG_WRONG, "no label %s", label);
   PetscCall(DMClone(dm, &adm));
-  PetscCall(PetscFECreateLagrange(comm, 2, C_AXI, PETSC_FALSE, 0, PETSC_DETERMINE, &fe));
+  PetscInt dim;
+  PetscCall(DMGetDimension(dm, &dim));
+  PetscCall(PetscFECreateLagrange(comm, dim, C_AXI, PETSC_FALSE, 0, PETSC_DETERMINE, &fe));
   PetscCall(PetscObjectSetName((PetscObject)fe, "material"));
   {
     /* the aux field is tabulated at the solution's quadrature points */

@@ -1,0 +1,751 @@
+/* Fused element loop, one for every dimension: 2D axisymmetric / plane
+ * strain (the forms of kernels2d.c) and 3D, with the potential as an
+ * unknown (coupled) or a prescribed referential field G (ideal electrodes,
+ * no potential unknown). The model is evaluated once per quadrature point and
+ * the element matrix is formed as B^T M B, where M is the Hessian of the
+ * enthalpy in (F, G) (2D: F = (F_rr, F_rz, F_zr, F_zz, F_tt), 3D: the nine
+ * F_iJ) and B maps the element dofs (u node-major, then phi) to those
+ * components. PETSc's generic integration calls every g0..g3 kernel of every
+ * field pair over all cells in turn, which evaluated the model up to 16 times
+ * per point; this loop does it once and skips the zeros of B.
+ * Embedded line stiffeners (3D) add int A w(|F T|) ds per cell.
+ * Geometry (weights, radii, physical basis gradients) is computed once per DM.
+ * test_fem_axisym checks residual and Jacobian against the PetscDS kernels,
+ * test_fem3d the 3D loop against central differences. */
+#include "demorph/fem.h"
+#include "fem_internal.h"
+
+#include <math.h>
+#include <petscdmplex.h>
+#include <petscds.h>
+#include <petscfe.h>
+#include <petscsf.h>
+#include <petscsnes.h>
+#include <string.h>
+
+/* a quadrature point of an embedded line: weight (area x length weight x
+ * its own scale), tangent, and the tangential derivative of every basis
+ * function dN_b/dX . T at the centroid */
+typedef struct {
+  PetscReal w, T[3];
+  PetscInt line;
+} line_pt;
+
+typedef struct {
+  PetscInt cs, ce, nq, nb, ndof;
+  int axi, dim, nk, phi; /* phi: the potential is an unknown */
+  PetscReal *w;          /* [cell][q] quadrature weight x |det J| x (R or 1) */
+  PetscReal *R;          /* [cell][q] radius of the point (axisymmetric) */
+  PetscReal *N;          /* [q][b] basis values (reference, the same in every cell) */
+  PetscReal *dN;         /* [cell][q][b][dim] physical basis gradients */
+  PetscReal *Gp;         /* [cell][q][dim] prescribed referential field per unit load (no phi) */
+  const PetscReal *gscale; /* the load the prescribed field is scaled by (NULL: 1) */
+  PetscInt *mat;         /* [cell] index into models/params */
+  PetscInt *lidx;        /* [cell][dof] offsets into the local vector */
+  PetscInt *gidx;        /* [cell][dof] global rows, < 0 for constrained dofs */
+  const dm_model **mm;   /* per material */
+  dm_params *pp;
+  PetscInt nmat;
+  /* embedded lines: points of cell c are lp[loff[c] .. loff[c+1]) */
+  PetscInt *loff;
+  line_pt *lp;
+  PetscReal *lgt; /* [point][b] dN_b . T */
+  dm_fe_line *lines;
+  /* essential boundary values evaluated at their nodes (nodal = PETSC_FALSE:
+   * PETSc's projection, when the nodes could not be matched) */
+  PetscBool nodal;
+  PetscInt nbc;
+  struct bcnode {
+    PetscInt idx, comp, nc;
+    PetscErrorCode (*f)(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *, void *);
+    void *ctx;
+    PetscReal x[3];
+  } * bcn;
+  PetscInt ncon, *con; /* constrained local dofs */
+  /* Jacobian by COO: all element matrices in one array, summed by PETSc
+   * through a map built once per matrix (MatSetValues searched every row) */
+  PetscScalar *kvals;
+  PetscObjectId coo_id[2];
+} fused_ctx;
+
+static PetscErrorCode fused_destroy(void *p)
+{
+  fused_ctx *fc = p;
+  PetscFunctionBeginUser;
+  PetscCall(PetscFree5(fc->w, fc->R, fc->N, fc->dN, fc->mat));
+  PetscCall(PetscFree(fc->Gp));
+  PetscCall(PetscFree2(fc->lidx, fc->gidx));
+  PetscCall(PetscFree(fc->con));
+  PetscCall(PetscFree(fc->bcn));
+  PetscCall(PetscFree(fc->kvals));
+  PetscCall(PetscFree2(fc->mm, fc->pp));
+  PetscCall(PetscFree3(fc->loff, fc->lp, fc->lgt));
+  PetscCall(PetscFree(fc->lines));
+  PetscCall(PetscFree(fc));
+  PetscFunctionReturn(0);
+}
+
+#define NB_MAX 27 /* scalar basis functions per cell (Q2 hexahedron) */
+#define NM_MAX 12 /* enthalpy arguments: 9 F + 3 G */
+
+/* One element: coefficients x (closure order: u node-major, then phi) to the
+ * element residual fe and, if ke, the element matrix (ndof x ndof, by kinds).
+ * Kinds s < dim are the displacement components, kind dim the potential.
+ * Rows of B for node b: u_s -> F_sJ = N_b,J (2D axisymmetric u_r also
+ * F_tt = N_b/R), phi -> G_J = N_b,J. The products are written out per dof
+ * kind over the nodes (contiguous, so the compiler vectorises them) instead
+ * of multiplying zeros. nb, dim and nk are compile-time constants at every
+ * call (element()). Returns 1 when the model is outside its domain at a
+ * point. */
+static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc, PetscInt cell,
+                                                            const PetscScalar *x, PetscScalar *fe,
+                                                            PetscScalar *ke, const PetscInt nb,
+                                                            const int dim, const int nk)
+{
+  const PetscInt nd = nk * nb, ci = cell - fc->cs;
+  const int nF = dim == 2 ? 5 : 9, phi = nk > dim, nM = nF + (phi ? dim : 0);
+  const dm_model *m = fc->mm[fc->mat[ci]];
+  const dm_params *p = &fc->pp[fc->mat[ci]];
+  double f[4][NB_MAX];
+  /* ke is ordered by kinds: K(s, a, t, b), s, t kinds, a, b nodes
+   * (coo_setup lays the matrix entries out the same way) */
+#define K(s, a, t, b) ke[(((s)*nb + (a)) * nk + (t)) * nb + (b)]
+  for (int s = 0; s < nk; s++)
+    for (PetscInt b = 0; b < nb; b++) f[s][b] = 0.0;
+  if (ke) memset(ke, 0, sizeof(PetscScalar) * nd * nd);
+  for (PetscInt q = 0; q < fc->nq; q++) {
+    const PetscReal *N = &fc->N[q * nb], *dN = &fc->dN[(ci * fc->nq + q) * nb * dim];
+    const PetscReal w = fc->w[ci * fc->nq + q], R = fc->R[ci * fc->nq + q];
+    double ur = 0, du[3][3] = {{0}}, G[3] = {0, 0, 0};
+    double g[3][NB_MAX], h[NB_MAX];
+    for (PetscInt b = 0; b < nb; b++) {
+      for (int J = 0; J < dim; J++) g[J][b] = dN[dim * b + J];
+      h[b] = fc->axi ? N[b] / R : 0.0;
+      ur += N[b] * x[dim * b];
+      for (int i = 0; i < dim; i++)
+        for (int J = 0; J < dim; J++) du[i][J] += x[dim * b + i] * g[J][b];
+      if (phi)
+        for (int J = 0; J < dim; J++) G[J] += x[dim * nb + b] * g[J][b];
+    }
+    if (!phi)
+      for (int J = 0; J < dim; J++)
+        G[J] = (fc->gscale ? *fc->gscale : 1.0) * fc->Gp[(ci * fc->nq + q) * dim + J];
+    const unsigned flags = ke ? DM_EVAL_TANGENT : DM_EVAL_STRESS;
+    double P[9], D[3], M[NM_MAX][NM_MAX];
+    /* M = [[A, B], [B^T, -C]]: the enthalpy's Hessian in (F, G), D = -dOmega/dG */
+#define HESSIAN(e, nG)                                                                             \
+  do {                                                                                             \
+    for (int k = 0; k < nF; k++) P[k] = (e).P[k];                                                  \
+    for (int d = 0; d < nG; d++) D[d] = (e).D[d];                                                  \
+    if (ke) {                                                                                      \
+      for (int k = 0; k < nF; k++) {                                                               \
+        for (int l = 0; l < nF; l++) M[k][l] = w * (e).A[nF * k + l];                              \
+        if (phi)                                                                                   \
+          for (int d = 0; d < nG; d++) M[k][nF + d] = M[nF + d][k] = w * (e).B[nG * k + d];        \
+      }                                                                                            \
+      if (phi)                                                                                     \
+        for (int d = 0; d < nG; d++)                                                               \
+          for (int gg = 0; gg < nG; gg++) M[nF + d][nF + gg] = -w * (e).C[nG * d + gg];            \
+    }                                                                                              \
+  } while (0)
+    if (dim == 2) {
+      const double F[5] = {1 + du[0][0], du[0][1], du[1][0], 1 + du[1][1],
+                           fc->axi ? 1 + ur / R : 1.0};
+      dm_evalax e;
+      if (dm_model_eval_axisym(m, p, F, G, flags, &e)) return 1;
+      HESSIAN(e, 2);
+    } else {
+      const double F[9] = {1 + du[0][0], du[0][1],     du[0][2],    du[1][0],    1 + du[1][1],
+                           du[1][2],     du[2][0],     du[2][1],    1 + du[2][2]};
+      dm_eval3 e;
+      if (dm_model_eval3(m, p, F, G, flags, &e)) return 1;
+      HESSIAN(e, 3);
+    }
+#undef HESSIAN
+    for (PetscInt b = 0; b < nb; b++) {
+      for (int s = 0; s < dim; s++) {
+        double v = 0;
+        for (int J = 0; J < dim; J++) v += P[s * dim + J] * g[J][b];
+        if (dim == 2 && s == 0) v += P[4] * h[b];
+        f[s][b] += w * v;
+      }
+      if (phi) {
+        double v = 0;
+        for (int J = 0; J < dim; J++) v += D[J] * g[J][b];
+        f[dim][b] -= w * v;
+      }
+    }
+    if (!ke) continue;
+    /* T[t][k][b] = (M B_tb)_k */
+    double T[4][NM_MAX][NB_MAX];
+    for (int k = 0; k < nM; k++)
+      for (int t = 0; t < nk; t++) {
+        const int r0 = t < dim ? t * dim : nF;
+        for (PetscInt b = 0; b < nb; b++) {
+          double v = 0;
+          for (int J = 0; J < dim; J++) v += M[k][r0 + J] * g[J][b];
+          if (dim == 2 && t == 0) v += M[k][4] * h[b];
+          T[t][k][b] = v;
+        }
+      }
+    /* the blocks with kind s <= t; the rest by symmetry below */
+    for (PetscInt a = 0; a < nb; a++)
+      for (int s = 0; s < nk; s++) {
+        const int r0 = s < dim ? s * dim : nF;
+        for (int t = s; t < nk; t++) {
+          double *Kr = &K(s, a, t, 0);
+          for (PetscInt b = 0; b < nb; b++) {
+            double v = 0;
+            for (int J = 0; J < dim; J++) v += g[J][a] * T[t][r0 + J][b];
+            if (dim == 2 && s == 0) v += h[a] * T[t][4][b];
+            Kr[b] += v;
+          }
+        }
+      }
+  }
+  /* embedded lines: energy A w(l), l = |F T| = |T + sum_b u_b (dN_b . T)| */
+  for (PetscInt ip = fc->loff ? fc->loff[ci] : 0; fc->loff && ip < fc->loff[ci + 1]; ip++) {
+    const line_pt *lp = &fc->lp[ip];
+    const PetscReal *gt = &fc->lgt[ip * nb];
+    const dm_fe_line *ln = &fc->lines[lp->line];
+    double av[3] = {0, 0, 0}, s, ds;
+    for (int i = 0; i < dim; i++) {
+      av[i] = lp->T[i];
+      for (PetscInt b = 0; b < nb; b++) av[i] += x[dim * b + i] * gt[b];
+    }
+    const double l = sqrt(av[0] * av[0] + av[1] * av[1] + av[2] * av[2]);
+    if (!(l > 0) ||
+        dm_homog_incompressible(ln->model, &ln->params, DM_HOMOG_UNIAXIAL, l, 0, &s, &ds))
+      return 1;
+    for (int i = 0; i < dim; i++)
+      for (PetscInt b = 0; b < nb; b++) f[i][b] += lp->w * s * av[i] / l * gt[b];
+    if (!ke) continue;
+    for (int i = 0; i < dim; i++)
+      for (int j = i; j < dim; j++) {
+        const double c = lp->w * ((ds - s / l) * av[i] * av[j] / (l * l) + (i == j ? s / l : 0));
+        for (PetscInt a = 0; a < nb; a++) {
+          double *Kr = &K(i, a, j, 0);
+          for (PetscInt b = 0; b < nb; b++) Kr[b] += c * gt[a] * gt[b];
+        }
+      }
+  }
+  if (ke)
+    for (int s = 1; s < nk; s++)
+      for (int t = 0; t < s; t++)
+        for (PetscInt a = 0; a < nb; a++)
+          for (PetscInt b = 0; b < nb; b++) K(s, a, t, b) = K(t, b, s, a);
+  /* the residual in closure order: u node-major, then phi */
+  for (PetscInt b = 0; b < nb; b++) {
+    for (int s = 0; s < dim; s++) fe[dim * b + s] = f[s][b];
+    if (phi) fe[dim * nb + b] = f[dim][b];
+  }
+#undef K
+  return 0;
+}
+
+/* Q2 and Q1 in 2D and 3D, coupled (nk = dim + 1) or prescribed field (nk =
+ * dim), with the node count a constant, so the node loops have fixed trip
+ * counts (unrolled, vectorised) */
+static int element(const fused_ctx *fc, PetscInt cell, const PetscScalar *x, PetscScalar *fe,
+                   PetscScalar *ke)
+{
+  const int key = 100 * fc->dim + 10 * fc->nk;
+  switch (key + (int)fc->nb) {
+  case 239: return element_nb(fc, cell, x, fe, ke, 9, 2, 3);
+  case 234: return element_nb(fc, cell, x, fe, ke, 4, 2, 3);
+  case 229: return element_nb(fc, cell, x, fe, ke, 9, 2, 2);
+  case 224: return element_nb(fc, cell, x, fe, ke, 4, 2, 2);
+  case 367: return element_nb(fc, cell, x, fe, ke, 27, 3, 4);
+  case 348: return element_nb(fc, cell, x, fe, ke, 8, 3, 4);
+  case 357: return element_nb(fc, cell, x, fe, ke, 27, 3, 3);
+  case 338: return element_nb(fc, cell, x, fe, ke, 8, 3, 3);
+  default:
+    if (fc->dim == 2)
+      return fc->phi ? element_nb(fc, cell, x, fe, ke, fc->nb, 2, 3)
+                     : element_nb(fc, cell, x, fe, ke, fc->nb, 2, 2);
+    return fc->phi ? element_nb(fc, cell, x, fe, ke, fc->nb, 3, 4)
+                   : element_nb(fc, cell, x, fe, ke, fc->nb, 3, 3);
+  }
+}
+
+/* DMPlexInsertBoundaryValues projects every boundary function over its label
+ * on each call (rebuilding labels of cells each time): 20 ms here, more than
+ * the residual. For Lagrange spaces with one node per mesh point the
+ * projection is the value at the node, so the constrained dofs are filled by
+ * calling the boundary functions at their nodes directly. */
+static PetscErrorCode fused_boundary(DM dm, Vec locX, void *ctx)
+{
+  fused_ctx *fc = ctx;
+  PetscScalar *X, v[16];
+  PetscFunctionBeginUser;
+  if (!fc->nodal) {
+    PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, locX, 0.0, NULL, NULL, NULL));
+    PetscFunctionReturn(0);
+  }
+  PetscCall(VecGetArray(locX, &X));
+  for (PetscInt i = 0; i < fc->nbc; i++) {
+    const struct bcnode *b = &fc->bcn[i];
+    PetscCall(b->f(fc->dim, 0.0, b->x, b->nc, v, b->ctx));
+    X[b->idx] = v[b->comp];
+  }
+  PetscCall(VecRestoreArray(locX, &X));
+  PetscFunctionReturn(0);
+}
+
+/* The nodes of the essential boundary conditions: for each labelled point
+ * with dofs of the field, the point's centre (vertex, edge midpoint, cell
+ * centre: the Q1/Q2 Lagrange nodes). Falls back to the projection unless the
+ * nodes cover exactly the section's constrained dofs. */
+static PetscErrorCode bc_nodes(DM dm, fused_ctx *fc)
+{
+  PetscDS ds;
+  PetscSection ls, cs;
+  Vec coords;
+  const PetscScalar *C;
+  PetscInt nbd, cap = 64, vs, ve, nloc;
+  PetscBool ok = PETSC_TRUE;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetDS(dm, &ds));
+  PetscCall(DMGetLocalSection(dm, &ls));
+  PetscCall(DMGetCoordinateSection(dm, &cs));
+  PetscCall(DMGetCoordinatesLocal(dm, &coords));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+  PetscCall(PetscSectionGetStorageSize(ls, &nloc));
+  PetscCall(PetscDSGetNumBoundary(ds, &nbd));
+  PetscCall(PetscMalloc1(cap, &fc->bcn));
+  PetscCall(VecGetArrayRead(coords, &C));
+  for (PetscInt bd = 0; bd < nbd && ok; bd++) {
+    DMBoundaryConditionType type;
+    DMLabel label;
+    PetscInt nv, field, ncomp, nc;
+    const PetscInt *values, *comps;
+    void (*func)(void);
+    void *ctx;
+    PetscObject disc;
+    PetscCall(PetscDSGetBoundary(ds, bd, NULL, &type, NULL, &label, &nv, &values, &field, &ncomp,
+                                 &comps, &func, NULL, &ctx));
+    if (type == DM_BC_NATURAL) continue;
+    if (type != DM_BC_ESSENTIAL || !func) {
+      ok = PETSC_FALSE;
+      break;
+    }
+    PetscCall(PetscDSGetDiscretization(ds, field, &disc));
+    PetscCall(PetscFEGetNumComponents((PetscFE)disc, &nc));
+    for (PetscInt k = 0; k < nv && ok; k++) {
+      IS is;
+      const PetscInt *pts;
+      PetscInt np;
+      PetscCall(DMLabelGetStratumIS(label, values[k], &is));
+      if (!is) continue;
+      PetscCall(ISGetLocalSize(is, &np));
+      PetscCall(ISGetIndices(is, &pts));
+      for (PetscInt i = 0; i < np && ok; i++) {
+        PetscInt fd, off, ncl, *cl = NULL, nvert = 0;
+        PetscReal x[3] = {0, 0, 0};
+        PetscCall(PetscSectionGetFieldDof(ls, pts[i], field, &fd));
+        if (!fd) continue;
+        if (fd != nc) ok = PETSC_FALSE; /* more than one node on the point */
+        PetscCall(PetscSectionGetFieldOffset(ls, pts[i], field, &off));
+        PetscCall(DMPlexGetTransitiveClosure(dm, pts[i], PETSC_TRUE, &ncl, &cl));
+        for (PetscInt j = 0; j < ncl; j++) {
+          const PetscInt q = cl[2 * j];
+          PetscInt xo;
+          if (q < vs || q >= ve) continue;
+          PetscCall(PetscSectionGetOffset(cs, q, &xo));
+          for (int d = 0; d < fc->dim; d++) x[d] += C[xo + d];
+          nvert++;
+        }
+        PetscCall(DMPlexRestoreTransitiveClosure(dm, pts[i], PETSC_TRUE, &ncl, &cl));
+        for (PetscInt c = 0; c < (ncomp ? ncomp : nc) && ok; c++) {
+          if (fc->nbc == cap) PetscCall(PetscRealloc(sizeof *fc->bcn * (cap *= 2), &fc->bcn));
+          struct bcnode *b = &fc->bcn[fc->nbc++];
+          b->idx = off + (ncomp ? comps[c] : c), b->comp = ncomp ? comps[c] : c, b->nc = nc;
+          b->f = (PetscErrorCode(*)(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *,
+                                    void *))func;
+          b->ctx = ctx;
+          for (int d = 0; d < 3; d++) b->x[d] = nvert ? x[d] / nvert : 0;
+          if (nc > 16 || !nvert) ok = PETSC_FALSE;
+        }
+      }
+      PetscCall(ISRestoreIndices(is, &pts));
+      PetscCall(ISDestroy(&is));
+    }
+  }
+  PetscCall(VecRestoreArrayRead(coords, &C));
+  /* exactly the constrained dofs, every one of them */
+  if (ok) {
+    char *mark;
+    PetscCall(PetscCalloc1(nloc + 1, &mark));
+    for (PetscInt i = 0; i < fc->ncon; i++) mark[fc->con[i]] = 1;
+    for (PetscInt i = 0; i < fc->nbc && ok; i++) {
+      if (fc->bcn[i].idx < 0 || fc->bcn[i].idx >= nloc || !mark[fc->bcn[i].idx])
+        ok = PETSC_FALSE;
+      else
+        mark[fc->bcn[i].idx] = 2;
+    }
+    for (PetscInt i = 0; i < fc->ncon && ok; i++) ok = mark[fc->con[i]] == 2;
+    PetscCall(PetscFree(mark));
+  }
+  fc->nodal = ok;
+  PetscCall(PetscInfo(dm, "essential boundary values: %s\n",
+                      ok ? "evaluated at the nodes" : "projected by PETSc"));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode fused_residual(DM dm, Vec locX, Vec locF, void *ctx)
+{
+  const fused_ctx *fc = ctx;
+  const PetscScalar *X;
+  PetscScalar *Fl, x[4 * NB_MAX], fe[4 * NB_MAX];
+  const PetscInt nd = fc->ndof;
+  int bad = 0;
+  PetscFunctionBeginUser;
+  PetscCall(VecZeroEntries(locF));
+  PetscCall(VecGetArrayRead(locX, &X));
+  PetscCall(VecGetArray(locF, &Fl));
+  for (PetscInt c = fc->cs; c < fc->ce && !bad; c++) {
+    const PetscInt *li = &fc->lidx[(c - fc->cs) * nd];
+    for (PetscInt i = 0; i < nd; i++) x[i] = X[li[i]];
+    bad = element(fc, c, x, fe, NULL);
+    for (PetscInt i = 0; i < nd; i++) Fl[li[i]] += fe[i];
+  }
+  PetscCall(VecRestoreArray(locF, &Fl));
+  PetscCall(VecRestoreArrayRead(locX, &X));
+  /* outside the model's domain (inverted element, Gent lock): a NaN makes
+   * SNES report a domain error and the continuation cuts the step back */
+  if (bad) PetscCall(VecSet(locF, NAN));
+  PetscFunctionReturn(0);
+}
+
+/* COO pattern of the element matrices (global rows; constrained < 0, which
+ * PETSc ignores), once per matrix object */
+static PetscErrorCode coo_setup(fused_ctx *fc, Mat P)
+{
+  PetscObjectId id;
+  const PetscInt nd = fc->ndof, ncell = fc->ce - fc->cs;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetId((PetscObject)P, &id));
+  if (id == fc->coo_id[0] || id == fc->coo_id[1]) PetscFunctionReturn(0);
+  PetscInt *ci, *cj;
+  PetscCall(PetscMalloc2(ncell * nd * nd, &ci, ncell * nd * nd, &cj));
+  /* element matrices ordered by kinds (see element_nb); the closure puts
+   * u node-major (dim a + s), then phi (dim nb + a) */
+  const PetscInt nb = fc->nb, dim = fc->dim;
+  PetscInt dof[4 * NB_MAX] = {0};
+  for (PetscInt k = 0; k < fc->nk; k++)
+    for (PetscInt a = 0; a < nb; a++) dof[k * nb + a] = k < dim ? dim * a + k : dim * nb + a;
+  for (PetscInt c = 0; c < ncell; c++) {
+    const PetscInt *g = &fc->gidx[c * nd];
+    for (PetscInt i = 0; i < nd; i++)
+      for (PetscInt j = 0; j < nd; j++) {
+        ci[(c * nd + i) * nd + j] = g[dof[i]];
+        cj[(c * nd + i) * nd + j] = g[dof[j]];
+      }
+  }
+  PetscCall(MatSetPreallocationCOO(P, (PetscCount)ncell * nd * nd, ci, cj));
+  PetscCall(PetscFree2(ci, cj));
+  if (!fc->kvals) PetscCall(PetscMalloc1(ncell * nd * nd, &fc->kvals));
+  fc->coo_id[1] = fc->coo_id[0], fc->coo_id[0] = id;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode fused_jacobian(DM dm, Vec locX, Mat A, Mat P, void *ctx)
+{
+  fused_ctx *fc = ctx;
+  const PetscScalar *X;
+  PetscScalar x[4 * NB_MAX], fe[4 * NB_MAX];
+  const PetscInt nd = fc->ndof;
+  PetscFunctionBeginUser;
+  PetscCall(coo_setup(fc, P));
+  PetscCall(VecGetArrayRead(locX, &X));
+  for (PetscInt c = fc->cs; c < fc->ce; c++) {
+    const PetscInt ci = c - fc->cs, *li = &fc->lidx[ci * nd];
+    PetscScalar *ke = &fc->kvals[ci * nd * nd];
+    for (PetscInt i = 0; i < nd; i++) x[i] = X[li[i]];
+    /* outside the domain: a poisoned element (SNES then fails the step) */
+    if (element(fc, c, x, fe, ke))
+      for (PetscInt i = 0; i < nd * nd; i++) ke[i] = NAN;
+  }
+  PetscCall(VecRestoreArrayRead(locX, &X));
+  PetscCall(MatSetValuesCOO(P, fc->kvals, INSERT_VALUES));
+  if (A != P) {
+    PetscCall(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
+  }
+  PetscFunctionReturn(0);
+}
+
+/* Line points of the embedded stiffeners: Gauss points along each line,
+ * located in the cell below (at height locate_z), their basis derivatives
+ * at the centroid itself (the cell's polynomials continued above its top
+ * face: the field at the true centroid height, which makes the line a
+ * bilayer partner of the sheet). */
+static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_fused_opts *o)
+{
+  const PetscInt dim = fc->dim, nb = fc->nb, ncell = fc->ce - fc->cs, ng = 3;
+  const PetscReal gx[3] = {-0.7745966692414834, 0.0, 0.7745966692414834},
+                  gw[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+  const PetscInt np = o->nlines * ng;
+  Vec pts;
+  PetscSF sf;
+  PetscScalar *X;
+  const PetscSFNode *cells;
+  const PetscInt *ilocal;
+  PetscInt nleaves, *cnt;
+  MPI_Comm comm;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
+  PetscCheck(dim == 3, comm, PETSC_ERR_SUP, "embedded lines need a 3D mesh");
+  PetscCall(PetscMalloc1(o->nlines + 1, &fc->lines));
+  PetscCall(PetscArraycpy(fc->lines, o->lines, o->nlines));
+  PetscCall(VecCreateSeq(PETSC_COMM_SELF, np * dim, &pts));
+  PetscCall(VecSetBlockSize(pts, dim));
+  PetscCall(VecGetArray(pts, &X));
+  for (PetscInt k = 0; k < o->nlines; k++)
+    for (PetscInt g = 0; g < ng; g++) {
+      const dm_fe_line *ln = &o->lines[k];
+      const PetscReal t = 0.5 * (1 + gx[g]);
+      for (int d = 0; d < 2; d++) X[(k * ng + g) * dim + d] = ln->x0[d] + t * (ln->x1[d] - ln->x0[d]);
+      X[(k * ng + g) * dim + 2] = o->locate_z;
+    }
+  PetscCall(VecRestoreArray(pts, &X));
+  PetscCall(DMLocatePoints(dm, pts, DM_POINTLOCATION_NONE, &sf));
+  PetscCall(PetscSFGetGraph(sf, NULL, &nleaves, &ilocal, &cells));
+  PetscCall(PetscCalloc1(ncell + 1, &cnt));
+  PetscInt nfound = 0;
+  for (PetscInt i = 0; i < nleaves; i++) {
+    const PetscInt c = cells[i].index;
+    if (c >= fc->cs && c < fc->ce) cnt[c - fc->cs]++, nfound++;
+  }
+  PetscCall(PetscMalloc3(ncell + 1, &fc->loff, nfound + 1, &fc->lp, (nfound + 1) * nb, &fc->lgt));
+  fc->loff[0] = 0;
+  for (PetscInt c = 0; c < ncell; c++) fc->loff[c + 1] = fc->loff[c] + cnt[c], cnt[c] = 0;
+  for (PetscInt i = 0; i < nleaves; i++) {
+    const PetscInt c = cells[i].index, ip = ilocal ? ilocal[i] : i, k = ip / ng, g = ip % ng;
+    if (c < fc->cs || c >= fc->ce) continue;
+    const dm_fe_line *ln = &o->lines[k];
+    PetscReal Xc[3], ref[3], Tg[3], len = 0, v[3], Jm[9], iJ[9], dJ, *qp, *qwt;
+    const PetscReal t = 0.5 * (1 + gx[g]);
+    for (int d = 0; d < 3; d++) {
+      Xc[d] = ln->x0[d] + t * (ln->x1[d] - ln->x0[d]);
+      Tg[d] = ln->x1[d] - ln->x0[d];
+      len += Tg[d] * Tg[d];
+    }
+    len = PetscSqrtReal(len);
+    for (int d = 0; d < 3; d++) Tg[d] /= len;
+    PetscCall(DMPlexCoordinatesToReference(dm, c, 1, Xc, ref));
+    PetscQuadrature q1;
+    PetscCall(PetscMalloc1(dim, &qp));
+    PetscCall(PetscMalloc1(1, &qwt));
+    for (int d = 0; d < dim; d++) qp[d] = ref[d];
+    qwt[0] = 1.0;
+    PetscCall(PetscQuadratureCreate(PETSC_COMM_SELF, &q1));
+    PetscCall(PetscQuadratureSetData(q1, dim, 1, 1, qp, qwt));
+    PetscCall(DMPlexComputeCellGeometryFEM(dm, c, q1, v, Jm, iJ, &dJ));
+    PetscCall(PetscQuadratureDestroy(&q1));
+    PetscTabulation Tb;
+    PetscCall(PetscFECreateTabulation(sfe, 1, 1, ref, 1, &Tb));
+    const PetscInt j = fc->loff[c - fc->cs] + cnt[c - fc->cs]++;
+    line_pt *lp = &fc->lp[j];
+    lp->w = ln->area * 0.5 * len * gw[g], lp->line = k;
+    for (int d = 0; d < 3; d++) lp->T[d] = Tg[d];
+    for (PetscInt bb = 0; bb < nb; bb++) {
+      const PetscReal *dr = &Tb->T[1][bb * dim];
+      PetscReal gt = 0;
+      for (int i2 = 0; i2 < dim; i2++) {
+        PetscReal dNi = 0;
+        for (int j2 = 0; j2 < dim; j2++) dNi += dr[j2] * iJ[j2 * dim + i2];
+        gt += dNi * Tg[i2];
+      }
+      fc->lgt[j * nb + bb] = gt;
+    }
+    PetscCall(PetscTabulationDestroy(&Tb));
+  }
+  PetscCall(PetscInfo(dm, "embedded lines: %d of %d points in local cells\n", (int)nfound, (int)np));
+  PetscCall(PetscFree(cnt));
+  PetscCall(PetscSFDestroy(&sf));
+  PetscCall(VecDestroy(&pts));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphFESetFusedAssembly(DM dm) { return DemorphFESetFusedAssemblyEx(dm, NULL); }
+
+PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o)
+{
+  fused_ctx *fc;
+  PetscDS ds;
+  PetscFE fe0, sfe = NULL;
+  PetscQuadrature quad;
+  PetscTabulation T;
+  const PetscReal *qw;
+  PetscInt nconst, qdim, qnc, cdim, nf, nb0, dim;
+  const PetscScalar *cst;
+  Vec aux;
+  MPI_Comm comm;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
+  PetscCall(DMGetDS(dm, &ds));
+  PetscCall(PetscDSGetNumFields(ds, &nf));
+  PetscCall(PetscDSGetDiscretization(ds, 0, (PetscObject *)&fe0));
+  PetscCall(DMGetCoordinateDim(dm, &cdim));
+  PetscCall(DMGetDimension(dm, &dim));
+  PetscCheck(dim == cdim && (dim == 2 || dim == 3) && (nf == 1 || nf == 2), comm,
+             PETSC_ERR_ARG_WRONG, "fused assembly: 2D or 3D, fields u (and phi)");
+  PetscCall(PetscNew(&fc));
+  fc->dim = (int)dim, fc->phi = nf == 2, fc->nk = fc->dim + fc->phi;
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &fc->cs, &fc->ce));
+  if (fc->phi) {
+    PetscInt nc;
+    PetscCall(PetscDSGetDiscretization(ds, 1, (PetscObject *)&sfe));
+    PetscCall(PetscFEGetNumComponents(sfe, &nc));
+    PetscCheck(nc == 1, comm, PETSC_ERR_ARG_WRONG, "the potential is a scalar field");
+    PetscCall(PetscObjectReference((PetscObject)sfe));
+  } else {
+    /* a scalar copy of the displacement space: the node basis of each component */
+    PetscSpace sp;
+    PetscInt deg;
+    PetscCall(PetscFEGetBasisSpace(fe0, &sp));
+    PetscCall(PetscSpaceGetDegree(sp, &deg, NULL));
+    PetscCall(PetscFECreateLagrange(comm, dim, 1, PETSC_FALSE, deg, PETSC_DETERMINE, &sfe));
+    PetscCall(PetscFECopyQuadrature(fe0, sfe));
+  }
+  PetscCall(PetscFEGetDimension(sfe, &fc->nb));
+  PetscCall(PetscFEGetQuadrature(sfe, &quad));
+  PetscCall(PetscQuadratureGetData(quad, &qdim, &qnc, &fc->nq, NULL, &qw));
+  fc->ndof = fc->nk * fc->nb;
+  PetscCheck(fc->nb <= NB_MAX, comm, PETSC_ERR_SUP, "at most %d basis functions per cell", NB_MAX);
+  PetscCall(PetscFEGetDimension(fe0, &nb0));
+  PetscCheck(nb0 == dim * fc->nb, comm, PETSC_ERR_ARG_WRONG, "u and phi need the same space");
+  PetscCheck(fc->phi || (o && o->field), comm, PETSC_ERR_ARG_WRONG,
+             "no potential field: the prescribed field G(X) is required");
+  PetscCall(PetscDSGetConstants(ds, &nconst, &cst));
+  fc->axi = dim == 2 && cst[C_AXI] != 0.0;
+  const PetscInt ncell = fc->ce - fc->cs, nq = fc->nq, nb = fc->nb;
+  PetscCall(PetscMalloc5(ncell * nq, &fc->w, ncell * nq, &fc->R, nq * nb, &fc->N,
+                         ncell * nq * nb * dim, &fc->dN, ncell + 1, &fc->mat));
+  if (!fc->phi) PetscCall(PetscMalloc1(ncell * nq * dim, &fc->Gp));
+  if (!fc->phi) fc->gscale = o->field_scale;
+  PetscCall(PetscFEGetCellTabulation(sfe, 1, &T));
+  for (PetscInt i = 0; i < nq * nb; i++) fc->N[i] = T->T[0][i];
+  {
+    PetscReal *v, *Jm, *iJ, *dJ;
+    const PetscInt d2 = dim * dim;
+    PetscCall(PetscMalloc4(nq * dim, &v, nq * d2, &Jm, nq * d2, &iJ, nq, &dJ));
+    for (PetscInt c = fc->cs; c < fc->ce; c++) {
+      const PetscInt ci = c - fc->cs;
+      PetscCall(DMPlexComputeCellGeometryFEM(dm, c, quad, v, Jm, iJ, dJ));
+      for (PetscInt q = 0; q < nq; q++) {
+        PetscCheck(dJ[q] > 0 && (!fc->axi || v[dim * q] > 0), comm, PETSC_ERR_ARG_WRONG,
+                   "cell %d: inverted, or a quadrature point at R <= 0", (int)c);
+        fc->R[ci * nq + q] = v[dim * q];
+        fc->w[ci * nq + q] = qw[q] * dJ[q] * (fc->axi ? v[dim * q] : 1.0);
+        for (PetscInt b = 0; b < nb; b++) {
+          const PetscReal *dr = &T->T[1][(q * nb + b) * dim];
+          /* dN/dX_i = dN/dxi_j dxi_j/dX_i */
+          for (PetscInt i = 0; i < dim; i++) {
+            PetscReal s = 0;
+            for (PetscInt j = 0; j < dim; j++) s += dr[j] * iJ[q * d2 + j * dim + i];
+            fc->dN[((ci * nq + q) * nb + b) * dim + i] = s;
+          }
+        }
+        if (!fc->phi) {
+          PetscReal G[3] = {0, 0, 0};
+          PetscCall(o->field(&v[dim * q], o->field_ctx, G));
+          for (PetscInt i = 0; i < dim; i++) fc->Gp[(ci * nq + q) * dim + i] = G[i];
+        }
+      }
+    }
+    PetscCall(PetscFree4(v, Jm, iJ, dJ));
+  }
+  if (o && o->nlines) PetscCall(line_setup(dm, fc, sfe, o));
+  PetscCall(PetscFEDestroy(&sfe));
+  /* closure indices once: local offsets (constrained dofs come back as
+   * -(off + 1)) and global rows (negative: constrained, MatSetValues skips) */
+  PetscCall(PetscMalloc2(ncell * fc->ndof, &fc->lidx, ncell * fc->ndof, &fc->gidx));
+  {
+    PetscSection ls, gs;
+    PetscCall(DMGetLocalSection(dm, &ls));
+    PetscCall(DMGetGlobalSection(dm, &gs));
+    for (PetscInt c = fc->cs; c < fc->ce; c++) {
+      PetscInt n, *idx, *out = &fc->lidx[(c - fc->cs) * fc->ndof];
+      for (int pass = 0; pass < 2; pass++) {
+        PetscCall(
+            DMPlexGetClosureIndices(dm, ls, pass ? gs : ls, c, PETSC_TRUE, &n, &idx, NULL, NULL));
+        PetscCheck(n == fc->ndof, comm, PETSC_ERR_PLIB, "cell %d: %d closure dofs, expected %d",
+                   (int)c, (int)n, (int)fc->ndof);
+        for (PetscInt i = 0; i < n; i++) out[i] = pass || idx[i] >= 0 ? idx[i] : -(idx[i] + 1);
+        PetscCall(DMPlexRestoreClosureIndices(dm, ls, pass ? gs : ls, c, PETSC_TRUE, &n, &idx, NULL,
+                                              NULL));
+        out = &fc->gidx[(c - fc->cs) * fc->ndof];
+      }
+    }
+  }
+  /* constrained local dofs, to check the boundary nodes against */
+  {
+    PetscSection ls;
+    PetscInt ps, pe, n = 0;
+    PetscCall(DMGetLocalSection(dm, &ls));
+    PetscCall(PetscSectionGetChart(ls, &ps, &pe));
+    for (PetscInt pt = ps; pt < pe; pt++) {
+      PetscInt cd;
+      PetscCall(PetscSectionGetConstraintDof(ls, pt, &cd));
+      n += cd;
+    }
+    PetscCall(PetscMalloc1(n + 1, &fc->con));
+    for (PetscInt pt = ps; pt < pe; pt++) {
+      PetscInt cd, off;
+      const PetscInt *ci;
+      PetscCall(PetscSectionGetConstraintDof(ls, pt, &cd));
+      if (!cd) continue;
+      PetscCall(PetscSectionGetOffset(ls, pt, &off));
+      PetscCall(PetscSectionGetConstraintIndices(ls, pt, &ci));
+      for (PetscInt k = 0; k < cd; k++) fc->con[fc->ncon++] = off + ci[k];
+    }
+  }
+  PetscCall(bc_nodes(dm, fc));
+  /* materials: the aux P0 field of DemorphFESetMaterials (one entry per distinct
+   * parameter set), else the constants */
+  PetscCall(DMGetAuxiliaryVec(dm, NULL, 0, 0, &aux));
+  PetscCall(PetscMalloc2(ncell + 1, &fc->mm, ncell + 1, &fc->pp));
+  {
+    const PetscScalar *A = NULL;
+    PetscSection sec = NULL;
+    if (aux) {
+      DM adm;
+      PetscCall(VecGetDM(aux, &adm));
+      PetscCall(DMGetLocalSection(adm, &sec));
+      PetscCall(VecGetArrayRead(aux, &A));
+    }
+    for (PetscInt c = fc->cs; c < fc->ce; c++) {
+      const PetscScalar *a = cst;
+      if (aux) {
+        PetscInt off;
+        PetscCall(PetscSectionGetOffset(sec, c, &off));
+        a = &A[off];
+      }
+      const dm_model *m = dm_fe_model(a);
+      const dm_params p = dm_fe_params(a);
+      PetscInt k = 0;
+      while (k < fc->nmat &&
+             !(fc->mm[k] == m && fc->pp[k].mu == p.mu && fc->pp[k].kappa == p.kappa &&
+               fc->pp[k].jlim == p.jlim && fc->pp[k].c2 == p.c2 && fc->pp[k].eps == p.eps))
+        k++;
+      if (k == fc->nmat) fc->mm[k] = m, fc->pp[k] = p, fc->nmat++;
+      fc->mat[c - fc->cs] = k;
+    }
+    if (aux) PetscCall(VecRestoreArrayRead(aux, &A));
+  }
+  {
+    PetscContainer ct;
+    PetscCall(PetscContainerCreate(comm, &ct));
+    PetscCall(PetscContainerSetPointer(ct, fc));
+    PetscCall(PetscContainerSetUserDestroy(ct, fused_destroy));
+    PetscCall(PetscObjectCompose((PetscObject)dm, "demorph_fused", (PetscObject)ct));
+    PetscCall(PetscContainerDestroy(&ct));
+  }
+  PetscCall(DMSNESSetBoundaryLocal(dm, fused_boundary, fc));
+  PetscCall(DMSNESSetFunctionLocal(dm, fused_residual, fc));
+  PetscCall(DMSNESSetJacobianLocal(dm, fused_jacobian, fc));
+  PetscFunctionReturn(0);
+}
