@@ -42,7 +42,7 @@ add_library(demorph SHARED
   src/util/options.c src/util/csv.c
   src/fit/nlls.c src/fit/material.c src/fit/permittivity.c
   src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c
-  src/mesh/axisym_mesh.c src/fem/kernels2d.c src/fem/assemble.c
+  src/mesh/axisym_mesh.c src/mesh/disk3d_mesh.c src/fem/kernels2d.c src/fem/assemble.c
   src/solve/continuation.c src/solve/simulate.c
   src/geometry/actuator.c
   src/analytic/cone.c

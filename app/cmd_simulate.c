@@ -27,9 +27,13 @@ static const dm_optspec sim_specs[] = {
 };
 static const dm_optgroup sim_options = {"Continuation", sim_specs,
                                         sizeof sim_specs / sizeof sim_specs[0]};
-static const dm_optgroup *const sim_groups[] = {&dm_actuator_options, &dm_voltage_options,
-                                                &dm_mesh_options,     &sim_options,
-                                                &dm_output_options,   NULL};
+static const dm_optgroup *const sim_groups[] = {&dm_actuator_options,
+                                                &dm_voltage_options,
+                                                &dm_mesh_options,
+                                                &dm_model3d_options,
+                                                &sim_options,
+                                                &dm_output_options,
+                                                NULL};
 
 typedef struct {
   dm_sim sim;
@@ -173,7 +177,8 @@ static int run_simulate(int npos, char **pos)
   if (npos)
     st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
   else if (!(st = dm_actuator_from_options(a)) && !(st = dm_options_read(&dm_mesh_options, &mo)) &&
-           !(st = dm_meshopts_check(&mo)) && !(st = dm_options_read(&sim_options, &so)) &&
+           !(st = dm_meshopts_check(&mo)) && !(st = dm_options_read(&dm_model3d_options, &mo)) &&
+           !(st = dm_meshopts_check3d(&mo)) && !(st = dm_options_read(&sim_options, &so)) &&
            !(st = dm_cli_read_output(cmd, &r->out)))
     st = dm_cone_init(&r->cone, a);
   if (!st && !(so.min_step > 0))

@@ -20,10 +20,22 @@ typedef struct {
   double grading;           /* largest size ratio of neighbouring elements */
   double imperfection;      /* stress-free initial bump of the centre, m */
   char support[DM_STR_MAX]; /* rim_z (bottom of the outer edge fixed in z) | clamped */
+  /* 3D model (dm_model3d_options; a zeroed struct is the 2D coupled model) */
+  int dimension;                   /* 2 (axisymmetric) or 3 */
+  char electrostatics[DM_STR_MAX]; /* auto | coupled | prescribed */
+  char symmetry[DM_STR_MAX];       /* none | half | quarter (3D) */
+  double inplane_size, edge_size;  /* 3D in-plane element sizes, m */
+  int stack_elements;              /* 3D prescribed: elements through the active layers */
 } dm_meshopts;
 
 extern const dm_optgroup dm_mesh_options;
 dm_status dm_meshopts_check(const dm_meshopts *o);
+extern const dm_optgroup dm_model3d_options;
+dm_status dm_meshopts_check3d(const dm_meshopts *o);
+/* 1 quarter, 2 half, 4 whole disk */
+int dm_meshopts_quadrants(const dm_meshopts *o);
+/* 1 when the electric field is prescribed (ideal electrodes, no potential) */
+int dm_meshopts_prescribed(const dm_meshopts *o);
 
 /* Labels on the DM:
  *   "material" (cells): 0 elastomer, 1 ring
@@ -34,6 +46,16 @@ dm_status dm_meshopts_check(const dm_meshopts *o);
  * Coordinates are divided by length (nondimensional). *nr_out: radial
  * cells; the sheet top vertices are found by the "top" label. */
 PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *o,
+                                       double length, DM *dm, PetscInt *ncells);
+
+/* 3D hexahedral mesh of the disk (x, y in plane, z through the stack from
+ * the bottom face), a quarter / half / whole by o->symmetry. Labels:
+ *   "bc": 1 plane x = 0 (quarter), 2 plane y = 0 (half, quarter),
+ *         3 bottom rim edge, 4 outer edge, 5 bottom centre vertex,
+ *         6 bottom rim vertex on +x, 100 + k electrode k (coupled meshes)
+ *   "top" (vertices): 1 on the top face;  "material" (cells): 0
+ * Coordinates are divided by length. *ncells: hexahedra. */
+PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *o,
                                        double length, DM *dm, PetscInt *ncells);
 
 #ifdef __cplusplus

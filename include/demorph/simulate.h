@@ -7,6 +7,7 @@
 #include "demorph/actuator.h"
 #include "demorph/mesh.h"
 #include "demorph/solve.h"
+#include "demorph/stiffeners.h"
 
 #include <petscsnes.h>
 
@@ -23,10 +24,17 @@ typedef struct {
   double L, S, V0; /* length, stress, potential scales (m, Pa, V) */
   PetscReal vhat;  /* applied (nondimensional) voltage */
   PetscInt ncells, ndofs;
+  /* 3D model (mesh.dimension == 3) and the prescribed field */
+  int dim, prescribed, quadrants;
+  PetscInt nlines; /* embedded stiffener pieces (3D) */
 } dm_sim;
 
 PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *m,
                                 dm_sim *s);
+/* The same with the stiffeners as straight segments (stiffeners.h; 3D
+ * only): they replace a's concentric rings. */
+PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *m,
+                                        int nseg, const dm_segment *seg, dm_sim *s);
 PetscErrorCode DemorphSimDestroy(dm_sim *s);
 /* Set the electrode voltage (V). */
 PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts);
@@ -55,6 +63,12 @@ PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscRea
 PetscErrorCode DemorphSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
                                    const dm_continuation *cont, PetscReal vtop, PetscBool progress,
                                    PetscInt *n, double **v, double **apex, PetscReal *reached);
+/* 3D: the deformed top surface on rank 0 as n points (x, y, z) in m (z from
+ * the mean height of the rim, the whole disk: mirrored images of a
+ * symmetric model included), for height maps; the apex (the point of the
+ * largest |z|) in apex[3]. Caller frees xyz (PetscFree; 3 n entries). */
+PetscErrorCode DemorphSimTopPoints(dm_sim *s, PetscInt *n, PetscReal **xyz, PetscReal apex[3]);
+
 /* VTU file: displacement (m) and potential (V) at the vertices; electric
  * field, Cauchy stress, principal log strains and material per cell. */
 PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *path);

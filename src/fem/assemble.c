@@ -33,17 +33,17 @@ typedef struct {
 
 typedef struct {
   PetscInt cs, ce, nq, nb, ndof;
-  int axi, dim, nk, phi; /* phi: the potential is an unknown */
-  PetscReal *w;          /* [cell][q] quadrature weight x |det J| x (R or 1) */
-  PetscReal *R;          /* [cell][q] radius of the point (axisymmetric) */
-  PetscReal *N;          /* [q][b] basis values (reference, the same in every cell) */
-  PetscReal *dN;         /* [cell][q][b][dim] physical basis gradients */
-  PetscReal *Gp;         /* [cell][q][dim] prescribed referential field per unit load (no phi) */
+  int axi, dim, nk, phi;   /* phi: the potential is an unknown */
+  PetscReal *w;            /* [cell][q] quadrature weight x |det J| x (R or 1) */
+  PetscReal *R;            /* [cell][q] radius of the point (axisymmetric) */
+  PetscReal *N;            /* [q][b] basis values (reference, the same in every cell) */
+  PetscReal *dN;           /* [cell][q][b][dim] physical basis gradients */
+  PetscReal *Gp;           /* [cell][q][dim] prescribed referential field per unit load (no phi) */
   const PetscReal *gscale; /* the load the prescribed field is scaled by (NULL: 1) */
-  PetscInt *mat;         /* [cell] index into models/params */
-  PetscInt *lidx;        /* [cell][dof] offsets into the local vector */
-  PetscInt *gidx;        /* [cell][dof] global rows, < 0 for constrained dofs */
-  const dm_model **mm;   /* per material */
+  PetscInt *mat;           /* [cell] index into models/params */
+  PetscInt *lidx;          /* [cell][dof] offsets into the local vector */
+  PetscInt *gidx;          /* [cell][dof] global rows, < 0 for constrained dofs */
+  const dm_model **mm;     /* per material */
   dm_params *pp;
   PetscInt nmat;
   /* embedded lines: points of cell c are lp[loff[c] .. loff[c+1]) */
@@ -155,8 +155,8 @@ static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc,
       if (dm_model_eval_axisym(m, p, F, G, flags, &e)) return 1;
       HESSIAN(e, 2);
     } else {
-      const double F[9] = {1 + du[0][0], du[0][1],     du[0][2],    du[1][0],    1 + du[1][1],
-                           du[1][2],     du[2][0],     du[2][1],    1 + du[2][2]};
+      const double F[9] = {1 + du[0][0], du[0][1], du[0][2], du[1][0],    1 + du[1][1],
+                           du[1][2],     du[2][0], du[2][1], 1 + du[2][2]};
       dm_eval3 e;
       if (dm_model_eval3(m, p, F, G, flags, &e)) return 1;
       HESSIAN(e, 3);
@@ -487,7 +487,7 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
                   gw[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
   const PetscInt np = o->nlines * ng;
   Vec pts;
-  PetscSF sf;
+  PetscSF sf = NULL;
   PetscScalar *X;
   const PetscSFNode *cells;
   const PetscInt *ilocal;
@@ -505,7 +505,8 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
     for (PetscInt g = 0; g < ng; g++) {
       const dm_fe_line *ln = &o->lines[k];
       const PetscReal t = 0.5 * (1 + gx[g]);
-      for (int d = 0; d < 2; d++) X[(k * ng + g) * dim + d] = ln->x0[d] + t * (ln->x1[d] - ln->x0[d]);
+      for (int d = 0; d < 2; d++)
+        X[(k * ng + g) * dim + d] = ln->x0[d] + t * (ln->x1[d] - ln->x0[d]);
       X[(k * ng + g) * dim + 2] = o->locate_z;
     }
   PetscCall(VecRestoreArray(pts, &X));
@@ -561,14 +562,18 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
     }
     PetscCall(PetscTabulationDestroy(&Tb));
   }
-  PetscCall(PetscInfo(dm, "embedded lines: %d of %d points in local cells\n", (int)nfound, (int)np));
+  PetscCall(
+      PetscInfo(dm, "embedded lines: %d of %d points in local cells\n", (int)nfound, (int)np));
   PetscCall(PetscFree(cnt));
   PetscCall(PetscSFDestroy(&sf));
   PetscCall(VecDestroy(&pts));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DemorphFESetFusedAssembly(DM dm) { return DemorphFESetFusedAssemblyEx(dm, NULL); }
+PetscErrorCode DemorphFESetFusedAssembly(DM dm)
+{
+  return DemorphFESetFusedAssemblyEx(dm, NULL);
+}
 
 PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o)
 {

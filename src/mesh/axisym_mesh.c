@@ -4,6 +4,7 @@
  * geometrically from the neighbouring sizes up to radial_size. Rings are
  * stacks of cells above the sheet whose top follows the cross-section. */
 #include "demorph/mesh.h"
+#include "mesh_internal.h"
 
 #include <petscdmplex.h>
 #include <stdlib.h>
@@ -55,9 +56,8 @@ static int cmp_d(const void *a, const void *b)
   return (x > y) - (x < y);
 }
 
-/* Cell sizes for [a, b]: grow from ha (at a) and hb (at b) by g up to hmax. */
-static int gap_cells(double a, double b, double ha, double hb, double hmax, double g, double *out,
-                     int cap)
+int dm_mesh_gap_cells(double a, double b, double ha, double hb, double hmax, double g, double *out,
+                      int cap)
 {
   double L = b - a, left[512], right[512];
   int nl = 0, nr = 0;
@@ -134,8 +134,8 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
       for (int i = 0; i < n; i++) sz[i] = (x1 - x0) / n;
     } else {
       const double ha = s == 0 ? o->radial_size : hring, hb = hring;
-      n = gap_cells(x0, x1, PetscMin(ha, o->radial_size), PetscMin(hb, o->radial_size),
-                    o->radial_size, o->grading, sz, 1024);
+      n = dm_mesh_gap_cells(x0, x1, PetscMin(ha, o->radial_size), PetscMin(hb, o->radial_size),
+                            o->radial_size, o->grading, sz, 1024);
     }
     for (int i = 0; i < n && nr < cap; i++) rn[nr] = rn[nr - 1] + sz[i], nr++;
     rn[nr - 1] = x1;

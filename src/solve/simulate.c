@@ -35,59 +35,44 @@ static PetscErrorCode set_default(const char *name, const char *value)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
-                                dm_sim *s)
+/* The prescribed referential field per unit applied voltage (nondimensional)
+ * at a reference point: in the layer holding the point, between electrodes
+ * on both of its faces that cover the point's radius, G = (phi_top -
+ * phi_bottom) / t0 along the layer normal; zero elsewhere (passive layers,
+ * beyond an electrode's edge, the rings). */
+typedef struct {
+  const dm_actuator *a;
+  double L, imp, dim;
+} field_ctx;
+
+static PetscErrorCode prescribed_field(const PetscReal X[], void *ctx, PetscReal G[3])
 {
-  DM dist = NULL;
-  PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(s, sizeof *s));
-  s->act = *a;
-  s->mesh = *mo;
-  const dm_params pe = dm_material_params(&a->elastomer);
-  s->L = a->layer_thickness;
-  s->S = pe.mu;
-  s->V0 = a->layer_thickness * sqrt(pe.mu / pe.eps);
-  PetscCall(DemorphMeshCreateAxisym(comm, a, mo, s->L, &s->dm, &s->ncells));
-  PetscCall(DMSetFromOptions(s->dm));
-  PetscCall(DMPlexDistribute(s->dm, 0, NULL, &dist));
-  if (dist) {
-    PetscCall(DMDestroy(&s->dm));
-    s->dm = dist;
-  }
-  /* nondimensional materials: 0 elastomer, 1 rings */
-  const dm_params ps = dm_material_params(&a->stiffener_material);
-  const dm_params p[2] = {{1.0, pe.kappa / pe.mu, pe.jlim, pe.c2 / pe.mu, 1.0},
-                          {ps.mu / pe.mu, ps.kappa / pe.mu, ps.jlim, 0.0, ps.eps / pe.eps}};
-  const dm_model *m[2] = {dm_model_find(a->elastomer.model), dm_model_find("neohookean")};
-  PetscCall(DemorphFESetUp2D(s->dm, DM_FE_AXISYMMETRIC, 2, m[0], &p[0]));
-  PetscCall(DemorphFESetMaterials(s->dm, "material", 2, m, p));
-  DMLabel bc;
-  PetscCall(DMGetLabel(s->dm, "bc", &bc));
-  const PetscInt axis = 1, corner = 3, c0 = 0, c1 = 1;
-  PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "axis", bc, 1, &axis, 0, 1, &c0,
-                          (void (*)(void))bc_zero, NULL, NULL, NULL));
-  if (!strcmp(mo->support, "clamped")) {
-    const PetscInt edge = 4;
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "clamped_rim", bc, 1, &edge, 0, 0, NULL,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-  } else
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &corner, 0, 1, &c1,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-  PetscInt ng = 0, nh = 0, vg[DM_MAX_LAYERS + 1], vh[DM_MAX_LAYERS + 1];
+  const field_ctx *f = ctx;
+  const dm_actuator *a = f->a;
+  const int dim = (int)f->dim;
+  const double r = dim == 3 ? hypot(X[0], X[1]) * f->L : X[0] * f->L;
+  const double Rn = a->radius / f->L;
+  double Z = X[dim - 1];
+  if (dim == 2) Z -= f->imp * (1 - pow(X[0] / Rn, 2)); /* the bump of the reference shape */
+  const int layer = (int)floor(Z);
+  G[0] = G[1] = G[2] = 0;
+  int lo = -1, hi = -1;
   for (int k = 0; k < a->n_electrodes; k++) {
-    if (a->channel_scale[a->electrodes[k].channel] == 0.0)
-      vg[ng++] = 100 + k;
-    else
-      vh[nh++] = 100 + k;
+    const dm_electrode *e = &a->electrodes[k];
+    if (r > e->r_outer || r < e->r_inner) continue;
+    if (e->interface == layer) lo = k;
+    if (e->interface == layer + 1) hi = k;
   }
-  if (ng)
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "ground", bc, ng, vg, 1, 0, NULL,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-  if (nh)
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "high_voltage", bc, nh, vh, 1, 0, NULL,
-                            (void (*)(void))bc_volt, NULL, &s->vhat, NULL));
-  PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
-  PetscCall(DemorphFESetFusedAssembly(s->dm));
+  if (lo >= 0 && hi >= 0)
+    G[dim - 1] =
+        a->channel_scale[a->electrodes[hi].channel] - a->channel_scale[a->electrodes[lo].channel];
+  return 0;
+}
+
+/* Solver defaults and the SNES, shared by 2D and 3D */
+static PetscErrorCode sim_solver(MPI_Comm comm, dm_sim *s)
+{
+  PetscFunctionBeginUser;
   PetscCall(set_default("-snes_linesearch_type", "basic"));
   PetscCall(set_default("-ksp_type", "preonly"));
   PetscCall(set_default("-pc_type", "lu"));
@@ -106,6 +91,249 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode sim_scales(const dm_actuator *a, const dm_meshopts *mo, dm_sim *s)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(s, sizeof *s));
+  s->act = *a;
+  s->mesh = *mo;
+  const dm_params pe = dm_material_params(&a->elastomer);
+  s->L = a->layer_thickness;
+  s->S = pe.mu;
+  s->V0 = a->layer_thickness * sqrt(pe.mu / pe.eps);
+  s->dim = mo->dimension == 3 ? 3 : 2;
+  s->prescribed = dm_meshopts_prescribed(mo);
+  s->quadrants = s->dim == 3 ? dm_meshopts_quadrants(mo) : 0;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sim_distribute(dm_sim *s)
+{
+  DM dist = NULL;
+  PetscFunctionBeginUser;
+  PetscCall(DMSetFromOptions(s->dm));
+  PetscCall(DMPlexDistribute(s->dm, 0, NULL, &dist));
+  if (dist) {
+    PetscCall(DMDestroy(&s->dm));
+    s->dm = dist;
+  }
+  PetscFunctionReturn(0);
+}
+
+/* ground and high-voltage electrodes as essential conditions on phi */
+static PetscErrorCode electrode_bcs(dm_sim *s, DMLabel bc, PetscInt field)
+{
+  const dm_actuator *a = &s->act;
+  PetscInt ng = 0, nh = 0, vg[DM_MAX_LAYERS + 1], vh[DM_MAX_LAYERS + 1];
+  PetscFunctionBeginUser;
+  for (int k = 0; k < a->n_electrodes; k++) {
+    if (a->channel_scale[a->electrodes[k].channel] == 0.0)
+      vg[ng++] = 100 + k;
+    else
+      vh[nh++] = 100 + k;
+  }
+  if (ng)
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "ground", bc, ng, vg, field, 0, NULL,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (nh)
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "high_voltage", bc, nh, vh, field, 0, NULL,
+                            (void (*)(void))bc_volt, NULL, &s->vhat, NULL));
+  PetscFunctionReturn(0);
+}
+
+/* Cross-section of a printed line: a circular segment of chord w and height
+ * H, or a rectangle: area and centroid height above the face. */
+static void section(dm_profile prof, double w, double H, double *area, double *cen)
+{
+  if (prof == DM_PROFILE_RECTANGLE) {
+    *area = w * H, *cen = 0.5 * H;
+    return;
+  }
+  const double rho = (0.25 * w * w + H * H) / (2 * H), al = asin(0.5 * w / rho);
+  /* half angle al of the arc (H < rho: the minor segment) */
+  const double A = rho * rho * (al - sin(al) * cos(al));
+  *area = A;
+  *cen = 2 * pow(rho * sin(al), 3) / (3 * A) - (rho - H);
+}
+
+/* The concentric rings of the actuator (-rings_*) as chords of at most h,
+ * each ring cut into a multiple of four so that the quadrant planes fall on
+ * segment ends. Caller frees *seg (free). */
+static PetscErrorCode rings_segments(const dm_actuator *a, double h, int *n, dm_segment **seg)
+{
+  int cnt = 0;
+  PetscFunctionBeginUser;
+  for (int k = 0; k < a->n_stiffeners; k++)
+    cnt += 4 * (int)ceil(2 * M_PI * a->stiffeners[k].radius / (4 * h));
+  *seg = calloc((size_t)cnt + 1, sizeof **seg);
+  PetscCheck(*seg, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  *n = 0;
+  for (int k = 0; k < a->n_stiffeners; k++) {
+    const dm_stiffener *st = &a->stiffeners[k];
+    const int N = 4 * (int)ceil(2 * M_PI * st->radius / (4 * h));
+    double area, cen;
+    section(st->profile, st->width, st->height, &area, &cen);
+    for (int i = 0; i < N; i++) {
+      dm_segment *sg = &(*seg)[(*n)++];
+      const double t0 = 2 * M_PI * i / N, t1 = 2 * M_PI * (i + 1) / N;
+      sg->x0[0] = st->cx + st->radius * cos(t0), sg->x0[1] = st->cy + st->radius * sin(t0);
+      sg->x1[0] = st->cx + st->radius * cos(t1), sg->x1[1] = st->cy + st->radius * sin(t1);
+      sg->area = area, sg->centroid = cen, sg->curve = k;
+      sg->shear_modulus = a->stiffener_material.shear_modulus;
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
+                                dm_sim *s)
+{
+  PetscFunctionBeginUser;
+  if (mo->dimension == 3) {
+    int nseg = 0;
+    dm_segment *seg = NULL;
+    PetscCall(rings_segments(a, 0.25 * mo->inplane_size, &nseg, &seg));
+    PetscCall(DemorphSimCreateSegments(comm, a, mo, nseg, seg, s));
+    free(seg);
+    PetscFunctionReturn(0);
+  }
+  PetscCall(sim_scales(a, mo, s));
+  PetscCall(DemorphMeshCreateAxisym(comm, a, mo, s->L, &s->dm, &s->ncells));
+  PetscCall(sim_distribute(s));
+  /* nondimensional materials: 0 elastomer, 1 rings */
+  const dm_params pe = dm_material_params(&a->elastomer);
+  const dm_params ps = dm_material_params(&a->stiffener_material);
+  const dm_params p[2] = {{1.0, pe.kappa / pe.mu, pe.jlim, pe.c2 / pe.mu, 1.0},
+                          {ps.mu / pe.mu, ps.kappa / pe.mu, ps.jlim, 0.0, ps.eps / pe.eps}};
+  const dm_model *m[2] = {dm_model_find(a->elastomer.model), dm_model_find("neohookean")};
+  PetscCall(DemorphFESetUp(s->dm, DM_FE_AXISYMMETRIC, 2, s->prescribed ? PETSC_FALSE : PETSC_TRUE,
+                           m[0], &p[0]));
+  PetscCall(DemorphFESetMaterials(s->dm, "material", 2, m, p));
+  DMLabel bc;
+  PetscCall(DMGetLabel(s->dm, "bc", &bc));
+  const PetscInt axis = 1, corner = 3, c0 = 0, c1 = 1;
+  PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "axis", bc, 1, &axis, 0, 1, &c0,
+                          (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (!strcmp(mo->support, "clamped")) {
+    const PetscInt edge = 4;
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "clamped_rim", bc, 1, &edge, 0, 0, NULL,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  } else
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &corner, 0, 1, &c1,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (!s->prescribed) {
+    PetscCall(electrode_bcs(s, bc, 1));
+    PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
+    PetscCall(DemorphFESetFusedAssembly(s->dm));
+  } else {
+    field_ctx *fc;
+    PetscCall(PetscNew(&fc));
+    fc->a = &s->act, fc->L = s->L, fc->imp = mo->imperfection / s->L, fc->dim = 2;
+    const dm_fe_fused_opts fo = {prescribed_field, fc, &s->vhat, 0, NULL, 0};
+    PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
+    PetscCall(PetscFree(fc));
+  }
+  PetscCall(sim_solver(comm, s));
+  PetscFunctionReturn(0);
+}
+
+/* Stiffener segments as embedded lines of the (partial) disk: clipped to
+ * the solved quadrants, a segment on a mirror plane carries half its area
+ * (its image carries the other half). Lines at the centroid height above
+ * the top face, nondimensional. */
+static PetscErrorCode segments_to_lines(const dm_sim *s, int nseg, const dm_segment *seg,
+                                        PetscInt *nl, dm_fe_line **lines)
+{
+  const dm_params pe = dm_material_params(&s->act.elastomer);
+  const double L = s->L, ztop = s->act.layers;
+  const int clipx = s->quadrants == 1, clipy = s->quadrants <= 2;
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(nseg + 1, lines));
+  *nl = 0;
+  for (int k = 0; k < nseg; k++) {
+    double t0 = 0, t1 = 1;
+    const double *p0 = seg[k].x0, *p1 = seg[k].x1, tol = 1e-9 * s->act.radius;
+    double w = 1;
+    /* clip p0 + t (p1 - p0) to x >= 0 and y >= 0 where mirrored */
+    for (int d = 0; d < 2; d++) {
+      if (!(d == 0 ? clipx : clipy)) continue;
+      const double a0 = p0[d], a1 = p1[d];
+      if (fabs(a0) < tol && fabs(a1) < tol) {
+        w *= 0.5; /* on the mirror plane */
+        continue;
+      }
+      if (a0 < -tol && a1 < -tol)
+        t0 = 1, t1 = 0;
+      else if (a0 < -tol)
+        t0 = fmax(t0, a0 / (a0 - a1));
+      else if (a1 < -tol)
+        t1 = fmin(t1, a0 / (a0 - a1));
+    }
+    if (t1 - t0 < 1e-12) continue;
+    dm_fe_line *ln = &(*lines)[(*nl)++];
+    for (int d = 0; d < 2; d++) {
+      ln->x0[d] = (p0[d] + t0 * (p1[d] - p0[d])) / L;
+      ln->x1[d] = (p0[d] + t1 * (p1[d] - p0[d])) / L;
+    }
+    ln->x0[2] = ln->x1[2] = ztop + seg[k].centroid / L;
+    ln->area = w * seg[k].area / (L * L);
+    ln->model = dm_model_find("neohookean");
+    ln->params =
+        (dm_params){seg[k].shear_modulus / pe.mu, 100 * seg[k].shear_modulus / pe.mu, 0, 0, 0};
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
+                                        int nseg, const dm_segment *seg, dm_sim *s)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(mo->dimension == 3, comm, PETSC_ERR_ARG_WRONG, "stiffener segments need 3D");
+  PetscCall(sim_scales(a, mo, s));
+  PetscCall(DemorphMeshCreateDisk3D(comm, a, mo, s->L, &s->dm, &s->ncells));
+  PetscCall(sim_distribute(s));
+  const dm_params pe = dm_material_params(&a->elastomer);
+  const dm_params p = {1.0, pe.kappa / pe.mu, pe.jlim, pe.c2 / pe.mu, 1.0};
+  PetscCall(DemorphFESetUp(s->dm, DM_FE_3D, 2, s->prescribed ? PETSC_FALSE : PETSC_TRUE,
+                           dm_model_find(a->elastomer.model), &p));
+  DMLabel bc;
+  PetscCall(DMGetLabel(s->dm, "bc", &bc));
+  const PetscInt lx = 1, ly = 2, rimb = 3, rim = 4, ctr = 5, rimx = 6, c0 = 0, c1 = 1, c2 = 2,
+                 c01[2] = {0, 1};
+  /* mirrors, then what is left of the rigid motions in plane */
+  if (s->quadrants == 1)
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "mirror_x", bc, 1, &lx, 0, 1, &c0,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (s->quadrants <= 2)
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "mirror_y", bc, 1, &ly, 0, 1, &c1,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (s->quadrants == 2)
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "centre_x", bc, 1, &ctr, 0, 1, &c0,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (s->quadrants == 4) {
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "centre_xy", bc, 1, &ctr, 0, 2, c01,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_y", bc, 1, &rimx, 0, 1, &c1,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  }
+  if (!strcmp(mo->support, "clamped"))
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "clamped_rim", bc, 1, &rim, 0, 0, NULL,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  else
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &rimb, 0, 1, &c2,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (!s->prescribed) PetscCall(electrode_bcs(s, bc, 1));
+  PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
+  dm_fe_line *lines = NULL;
+  PetscCall(segments_to_lines(s, nseg, seg, &s->nlines, &lines));
+  field_ctx fc = {&s->act, s->L, 0, 3};
+  const dm_fe_fused_opts fo = {prescribed_field, &fc, &s->vhat, s->nlines, lines, a->layers - 0.25};
+  PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
+  PetscCall(PetscFree(lines));
+  PetscCall(sim_solver(comm, s));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphSimDestroy(dm_sim *s)
 {
   PetscFunctionBeginUser;
@@ -121,8 +349,9 @@ PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts)
   return 0;
 }
 
-/* Vertices on rank 0 as rows (R, Z, u_r, u_z), nondimensional: all of them,
- * or those with value 1 of the vertex label `only`. */
+/* Vertices on rank 0 as rows (X, u) of 2 dim entries ((R, Z, u_r, u_z) in
+ * 2D), nondimensional: all of them, or those with value 1 of the vertex
+ * label `only`. */
 static PetscErrorCode gather_vertices(dm_sim *s, const char *only, PetscInt *n, PetscReal **rows)
 {
   Vec loc, coords;
@@ -149,7 +378,8 @@ static PetscErrorCode gather_vertices(dm_sim *s, const char *only, PetscInt *n, 
   if (only) PetscCall(DMGetLabel(s->dm, only, &lab));
   PetscReal *mine;
   PetscInt nm = 0;
-  PetscCall(PetscMalloc1(4 * (ve - vs) + 1, &mine));
+  const PetscInt dim = s->dim, st = 2 * dim;
+  PetscCall(PetscMalloc1(st * (ve - vs) + 1, &mine));
   PetscCall(VecGetArrayRead(loc, &U));
   PetscCall(VecGetArrayRead(coords, &X));
   for (PetscInt v = vs; v < ve; v++) {
@@ -158,14 +388,14 @@ static PetscErrorCode gather_vertices(dm_sim *s, const char *only, PetscInt *n, 
     if (val != 1) continue;
     PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &uo));
     PetscCall(PetscSectionGetOffset(csec, v, &xo));
-    mine[4 * nm] = X[xo], mine[4 * nm + 1] = X[xo + 1];
-    mine[4 * nm + 2] = U[uo], mine[4 * nm + 3] = U[uo + 1];
+    for (PetscInt d = 0; d < dim; d++)
+      mine[st * nm + d] = X[xo + d], mine[st * nm + dim + d] = U[uo + d];
     nm++;
   }
   PetscCall(VecRestoreArrayRead(coords, &X));
   PetscCall(VecRestoreArrayRead(loc, &U));
   PetscCall(DMRestoreLocalVector(s->dm, &loc));
-  PetscMPIInt cnt = (PetscMPIInt)(4 * nm), *counts = NULL, *displ = NULL;
+  PetscMPIInt cnt = (PetscMPIInt)(st * nm), *counts = NULL, *displ = NULL;
   if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
   PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
   PetscInt tot = 0;
@@ -177,7 +407,7 @@ static PetscErrorCode gather_vertices(dm_sim *s, const char *only, PetscInt *n, 
   PetscCallMPI(MPI_Gatherv(mine, cnt, MPIU_REAL, *rows, counts, displ, MPIU_REAL, 0, comm));
   if (!rank) PetscCall(PetscFree2(counts, displ));
   PetscCall(PetscFree(mine));
-  *n = tot / 4;
+  *n = tot / st;
   PetscFunctionReturn(0);
 }
 
@@ -187,12 +417,104 @@ static int cmp_r(const void *a, const void *b)
   return (x > y) - (x < y);
 }
 
+/* 3D top surface on rank 0: rows (x, y, z, u) of the top vertices of the
+ * solved part and their mirror images (the whole disk), heights from the
+ * mean of the rim; m. */
+static PetscErrorCode top_rows3d(dm_sim *s, PetscInt *n, PetscReal **xyz)
+{
+  PetscInt nv = 0;
+  PetscReal *rows = NULL;
+  PetscFunctionBeginUser;
+  PetscCall(gather_vertices(s, "top", &nv, &rows));
+  *n = 0, *xyz = NULL;
+  if (!rows) PetscFunctionReturn(0);
+  const int nimg = s->quadrants == 1 ? 4 : s->quadrants == 2 ? 2 : 1;
+  const PetscReal L = s->L, Rn = s->act.radius / L, tol = 1e-6;
+  PetscCall(PetscMalloc1(3 * nimg * nv + 3, xyz));
+  double zrim = 0;
+  int nrim = 0;
+  for (PetscInt i = 0; i < nv; i++) {
+    const PetscReal *v = &rows[6 * i];
+    if (fabs(hypot(v[0], v[1]) - Rn) < 1e-6 * Rn) zrim += v[2] + v[5], nrim++;
+  }
+  zrim = nrim ? zrim / nrim : 0;
+  PetscInt k = 0;
+  for (int img = 0; img < nimg; img++)
+    for (PetscInt i = 0; i < nv; i++) {
+      const PetscReal *v = &rows[6 * i];
+      /* images (x, y) -> (mx x, my y): quarter 4, half 2 (y -> -y) */
+      const int mx = nimg == 4 && (img & 1) ? -1 : 1, my = img >= (nimg == 4 ? 2 : 1) ? -1 : 1;
+      if ((mx < 0 && fabs(v[0]) < tol) || (my < 0 && fabs(v[1]) < tol)) continue;
+      (*xyz)[3 * k] = mx * (v[0] + v[3]) * L, (*xyz)[3 * k + 1] = my * (v[1] + v[4]) * L;
+      (*xyz)[3 * k + 2] = (v[2] + v[5] - zrim) * L;
+      k++;
+    }
+  *n = k;
+  PetscCall(PetscFree(rows));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimTopPoints(dm_sim *s, PetscInt *n, PetscReal **xyz, PetscReal apex[3])
+{
+  PetscFunctionBeginUser;
+  PetscCheck(s->dim == 3, PetscObjectComm((PetscObject)s->dm), PETSC_ERR_ARG_WRONG,
+             "top points of a 3D model only");
+  PetscCall(top_rows3d(s, n, xyz));
+  apex[0] = apex[1] = apex[2] = 0;
+  for (PetscInt i = 0; i < *n; i++)
+    if (fabs((*xyz)[3 * i + 2]) > fabs(apex[2]))
+      for (int d = 0; d < 3; d++) apex[d] = (*xyz)[3 * i + d];
+  PetscCallMPI(MPI_Bcast(apex, 3, MPIU_REAL, 0, PetscObjectComm((PetscObject)s->dm)));
+  PetscFunctionReturn(0);
+}
+
+/* The profile along +x (y = 0) of the 3D top surface, as the 2D one: r and z
+ * (from the rim), apex = z at the centre */
+static PetscErrorCode top_profile3d(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
+                                    PetscReal *apex)
+{
+  PetscInt np = 0;
+  PetscReal *xyz = NULL, ap = 0;
+  PetscFunctionBeginUser;
+  PetscCall(top_rows3d(s, &np, &xyz));
+  *n = 0, *r = *z = NULL;
+  if (xyz) {
+    PetscReal *rows;
+    PetscInt k = 0;
+    PetscCall(PetscMalloc1(2 * np + 2, &rows));
+    /* deformed y stays 0 on the mirror plane; whole disk: |y| tiny */
+    const PetscReal tol = 1e-3 * s->act.layer_thickness;
+    for (PetscInt i = 0; i < np; i++)
+      if (fabs(xyz[3 * i + 1]) < tol && xyz[3 * i] > -tol)
+        rows[2 * k] = xyz[3 * i], rows[2 * k + 1] = xyz[3 * i + 2], k++;
+    qsort(rows, (size_t)k, 2 * sizeof(PetscReal), cmp_r);
+    PetscCall(PetscMalloc2(k + 1, r, k + 1, z));
+    PetscInt m = 0;
+    for (PetscInt i = 0; i < k; i++) {
+      if (m && rows[2 * i] - (*r)[m - 1] < 1e-9) continue;
+      (*r)[m] = rows[2 * i], (*z)[m] = rows[2 * i + 1], m++;
+    }
+    for (PetscInt i = 0; i < m; i++) (*z)[i] -= (*z)[m - 1];
+    ap = m ? (*z)[0] : 0;
+    *n = m;
+    PetscCall(PetscFree(rows));
+    PetscCall(PetscFree(xyz));
+  }
+  PetscCallMPI(MPI_Bcast(&ap, 1, MPIU_REAL, 0, PetscObjectComm((PetscObject)s->dm)));
+  *apex = ap;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
                                     PetscReal *apex)
 {
   PetscInt nv = 0;
   PetscReal *rows = NULL, ap = 0;
   PetscFunctionBeginUser;
+  if (s->dim == 3) {
+    PetscCall(top_profile3d(s, n, r, z, apex));
+    PetscFunctionReturn(0);
+  }
   PetscCall(gather_vertices(s, "top", &nv, &rows));
   *n = 0, *r = *z = NULL;
   if (rows) {
@@ -286,6 +608,8 @@ PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, 
   PetscInt nv = 0;
   PetscReal *rows;
   PetscFunctionBeginUser;
+  *n = 0, *r = *e = NULL;
+  if (s->dim == 3) PetscFunctionReturn(0); /* the cross-section strains are 2D outputs */
   PetscCall(section_rows(s, &nv, &rows));
   *n = 0, *r = *e = NULL;
   if (!rows) PetscFunctionReturn(0);
@@ -327,12 +651,77 @@ PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, 
   PetscFunctionReturn(0);
 }
 
+/* 3D: the displacement (m) at the vertices on a Q1 copy of the mesh in
+ * metres */
+static PetscErrorCode write_vtu_u(dm_sim *s, const char *path)
+{
+  DM odm;
+  PetscFE fe;
+  Vec loc, out, X, Xs;
+  PetscViewer vw;
+  MPI_Comm comm = PetscObjectComm((PetscObject)s->dm);
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalVector(s->dm, &loc));
+  PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+  PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
+  PetscCall(DMClone(s->dm, &odm));
+  PetscCall(PetscFECreateLagrange(comm, s->dim, s->dim, PETSC_FALSE, 1, PETSC_DETERMINE, &fe));
+  PetscCall(PetscObjectSetName((PetscObject)fe, "displacement_m"));
+  PetscCall(DMSetField(odm, 0, NULL, (PetscObject)fe));
+  PetscCall(PetscFEDestroy(&fe));
+  PetscCall(DMCreateDS(odm));
+  PetscCall(DMCreateGlobalVector(odm, &out));
+  PetscCall(PetscObjectSetName((PetscObject)out, ""));
+  {
+    /* vertex values of the Q2 field are its vertex dofs */
+    PetscSection ls, os;
+    const PetscScalar *U;
+    PetscScalar *O;
+    PetscInt vs, ve;
+    Vec oloc;
+    PetscCall(DMGetLocalVector(odm, &oloc));
+    PetscCall(DMGetLocalSection(s->dm, &ls));
+    PetscCall(DMGetLocalSection(odm, &os));
+    PetscCall(DMPlexGetDepthStratum(s->dm, 0, &vs, &ve));
+    PetscCall(VecGetArrayRead(loc, &U));
+    PetscCall(VecGetArray(oloc, &O));
+    for (PetscInt v = vs; v < ve; v++) {
+      PetscInt uo, oo;
+      PetscCall(PetscSectionGetFieldOffset(ls, v, 0, &uo));
+      PetscCall(PetscSectionGetOffset(os, v, &oo));
+      for (int d = 0; d < s->dim; d++) O[oo + d] = U[uo + d] * s->L;
+    }
+    PetscCall(VecRestoreArray(oloc, &O));
+    PetscCall(VecRestoreArrayRead(loc, &U));
+    PetscCall(DMLocalToGlobal(odm, oloc, INSERT_VALUES, out));
+    PetscCall(DMRestoreLocalVector(odm, &oloc));
+  }
+  PetscCall(DMRestoreLocalVector(s->dm, &loc));
+  /* coordinates in metres on the copy only */
+  PetscCall(DMGetCoordinatesLocal(odm, &X));
+  PetscCall(VecDuplicate(X, &Xs));
+  PetscCall(VecCopy(X, Xs));
+  PetscCall(VecScale(Xs, s->L));
+  PetscCall(DMSetCoordinatesLocal(odm, Xs));
+  PetscCall(VecDestroy(&Xs));
+  PetscCall(PetscViewerVTKOpen(comm, path, FILE_MODE_WRITE, &vw));
+  PetscCall(VecView(out, vw));
+  PetscCall(PetscViewerDestroy(&vw));
+  PetscCall(VecDestroy(&out));
+  PetscCall(DMDestroy(&odm));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *path)
 {
   DM odm;
   Vec loc, out;
   PetscViewer vw;
   PetscFunctionBeginUser;
+  if (s->dim == 3 || s->prescribed) {
+    PetscCall(write_vtu_u(s, path));
+    PetscFunctionReturn(0);
+  }
   PetscCall(DMGetLocalVector(s->dm, &loc));
   PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
   PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
@@ -352,8 +741,10 @@ PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscRea
   PetscInt nv = 0;
   PetscReal *rows;
   PetscFunctionBeginUser;
-  PetscCall(section_rows(s, &nv, &rows));
   *maps = NULL;
+  *width = s->act.radius, *height = s->act.layers * s->L;
+  if (s->dim == 3) PetscFunctionReturn(0);
+  PetscCall(section_rows(s, &nv, &rows));
   const dm_actuator *a = &s->act;
   const PetscInt le = s->mesh.layer_elements, nz = a->layers * le;
   const PetscReal Rn = a->radius / s->L;

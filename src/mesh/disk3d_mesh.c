@@ -1,0 +1,290 @@
+/* Hexahedral mesh of the actuator disk extruded through the stack.
+ *
+ * In plane a structured O-grid (mapped mesh): a square around the centre,
+ * rings that blend from the square to circles, then circles out to the rim,
+ * with a circle of nodes on every electrode edge (the prescribed field jumps
+ * there) and the radial size graded down to -mesh_edge_size around it. The
+ * stiffeners are embedded curve elements (fem.h), so the in-plane mesh need
+ * not follow them: one mesh serves every pattern. Through the thickness the
+ * element boundaries lie on the passive/active interfaces (prescribed
+ * field) or on every layer interface (coupled: the electrodes are
+ * boundaries of the potential). Built for a quarter (x, y >= 0), a half
+ * (y >= 0) or the whole disk. */
+#include "demorph/mesh.h"
+#include "mesh_internal.h"
+
+#include <math.h>
+#include <petscdmplex.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define OFF(f) offsetof(dm_meshopts, f)
+static const dm_optspec model3d_specs[] = {
+    {"dimension", DM_OPT_INT, OFF(dimension), "2", "-", NULL,
+     "2: axisymmetric cross-section (concentric rings only); 3: the whole sheet, any pattern"},
+    {"electrostatics", DM_OPT_STRING, OFF(electrostatics), "auto", "-", "auto|coupled|prescribed",
+     "potential as an unknown (coupled), or the ideal-electrode field dV/t0 in each active layer "
+     "(prescribed); auto: coupled in 2D, prescribed in 3D"},
+    {"symmetry", DM_OPT_STRING, OFF(symmetry), "none", "-", "none|half|quarter",
+     "3D: solve half (mirror y = 0) or a quarter (mirrors x = 0, y = 0) of a symmetric design"},
+    {"mesh_inplane_size", DM_OPT_REAL, OFF(inplane_size), "1e-3", "m", NULL,
+     "3D: largest in-plane element size"},
+    {"mesh_edge_size", DM_OPT_REAL, OFF(edge_size), "0.25e-3", "m", NULL,
+     "3D: radial element size at the electrode edge"},
+    {"mesh_stack_elements", DM_OPT_INT, OFF(stack_elements), "2", "-", NULL,
+     "3D prescribed field: Q2 elements through the active layers (the passive ones get one each)"},
+};
+const dm_optgroup dm_model3d_options = {"3D model", model3d_specs,
+                                        sizeof model3d_specs / sizeof model3d_specs[0]};
+
+dm_status dm_meshopts_check3d(const dm_meshopts *o)
+{
+  if (o->dimension != 2 && o->dimension != 3)
+    return dm_error_set(DM_ERR_INPUT, "option -dimension: %d is not 2 or 3", o->dimension);
+  if (o->dimension == 2 && strcmp(o->symmetry, "none") && o->symmetry[0])
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -symmetry %s: only with -dimension 3 (2D is axisymmetric)",
+                        o->symmetry);
+  if (!(o->inplane_size > 0 && o->inplane_size < 1))
+    return dm_error_set(DM_ERR_INPUT, "option -mesh_inplane_size: must be in (0, 1) m (got %g)",
+                        o->inplane_size);
+  if (!(o->edge_size > 0 && o->edge_size <= o->inplane_size))
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -mesh_edge_size: must be > 0 m and <= -mesh_inplane_size (got %g)",
+                        o->edge_size);
+  if (o->stack_elements < 1 || o->stack_elements > 16)
+    return dm_error_set(DM_ERR_INPUT, "option -mesh_stack_elements: %d is outside 1..16",
+                        o->stack_elements);
+  return DM_OK;
+}
+
+int dm_meshopts_quadrants(const dm_meshopts *o)
+{
+  return !strcmp(o->symmetry, "quarter") ? 1 : !strcmp(o->symmetry, "half") ? 2 : 4;
+}
+
+int dm_meshopts_prescribed(const dm_meshopts *o)
+{
+  if (!strcmp(o->electrostatics, "prescribed")) return 1;
+  if (!strcmp(o->electrostatics, "coupled")) return 0;
+  return o->dimension == 3;
+}
+
+/* radii of the node circles from r0 to the rim: graded to the edge size at
+ * the electrode edge re, at most h elsewhere */
+static int ring_radii(double r0, double hc, double re, double R, double h, double he, double *rr,
+                      int cap)
+{
+  double sz[1024];
+  int n = 0;
+  rr[n++] = r0;
+  int k = dm_mesh_gap_cells(r0, re, hc, he, h, 1.3, sz, 1024);
+  for (int i = 0; i < k && n < cap; i++) rr[n] = rr[n - 1] + sz[i], n++;
+  rr[n - 1] = re;
+  if (R > re * (1 + 1e-12)) {
+    k = dm_mesh_gap_cells(re, R, he, h, h, 1.3, sz, 1024);
+    for (int i = 0; i < k && n < cap; i++) rr[n] = rr[n - 1] + sz[i], n++;
+    rr[n - 1] = R;
+  }
+  return n;
+}
+
+typedef struct {
+  double x, y;
+  int id;
+} pt2;
+
+static int cmp_pt(const void *a, const void *b)
+{
+  const pt2 *p = a, *q = b;
+  const double s = 1e-7;
+  const long px = lround(p->x / s), qx = lround(q->x / s), py = lround(p->y / s),
+             qy = lround(q->y / s);
+  if (px != qx) return px < qx ? -1 : 1;
+  return (py > qy) - (py < qy);
+}
+
+PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *o,
+                                       double length, DM *dm, PetscInt *ncells)
+{
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  const double R = a->radius, h = o->inplane_size, he = o->edge_size;
+  double re = a->electrode_radius;
+  for (int k = 0; k < a->n_electrodes; k++) re = fmin(re, a->electrodes[k].r_outer);
+  /* quarter O-grid: m cells along each side of the centre square, 2 m along
+   * each quarter circle (rim cells about h long) */
+  const int m = PetscMax(2, (int)ceil(M_PI * R / (4 * h)));
+  const double sq = 0.22 * R, rb = 2 * sq; /* square half side; blend ends at rb */
+  double *rr = malloc(sizeof(double) * 4096);
+  const int nring = ring_radii(sq, fmin(sq / m, h), re, R, h, he, rr, 4096);
+  /* quarter vertices: square (m+1)^2, then rings 1..nring-1 of 2m+1 */
+  const int nsq = (m + 1) * (m + 1), nq = nsq + (nring - 1) * (2 * m + 1);
+  double *qx = malloc(sizeof(double) * 2 * (size_t)nq);
+  for (int i = 0; i <= m; i++)
+    for (int j = 0; j <= m; j++)
+      qx[2 * (i * (m + 1) + j)] = sq * i / m, qx[2 * (i * (m + 1) + j) + 1] = sq * j / m;
+  /* index of ring i (0 = the square's boundary), arc node j */
+  const int nj = 2 * m + 1;
+#define RV(i, j)                                                                                   \
+  ((i) == 0 ? ((j) <= m ? m * (m + 1) + (j) : (2 * m - (j)) * (m + 1) + m)                         \
+            : nsq + ((i)-1) * nj + (j))
+  for (int i = 1; i < nring; i++)
+    for (int j = 0; j < nj; j++) {
+      const double th = 0.5 * M_PI * j / (2 * m), rho = rr[i];
+      const double Sx = j <= m ? sq : sq * (2 * m - j) / m, Sy = j <= m ? sq * j / m : sq;
+      const double beta = fmin(1.0, (rho - sq) / (rb - sq));
+      const int v = RV(i, j);
+      qx[2 * v] = (1 - beta) * Sx * rho / sq + beta * rho * cos(th);
+      qx[2 * v + 1] = (1 - beta) * Sy * rho / sq + beta * rho * sin(th);
+      if (j == 0) qx[2 * v + 1] = 0;
+      if (j == 2 * m) qx[2 * v] = 0;
+    }
+  const int nqc = m * m + (nring - 1) * 2 * m;
+  int *qc = malloc(sizeof(int) * 4 * (size_t)nqc), c = 0;
+  for (int i = 0; i < m; i++)
+    for (int j = 0; j < m; j++) {
+      int *q = &qc[4 * c++];
+      q[0] = i * (m + 1) + j, q[1] = (i + 1) * (m + 1) + j, q[2] = (i + 1) * (m + 1) + j + 1,
+      q[3] = i * (m + 1) + j + 1;
+    }
+  for (int i = 0; i + 1 < nring; i++)
+    for (int j = 0; j < 2 * m; j++) {
+      int *q = &qc[4 * c++];
+      q[0] = RV(i, j), q[1] = RV(i + 1, j), q[2] = RV(i + 1, j + 1), q[3] = RV(i, j + 1);
+    }
+#undef RV
+  /* quadrants by rotation (orientation kept), shared vertices merged */
+  const int nquad = dm_meshopts_quadrants(o);
+  pt2 *all = malloc(sizeof(pt2) * (size_t)nquad * nq);
+  for (int k = 0; k < nquad; k++)
+    for (int v = 0; v < nq; v++) {
+      const double x = qx[2 * v], y = qx[2 * v + 1];
+      pt2 *p = &all[k * nq + v];
+      p->x = k == 0 ? x : k == 1 ? -y : k == 2 ? -x : y;
+      p->y = k == 0 ? y : k == 1 ? x : k == 2 ? -y : -x;
+      p->id = k * nq + v;
+    }
+  qsort(all, (size_t)nquad * nq, sizeof(pt2), cmp_pt);
+  int *map = malloc(sizeof(int) * (size_t)nquad * nq), n2 = 0;
+  double *xy2 = malloc(sizeof(double) * 2 * (size_t)nquad * nq);
+  for (int i = 0; i < nquad * nq; i++) {
+    if (!i || cmp_pt(&all[i], &all[i - 1])) {
+      xy2[2 * n2] = all[i].x, xy2[2 * n2 + 1] = all[i].y;
+      n2++;
+    }
+    map[all[i].id] = n2 - 1;
+  }
+  /* through the thickness: z levels (m) */
+  double zl[DM_MAX_LAYERS * 16 + 2];
+  int nz = 0;
+  const double t = a->layer_thickness;
+  zl[nz++] = 0;
+  if (!dm_meshopts_prescribed(o)) {
+    for (int l = 1; l <= a->layers; l++) zl[nz++] = l * t;
+  } else {
+    /* the active block between the first and last electrode, passive zones
+     * one element each */
+    int lo = a->layers, hi = 0;
+    for (int k = 0; k < a->n_electrodes; k++)
+      lo = PetscMin(lo, a->electrodes[k].interface), hi = PetscMax(hi, a->electrodes[k].interface);
+    if (hi <= lo) lo = 0, hi = a->layers;
+    if (lo > 0) zl[nz++] = lo * t;
+    for (int e = 1; e <= o->stack_elements; e++)
+      zl[nz++] = (lo + (double)(hi - lo) * e / o->stack_elements) * t;
+    if (hi < a->layers) zl[nz++] = a->layers * t;
+  }
+  const int NZ = nz - 1, nv = n2 * nz, nc = nquad * nqc * NZ;
+  double *xyz = malloc(sizeof(double) * 3 * (size_t)nv);
+  int *cells = malloc(sizeof(int) * 8 * (size_t)nc);
+  for (int k = 0; k < nz; k++)
+    for (int v = 0; v < n2; v++) {
+      xyz[3 * (k * n2 + v)] = xy2[2 * v] / length;
+      xyz[3 * (k * n2 + v) + 1] = xy2[2 * v + 1] / length;
+      xyz[3 * (k * n2 + v) + 2] = zl[k] / length;
+    }
+  c = 0;
+  for (int k = 0; k < NZ; k++)
+    for (int qd = 0; qd < nquad; qd++)
+      for (int e = 0; e < nqc; e++) {
+        int *hx = &cells[8 * c++], b[4];
+        for (int i = 0; i < 4; i++) b[i] = map[qd * nq + qc[4 * e + i]];
+        /* PETSc's hexahedron: bottom face clockwise seen from above (its
+         * normal points out of the cell), top face counter-clockwise */
+        hx[0] = k * n2 + b[0], hx[1] = k * n2 + b[3], hx[2] = k * n2 + b[2], hx[3] = k * n2 + b[1];
+        for (int i = 0; i < 4; i++) hx[4 + i] = (k + 1) * n2 + b[i];
+      }
+  PetscCall(DMPlexCreateFromCellListPetsc(comm, 3, rank ? 0 : nc, rank ? 0 : nv, 8, PETSC_TRUE,
+                                          cells, 3, xyz, dm));
+  free(rr), free(qx), free(qc), free(all), free(map), free(xy2), free(xyz), free(cells);
+  /* labels from geometry, on every point whose closure vertices all satisfy
+   * the condition (faces, edges, vertices: the Q2 nodes on them) */
+  DMLabel lbc, ltop, lmat;
+  PetscCall(DMCreateLabel(*dm, "bc"));
+  PetscCall(DMCreateLabel(*dm, "top"));
+  PetscCall(DMCreateLabel(*dm, "material"));
+  PetscCall(DMGetLabel(*dm, "bc", &lbc));
+  PetscCall(DMGetLabel(*dm, "top", &ltop));
+  PetscCall(DMGetLabel(*dm, "material", &lmat));
+  Vec coords;
+  PetscSection csec;
+  const PetscScalar *X;
+  DM cdm;
+  PetscInt pstart, pend, vs, ve, cs, ce;
+  PetscCall(DMGetCoordinateDM(*dm, &cdm));
+  PetscCall(DMGetCoordinatesLocal(*dm, &coords));
+  PetscCall(DMGetLocalSection(cdm, &csec));
+  PetscCall(DMPlexGetChart(*dm, &pstart, &pend));
+  PetscCall(DMPlexGetDepthStratum(*dm, 0, &vs, &ve));
+  PetscCall(DMPlexGetHeightStratum(*dm, 0, &cs, &ce));
+  for (PetscInt p = cs; p < ce; p++) PetscCall(DMLabelSetValue(lmat, p, 0));
+  PetscCall(VecGetArrayRead(coords, &X));
+  const double tol = 1e-6 * t / length, Rn = R / length, zt = a->layers * t / length;
+  for (PetscInt p = pstart; p < pend; p++) {
+    if (p >= cs && p < ce) continue;
+    PetscInt ncl, *cl = NULL;
+    int onx = 1, ony = 1, rimb = 1, rim = 1, top = 1, nvx = 0, el[DM_MAX_LAYERS + 1];
+    for (int k = 0; k < a->n_electrodes; k++) el[k] = 1;
+    PetscCall(DMPlexGetTransitiveClosure(*dm, p, PETSC_TRUE, &ncl, &cl));
+    for (PetscInt j = 0; j < ncl; j++) {
+      const PetscInt q = cl[2 * j];
+      PetscInt off;
+      if (q < vs || q >= ve) continue;
+      PetscCall(PetscSectionGetOffset(csec, q, &off));
+      const double x = X[off], y = X[off + 1], z = X[off + 2], r = hypot(x, y);
+      onx &= fabs(x) < tol, ony &= fabs(y) < tol;
+      rim &= fabs(r - Rn) < 1e-6 * Rn;
+      rimb &= fabs(r - Rn) < 1e-6 * Rn && fabs(z) < tol;
+      top &= fabs(z - zt) < tol;
+      for (int k = 0; k < a->n_electrodes; k++) {
+        const double zi = a->electrodes[k].interface * t / length;
+        el[k] &= fabs(z - zi) < tol && r <= a->electrodes[k].r_outer / length * (1 + 1e-9) &&
+                 r >= a->electrodes[k].r_inner / length * (1 - 1e-9) - tol;
+      }
+      nvx++;
+    }
+    PetscCall(DMPlexRestoreTransitiveClosure(*dm, p, PETSC_TRUE, &ncl, &cl));
+    if (!nvx) continue;
+    if (onx && nquad == 1) PetscCall(DMLabelSetValue(lbc, p, 1));
+    if (ony && nquad <= 2) PetscCall(DMLabelSetValue(lbc, p, 2));
+    if (rimb) PetscCall(DMLabelSetValue(lbc, p, 3));
+    if (rim) PetscCall(DMLabelSetValue(lbc, p, 4));
+    if (top && p >= vs && p < ve) PetscCall(DMLabelSetValue(ltop, p, 1));
+    if (p >= vs && p < ve && onx && ony) {
+      PetscInt off;
+      PetscCall(PetscSectionGetOffset(csec, p, &off));
+      if (fabs(X[off + 2]) < tol) PetscCall(DMLabelSetValue(lbc, p, 5)); /* bottom centre */
+    }
+    if (p >= vs && p < ve && ony && rimb) {
+      PetscInt off;
+      PetscCall(PetscSectionGetOffset(csec, p, &off));
+      if (X[off] > 0) PetscCall(DMLabelSetValue(lbc, p, 6)); /* bottom rim on +x */
+    }
+    for (int k = 0; k < a->n_electrodes; k++)
+      if (el[k]) PetscCall(DMLabelSetValue(lbc, p, 100 + k));
+  }
+  PetscCall(VecRestoreArrayRead(coords, &X));
+  if (ncells) *ncells = nc;
+  PetscFunctionReturn(0);
+}

@@ -1,0 +1,297 @@
+/* The 3D fused element loop (prescribed field and coupled potential,
+ * embedded lines): a homogeneous equibiaxial film against the closed form
+ * of the same kernels, the Jacobian against central differences of the
+ * residual, and a locking check (Q2 against Q1 on a thin bent bilayer). */
+#include "demorph/fem.h"
+#include "fem_testing.h"
+#include "testing.h"
+
+#include <petscdmplex.h>
+#include <petscsnes.h>
+#include <string.h>
+
+/* label `name` = 1 on every point whose closure vertices all satisfy
+ * coordinate `dir` == val */
+static PetscErrorCode label_plane(DM dm, const char *name, int dir, PetscReal val)
+{
+  DMLabel lab;
+  Vec X;
+  PetscSection cs;
+  DM cdm;
+  const PetscScalar *x;
+  PetscInt ps, pe, vs, ve;
+  PetscFunctionBeginUser;
+  PetscCall(DMCreateLabel(dm, name));
+  PetscCall(DMGetLabel(dm, name, &lab));
+  PetscCall(DMGetCoordinateDM(dm, &cdm));
+  PetscCall(DMGetLocalSection(cdm, &cs));
+  PetscCall(DMGetCoordinatesLocal(dm, &X));
+  PetscCall(DMPlexGetChart(dm, &ps, &pe));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+  PetscCall(VecGetArrayRead(X, &x));
+  for (PetscInt p = ps; p < pe; p++) {
+    PetscInt n, *cl = NULL, nv = 0, ok = 1;
+    PetscCall(DMPlexGetTransitiveClosure(dm, p, PETSC_TRUE, &n, &cl));
+    for (PetscInt j = 0; j < n; j++) {
+      PetscInt off;
+      if (cl[2 * j] < vs || cl[2 * j] >= ve) continue;
+      PetscCall(PetscSectionGetOffset(cs, cl[2 * j], &off));
+      ok &= PetscAbsReal(x[off + dir] - val) < 1e-10;
+      nv++;
+    }
+    PetscCall(DMPlexRestoreTransitiveClosure(dm, p, PETSC_TRUE, &n, &cl));
+    if (ok && nv) PetscCall(DMLabelSetValue(lab, p, 1));
+  }
+  PetscCall(VecRestoreArrayRead(X, &x));
+  PetscFunctionReturn(0);
+}
+
+/* component comp of u at the vertex nearest to (x, y, z) */
+static PetscErrorCode vertex_u3(DM dm, Vec u, const PetscReal p[3], PetscInt comp, double *val)
+{
+  PetscSection sec, cs;
+  DM cdm;
+  Vec loc, X;
+  const PetscScalar *U, *XX;
+  PetscInt vs, ve;
+  double best = 1e300;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalVector(dm, &loc));
+  PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+  PetscCall(DMGlobalToLocal(dm, u, INSERT_VALUES, loc));
+  PetscCall(DMGetLocalSection(dm, &sec));
+  PetscCall(DMGetCoordinateDM(dm, &cdm));
+  PetscCall(DMGetCoordinatesLocal(dm, &X));
+  PetscCall(DMGetLocalSection(cdm, &cs));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+  PetscCall(VecGetArrayRead(loc, &U));
+  PetscCall(VecGetArrayRead(X, &XX));
+  for (PetscInt v = vs; v < ve; v++) {
+    PetscInt o, xo;
+    PetscCall(PetscSectionGetOffset(cs, v, &xo));
+    const double d = pow(XX[xo] - p[0], 2) + pow(XX[xo + 1] - p[1], 2) + pow(XX[xo + 2] - p[2], 2);
+    if (d >= best) continue;
+    best = d;
+    PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &o));
+    *val = U[o + comp];
+  }
+  PetscCall(VecRestoreArrayRead(X, &XX));
+  PetscCall(VecRestoreArrayRead(loc, &U));
+  PetscCall(DMRestoreLocalVector(dm, &loc));
+  PetscFunctionReturn(0);
+}
+
+typedef struct {
+  PetscReal g, zact; /* field in the points below zact */
+} fld;
+
+static PetscErrorCode field(const PetscReal X[], void *ctx, PetscReal G[3])
+{
+  const fld *f = ctx;
+  G[0] = G[1] = 0, G[2] = X[2] < f->zact ? f->g : 0;
+  return 0;
+}
+
+static PetscErrorCode box(PetscInt nx, PetscInt ny, PetscInt nz, const PetscReal up[3], DM *dm)
+{
+  const PetscInt faces[3] = {nx, ny, nz};
+  const PetscReal lo[3] = {0, 0, 0};
+  PetscFunctionBeginUser;
+  PetscCall(
+      DMPlexCreateBoxMesh(PETSC_COMM_WORLD, 3, PETSC_FALSE, faces, lo, up, NULL, PETSC_TRUE, dm));
+  PetscCall(label_plane(*dm, "x0", 0, 0.0));
+  PetscCall(label_plane(*dm, "y0", 1, 0.0));
+  PetscCall(label_plane(*dm, "z0", 2, 0.0));
+  PetscCall(label_plane(*dm, "z1", 2, up[2]));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode bc(DM dm, const char *lab, PetscInt field, PetscInt ncomp,
+                         const PetscInt *comps, void *f, void *ctx)
+{
+  DMLabel l;
+  const PetscInt one = 1;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLabel(dm, lab, &l));
+  PetscCall(DMAddBoundary(dm, DM_BC_ESSENTIAL, lab, l, 1, &one, field, ncomp, comps,
+                          (void (*)(void))f, NULL, ctx, NULL));
+  PetscFunctionReturn(0);
+}
+
+/* free film 2 x 2 x 1 with mirror planes x = 0, y = 0, z = 0: a homogeneous
+ * equibiaxial state; coupled: phi = 0 at z = 0 and v at z = 1 */
+static PetscErrorCode film(PetscBool coupled, const dm_model *m, const dm_params *p, PetscReal v,
+                           double *lam, double *lam3)
+{
+  DM dm;
+  SNES snes;
+  Vec u;
+  PetscReal vv = v;
+  const PetscInt c0 = 0, c1 = 1, c2 = 2;
+  const PetscReal up[3] = {2, 2, 1};
+  fld f = {v, 10};
+  PetscFunctionBeginUser;
+  PetscCall(box(2, 2, 1, up, &dm));
+  PetscCall(DemorphFESetUp(dm, DM_FE_3D, 2, coupled, m, p));
+  PetscCall(bc(dm, "x0", 0, 1, &c0, zero, NULL));
+  PetscCall(bc(dm, "y0", 0, 1, &c1, zero, NULL));
+  PetscCall(bc(dm, "z0", 0, 1, &c2, zero, NULL));
+  if (coupled) {
+    PetscCall(bc(dm, "z0", 1, 0, NULL, zero, NULL));
+    PetscCall(bc(dm, "z1", 1, 0, NULL, volt, &vv));
+  }
+  PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
+  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0};
+  PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
+  PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-13, 1e-14, 30, &snes, &u));
+  PetscCall(SNESSolve(snes, NULL, u));
+  const PetscReal corner[3] = {2, 2, 1};
+  double ux, uz;
+  PetscCall(vertex_u3(dm, u, corner, 0, &ux));
+  PetscCall(vertex_u3(dm, u, corner, 2, &uz));
+  *lam = 1 + ux / 2, *lam3 = 1 + uz;
+  PetscCall(VecDestroy(&u));
+  PetscCall(SNESDestroy(&snes));
+  PetscCall(DMDestroy(&dm));
+  PetscFunctionReturn(0);
+}
+
+/* J v against (F(u + h v) - F(u - h v)) / 2h at a random state, with an
+ * embedded line above the top face; relative error of the whole vector */
+static PetscErrorCode jacobian_check(PetscBool coupled, double *err)
+{
+  DM dm;
+  SNES snes;
+  Vec u, v, fp, fm, jv;
+  Mat J;
+  const PetscInt c2 = 2;
+  const PetscReal up[3] = {2, 1, 1};
+  const dm_model *m = dm_model_find("gent");
+  const dm_params p = {1.0, 50.0, 8.0, 0, 1.0}, ps = {30.0, 3000.0, 0, 0, 0};
+  fld f = {0.3, 0.5};
+  PetscReal vtop = 0.2;
+  const dm_fe_line line = {
+      {0.1, 0.3, 1.08}, {1.9, 0.7, 1.08}, 0.02, dm_model_find("neohookean"), ps};
+  PetscFunctionBeginUser;
+  PetscCall(box(2, 1, 2, up, &dm));
+  PetscCall(DemorphFESetUp(dm, DM_FE_3D, 2, coupled, m, &p));
+  PetscCall(bc(dm, "z0", 0, 1, &c2, zero, NULL));
+  if (coupled) {
+    PetscCall(bc(dm, "z0", 1, 0, NULL, zero, NULL));
+    PetscCall(bc(dm, "z1", 1, 0, NULL, volt, &vtop));
+  }
+  PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
+  const dm_fe_fused_opts o = {field, &f, NULL, 1, &line, 0.9};
+  PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
+  PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 10, &snes, &u));
+  PetscCall(VecDuplicate(u, &v));
+  PetscCall(VecDuplicate(u, &fp));
+  PetscCall(VecDuplicate(u, &fm));
+  PetscCall(VecDuplicate(u, &jv));
+  {
+    PetscScalar *a, *b;
+    PetscInt n;
+    PetscCall(VecGetLocalSize(u, &n));
+    PetscCall(VecGetArray(u, &a));
+    PetscCall(VecGetArray(v, &b));
+    for (PetscInt i = 0; i < n; i++) a[i] = 0.05 * (t_rand() - 0.5), b[i] = t_rand() - 0.5;
+    PetscCall(VecRestoreArray(v, &b));
+    PetscCall(VecRestoreArray(u, &a));
+  }
+  PetscCall(DMCreateMatrix(dm, &J));
+  PetscCall(SNESComputeJacobian(snes, u, J, J));
+  PetscCall(MatMult(J, v, jv));
+  const PetscReal h = 1e-6;
+  PetscCall(VecAXPY(u, h, v));
+  PetscCall(SNESComputeFunction(snes, u, fp));
+  PetscCall(VecAXPY(u, -2 * h, v));
+  PetscCall(SNESComputeFunction(snes, u, fm));
+  PetscCall(VecAXPY(fp, -1.0, fm));
+  PetscCall(VecScale(fp, 0.5 / h));
+  PetscReal nj, nd;
+  PetscCall(VecNorm(jv, NORM_2, &nj));
+  PetscCall(VecAXPY(fp, -1.0, jv));
+  PetscCall(VecNorm(fp, NORM_2, &nd));
+  *err = nd / nj;
+  PetscCall(MatDestroy(&J));
+  PetscCall(VecDestroy(&u));
+  PetscCall(VecDestroy(&v));
+  PetscCall(VecDestroy(&fp));
+  PetscCall(VecDestroy(&fm));
+  PetscCall(VecDestroy(&jv));
+  PetscCall(SNESDestroy(&snes));
+  PetscCall(DMDestroy(&dm));
+  PetscFunctionReturn(0);
+}
+
+/* a thin bilayer strip (length 20, width 1, thickness 1; the lower half
+ * active) clamped at x = 0 bends under the prescribed field: tip deflection
+ * of order-k elements, nx x 1 x 2 cells */
+static PetscErrorCode strip(PetscInt order, PetscInt nx, PetscInt nz, double *tip)
+{
+  DM dm;
+  SNES snes;
+  Vec u;
+  const dm_model *m = dm_model_find("neohookean");
+  const dm_params p = {1.0, 100.0, 0, 0, 1.0};
+  const PetscReal up[3] = {20, 1, 1};
+  fld f = {0.1, 0.5};
+  PetscFunctionBeginUser;
+  PetscCall(box(nx, 1, nz, up, &dm));
+  PetscCall(DemorphFESetUp(dm, DM_FE_3D, order, PETSC_FALSE, m, &p));
+  PetscCall(bc(dm, "x0", 0, 0, NULL, zero, NULL));
+  PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
+  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0};
+  PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
+  PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 30, &snes, &u));
+  PetscCall(SNESSolve(snes, NULL, u));
+  const PetscReal end[3] = {20, 0, 0};
+  PetscCall(vertex_u3(dm, u, end, 2, tip));
+  PetscCall(VecDestroy(&u));
+  PetscCall(SNESDestroy(&snes));
+  PetscCall(DMDestroy(&dm));
+  PetscFunctionReturn(0);
+}
+
+int main(int argc, char **argv)
+{
+  PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
+  {
+    const dm_model *m = dm_model_find("neohookean");
+    const dm_params p = {1.0, 100.0, 0, 0, 1.0};
+    const double phi = 0.5;
+    double l, l3, lc, l3c, lp, l3p;
+    equibiaxial_film(m, &p, phi, 1.0, &l, &l3);
+    PetscCall(film(PETSC_FALSE, m, &p, phi, &lp, &l3p));
+    PetscCall(film(PETSC_TRUE, m, &p, phi, &lc, &l3c));
+    printf("equibiaxial film Phi %.2f: closed form %.12f %.12f, prescribed %.12f %.12f, coupled "
+           "%.12f %.12f\n",
+           phi, l, l3, lp, l3p, lc, l3c);
+    CHECK(l > 1.02);
+    CHECK_CLOSE(lp, l, 1e-10);
+    CHECK_CLOSE(l3p, l3, 1e-10);
+    CHECK_CLOSE(lc, l, 1e-10);
+    CHECK_CLOSE(l3c, l3, 1e-10);
+  }
+  {
+    double ep, ec;
+    PetscCall(jacobian_check(PETSC_FALSE, &ep));
+    PetscCall(jacobian_check(PETSC_TRUE, &ec));
+    printf("Jacobian vs central differences (relative): prescribed %.3g, coupled %.3g\n", ep, ec);
+    CHECK(ep < 1e-7);
+    CHECK(ec < 1e-7);
+  }
+  {
+    double q2, q2f, q1;
+    /* Q2 converges (10x2 0.478, 20x2 0.495, 40x2 0.503, 80x4 0.506) */
+    PetscCall(strip(2, 20, 2, &q2));
+    PetscCall(strip(2, 40, 4, &q2f));
+    PetscCall(strip(1, 20, 2, &q1));
+    printf("bilayer strip tip deflection: Q2 20x2 %.5f, Q2 40x4 %.5f, Q1 20x2 %.5f\n", q2, q2f, q1);
+    CHECK(fabs(q2f) > 0.4);
+    CHECK_REL(q2, q2f, 0.03);
+    CHECK(fabs(q1) < 0.5 * fabs(q2f)); /* Q1 locks */
+  }
+  PetscCall(PetscFinalize());
+  TEST_DONE();
+}
