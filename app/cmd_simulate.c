@@ -4,6 +4,7 @@
 #include "demorph/cone.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
+#include "demorph/scan.h"
 #include "demorph/simulate.h"
 #include "demorph/solve.h"
 
@@ -52,6 +53,10 @@ typedef struct {
   double *smap, sw, sh; /* strain maps of the cross-section then (3 planes) */
   char written[64][128];
   int nwritten;
+  /* 3D: apex position per step (m), the VTU series */
+  double *ax, *ay;
+  int nvtu;
+  double vtu_v[DM_LIST_MAX];
 } run_ctx;
 
 static PetscErrorCode set_voltage(void *ctx, PetscReal v)
@@ -83,6 +88,103 @@ static dm_status write_table(run_ctx *r, const char *prefix, double volts, const
 
 enum { MAP_NX = 620, MAP_NY = 48 }; /* strain map samples: radial, through the stack */
 
+enum { HMAP_STEP_UM = 250 }; /* height-map grid spacing */
+
+static int cmp_abs(const void *a, const void *b)
+{
+  const double x = fabs(*(const double *)a), y = fabs(*(const double *)b);
+  return (x > y) - (x < y);
+}
+
+/* 3D at a reported voltage (rank 0): heightmap_<V>V.csv (x_mm,y_mm,z_mm on a
+ * regular grid of the deformed top surface, z positive in the direction the
+ * sheet bends), and with plots the height map with contours and its
+ * Gaussian curvature (curvature module, 1.5 mm window) as PNGs. */
+static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const PetscReal *xyz,
+                                 double sign)
+{
+  dm_grid g = {0};
+  double *x = malloc(sizeof(double) * 3 * (n + 1));
+  if (!x) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  double *y = x + n, *z = y + n;
+  for (PetscInt i = 0; i < n; i++)
+    x[i] = 1e3 * xyz[3 * i], y[i] = 1e3 * xyz[3 * i + 1], z[i] = 1e3 * sign * xyz[3 * i + 2];
+  dm_status st = dm_grid_from_points((size_t)n, x, y, z, 1e-3 * HMAP_STEP_UM, &g);
+  /* nodes beyond the deformed outline stay empty */
+  double rmax = 0;
+  for (PetscInt i = 0; i < n; i++) rmax = fmax(rmax, hypot(x[i], y[i]));
+  free(x);
+  for (int j = 0; !st && j < g.ny; j++)
+    for (int i = 0; i < g.nx; i++)
+      if (hypot(g.x0 + i * g.h, g.y0 + j * g.h) > rmax) g.z[j * g.nx + i] = NAN;
+  char name[128];
+  dm_outfile o;
+  snprintf(name, sizeof name, "heightmap_%gV.csv", volts);
+  if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, name, 1))) {
+    fprintf(o.f, "x_mm,y_mm,z_mm\n");
+    for (int j = 0; j < g.ny; j++)
+      for (int i = 0; i < g.nx; i++)
+        if (!isnan(g.z[j * g.nx + i]))
+          fprintf(o.f, "%.6f,%.6f,%.6f\n", g.x0 + i * g.h, g.y0 + j * g.h, g.z[j * g.nx + i]);
+    st = dm_outfile_commit(&o);
+    if (!st && r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+  }
+  if (!st && r->out.plots) {
+    const size_t N = (size_t)g.nx * g.ny;
+    double *K = malloc(sizeof(double) * N), *t = malloc(sizeof(double) * N),
+           *srt = malloc(sizeof(double) * N);
+    dm_curvature_out co = {0};
+    co.K = K;
+    if (!K || !t || !srt)
+      st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
+    else
+      st = dm_curvature(&g, 1.5, &co);
+    /* K colour range: symmetric, the 98th percentile of |K| (the apex
+     * concentrates curvature: its few nodes would wash out the rest) */
+    size_t ns = 0;
+    for (size_t k = 0; !st && k < N; k++)
+      if (!isnan(K[k])) srt[ns++] = K[k];
+    double kr = 1e-9;
+    if (ns) {
+      qsort(srt, ns, sizeof(double), cmp_abs);
+      kr = fmax(fabs(srt[(size_t)(0.98 * (ns - 1))]), 1e-9);
+    }
+    const double xmin = g.x0, xmax = g.x0 + (g.nx - 1) * g.h, ymin = g.y0,
+                 ymax = g.y0 + (g.ny - 1) * g.h;
+    const dm_mapopts hz = {NAN, NAN, 1, 1}, kz = {-kr, kr, 0, 1};
+    char title[96], png[128];
+    for (int pass = 0; !st && pass < 2; pass++) {
+      const double *src = pass ? K : g.z;
+      for (int i = 0; i < g.nx; i++)
+        for (int j = 0; j < g.ny; j++) t[i * g.ny + j] = src[j * g.nx + i];
+      snprintf(title, sizeof title, pass ? "Gaussian curvature, %g kV" : "Height, %g kV",
+               1e-3 * volts);
+      snprintf(png, sizeof png, pass ? "curvature_%gV.png" : "heightmap_%gV.png", volts);
+      st = dm_plot_map(r->out.output_dir, png, title, "x (mm)", "y (mm)",
+                       pass ? "K (1/mm2)" : "z (mm)", g.nx, g.ny, xmin, xmax, ymin, ymax, t,
+                       pass ? &kz : &hz);
+    }
+    free(K), free(t), free(srt);
+  }
+  dm_grid_free(&g);
+  return st;
+}
+
+/* solution.pvd: the VTU series, voltage as the time value (rank 0) */
+static dm_status write_pvd(run_ctx *r)
+{
+  dm_outfile o;
+  dm_status st = dm_outfile_open(&o, r->out.output_dir, "solution.pvd", 1);
+  if (st) return st;
+  fprintf(o.f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
+               "  <Collection>\n");
+  for (int k = 0; k < r->nvtu; k++)
+    fprintf(o.f, "    <DataSet timestep=\"%g\" part=\"0\" file=\"solution_%gV.vtu\"/>\n",
+            r->vtu_v[k], r->vtu_v[k]);
+  fprintf(o.f, "  </Collection>\n</VTKFile>\n");
+  return dm_outfile_commit(&o);
+}
+
 static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
 {
   run_ctx *r = ctx;
@@ -90,8 +192,24 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   PetscReal *rr, *zz, apex;
   PetscFunctionBeginUser;
   PetscCall(DemorphSimTopSurface(&r->sim, &n, &rr, &zz, &apex));
+  PetscInt n3 = 0;
+  PetscReal *xyz = NULL, ap3[3] = {0, 0, 0};
+  int report = 0;
+  for (int k = 0; k < r->sim.act.voltage_report.n; k++)
+    report |= fabs(r->sim.act.voltage_report.v[k] - v) < 1e-9 * (1 + v);
+  if (r->sim.dim == 3) {
+    /* the apex is the highest point, wherever it is; the dense sampling of
+     * the top face only for the height maps */
+    if (report)
+      PetscCall(DemorphSimTopPoints(&r->sim, &n3, &xyz, ap3));
+    else
+      PetscCall(DemorphSimApexPoint(&r->sim, ap3));
+    apex = ap3[2];
+  }
   if (r->nrows == r->cap) {
     r->cap = r->cap ? 2 * r->cap : 256;
+    r->ax = realloc(r->ax, sizeof(double) * r->cap),
+    r->ay = realloc(r->ay, sizeof(double) * r->cap);
     r->V = realloc(r->V, sizeof(double) * r->cap),
     r->apex = realloc(r->apex, sizeof(double) * r->cap);
     r->capex = realloc(r->capex, sizeof(double) * r->cap),
@@ -101,14 +219,12 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   const double ca = dm_cone_solve(&r->cone, v, &cs) ? NAN : cs.apex;
   r->V[r->nrows] = v, r->apex[r->nrows] = apex, r->capex[r->nrows] = ca,
   r->its[r->nrows] = (int)its;
+  r->ax[r->nrows] = ap3[0], r->ay[r->nrows] = ap3[1];
   r->nrows++;
   PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                         "V = %8.2f V  Newton %2d  apex = %8.4f mm  (cone %.4f mm)  %.1f s\n",
                         (double)v, (int)its, 1e3 * apex, 1e3 * ca, dm_cli_wtime() - r->t0));
   /* profiles, strains and fields at the reported voltages */
-  int report = 0;
-  for (int k = 0; k < r->sim.act.voltage_report.n; k++)
-    report |= fabs(r->sim.act.voltage_report.v[k] - v) < 1e-9 * (1 + v);
   if (report) {
     PetscInt ns;
     PetscReal *sr, *se;
@@ -126,7 +242,9 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
     }
     if (!dm_cli_rank()) {
       dm_status st = write_table(r, "profile", v, "r_mm,z_mm", n, rr, zz, 1, 1e3);
-      if (!st) st = write_table(r, "strains", v, "r_mm,radial,hoop,thickness", ns, sr, se, 3, 1.0);
+      if (!st && r->sim.dim == 2)
+        st = write_table(r, "strains", v, "r_mm,radial,hoop,thickness", ns, sr, se, 3, 1.0);
+      if (!st && r->sim.dim == 3) st = write_heightmap(r, v, n3, xyz, apex < 0 ? -1.0 : 1.0);
       /* keep for the figures */
       if (r->nprof < DM_LIST_MAX) {
         const int k = r->nprof++;
@@ -152,8 +270,10 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
     if (!dm_cli_rank()) {
       PetscCheck(!rename(tmp, fin), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", fin);
       if (r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+      if (r->nvtu < DM_LIST_MAX) r->vtu_v[r->nvtu++] = v;
     }
   }
+  if (xyz) PetscCall(PetscFree(xyz));
   if (!dm_cli_rank()) PetscCall(PetscFree2(rr, zz));
   PetscFunctionReturn(0);
 }
@@ -205,8 +325,8 @@ static int run_simulate(int npos, char **pos)
     free(r), free(a);
     return dm_cli_fail(cmd, st);
   }
-  PetscPrintf(PETSC_COMM_WORLD, "simulate: %d radial cells, %d unknowns, 0..%g V\n",
-              (int)r->sim.ncells, (int)r->sim.ndofs, a->voltage_max);
+  PetscPrintf(PETSC_COMM_WORLD, "simulate: %d %s, %d unknowns, 0..%g V\n", (int)r->sim.ncells,
+              r->sim.dim == 3 ? "hexahedra" : "radial cells", (int)r->sim.ndofs, a->voltage_max);
   /* stops: the ramp and the reported voltages */
   const int ns = a->voltage_steps + a->voltage_report.n;
   double *stops = malloc(sizeof(double) * (size_t)ns);
@@ -233,15 +353,24 @@ static int run_simulate(int npos, char **pos)
   if (!code && !dm_cli_rank()) {
     dm_outfile o;
     if (!(st = dm_outfile_open(&o, r->out.output_dir, "apex.csv", 1))) {
-      fprintf(o.f, "voltage_V,apex_mm,newton_iterations,cone_apex_mm\n");
-      for (int k = 0; k < r->nrows; k++)
-        fprintf(o.f, "%.8g,%.8g,%d,%.8g\n", r->V[k], 1e3 * fabs(r->apex[k]), r->its[k],
+      fprintf(o.f, "voltage_V,apex_mm,newton_iterations,cone_apex_mm%s\n",
+              r->sim.dim == 3 ? ",apex_x_mm,apex_y_mm" : "");
+      for (int k = 0; k < r->nrows; k++) {
+        fprintf(o.f, "%.8g,%.8g,%d,%.8g", r->V[k], 1e3 * fabs(r->apex[k]), r->its[k],
                 1e3 * r->capex[k]);
+        if (r->sim.dim == 3) fprintf(o.f, ",%.6f,%.6f", 1e3 * r->ax[k], 1e3 * r->ay[k]);
+        fprintf(o.f, "\n");
+      }
       st = dm_outfile_commit(&o);
     }
+    if (!st && r->sim.dim == 3) st = write_pvd(r);
     if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, "summary.txt", 1))) {
-      fprintf(o.f, "demorph %s simulate (axisymmetric FE, Q2 displacement and potential)\n",
-              DEMORPH_VERSION);
+      fprintf(o.f, "demorph %s simulate (%s FE, Q2 displacement%s)\n", DEMORPH_VERSION,
+              r->sim.dim == 3 ? "3D" : "axisymmetric",
+              r->sim.prescribed ? ", prescribed ideal-electrode field" : " and potential");
+      if (r->sim.dim == 3)
+        fprintf(o.f, "symmetry: %s\nhexahedra: %d\nstiffener_pieces: %d\n", r->sim.mesh.symmetry,
+                (int)r->sim.ncells, (int)r->sim.nlines);
       fprintf(o.f, "status: %s\n", ok ? "complete" : "stopped");
       if (!ok)
         fprintf(o.f,
@@ -338,7 +467,7 @@ static int run_simulate(int npos, char **pos)
   DemorphSimDestroy(&r->sim);
   for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);
   free(r->sr), free(r->se), free(r->smap);
-  free(r->V), free(r->apex), free(r->capex), free(r->its);
+  free(r->V), free(r->apex), free(r->capex), free(r->its), free(r->ax), free(r->ay);
   free(r), free(a);
   return code;
 }

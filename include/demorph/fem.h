@@ -75,6 +75,12 @@ typedef struct {
   PetscReal locate_z;
 } dm_fe_fused_opts;
 
+/* The local cells holding np points X (dim each): cell[i] (-1 where no
+ * local cell holds it; a point on a face between ranks goes to the lowest
+ * rank) and its reference coordinates in ref (dim each, [-1, 1]). */
+PetscErrorCode DemorphFELocatePoints(DM dm, PetscInt np, const PetscReal X[], PetscInt cell[],
+                                     PetscReal ref[]);
+
 /* The fused loop with a prescribed field (when the DM has no potential
  * field) and embedded lines; o = NULL is DemorphFESetFusedAssembly. */
 PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o);

@@ -68,6 +68,8 @@ PetscErrorCode DemorphSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm
  * symmetric model included), for height maps; the apex (the point of the
  * largest |z|) in apex[3]. Caller frees xyz (PetscFree; 3 n entries). */
 PetscErrorCode DemorphSimTopPoints(dm_sim *s, PetscInt *n, PetscReal **xyz, PetscReal apex[3]);
+/* The same apex from the mesh vertices only (cheap: every step). */
+PetscErrorCode DemorphSimApexPoint(dm_sim *s, PetscReal apex[3]);
 
 /* VTU file: displacement (m) and potential (V) at the vertices; electric
  * field, Cauchy stress, principal log strains and material per cell. */

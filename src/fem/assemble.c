@@ -475,6 +475,70 @@ static PetscErrorCode fused_jacobian(DM dm, Vec locX, Mat A, Mat P, void *ctx)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode DemorphFELocatePoints(DM dm, PetscInt np, const PetscReal X[], PetscInt cell[],
+                                     PetscReal ref[])
+{
+  PetscInt cs, ce, dim, vs, ve;
+  PetscSection csec;
+  Vec coords;
+  const PetscScalar *C;
+  PetscMPIInt rank;
+  MPI_Comm comm;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCall(DMGetDimension(dm, &dim));
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cs, &ce));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+  PetscCall(DMGetCoordinateSection(dm, &csec));
+  PetscCall(DMGetCoordinatesLocal(dm, &coords));
+  PetscCall(VecGetArrayRead(coords, &C));
+  PetscMPIInt *own;
+  PetscCall(PetscMalloc1(np + 1, &own));
+  for (PetscInt i = 0; i < np; i++) cell[i] = -1;
+  /* bounding boxes first (with a margin), then the inverse map; reference
+   * cells are [-1, 1]^dim */
+  for (PetscInt c = cs; c < ce; c++) {
+    PetscReal lo[3] = {PETSC_MAX_REAL, PETSC_MAX_REAL, PETSC_MAX_REAL},
+              hi[3] = {PETSC_MIN_REAL, PETSC_MIN_REAL, PETSC_MIN_REAL};
+    PetscInt ncl, *cl = NULL;
+    PetscCall(DMPlexGetTransitiveClosure(dm, c, PETSC_TRUE, &ncl, &cl));
+    for (PetscInt j = 0; j < ncl; j++) {
+      PetscInt off;
+      if (cl[2 * j] < vs || cl[2 * j] >= ve) continue;
+      PetscCall(PetscSectionGetOffset(csec, cl[2 * j], &off));
+      for (PetscInt d = 0; d < dim; d++)
+        lo[d] = PetscMin(lo[d], C[off + d]), hi[d] = PetscMax(hi[d], C[off + d]);
+    }
+    PetscCall(DMPlexRestoreTransitiveClosure(dm, c, PETSC_TRUE, &ncl, &cl));
+    for (PetscInt d = 0; d < dim; d++) {
+      const PetscReal m = 1e-6 * (hi[d] - lo[d]);
+      lo[d] -= m, hi[d] += m;
+    }
+    for (PetscInt i = 0; i < np; i++) {
+      if (cell[i] >= 0) continue;
+      PetscBool in = PETSC_TRUE;
+      for (PetscInt d = 0; d < dim && in; d++)
+        in = X[dim * i + d] >= lo[d] && X[dim * i + d] <= hi[d];
+      if (!in) continue;
+      PetscReal r[3];
+      PetscCall(DMPlexCoordinatesToReference(dm, c, 1, &X[dim * i], r));
+      for (PetscInt d = 0; d < dim && in; d++) in = PetscAbsReal(r[d]) <= 1 + 1e-8;
+      if (!in) continue;
+      cell[i] = c;
+      for (PetscInt d = 0; d < dim; d++) ref[dim * i + d] = r[d];
+    }
+  }
+  PetscCall(VecRestoreArrayRead(coords, &C));
+  /* a point on a face between ranks belongs to the lowest rank */
+  for (PetscInt i = 0; i < np; i++) own[i] = cell[i] >= 0 ? rank : PETSC_MPI_INT_MAX;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, own, (PetscMPIInt)np, MPI_INT, MPI_MIN, comm));
+  for (PetscInt i = 0; i < np; i++)
+    if (own[i] != rank) cell[i] = -1;
+  PetscCall(PetscFree(own));
+  PetscFunctionReturn(0);
+}
+
 /* Line points of the embedded stiffeners: Gauss points along each line,
  * located in the cell below (at height locate_z), their basis derivatives
  * at the centroid itself (the cell's polynomials continued above its top
@@ -486,21 +550,16 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
   const PetscReal gx[3] = {-0.7745966692414834, 0.0, 0.7745966692414834},
                   gw[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
   const PetscInt np = o->nlines * ng;
-  Vec pts;
-  PetscSF sf = NULL;
-  PetscScalar *X;
-  const PetscSFNode *cells;
-  const PetscInt *ilocal;
-  PetscInt nleaves, *cnt;
+  PetscInt *cnt;
   MPI_Comm comm;
   PetscFunctionBeginUser;
   PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
   PetscCheck(dim == 3, comm, PETSC_ERR_SUP, "embedded lines need a 3D mesh");
   PetscCall(PetscMalloc1(o->nlines + 1, &fc->lines));
   PetscCall(PetscArraycpy(fc->lines, o->lines, o->nlines));
-  PetscCall(VecCreateSeq(PETSC_COMM_SELF, np * dim, &pts));
-  PetscCall(VecSetBlockSize(pts, dim));
-  PetscCall(VecGetArray(pts, &X));
+  PetscReal *X, *refs;
+  PetscInt *cells;
+  PetscCall(PetscMalloc3(np * dim + 1, &X, np * dim + 1, &refs, np + 1, &cells));
   for (PetscInt k = 0; k < o->nlines; k++)
     for (PetscInt g = 0; g < ng; g++) {
       const dm_fe_line *ln = &o->lines[k];
@@ -509,20 +568,18 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
         X[(k * ng + g) * dim + d] = ln->x0[d] + t * (ln->x1[d] - ln->x0[d]);
       X[(k * ng + g) * dim + 2] = o->locate_z;
     }
-  PetscCall(VecRestoreArray(pts, &X));
-  PetscCall(DMLocatePoints(dm, pts, DM_POINTLOCATION_NONE, &sf));
-  PetscCall(PetscSFGetGraph(sf, NULL, &nleaves, &ilocal, &cells));
+  PetscCall(DemorphFELocatePoints(dm, np, X, cells, refs));
   PetscCall(PetscCalloc1(ncell + 1, &cnt));
   PetscInt nfound = 0;
-  for (PetscInt i = 0; i < nleaves; i++) {
-    const PetscInt c = cells[i].index;
+  for (PetscInt i = 0; i < np; i++) {
+    const PetscInt c = cells[i];
     if (c >= fc->cs && c < fc->ce) cnt[c - fc->cs]++, nfound++;
   }
   PetscCall(PetscMalloc3(ncell + 1, &fc->loff, nfound + 1, &fc->lp, (nfound + 1) * nb, &fc->lgt));
   fc->loff[0] = 0;
   for (PetscInt c = 0; c < ncell; c++) fc->loff[c + 1] = fc->loff[c] + cnt[c], cnt[c] = 0;
-  for (PetscInt i = 0; i < nleaves; i++) {
-    const PetscInt c = cells[i].index, ip = ilocal ? ilocal[i] : i, k = ip / ng, g = ip % ng;
+  for (PetscInt ip = 0; ip < np; ip++) {
+    const PetscInt c = cells[ip], k = ip / ng, g = ip % ng;
     if (c < fc->cs || c >= fc->ce) continue;
     const dm_fe_line *ln = &o->lines[k];
     PetscReal Xc[3], ref[3], Tg[3], len = 0, v[3], Jm[9], iJ[9], dJ, *qp, *qwt;
@@ -562,11 +619,13 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
     }
     PetscCall(PetscTabulationDestroy(&Tb));
   }
-  PetscCall(
-      PetscInfo(dm, "embedded lines: %d of %d points in local cells\n", (int)nfound, (int)np));
+  {
+    PetscInt tot = 0;
+    PetscCallMPI(MPI_Allreduce(&nfound, &tot, 1, MPIU_INT, MPI_SUM, comm));
+    PetscCall(PetscInfo(dm, "embedded lines: %d of %d points located\n", (int)tot, (int)np));
+  }
   PetscCall(PetscFree(cnt));
-  PetscCall(PetscSFDestroy(&sf));
-  PetscCall(VecDestroy(&pts));
+  PetscCall(PetscFree3(X, refs, cells));
   PetscFunctionReturn(0);
 }
 

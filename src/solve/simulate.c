@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <petscdmplex.h>
+#include <petscsf.h>
 #include <petscviewer.h>
 #include <stdlib.h>
 #include <string.h>
@@ -420,17 +421,92 @@ static int cmp_r(const void *a, const void *b)
 /* 3D top surface on rank 0: rows (x, y, z, u) of the top vertices of the
  * solved part and their mirror images (the whole disk), heights from the
  * mean of the rim; m. */
-static PetscErrorCode top_rows3d(dm_sim *s, PetscInt *n, PetscReal **xyz)
+/* The top face of the 3D model sampled on a reference grid of spacing h
+ * (nondimensional) over the solved part, the Q2 displacement interpolated:
+ * rows (X, u) of 6 entries on rank 0, like gather_vertices. */
+static PetscErrorCode sample_top(dm_sim *s, PetscReal h, PetscInt *n, PetscReal **rows)
 {
-  PetscInt nv = 0;
-  PetscReal *rows = NULL;
+  MPI_Comm comm = PetscObjectComm((PetscObject)s->dm);
+  const PetscReal Rn = s->act.radius / s->L, zt = s->act.layers;
+  const PetscInt ni = (PetscInt)floor(Rn / h);
+  const PetscReal xlo = s->quadrants == 1 ? 0 : -ni * h, ylo = s->quadrants <= 2 ? 0 : -ni * h;
+  PetscInt np = 0;
+  Vec loc;
+  PetscFE sfe;
+  PetscSection sec;
+  PetscMPIInt rank, size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  for (PetscReal x = xlo; x <= Rn; x += h)
+    for (PetscReal y = ylo; y <= Rn; y += h)
+      if (hypot(x, y) < Rn * (1 - 1e-9)) np++;
+  PetscReal *P, *refs;
+  PetscInt *cells;
+  PetscCall(PetscMalloc3(3 * np + 1, &P, 3 * np + 1, &refs, np + 1, &cells));
+  np = 0;
+  for (PetscReal x = xlo; x <= Rn; x += h)
+    for (PetscReal y = ylo; y <= Rn; y += h)
+      if (hypot(x, y) < Rn * (1 - 1e-9)) P[3 * np] = x, P[3 * np + 1] = y, P[3 * np + 2] = zt, np++;
+  PetscCall(DemorphFELocatePoints(s->dm, np, P, cells, refs));
+  PetscCall(PetscFECreateLagrange(PETSC_COMM_SELF, 3, 1, PETSC_FALSE, 2, PETSC_DETERMINE, &sfe));
+  PetscCall(DMGetLocalVector(s->dm, &loc));
+  PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+  PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
+  PetscCall(DMGetLocalSection(s->dm, &sec));
+  PetscReal *mine;
+  PetscInt nm = 0, cs, ce;
+  PetscCall(DMPlexGetHeightStratum(s->dm, 0, &cs, &ce));
+  PetscCall(PetscMalloc1(6 * np + 1, &mine));
+  for (PetscInt ip = 0; ip < np; ip++) {
+    const PetscInt c = cells[ip];
+    if (c < cs || c >= ce) continue;
+    const PetscReal *X = &P[3 * ip];
+    PetscScalar *vals = NULL;
+    PetscInt csz, nb;
+    PetscTabulation T;
+    PetscCall(PetscFECreateTabulation(sfe, 1, 1, &refs[3 * ip], 0, &T));
+    PetscCall(PetscFEGetDimension(sfe, &nb));
+    PetscCall(DMPlexVecGetClosure(s->dm, sec, loc, c, &csz, &vals));
+    PetscReal *row = &mine[6 * nm++];
+    for (int d = 0; d < 3; d++) row[d] = X[d], row[3 + d] = 0;
+    for (PetscInt b = 0; b < nb; b++)
+      for (int d = 0; d < 3; d++) row[3 + d] += T->T[0][b] * vals[3 * b + d];
+    PetscCall(DMPlexVecRestoreClosure(s->dm, sec, loc, c, &csz, &vals));
+    PetscCall(PetscTabulationDestroy(&T));
+  }
+  PetscCall(PetscFree3(P, refs, cells));
+  PetscCall(DMRestoreLocalVector(s->dm, &loc));
+  PetscCall(PetscFEDestroy(&sfe));
+  PetscMPIInt cnt = (PetscMPIInt)(6 * nm), *counts = NULL, *displ = NULL;
+  if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
+  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
+  PetscInt tot = 0;
+  *rows = NULL;
+  if (!rank) {
+    for (PetscMPIInt q = 0; q < size; q++) displ[q] = (PetscMPIInt)tot, tot += counts[q];
+    PetscCall(PetscMalloc1(tot + 1, rows));
+  }
+  PetscCallMPI(MPI_Gatherv(mine, cnt, MPIU_REAL, *rows, counts, displ, MPIU_REAL, 0, comm));
+  if (!rank) PetscCall(PetscFree2(counts, displ));
+  PetscCall(PetscFree(mine));
+  *n = tot / 6;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode top_rows3d(dm_sim *s, PetscBool dense, PetscInt *n, PetscReal **xyz)
+{
+  PetscInt nv = 0, nsm = 0;
+  PetscReal *rows = NULL, *smp = NULL;
   PetscFunctionBeginUser;
   PetscCall(gather_vertices(s, "top", &nv, &rows));
+  /* dense: the vertices and a 0.2 mm sampling of the face (height maps) */
+  if (dense) PetscCall(sample_top(s, 2e-4 / s->L, &nsm, &smp));
   *n = 0, *xyz = NULL;
   if (!rows) PetscFunctionReturn(0);
   const int nimg = s->quadrants == 1 ? 4 : s->quadrants == 2 ? 2 : 1;
   const PetscReal L = s->L, Rn = s->act.radius / L, tol = 1e-6;
-  PetscCall(PetscMalloc1(3 * nimg * nv + 3, xyz));
+  PetscCall(PetscMalloc1(3 * nimg * (nv + nsm) + 3, xyz));
   double zrim = 0;
   int nrim = 0;
   for (PetscInt i = 0; i < nv; i++) {
@@ -440,8 +516,8 @@ static PetscErrorCode top_rows3d(dm_sim *s, PetscInt *n, PetscReal **xyz)
   zrim = nrim ? zrim / nrim : 0;
   PetscInt k = 0;
   for (int img = 0; img < nimg; img++)
-    for (PetscInt i = 0; i < nv; i++) {
-      const PetscReal *v = &rows[6 * i];
+    for (PetscInt i = 0; i < nv + nsm; i++) {
+      const PetscReal *v = i < nv ? &rows[6 * i] : &smp[6 * (i - nv)];
       /* images (x, y) -> (mx x, my y): quarter 4, half 2 (y -> -y) */
       const int mx = nimg == 4 && (img & 1) ? -1 : 1, my = img >= (nimg == 4 ? 2 : 1) ? -1 : 1;
       if ((mx < 0 && fabs(v[0]) < tol) || (my < 0 && fabs(v[1]) < tol)) continue;
@@ -451,20 +527,37 @@ static PetscErrorCode top_rows3d(dm_sim *s, PetscInt *n, PetscReal **xyz)
     }
   *n = k;
   PetscCall(PetscFree(rows));
+  PetscCall(PetscFree(smp));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DemorphSimTopPoints(dm_sim *s, PetscInt *n, PetscReal **xyz, PetscReal apex[3])
+static PetscErrorCode top_points(dm_sim *s, PetscBool dense, PetscInt *n, PetscReal **xyz,
+                                 PetscReal apex[3])
 {
   PetscFunctionBeginUser;
   PetscCheck(s->dim == 3, PetscObjectComm((PetscObject)s->dm), PETSC_ERR_ARG_WRONG,
              "top points of a 3D model only");
-  PetscCall(top_rows3d(s, n, xyz));
+  PetscCall(top_rows3d(s, dense, n, xyz));
   apex[0] = apex[1] = apex[2] = 0;
   for (PetscInt i = 0; i < *n; i++)
     if (fabs((*xyz)[3 * i + 2]) > fabs(apex[2]))
       for (int d = 0; d < 3; d++) apex[d] = (*xyz)[3 * i + d];
   PetscCallMPI(MPI_Bcast(apex, 3, MPIU_REAL, 0, PetscObjectComm((PetscObject)s->dm)));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimTopPoints(dm_sim *s, PetscInt *n, PetscReal **xyz, PetscReal apex[3])
+{
+  return top_points(s, PETSC_TRUE, n, xyz, apex);
+}
+
+PetscErrorCode DemorphSimApexPoint(dm_sim *s, PetscReal apex[3])
+{
+  PetscInt n;
+  PetscReal *xyz = NULL;
+  PetscFunctionBeginUser;
+  PetscCall(top_points(s, PETSC_FALSE, &n, &xyz, apex));
+  PetscCall(PetscFree(xyz));
   PetscFunctionReturn(0);
 }
 
@@ -476,7 +569,7 @@ static PetscErrorCode top_profile3d(dm_sim *s, PetscInt *n, PetscReal **r, Petsc
   PetscInt np = 0;
   PetscReal *xyz = NULL, ap = 0;
   PetscFunctionBeginUser;
-  PetscCall(top_rows3d(s, &np, &xyz));
+  PetscCall(top_rows3d(s, PETSC_FALSE, &np, &xyz));
   *n = 0, *r = *z = NULL;
   if (xyz) {
     PetscReal *rows;

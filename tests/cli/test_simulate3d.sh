@@ -1,0 +1,40 @@
+# demorph simulate -dimension 3 and -electrostatics on coarse cases: the
+# prescribed field against the coupled potential (2D), the 3D model against
+# the 2D one, its outputs (height map read by `demorph curvature`, apex
+# position, VTU series), 1 and 2 MPI ranks, bad 3D input.
+source "$(dirname "$0")/lib.sh" "$@"
+args="-rings_count 3 -voltage_max 1000 -voltage_steps 2 -voltage_report 1000 -plots 0"
+apex() { tail -1 "$1/apex.csv" | cut -d, -f2; }
+for e in coupled prescribed; do
+  "$BIN" simulate $args -mesh_radial_size 0.5e-3 -electrostatics $e -output_dir "$WORK/$e" > "$WORK/$e.log" 2>&1 || fail "2D $e exited $?: $(tail -3 "$WORK/$e.log")"
+done
+ac=$(apex "$WORK/coupled")
+ap=$(apex "$WORK/prescribed")
+awk -v a="$ac" 'BEGIN {exit !(a > 0.5)}' && pass || fail "2D coupled apex $ac mm"
+expect_close prescribed_vs_coupled_2d "$ap" "$ac" "$(awk -v a="$ac" 'BEGIN {print 0.01 * a}')"
+# 3D quarter, coarse (4 mm in plane, 2 mm at the electrode edge)
+a3="$args -dimension 3 -symmetry quarter -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_elements 1"
+"$BIN" simulate $a3 -output_dir "$WORK/q" > "$WORK/q.log" 2>&1 || fail "3D exited $?: $(tail -3 "$WORK/q.log")"
+aq=$(apex "$WORK/q")
+expect_close apex_3d_vs_2d "$aq" "$ap" "$(awk -v a="$ap" 'BEGIN {print 0.03 * a}')"
+[ "$(head -1 "$WORK/q/apex.csv")" = "voltage_V,apex_mm,newton_iterations,cone_apex_mm,apex_x_mm,apex_y_mm" ] && pass || fail "3D apex.csv header"
+expect_close apex_x "$(tail -1 "$WORK/q/apex.csv" | cut -d, -f5)" 0 0.3
+expect_close apex_y "$(tail -1 "$WORK/q/apex.csv" | cut -d, -f6)" 0 0.3
+[ "$(head -1 "$WORK/q/heightmap_1000V.csv")" = "x_mm,y_mm,z_mm" ] && pass || fail "heightmap header"
+# the whole disk (mirror images of the quarter), heights positive the way it bends
+awk -F, 'NR > 1 {if ($1 < xmin) xmin = $1; if ($2 < ymin) ymin = $2; if ($3 > zmax) zmax = $3} END {exit !(xmin < -14 && ymin < -14 && zmax > 0.5)}' "$WORK/q/heightmap_1000V.csv" && pass || fail "heightmap does not cover the disk"
+"$BIN" curvature "$WORK/q/heightmap_1000V.csv" -plots 0 -output_dir "$WORK/qc" > "$WORK/qc.log" 2>&1 && pass || fail "curvature cannot read the height map: $(tail -2 "$WORK/qc.log")"
+grep -q 'file="solution_1000V.vtu"' "$WORK/q/solution.pvd" && grep -q 'timestep="1000"' "$WORK/q/solution.pvd" && pass || fail "pvd series"
+grep -aq "displacement_m" "$WORK/q/solution_1000V.vtu" && pass || fail "3D VTU"
+grep -q "^symmetry: quarter" "$WORK/q/summary.txt" && pass || fail "summary symmetry"
+# two ranks: the same apex to 1e-6 relative
+mpiexec -n 2 "$BIN" simulate $a3 -output_dir "$WORK/q2" > "$WORK/q2.log" 2>&1 || fail "mpiexec -n 2: $(tail -3 "$WORK/q2.log")"
+expect_close apex_3d_2ranks "$(apex "$WORK/q2")" "$aq" "$(awk -v a="$aq" 'BEGIN {print 1e-6 * a}')"
+# bad input
+expect_reject 2 "option -dimension" simulate -dimension 4
+expect_reject 2 "option -symmetry quarter: only with -dimension 3" simulate -symmetry quarter
+expect_reject 2 "not one of auto|coupled|prescribed" simulate -electrostatics full
+expect_reject 2 "not one of none|half|quarter" simulate -dimension 3 -symmetry eighth
+expect_reject 2 "mesh_stack_elements" simulate -dimension 3 -mesh_stack_elements 0
+expect_reject 2 "mesh_edge_size" simulate -dimension 3 -mesh_edge_size 2e-3 -mesh_inplane_size 1e-3
+finish
