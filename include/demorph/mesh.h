@@ -28,6 +28,11 @@ typedef struct {
   int stack_elements;              /* 3D prescribed: elements through the active layers */
 } dm_meshopts;
 
+/* Largest mesh built: past these the options are refused (an input error
+ * naming them), never silently coarsened. */
+#define DM_MESH_MAX_RADIAL 20000
+#define DM_MESH_MAX_CELLS 500000
+
 extern const dm_optgroup dm_mesh_options;
 dm_status dm_meshopts_check(const dm_meshopts *o);
 extern const dm_optgroup dm_model3d_options;

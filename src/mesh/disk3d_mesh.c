@@ -75,15 +75,19 @@ int dm_meshopts_prescribed(const dm_meshopts *o)
 static int ring_radii(double r0, double hc, double re, double R, double h, double he, double *rr,
                       int cap)
 {
-  double sz[1024];
+  double *sz = NULL;
   int n = 0;
   rr[n++] = r0;
-  int k = dm_mesh_gap_cells(r0, re, hc, he, h, 1.3, sz, 1024);
+  int k = dm_mesh_gap_cells(r0, re, hc, he, h, 1.3, cap / 2, &sz);
   for (int i = 0; i < k && n < cap; i++) rr[n] = rr[n - 1] + sz[i], n++;
+  free(sz);
+  if (k <= 0) return -1;
   rr[n - 1] = re;
   if (R > re * (1 + 1e-12)) {
-    k = dm_mesh_gap_cells(re, R, he, h, h, 1.3, sz, 1024);
+    k = dm_mesh_gap_cells(re, R, he, h, h, 1.3, cap / 2, &sz);
     for (int i = 0; i < k && n < cap; i++) rr[n] = rr[n - 1] + sz[i], n++;
+    free(sz);
+    if (k <= 0) return -1;
     rr[n - 1] = R;
   }
   return n;
@@ -119,6 +123,8 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
   const double sq = 0.22 * R, rb = 2 * sq; /* square half side; blend ends at rb */
   double *rr = malloc(sizeof(double) * 4096);
   const int nring = ring_radii(sq, fmin(sq / m, h), re, R, h, he, rr, 4096);
+  PetscCheck(nring > 1, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "3D mesh: too many radial cells (raise -mesh_inplane_size / -mesh_edge_size)");
   /* quarter vertices: square (m+1)^2, then rings 1..nring-1 of 2m+1 */
   const int nsq = (m + 1) * (m + 1), nq = nsq + (nring - 1) * (2 * m + 1);
   double *qx = malloc(sizeof(double) * 2 * (size_t)nq);

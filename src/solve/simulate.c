@@ -142,50 +142,6 @@ static PetscErrorCode electrode_bcs(dm_sim *s, DMLabel bc, PetscInt field)
   PetscFunctionReturn(0);
 }
 
-/* Cross-section of a printed line: a circular segment of chord w and height
- * H, or a rectangle: area and centroid height above the face. */
-static void section(dm_profile prof, double w, double H, double *area, double *cen)
-{
-  if (prof == DM_PROFILE_RECTANGLE) {
-    *area = w * H, *cen = 0.5 * H;
-    return;
-  }
-  const double rho = (0.25 * w * w + H * H) / (2 * H), al = asin(0.5 * w / rho);
-  /* half angle al of the arc (H < rho: the minor segment) */
-  const double A = rho * rho * (al - sin(al) * cos(al));
-  *area = A;
-  *cen = 2 * pow(rho * sin(al), 3) / (3 * A) - (rho - H);
-}
-
-/* The concentric rings of the actuator (-rings_*) as chords of at most h,
- * each ring cut into a multiple of four so that the quadrant planes fall on
- * segment ends. Caller frees *seg (free). */
-static PetscErrorCode rings_segments(const dm_actuator *a, double h, int *n, dm_segment **seg)
-{
-  int cnt = 0;
-  PetscFunctionBeginUser;
-  for (int k = 0; k < a->n_stiffeners; k++)
-    cnt += 4 * (int)ceil(2 * M_PI * a->stiffeners[k].radius / (4 * h));
-  *seg = calloc((size_t)cnt + 1, sizeof **seg);
-  PetscCheck(*seg, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
-  *n = 0;
-  for (int k = 0; k < a->n_stiffeners; k++) {
-    const dm_stiffener *st = &a->stiffeners[k];
-    const int N = 4 * (int)ceil(2 * M_PI * st->radius / (4 * h));
-    double area, cen;
-    section(st->profile, st->width, st->height, &area, &cen);
-    for (int i = 0; i < N; i++) {
-      dm_segment *sg = &(*seg)[(*n)++];
-      const double t0 = 2 * M_PI * i / N, t1 = 2 * M_PI * (i + 1) / N;
-      sg->x0[0] = st->cx + st->radius * cos(t0), sg->x0[1] = st->cy + st->radius * sin(t0);
-      sg->x1[0] = st->cx + st->radius * cos(t1), sg->x1[1] = st->cy + st->radius * sin(t1);
-      sg->area = area, sg->centroid = cen, sg->curve = k;
-      sg->shear_modulus = a->stiffener_material.shear_modulus;
-    }
-  }
-  PetscFunctionReturn(0);
-}
-
 PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
                                 dm_sim *s)
 {
@@ -193,7 +149,13 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
   if (mo->dimension == 3) {
     int nseg = 0;
     dm_segment *seg = NULL;
-    PetscCall(rings_segments(a, 0.25 * mo->inplane_size, &nseg, &seg));
+    dm_pattern pat;
+    /* the concentric -rings_* pattern */
+    PetscCheck(!dm_pattern_from_rings(a, &pat), comm, PETSC_ERR_ARG_WRONG, "%s",
+               dm_error_message());
+    const dm_status st = dm_pattern_segments(&pat, 0.25 * mo->inplane_size, &nseg, &seg);
+    dm_pattern_free(&pat);
+    PetscCheck(!st, comm, PETSC_ERR_ARG_WRONG, "%s", dm_error_message());
     PetscCall(DemorphSimCreateSegments(comm, a, mo, nseg, seg, s));
     free(seg);
     PetscFunctionReturn(0);

@@ -8,6 +8,7 @@ args="-rings_count 3 -mesh_radial_size 0.5e-3 -voltage_max 600 -voltage_steps 3 
 [ "$(grep -c '^V = ' "$WORK/one.log")" -eq 4 ] && pass || fail "one progress line per step"
 [ "$(head -1 "$WORK/one/profile_600V.csv")" = "r_mm,z_mm" ] && pass || fail "profile header"
 grep -q "^status: complete" "$WORK/one/summary.txt" && pass || fail "summary status"
+grep -q "^blas: OpenBLAS" "$WORK/one/summary.txt" && pass || fail "simulate summary names no BLAS"
 [ "$(head -1 "$WORK/one/strains_600V.csv")" = "r_mm,radial,hoop,thickness" ] && pass || fail "strains header"
 # near-incompressible: radial + hoop + thickness log strains ~ 0 along the mid-plane
 awk -F, 'NR > 1 { s = $2 + $3 + $4; if (s < 0) s = -s; if (s > m) m = s } END { exit !(m < 0.002) }' "$WORK/one/strains_600V.csv" && pass || fail "strains not volume preserving"
@@ -33,9 +34,9 @@ expect_reject 2 "mesh_radial_size" simulate -mesh_radial_size 0
 expect_reject 2 "mesh_grading" simulate -mesh_grading 9
 expect_reject 2 "overlap" simulate -rings_count 100
 expect_reject 2 "unknown option -rings_cuont" simulate -rings_cuont 3
-# solver options are PETSc's: an unused one is reported after the run
-"$BIN" simulate $args -snes_typo 1 -output_dir "$WORK/typo" > "$WORK/typo.log" 2>&1
-grep -q "warning: unknown option -snes_typo" "$WORK/typo.log" && pass || fail "unused solver option not reported"
+# solver options are PETSc's: one the solver set-up left unread is misspelt,
+# an input error before the first solve
+expect_reject 2 "unknown option -snes_typo" simulate $args -snes_typo 1
 # a Newton that cannot converge: steps are cut back to the minimum, the last
 # converged state (0 V) is written and flagged, exit 3
 d="$WORK/fail"
