@@ -312,6 +312,31 @@ PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts)
   return 0;
 }
 
+/* nm rows of st entries from every rank onto rank 0 (*rows, *n rows; NULL
+ * elsewhere); frees mine */
+static PetscErrorCode gather_rows(MPI_Comm comm, PetscReal *mine, PetscInt nm, PetscInt st,
+                                  PetscInt *n, PetscReal **rows)
+{
+  PetscMPIInt rank, size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscMPIInt cnt = (PetscMPIInt)(st * nm), *counts = NULL, *displ = NULL;
+  if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
+  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
+  PetscInt tot = 0;
+  *rows = NULL;
+  if (!rank) {
+    for (PetscMPIInt q = 0; q < size; q++) displ[q] = (PetscMPIInt)tot, tot += counts[q];
+    PetscCall(PetscMalloc1(tot + 1, rows));
+  }
+  PetscCallMPI(MPI_Gatherv(mine, cnt, MPIU_REAL, *rows, counts, displ, MPIU_REAL, 0, comm));
+  if (!rank) PetscCall(PetscFree2(counts, displ));
+  PetscCall(PetscFree(mine));
+  *n = tot / st;
+  PetscFunctionReturn(0);
+}
+
 /* Vertices on rank 0 as rows (X, u) of 2 dim entries ((R, Z, u_r, u_z) in
  * 2D), nondimensional: all of them, or those with value 1 of the vertex
  * label `only`. */
@@ -358,19 +383,7 @@ static PetscErrorCode gather_vertices(dm_sim *s, const char *only, PetscInt *n, 
   PetscCall(VecRestoreArrayRead(coords, &X));
   PetscCall(VecRestoreArrayRead(loc, &U));
   PetscCall(DMRestoreLocalVector(s->dm, &loc));
-  PetscMPIInt cnt = (PetscMPIInt)(st * nm), *counts = NULL, *displ = NULL;
-  if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
-  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
-  PetscInt tot = 0;
-  *rows = NULL;
-  if (!rank) {
-    for (PetscMPIInt q = 0; q < size; q++) displ[q] = (PetscMPIInt)tot, tot += counts[q];
-    PetscCall(PetscMalloc1(tot + 1, rows));
-  }
-  PetscCallMPI(MPI_Gatherv(mine, cnt, MPIU_REAL, *rows, counts, displ, MPIU_REAL, 0, comm));
-  if (!rank) PetscCall(PetscFree2(counts, displ));
-  PetscCall(PetscFree(mine));
-  *n = tot / st;
+  PetscCall(gather_rows(comm, mine, nm, st, n, rows));
   PetscFunctionReturn(0);
 }
 
@@ -440,19 +453,7 @@ static PetscErrorCode sample_top(dm_sim *s, PetscReal h, PetscInt *n, PetscReal 
   PetscCall(PetscFree3(P, refs, cells));
   PetscCall(DMRestoreLocalVector(s->dm, &loc));
   PetscCall(PetscFEDestroy(&sfe));
-  PetscMPIInt cnt = (PetscMPIInt)(6 * nm), *counts = NULL, *displ = NULL;
-  if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
-  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
-  PetscInt tot = 0;
-  *rows = NULL;
-  if (!rank) {
-    for (PetscMPIInt q = 0; q < size; q++) displ[q] = (PetscMPIInt)tot, tot += counts[q];
-    PetscCall(PetscMalloc1(tot + 1, rows));
-  }
-  PetscCallMPI(MPI_Gatherv(mine, cnt, MPIU_REAL, *rows, counts, displ, MPIU_REAL, 0, comm));
-  if (!rank) PetscCall(PetscFree2(counts, displ));
-  PetscCall(PetscFree(mine));
-  *n = tot / 6;
+  PetscCall(gather_rows(comm, mine, nm, 6, n, rows));
   PetscFunctionReturn(0);
 }
 
