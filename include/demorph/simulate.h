@@ -21,8 +21,9 @@ typedef struct {
   DM dm;
   SNES snes;
   Vec u;
-  double L, S, V0; /* length, stress, potential scales (m, Pa, V) */
-  PetscReal vhat;  /* applied (nondimensional) voltage */
+  double L, S, V0;                 /* length, stress, potential scales (m, Pa, V) */
+  PetscReal vhat;                  /* applied (nondimensional) voltage */
+  PetscReal chat[DM_MAX_CHANNELS]; /* channel potentials: channel_scale x vhat */
   PetscInt ncells, ndofs;
   /* 3D model (mesh.dimension == 3) and the prescribed field */
   int dim, prescribed, quadrants;
@@ -36,7 +37,7 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
 PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *m,
                                         int nseg, const dm_segment *seg, dm_sim *s);
 PetscErrorCode DemorphSimDestroy(dm_sim *s);
-/* Set the electrode voltage (V). */
+/* Set the applied voltage (V): channel c gets act.channel_scale[c] times it. */
 PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts);
 /* Deformed top surface on rank 0: n points (r, z) in m, z measured from the
  * outer edge, sorted by r. Caller frees r and z (PetscFree). Other ranks get

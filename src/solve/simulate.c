@@ -121,24 +121,25 @@ static PetscErrorCode sim_distribute(dm_sim *s)
   PetscFunctionReturn(0);
 }
 
-/* ground and high-voltage electrodes as essential conditions on phi */
+/* one essential condition on phi per voltage channel, its value s->chat[c]
+ * (channel 0 is ground), so that channels can be driven independently */
 static PetscErrorCode electrode_bcs(dm_sim *s, DMLabel bc, PetscInt field)
 {
   const dm_actuator *a = &s->act;
-  PetscInt ng = 0, nh = 0, vg[DM_MAX_LAYERS + 1], vh[DM_MAX_LAYERS + 1];
+  PetscInt *ids;
   PetscFunctionBeginUser;
-  for (int k = 0; k < a->n_electrodes; k++) {
-    if (a->channel_scale[a->electrodes[k].channel] == 0.0)
-      vg[ng++] = 100 + k;
-    else
-      vh[nh++] = 100 + k;
+  PetscCall(PetscMalloc1(a->n_electrodes + 1, &ids));
+  for (int c = 0; c < a->n_channels; c++) {
+    PetscInt ne = 0;
+    char name[32];
+    for (int k = 0; k < a->n_electrodes; k++)
+      if (a->electrodes[k].channel == c) ids[ne++] = 100 + k;
+    if (!ne) continue;
+    snprintf(name, sizeof name, c ? "channel_%d" : "ground", c);
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, name, bc, ne, ids, field, 0, NULL,
+                            (void (*)(void))bc_volt, NULL, &s->chat[c], NULL));
   }
-  if (ng)
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "ground", bc, ng, vg, field, 0, NULL,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-  if (nh)
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "high_voltage", bc, nh, vh, field, 0, NULL,
-                            (void (*)(void))bc_volt, NULL, &s->vhat, NULL));
+  PetscCall(PetscFree(ids));
   PetscFunctionReturn(0);
 }
 
@@ -309,6 +310,7 @@ PetscErrorCode DemorphSimDestroy(dm_sim *s)
 PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts)
 {
   s->vhat = volts / s->V0;
+  for (int c = 0; c < s->act.n_channels; c++) s->chat[c] = s->act.channel_scale[c] * s->vhat;
   return 0;
 }
 
