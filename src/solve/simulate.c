@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <petscdmplex.h>
+#include <petscsf.h>
 #include <petscviewer.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,61 +36,44 @@ static PetscErrorCode set_default(const char *name, const char *value)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
-                                dm_sim *s)
+/* The prescribed referential field per unit applied voltage (nondimensional)
+ * at a reference point: in the layer holding the point, between electrodes
+ * on both of its faces that cover the point's radius, G = (phi_top -
+ * phi_bottom) / t0 along the layer normal; zero elsewhere (passive layers,
+ * beyond an electrode's edge, the rings). */
+typedef struct {
+  const dm_actuator *a;
+  double L, imp, dim;
+} field_ctx;
+
+static PetscErrorCode prescribed_field(const PetscReal X[], void *ctx, PetscReal G[3])
 {
-  DM dist = NULL;
+  const field_ctx *f = ctx;
+  const dm_actuator *a = f->a;
+  const int dim = (int)f->dim;
+  const double r = dim == 3 ? hypot(X[0], X[1]) * f->L : X[0] * f->L;
+  const double Rn = a->radius / f->L;
+  double Z = X[dim - 1];
+  if (dim == 2) Z -= f->imp * (1 - pow(X[0] / Rn, 2)); /* the bump of the reference shape */
+  const int layer = (int)floor(Z);
+  G[0] = G[1] = G[2] = 0;
+  int lo = -1, hi = -1;
+  for (int k = 0; k < a->n_electrodes; k++) {
+    const dm_electrode *e = &a->electrodes[k];
+    if (r > e->r_outer || r < e->r_inner) continue;
+    if (e->interface == layer) lo = k;
+    if (e->interface == layer + 1) hi = k;
+  }
+  if (lo >= 0 && hi >= 0)
+    G[dim - 1] =
+        a->channel_scale[a->electrodes[hi].channel] - a->channel_scale[a->electrodes[lo].channel];
+  return 0;
+}
+
+/* Solver defaults and the SNES, shared by 2D and 3D */
+static PetscErrorCode sim_solver(MPI_Comm comm, dm_sim *s)
+{
   PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(s, sizeof *s));
-  s->act = *a;
-  s->mesh = *mo;
-  const dm_params pe = dm_material_params(&a->elastomer);
-  s->L = a->layer_thickness;
-  s->S = pe.mu;
-  s->V0 = a->layer_thickness * sqrt(pe.mu / pe.eps);
-  PetscCall(DemorphMeshCreateAxisym(comm, a, mo, s->L, &s->dm, &s->ncells));
-  PetscCall(DMSetFromOptions(s->dm));
-  PetscCall(DMPlexDistribute(s->dm, 0, NULL, &dist));
-  if (dist) {
-    PetscCall(DMDestroy(&s->dm));
-    s->dm = dist;
-  }
-  /* nondimensional materials: 0 elastomer, 1 rings */
-  const dm_params ps = dm_material_params(&a->stiffener_material);
-  const dm_params p[2] = {{1.0, pe.kappa / pe.mu, pe.jlim, pe.c2 / pe.mu, 1.0},
-                          {ps.mu / pe.mu, ps.kappa / pe.mu, ps.jlim, 0.0, ps.eps / pe.eps}};
-  const dm_model *m[2] = {dm_model_find(a->elastomer.model), dm_model_find("neohookean")};
-  PetscCall(DemorphFESetUp2D(s->dm, DM_FE_AXISYMMETRIC, 2, m[0], &p[0]));
-  PetscCall(DemorphFESetMaterials(s->dm, "material", 2, m, p));
-  DMLabel bc;
-  PetscCall(DMGetLabel(s->dm, "bc", &bc));
-  const PetscInt axis = 1, corner = 3, c0 = 0, c1 = 1;
-  PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "axis", bc, 1, &axis, 0, 1, &c0,
-                          (void (*)(void))bc_zero, NULL, NULL, NULL));
-  if (!strcmp(mo->support, "clamped")) {
-    const PetscInt edge = 4;
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "clamped_rim", bc, 1, &edge, 0, 0, NULL,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-  } else
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &corner, 0, 1, &c1,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-  /* one essential condition per voltage channel, its value s->chat[c]
-   * (channel 0 is ground), so that channels can be driven independently */
-  PetscInt *ids;
-  PetscCall(PetscMalloc1(a->n_electrodes + 1, &ids));
-  for (int c = 0; c < a->n_channels; c++) {
-    PetscInt ne = 0;
-    char name[32];
-    for (int k = 0; k < a->n_electrodes; k++)
-      if (a->electrodes[k].channel == c) ids[ne++] = 100 + k;
-    if (!ne) continue;
-    snprintf(name, sizeof name, c ? "channel_%d" : "ground", c);
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, name, bc, ne, ids, 1, 0, NULL,
-                            (void (*)(void))bc_volt, NULL, &s->chat[c], NULL));
-  }
-  PetscCall(PetscFree(ids));
-  PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
-  PetscCall(DemorphFESetFusedAssembly(s->dm));
   PetscCall(set_default("-snes_linesearch_type", "basic"));
   PetscCall(set_default("-ksp_type", "preonly"));
   PetscCall(set_default("-pc_type", "cholesky")); /* LDL^T: half the flops, and the inertia */
@@ -105,6 +89,212 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
   PetscCall(PetscObjectSetName((PetscObject)s->u, "solution"));
   PetscCall(VecSet(s->u, 0.0));
   PetscCall(VecGetSize(s->u, &s->ndofs));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sim_scales(const dm_actuator *a, const dm_meshopts *mo, dm_sim *s)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(s, sizeof *s));
+  s->act = *a;
+  s->mesh = *mo;
+  const dm_params pe = dm_material_params(&a->elastomer);
+  s->L = a->layer_thickness;
+  s->S = pe.mu;
+  s->V0 = a->layer_thickness * sqrt(pe.mu / pe.eps);
+  s->dim = mo->dimension == 3 ? 3 : 2;
+  s->prescribed = dm_meshopts_prescribed(mo);
+  s->quadrants = s->dim == 3 ? dm_meshopts_quadrants(mo) : 0;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode sim_distribute(dm_sim *s)
+{
+  DM dist = NULL;
+  PetscFunctionBeginUser;
+  PetscCall(DMSetFromOptions(s->dm));
+  PetscCall(DMPlexDistribute(s->dm, 0, NULL, &dist));
+  if (dist) {
+    PetscCall(DMDestroy(&s->dm));
+    s->dm = dist;
+  }
+  PetscFunctionReturn(0);
+}
+
+/* one essential condition on phi per voltage channel, its value s->chat[c]
+ * (channel 0 is ground), so that channels can be driven independently */
+static PetscErrorCode electrode_bcs(dm_sim *s, DMLabel bc, PetscInt field)
+{
+  const dm_actuator *a = &s->act;
+  PetscInt *ids;
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(a->n_electrodes + 1, &ids));
+  for (int c = 0; c < a->n_channels; c++) {
+    PetscInt ne = 0;
+    char name[32];
+    for (int k = 0; k < a->n_electrodes; k++)
+      if (a->electrodes[k].channel == c) ids[ne++] = 100 + k;
+    if (!ne) continue;
+    snprintf(name, sizeof name, c ? "channel_%d" : "ground", c);
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, name, bc, ne, ids, field, 0, NULL,
+                            (void (*)(void))bc_volt, NULL, &s->chat[c], NULL));
+  }
+  PetscCall(PetscFree(ids));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
+                                dm_sim *s)
+{
+  PetscFunctionBeginUser;
+  if (mo->dimension == 3) {
+    int nseg = 0;
+    dm_segment *seg = NULL;
+    dm_pattern pat;
+    /* the concentric -rings_* pattern */
+    PetscCheck(!dm_pattern_from_rings(a, &pat), comm, PETSC_ERR_ARG_WRONG, "%s",
+               dm_error_message());
+    const dm_status st = dm_pattern_segments(&pat, 0.25 * mo->inplane_size, &nseg, &seg);
+    dm_pattern_free(&pat);
+    PetscCheck(!st, comm, PETSC_ERR_ARG_WRONG, "%s", dm_error_message());
+    PetscCall(DemorphSimCreateSegments(comm, a, mo, nseg, seg, s));
+    free(seg);
+    PetscFunctionReturn(0);
+  }
+  PetscCall(sim_scales(a, mo, s));
+  PetscCall(DemorphMeshCreateAxisym(comm, a, mo, s->L, &s->dm, &s->ncells));
+  PetscCall(sim_distribute(s));
+  /* nondimensional materials: 0 elastomer, 1 rings */
+  const dm_params pe = dm_material_params(&a->elastomer);
+  const dm_params ps = dm_material_params(&a->stiffener_material);
+  const dm_params p[2] = {{1.0, pe.kappa / pe.mu, pe.jlim, pe.c2 / pe.mu, 1.0},
+                          {ps.mu / pe.mu, ps.kappa / pe.mu, ps.jlim, 0.0, ps.eps / pe.eps}};
+  const dm_model *m[2] = {dm_model_find(a->elastomer.model), dm_model_find("neohookean")};
+  PetscCall(DemorphFESetUp(s->dm, DM_FE_AXISYMMETRIC, 2, s->prescribed ? PETSC_FALSE : PETSC_TRUE,
+                           m[0], &p[0]));
+  PetscCall(DemorphFESetMaterials(s->dm, "material", 2, m, p));
+  DMLabel bc;
+  PetscCall(DMGetLabel(s->dm, "bc", &bc));
+  const PetscInt axis = 1, corner = 3, c0 = 0, c1 = 1;
+  PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "axis", bc, 1, &axis, 0, 1, &c0,
+                          (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (!strcmp(mo->support, "clamped")) {
+    const PetscInt edge = 4;
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "clamped_rim", bc, 1, &edge, 0, 0, NULL,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  } else
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &corner, 0, 1, &c1,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (!s->prescribed) {
+    PetscCall(electrode_bcs(s, bc, 1));
+    PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
+    PetscCall(DemorphFESetFusedAssembly(s->dm));
+  } else {
+    field_ctx *fc;
+    PetscCall(PetscNew(&fc));
+    fc->a = &s->act, fc->L = s->L, fc->imp = mo->imperfection / s->L, fc->dim = 2;
+    const dm_fe_fused_opts fo = {prescribed_field, fc, &s->vhat, 0, NULL, 0};
+    PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
+    PetscCall(PetscFree(fc));
+  }
+  PetscCall(sim_solver(comm, s));
+  PetscFunctionReturn(0);
+}
+
+/* Stiffener segments as embedded lines of the (partial) disk: clipped to
+ * the solved quadrants, a segment on a mirror plane carries half its area
+ * (its image carries the other half). Lines at the centroid height above
+ * the top face, nondimensional. */
+static PetscErrorCode segments_to_lines(const dm_sim *s, int nseg, const dm_segment *seg,
+                                        PetscInt *nl, dm_fe_line **lines)
+{
+  const dm_params pe = dm_material_params(&s->act.elastomer);
+  const double L = s->L, ztop = s->act.layers;
+  const int clipx = s->quadrants == 1, clipy = s->quadrants <= 2;
+  PetscFunctionBeginUser;
+  PetscCall(PetscMalloc1(nseg + 1, lines));
+  *nl = 0;
+  for (int k = 0; k < nseg; k++) {
+    double t0 = 0, t1 = 1;
+    const double *p0 = seg[k].x0, *p1 = seg[k].x1, tol = 1e-9 * s->act.radius;
+    double w = 1;
+    /* clip p0 + t (p1 - p0) to x >= 0 and y >= 0 where mirrored */
+    for (int d = 0; d < 2; d++) {
+      if (!(d == 0 ? clipx : clipy)) continue;
+      const double a0 = p0[d], a1 = p1[d];
+      if (fabs(a0) < tol && fabs(a1) < tol) {
+        w *= 0.5; /* on the mirror plane */
+        continue;
+      }
+      if (a0 < -tol && a1 < -tol)
+        t0 = 1, t1 = 0;
+      else if (a0 < -tol)
+        t0 = fmax(t0, a0 / (a0 - a1));
+      else if (a1 < -tol)
+        t1 = fmin(t1, a0 / (a0 - a1));
+    }
+    if (t1 - t0 < 1e-12) continue;
+    dm_fe_line *ln = &(*lines)[(*nl)++];
+    for (int d = 0; d < 2; d++) {
+      ln->x0[d] = (p0[d] + t0 * (p1[d] - p0[d])) / L;
+      ln->x1[d] = (p0[d] + t1 * (p1[d] - p0[d])) / L;
+    }
+    ln->x0[2] = ln->x1[2] = ztop + seg[k].centroid / L;
+    ln->area = w * seg[k].area / (L * L);
+    ln->model = dm_model_find("neohookean");
+    ln->params =
+        (dm_params){seg[k].shear_modulus / pe.mu, 100 * seg[k].shear_modulus / pe.mu, 0, 0, 0};
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
+                                        int nseg, const dm_segment *seg, dm_sim *s)
+{
+  PetscFunctionBeginUser;
+  PetscCheck(mo->dimension == 3, comm, PETSC_ERR_ARG_WRONG, "stiffener segments need 3D");
+  PetscCall(sim_scales(a, mo, s));
+  PetscCall(DemorphMeshCreateDisk3D(comm, a, mo, s->L, &s->dm, &s->ncells));
+  PetscCall(sim_distribute(s));
+  const dm_params pe = dm_material_params(&a->elastomer);
+  const dm_params p = {1.0, pe.kappa / pe.mu, pe.jlim, pe.c2 / pe.mu, 1.0};
+  PetscCall(DemorphFESetUp(s->dm, DM_FE_3D, 2, s->prescribed ? PETSC_FALSE : PETSC_TRUE,
+                           dm_model_find(a->elastomer.model), &p));
+  DMLabel bc;
+  PetscCall(DMGetLabel(s->dm, "bc", &bc));
+  const PetscInt lx = 1, ly = 2, rimb = 3, rim = 4, ctr = 5, rimx = 6, c0 = 0, c1 = 1, c2 = 2,
+                 c01[2] = {0, 1};
+  /* mirrors, then what is left of the rigid motions in plane */
+  if (s->quadrants == 1)
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "mirror_x", bc, 1, &lx, 0, 1, &c0,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (s->quadrants <= 2)
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "mirror_y", bc, 1, &ly, 0, 1, &c1,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (s->quadrants == 2)
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "centre_x", bc, 1, &ctr, 0, 1, &c0,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (s->quadrants == 4) {
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "centre_xy", bc, 1, &ctr, 0, 2, c01,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_y", bc, 1, &rimx, 0, 1, &c1,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  }
+  if (!strcmp(mo->support, "clamped"))
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "clamped_rim", bc, 1, &rim, 0, 0, NULL,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  else
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &rimb, 0, 1, &c2,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  if (!s->prescribed) PetscCall(electrode_bcs(s, bc, 1));
+  PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
+  dm_fe_line *lines = NULL;
+  PetscCall(segments_to_lines(s, nseg, seg, &s->nlines, &lines));
+  field_ctx fc = {&s->act, s->L, 0, 3};
+  const dm_fe_fused_opts fo = {prescribed_field, &fc, &s->vhat, s->nlines, lines, a->layers - 0.25};
+  PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
+  PetscCall(PetscFree(lines));
+  PetscCall(sim_solver(comm, s));
   PetscFunctionReturn(0);
 }
 
@@ -124,8 +314,34 @@ PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts)
   return 0;
 }
 
-/* Vertices on rank 0 as rows (R, Z, u_r, u_z), nondimensional: all of them,
- * or those with value 1 of the vertex label `only`. */
+/* nm rows of st entries from every rank onto rank 0 (*rows, *n rows; NULL
+ * elsewhere); frees mine */
+static PetscErrorCode gather_rows(MPI_Comm comm, PetscReal *mine, PetscInt nm, PetscInt st,
+                                  PetscInt *n, PetscReal **rows)
+{
+  PetscMPIInt rank, size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscMPIInt cnt = (PetscMPIInt)(st * nm), *counts = NULL, *displ = NULL;
+  if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
+  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
+  PetscInt tot = 0;
+  *rows = NULL;
+  if (!rank) {
+    for (PetscMPIInt q = 0; q < size; q++) displ[q] = (PetscMPIInt)tot, tot += counts[q];
+    PetscCall(PetscMalloc1(tot + 1, rows));
+  }
+  PetscCallMPI(MPI_Gatherv(mine, cnt, MPIU_REAL, *rows, counts, displ, MPIU_REAL, 0, comm));
+  if (!rank) PetscCall(PetscFree2(counts, displ));
+  PetscCall(PetscFree(mine));
+  *n = tot / st;
+  PetscFunctionReturn(0);
+}
+
+/* Vertices on rank 0 as rows (X, u) of 2 dim entries ((R, Z, u_r, u_z) in
+ * 2D), nondimensional: all of them, or those with value 1 of the vertex
+ * label `only`. */
 static PetscErrorCode gather_vertices(dm_sim *s, const char *only, PetscInt *n, PetscReal **rows)
 {
   Vec loc, coords;
@@ -152,7 +368,8 @@ static PetscErrorCode gather_vertices(dm_sim *s, const char *only, PetscInt *n, 
   if (only) PetscCall(DMGetLabel(s->dm, only, &lab));
   PetscReal *mine;
   PetscInt nm = 0;
-  PetscCall(PetscMalloc1(4 * (ve - vs) + 1, &mine));
+  const PetscInt dim = s->dim, st = 2 * dim;
+  PetscCall(PetscMalloc1(st * (ve - vs) + 1, &mine));
   PetscCall(VecGetArrayRead(loc, &U));
   PetscCall(VecGetArrayRead(coords, &X));
   for (PetscInt v = vs; v < ve; v++) {
@@ -161,26 +378,14 @@ static PetscErrorCode gather_vertices(dm_sim *s, const char *only, PetscInt *n, 
     if (val != 1) continue;
     PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &uo));
     PetscCall(PetscSectionGetOffset(csec, v, &xo));
-    mine[4 * nm] = X[xo], mine[4 * nm + 1] = X[xo + 1];
-    mine[4 * nm + 2] = U[uo], mine[4 * nm + 3] = U[uo + 1];
+    for (PetscInt d = 0; d < dim; d++)
+      mine[st * nm + d] = X[xo + d], mine[st * nm + dim + d] = U[uo + d];
     nm++;
   }
   PetscCall(VecRestoreArrayRead(coords, &X));
   PetscCall(VecRestoreArrayRead(loc, &U));
   PetscCall(DMRestoreLocalVector(s->dm, &loc));
-  PetscMPIInt cnt = (PetscMPIInt)(4 * nm), *counts = NULL, *displ = NULL;
-  if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
-  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
-  PetscInt tot = 0;
-  *rows = NULL;
-  if (!rank) {
-    for (PetscMPIInt q = 0; q < size; q++) displ[q] = (PetscMPIInt)tot, tot += counts[q];
-    PetscCall(PetscMalloc1(tot + 1, rows));
-  }
-  PetscCallMPI(MPI_Gatherv(mine, cnt, MPIU_REAL, *rows, counts, displ, MPIU_REAL, 0, comm));
-  if (!rank) PetscCall(PetscFree2(counts, displ));
-  PetscCall(PetscFree(mine));
-  *n = tot / 4;
+  PetscCall(gather_rows(comm, mine, nm, st, n, rows));
   PetscFunctionReturn(0);
 }
 
@@ -190,12 +395,184 @@ static int cmp_r(const void *a, const void *b)
   return (x > y) - (x < y);
 }
 
+/* 3D top surface on rank 0: rows (x, y, z, u) of the top vertices of the
+ * solved part and their mirror images (the whole disk), heights from the
+ * mean of the rim; m. */
+/* The top face of the 3D model sampled on a reference grid of spacing h
+ * (nondimensional) over the solved part, the Q2 displacement interpolated:
+ * rows (X, u) of 6 entries on rank 0, like gather_vertices. */
+static PetscErrorCode sample_top(dm_sim *s, PetscReal h, PetscInt *n, PetscReal **rows)
+{
+  MPI_Comm comm = PetscObjectComm((PetscObject)s->dm);
+  const PetscReal Rn = s->act.radius / s->L, zt = s->act.layers;
+  const PetscInt ni = (PetscInt)floor(Rn / h);
+  const PetscReal xlo = s->quadrants == 1 ? 0 : -ni * h, ylo = s->quadrants <= 2 ? 0 : -ni * h;
+  PetscInt np = 0;
+  Vec loc;
+  PetscFE sfe;
+  PetscSection sec;
+  PetscMPIInt rank, size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  for (PetscReal x = xlo; x <= Rn; x += h)
+    for (PetscReal y = ylo; y <= Rn; y += h)
+      if (hypot(x, y) < Rn * (1 - 1e-9)) np++;
+  PetscReal *P, *refs;
+  PetscInt *cells;
+  PetscCall(PetscMalloc3(3 * np + 1, &P, 3 * np + 1, &refs, np + 1, &cells));
+  np = 0;
+  for (PetscReal x = xlo; x <= Rn; x += h)
+    for (PetscReal y = ylo; y <= Rn; y += h)
+      if (hypot(x, y) < Rn * (1 - 1e-9)) P[3 * np] = x, P[3 * np + 1] = y, P[3 * np + 2] = zt, np++;
+  PetscCall(DemorphFELocatePoints(s->dm, np, P, cells, refs));
+  PetscCall(PetscFECreateLagrange(PETSC_COMM_SELF, 3, 1, PETSC_FALSE, 2, PETSC_DETERMINE, &sfe));
+  PetscCall(DMGetLocalVector(s->dm, &loc));
+  PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+  PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
+  PetscCall(DMGetLocalSection(s->dm, &sec));
+  PetscReal *mine;
+  PetscInt nm = 0, cs, ce;
+  PetscCall(DMPlexGetHeightStratum(s->dm, 0, &cs, &ce));
+  PetscCall(PetscMalloc1(6 * np + 1, &mine));
+  for (PetscInt ip = 0; ip < np; ip++) {
+    const PetscInt c = cells[ip];
+    if (c < cs || c >= ce) continue;
+    const PetscReal *X = &P[3 * ip];
+    PetscScalar *vals = NULL;
+    PetscInt csz, nb;
+    PetscTabulation T;
+    PetscCall(PetscFECreateTabulation(sfe, 1, 1, &refs[3 * ip], 0, &T));
+    PetscCall(PetscFEGetDimension(sfe, &nb));
+    PetscCall(DMPlexVecGetClosure(s->dm, sec, loc, c, &csz, &vals));
+    PetscReal *row = &mine[6 * nm++];
+    for (int d = 0; d < 3; d++) row[d] = X[d], row[3 + d] = 0;
+    for (PetscInt b = 0; b < nb; b++)
+      for (int d = 0; d < 3; d++) row[3 + d] += T->T[0][b] * vals[3 * b + d];
+    PetscCall(DMPlexVecRestoreClosure(s->dm, sec, loc, c, &csz, &vals));
+    PetscCall(PetscTabulationDestroy(&T));
+  }
+  PetscCall(PetscFree3(P, refs, cells));
+  PetscCall(DMRestoreLocalVector(s->dm, &loc));
+  PetscCall(PetscFEDestroy(&sfe));
+  PetscCall(gather_rows(comm, mine, nm, 6, n, rows));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode top_rows3d(dm_sim *s, PetscBool dense, PetscInt *n, PetscReal **xyz)
+{
+  PetscInt nv = 0, nsm = 0;
+  PetscReal *rows = NULL, *smp = NULL;
+  PetscFunctionBeginUser;
+  PetscCall(gather_vertices(s, "top", &nv, &rows));
+  /* dense: the vertices and a 0.2 mm sampling of the face (height maps) */
+  if (dense) PetscCall(sample_top(s, 2e-4 / s->L, &nsm, &smp));
+  *n = 0, *xyz = NULL;
+  if (!rows) PetscFunctionReturn(0);
+  const int nimg = s->quadrants == 1 ? 4 : s->quadrants == 2 ? 2 : 1;
+  const PetscReal L = s->L, Rn = s->act.radius / L, tol = 1e-6;
+  PetscCall(PetscMalloc1(3 * nimg * (nv + nsm) + 3, xyz));
+  double zrim = 0;
+  int nrim = 0;
+  for (PetscInt i = 0; i < nv; i++) {
+    const PetscReal *v = &rows[6 * i];
+    if (fabs(hypot(v[0], v[1]) - Rn) < 1e-6 * Rn) zrim += v[2] + v[5], nrim++;
+  }
+  zrim = nrim ? zrim / nrim : 0;
+  PetscInt k = 0;
+  for (int img = 0; img < nimg; img++)
+    for (PetscInt i = 0; i < nv + nsm; i++) {
+      const PetscReal *v = i < nv ? &rows[6 * i] : &smp[6 * (i - nv)];
+      /* images (x, y) -> (mx x, my y): quarter 4, half 2 (y -> -y) */
+      const int mx = nimg == 4 && (img & 1) ? -1 : 1, my = img >= (nimg == 4 ? 2 : 1) ? -1 : 1;
+      if ((mx < 0 && fabs(v[0]) < tol) || (my < 0 && fabs(v[1]) < tol)) continue;
+      (*xyz)[3 * k] = mx * (v[0] + v[3]) * L, (*xyz)[3 * k + 1] = my * (v[1] + v[4]) * L;
+      (*xyz)[3 * k + 2] = (v[2] + v[5] - zrim) * L;
+      k++;
+    }
+  *n = k;
+  PetscCall(PetscFree(rows));
+  PetscCall(PetscFree(smp));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode top_points(dm_sim *s, PetscBool dense, PetscInt *n, PetscReal **xyz,
+                                 PetscReal apex[3])
+{
+  PetscFunctionBeginUser;
+  PetscCheck(s->dim == 3, PetscObjectComm((PetscObject)s->dm), PETSC_ERR_ARG_WRONG,
+             "top points of a 3D model only");
+  PetscCall(top_rows3d(s, dense, n, xyz));
+  apex[0] = apex[1] = apex[2] = 0;
+  for (PetscInt i = 0; i < *n; i++)
+    if (fabs((*xyz)[3 * i + 2]) > fabs(apex[2]))
+      for (int d = 0; d < 3; d++) apex[d] = (*xyz)[3 * i + d];
+  PetscCallMPI(MPI_Bcast(apex, 3, MPIU_REAL, 0, PetscObjectComm((PetscObject)s->dm)));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimTopPoints(dm_sim *s, PetscInt *n, PetscReal **xyz, PetscReal apex[3])
+{
+  return top_points(s, PETSC_TRUE, n, xyz, apex);
+}
+
+PetscErrorCode DemorphSimApexPoint(dm_sim *s, PetscReal apex[3])
+{
+  PetscInt n;
+  PetscReal *xyz = NULL;
+  PetscFunctionBeginUser;
+  PetscCall(top_points(s, PETSC_FALSE, &n, &xyz, apex));
+  PetscCall(PetscFree(xyz));
+  PetscFunctionReturn(0);
+}
+
+/* The profile along +x (y = 0) of the 3D top surface, as the 2D one: r and z
+ * (from the rim), apex = z at the centre */
+static PetscErrorCode top_profile3d(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
+                                    PetscReal *apex)
+{
+  PetscInt np = 0;
+  PetscReal *xyz = NULL, ap = 0;
+  PetscFunctionBeginUser;
+  PetscCall(top_rows3d(s, PETSC_FALSE, &np, &xyz));
+  *n = 0, *r = *z = NULL;
+  if (xyz) {
+    PetscReal *rows;
+    PetscInt k = 0;
+    PetscCall(PetscMalloc1(2 * np + 2, &rows));
+    /* deformed y stays 0 on the mirror plane; whole disk: |y| tiny */
+    const PetscReal tol = 1e-3 * s->act.layer_thickness;
+    for (PetscInt i = 0; i < np; i++)
+      if (fabs(xyz[3 * i + 1]) < tol && xyz[3 * i] > -tol)
+        rows[2 * k] = xyz[3 * i], rows[2 * k + 1] = xyz[3 * i + 2], k++;
+    qsort(rows, (size_t)k, 2 * sizeof(PetscReal), cmp_r);
+    PetscCall(PetscMalloc2(k + 1, r, k + 1, z));
+    PetscInt m = 0;
+    for (PetscInt i = 0; i < k; i++) {
+      if (m && rows[2 * i] - (*r)[m - 1] < 1e-9) continue;
+      (*r)[m] = rows[2 * i], (*z)[m] = rows[2 * i + 1], m++;
+    }
+    for (PetscInt i = 0; i < m; i++) (*z)[i] -= (*z)[m - 1];
+    ap = m ? (*z)[0] : 0;
+    *n = m;
+    PetscCall(PetscFree(rows));
+    PetscCall(PetscFree(xyz));
+  }
+  PetscCallMPI(MPI_Bcast(&ap, 1, MPIU_REAL, 0, PetscObjectComm((PetscObject)s->dm)));
+  *apex = ap;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
                                     PetscReal *apex)
 {
   PetscInt nv = 0;
   PetscReal *rows = NULL, ap = 0;
   PetscFunctionBeginUser;
+  if (s->dim == 3) {
+    PetscCall(top_profile3d(s, n, r, z, apex));
+    PetscFunctionReturn(0);
+  }
   PetscCall(gather_vertices(s, "top", &nv, &rows));
   *n = 0, *r = *z = NULL;
   if (rows) {
@@ -289,6 +666,8 @@ PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, 
   PetscInt nv = 0;
   PetscReal *rows;
   PetscFunctionBeginUser;
+  *n = 0, *r = *e = NULL;
+  if (s->dim == 3) PetscFunctionReturn(0); /* the cross-section strains are 2D outputs */
   PetscCall(section_rows(s, &nv, &rows));
   *n = 0, *r = *e = NULL;
   if (!rows) PetscFunctionReturn(0);
@@ -330,12 +709,77 @@ PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, 
   PetscFunctionReturn(0);
 }
 
+/* 3D: the displacement (m) at the vertices on a Q1 copy of the mesh in
+ * metres */
+static PetscErrorCode write_vtu_u(dm_sim *s, const char *path)
+{
+  DM odm;
+  PetscFE fe;
+  Vec loc, out, X, Xs;
+  PetscViewer vw;
+  MPI_Comm comm = PetscObjectComm((PetscObject)s->dm);
+  PetscFunctionBeginUser;
+  PetscCall(DMGetLocalVector(s->dm, &loc));
+  PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+  PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
+  PetscCall(DMClone(s->dm, &odm));
+  PetscCall(PetscFECreateLagrange(comm, s->dim, s->dim, PETSC_FALSE, 1, PETSC_DETERMINE, &fe));
+  PetscCall(PetscObjectSetName((PetscObject)fe, "displacement_m"));
+  PetscCall(DMSetField(odm, 0, NULL, (PetscObject)fe));
+  PetscCall(PetscFEDestroy(&fe));
+  PetscCall(DMCreateDS(odm));
+  PetscCall(DMCreateGlobalVector(odm, &out));
+  PetscCall(PetscObjectSetName((PetscObject)out, ""));
+  {
+    /* vertex values of the Q2 field are its vertex dofs */
+    PetscSection ls, os;
+    const PetscScalar *U;
+    PetscScalar *O;
+    PetscInt vs, ve;
+    Vec oloc;
+    PetscCall(DMGetLocalVector(odm, &oloc));
+    PetscCall(DMGetLocalSection(s->dm, &ls));
+    PetscCall(DMGetLocalSection(odm, &os));
+    PetscCall(DMPlexGetDepthStratum(s->dm, 0, &vs, &ve));
+    PetscCall(VecGetArrayRead(loc, &U));
+    PetscCall(VecGetArray(oloc, &O));
+    for (PetscInt v = vs; v < ve; v++) {
+      PetscInt uo, oo;
+      PetscCall(PetscSectionGetFieldOffset(ls, v, 0, &uo));
+      PetscCall(PetscSectionGetOffset(os, v, &oo));
+      for (int d = 0; d < s->dim; d++) O[oo + d] = U[uo + d] * s->L;
+    }
+    PetscCall(VecRestoreArray(oloc, &O));
+    PetscCall(VecRestoreArrayRead(loc, &U));
+    PetscCall(DMLocalToGlobal(odm, oloc, INSERT_VALUES, out));
+    PetscCall(DMRestoreLocalVector(odm, &oloc));
+  }
+  PetscCall(DMRestoreLocalVector(s->dm, &loc));
+  /* coordinates in metres on the copy only */
+  PetscCall(DMGetCoordinatesLocal(odm, &X));
+  PetscCall(VecDuplicate(X, &Xs));
+  PetscCall(VecCopy(X, Xs));
+  PetscCall(VecScale(Xs, s->L));
+  PetscCall(DMSetCoordinatesLocal(odm, Xs));
+  PetscCall(VecDestroy(&Xs));
+  PetscCall(PetscViewerVTKOpen(comm, path, FILE_MODE_WRITE, &vw));
+  PetscCall(VecView(out, vw));
+  PetscCall(PetscViewerDestroy(&vw));
+  PetscCall(VecDestroy(&out));
+  PetscCall(DMDestroy(&odm));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *path)
 {
   DM odm;
   Vec loc, out;
   PetscViewer vw;
   PetscFunctionBeginUser;
+  if (s->dim == 3 || s->prescribed) {
+    PetscCall(write_vtu_u(s, path));
+    PetscFunctionReturn(0);
+  }
   PetscCall(DMGetLocalVector(s->dm, &loc));
   PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
   PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
@@ -355,8 +799,10 @@ PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscRea
   PetscInt nv = 0;
   PetscReal *rows;
   PetscFunctionBeginUser;
-  PetscCall(section_rows(s, &nv, &rows));
   *maps = NULL;
+  *width = s->act.radius, *height = s->act.layers * s->L;
+  if (s->dim == 3) PetscFunctionReturn(0);
+  PetscCall(section_rows(s, &nv, &rows));
   const dm_actuator *a = &s->act;
   const PetscInt le = s->mesh.layer_elements, nz = a->layers * le;
   const PetscReal Rn = a->radius / s->L;
