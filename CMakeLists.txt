@@ -43,7 +43,7 @@ add_library(demorph SHARED
   src/fit/nlls.c src/fit/material.c src/fit/permittivity.c
   src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c
   src/mesh/axisym_mesh.c src/fem/kernels2d.c src/fem/assemble2d.c
-  src/solve/continuation.c src/solve/simulate.c
+  src/solve/continuation.c src/solve/simulate.c src/solve/contact.c
   src/geometry/actuator.c
   src/analytic/cone.c
   src/post/output.c src/post/plot.c)
@@ -55,7 +55,7 @@ set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c app/cmd_fit_material.c
   app/cmd_fit_permittivity.c app/cmd_curvature.c
-  app/cmd_simulate.c)
+  app/cmd_simulate.c app/cmd_forcemap.c)
 set_target_properties(demorph_cli PROPERTIES OUTPUT_NAME demorph
   INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 target_link_libraries(demorph_cli PRIVATE demorph PkgConfig::YAML)

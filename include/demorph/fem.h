@@ -43,6 +43,12 @@ PetscErrorCode DemorphFESetMaterials(DM dm, const char *label, PetscInt nmat,
  * (boundary-integral) conditions are not assembled by this loop. */
 PetscErrorCode DemorphFESetFusedAssembly(DM dm);
 
+/* Integral of the electric enthalpy Omega over the domain for the global
+ * solution U (nondimensional; per unit 2 pi in the axisymmetric case), from
+ * the PetscDS objective kernel: the potential energy whose derivative in a
+ * prescribed displacement is the reaction (the plate's energy check). */
+PetscErrorCode DemorphFEEnergy(DM dm, Vec U, PetscReal *energy);
+
 /* Output fields of a local solution (with boundary values), in SI, on one DM
  * for a single VTU file: displacement (m) and potential (V) at the vertices
  * (Q1), and per cell (P0) the electric field (V/m), the Cauchy stress (rr, zz,

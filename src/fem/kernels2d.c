@@ -118,6 +118,16 @@ static void f1_phi(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscSca
   f1[1] = -w * e.D[1];
 }
 
+/* The electric enthalpy density (per unit 2 pi in the axisymmetric case):
+ * the objective of field 0, integrated by DemorphFEEnergy. */
+static void obj_omega(KERNEL_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar c[],
+                      PetscScalar obj[])
+{
+  dm_evalax e;
+  const double w = at_point(u, u_x, uOff, uOff_x, NfAux, aOff, a, x, c, DM_EVAL_ENERGY, &e);
+  obj[0] = w * e.W;
+}
+
 /* A index helper: in-plane component (i, J) -> 2 i + J, hoop -> 4 */
 #define AX(a, b) e.A[5 * (a) + (b)]
 
@@ -246,6 +256,7 @@ PetscErrorCode DemorphFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm
   PetscCall(PetscDSSetJacobian(ds, 0, 1, NULL, g1_up, NULL, g3_up));
   PetscCall(PetscDSSetJacobian(ds, 1, 0, NULL, NULL, g2_pu, g3_pu));
   PetscCall(PetscDSSetJacobian(ds, 1, 1, NULL, NULL, NULL, g3_pp));
+  PetscCall(PetscDSSetObjective(ds, 0, obj_omega));
   const PetscScalar c[C_N] = {(PetscScalar)idx,
                               p->mu,
                               p->kappa,
@@ -417,5 +428,15 @@ PetscErrorCode DemorphFEOutputFields(DM dm, Vec localU, double length, double st
   PetscCall(PetscObjectSetName((PetscObject)*fields, ""));
   PetscCall(DMLocalToGlobal(*odm, loc, INSERT_VALUES, *fields));
   PetscCall(DMRestoreLocalVector(*odm, &loc));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphFEEnergy(DM dm, Vec U, PetscReal *energy)
+{
+  PetscScalar in[2] = {0, 0};
+  PetscFunctionBeginUser;
+  /* DMPlexComputeIntegralFEM inserts the essential boundary values itself */
+  PetscCall(DMPlexComputeIntegralFEM(dm, U, in, NULL));
+  *energy = PetscRealPart(in[0]);
   PetscFunctionReturn(0);
 }

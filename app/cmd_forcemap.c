@@ -1,0 +1,402 @@
+/* demorph forcemap: the FE force map of a rigid plate pressed on the
+ * actuated sheet (the paper's Fig. 5b), beside the closed-form one. */
+#include "cli.h"
+#include "demorph/actuator.h"
+#include "demorph/cone.h"
+#include "demorph/contact.h"
+#include "demorph/output.h"
+#include "demorph/plot.h"
+#include "demorph/simulate.h"
+#include "demorph/solve.h"
+
+#include <math.h>
+#include <petscsnes.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+typedef struct {
+  double vmax, dmax, min_step;
+  int vsteps, dsteps, pseudo_steps;
+} fm_opts;
+
+#define OFF(f) offsetof(fm_opts, f)
+static const dm_optspec fm_specs[] = {
+    {"forcemap_voltage_max", DM_OPT_REAL, OFF(vmax), "2500", "V", NULL,
+     "force map: highest voltage"},
+    {"forcemap_voltage_steps", DM_OPT_INT, OFF(vsteps), "10", "-", NULL,
+     "force map: voltage intervals (250 V by default)"},
+    {"forcemap_displacement_max", DM_OPT_REAL, OFF(dmax), "6e-3", "m", NULL,
+     "force map: highest plate position (apex height it holds above the rim)"},
+    {"forcemap_displacement_steps", DM_OPT_INT, OFF(dsteps), "24", "-", NULL,
+     "force map: plate position intervals (0.25 mm by default)"},
+    {"continuation_min_step", DM_OPT_REAL, OFF(min_step), "0.5", "V", NULL,
+     "smallest voltage step before a failed step is given up"},
+    {"continuation_pseudo_steps", DM_OPT_INT, OFF(pseudo_steps), "100", "-", NULL,
+     "most pseudo-transient damped solves to pass a limit point (0: no damping)"},
+};
+static const dm_optgroup fm_options = {"FE force map", fm_specs,
+                                       sizeof fm_specs / sizeof fm_specs[0]};
+static const dm_optgroup *const fm_groups[] = {&dm_actuator_options, &dm_mesh_options, &fm_options,
+                                               &dm_output_options, NULL};
+
+/* one grid point */
+typedef struct {
+  double F, r, Pi, cone;
+  int conv, its;
+} fm_point;
+
+typedef struct {
+  fm_opts o;
+  dm_outopts out;
+  dm_actuator *a;
+  dm_cone cone;
+  int nv, nd, nvdone; /* grid; voltages computed */
+  double *v, *d, *apex;
+  fm_point *pt; /* [i * nd + j] */
+  double t0, t_contact, jmin;
+  int solves, iterations;
+  char stop[512];
+} fm_run;
+
+static PetscErrorCode set_voltage(void *ctx, PetscReal v)
+{
+  return DemorphSimSetVoltage(ctx, v);
+}
+
+static dm_status check_opts(const fm_opts *o, const dm_actuator *a, const dm_cone *c)
+{
+  if (!(o->vmax > 0))
+    return dm_error_set(DM_ERR_INPUT, "option -forcemap_voltage_max: must be > 0 V (got %g)",
+                        o->vmax);
+  if (o->vsteps < 1 || o->vsteps > 1000)
+    return dm_error_set(DM_ERR_INPUT, "option -forcemap_voltage_steps: %d is outside 1..1000",
+                        o->vsteps);
+  if (o->dsteps < 1 || o->dsteps > 1000)
+    return dm_error_set(DM_ERR_INPUT, "option -forcemap_displacement_steps: %d is outside 1..1000",
+                        o->dsteps);
+  if (!(o->dmax > 0) || !(o->dmax < 0.5 * a->radius))
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -forcemap_displacement_max: %g m is outside the reachable range "
+                        "(0, %g) m (the plate holds the apex above the rim, below half the radius)",
+                        o->dmax, 0.5 * a->radius);
+  if (!(o->min_step > 0))
+    return dm_error_set(DM_ERR_INPUT, "option -continuation_min_step: must be > 0 V");
+  if (o->pseudo_steps < 0 || o->pseudo_steps > 10000)
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -continuation_pseudo_steps: must be 0..10000 (got %d)",
+                        o->pseudo_steps);
+  dm_cone_state cs;
+  if (dm_cone_solve(c, o->vmax, &cs))
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -forcemap_voltage_max: %g V is past the pull-in voltage of the "
+                        "closed-form model (%.0f V): no free equilibrium to press on",
+                        o->vmax, dm_cone_limit_voltage(c));
+  return DM_OK;
+}
+
+/* The plate lowered from the free apex to flat at voltage index i; u holds
+ * the free state and is overwritten. */
+static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *pstore, Vec u, int i,
+                            int *nconv, int *ncontact)
+{
+  PetscReal apex = 0, Pi0;
+  PetscFunctionBeginUser;
+  *nconv = *ncontact = 0;
+  if (!*plate && r->v[i] > 0) {
+    PetscInt n;
+    PetscReal *rr, *zz, ap;
+    PetscCall(DemorphSimTopSurface(s, &n, &rr, &zz, &ap));
+    if (!dm_cli_rank()) PetscCall(PetscFree2(rr, zz));
+    PetscCall(DemorphSimPlateCreate(s, ap > 0 ? 1 : -1, r->o.dmax / r->o.dsteps, pstore));
+    *plate = pstore;
+  }
+  if (*plate) {
+    PetscCall(DemorphSimPlateStart(s, *plate, u, &apex));
+    PetscCall(DemorphSimPlateEnergy(s, *plate, u, &Pi0));
+  } else
+    Pi0 = 0;
+  r->apex[i] = apex;
+  for (int j = r->nd - 1; j >= 0; j--) {
+    fm_point *q = &r->pt[(size_t)i * r->nd + j];
+    q->F = 0, q->r = 0, q->Pi = Pi0, q->conv = 1, q->its = 0;
+    if (!*plate || r->d[j] >= apex) continue; /* the plate does not touch */
+    (*ncontact)++;
+    PetscBool ok;
+    PetscInt its;
+    const double t = dm_cli_wtime();
+    PetscCall(DemorphSimPlateLower(s, *plate, u, r->d[j], &ok, &its));
+    r->t_contact += dm_cli_wtime() - t;
+    q->its = (int)its;
+    if (!ok) {
+      q->conv = 0, q->F = q->r = q->Pi = NAN;
+      continue;
+    }
+    PetscReal F, rad, Pi, jm;
+    PetscInt na;
+    PetscCall(DemorphSimPlateForce(s, *plate, u, &F, &rad, &na));
+    PetscCall(DemorphSimPlateEnergy(s, *plate, u, &Pi));
+    PetscCall(DemorphSimMinDetF(s, u, &jm));
+    r->jmin = fmin(r->jmin, jm);
+    q->F = F, q->r = rad, q->Pi = Pi;
+    (*nconv)++;
+  }
+  PetscFunctionReturn(0);
+}
+
+static dm_status write_csv(const fm_run *r)
+{
+  dm_outfile o;
+  dm_status st = dm_outfile_open(&o, r->out.output_dir, "forcemap.csv", 1);
+  if (st) return st;
+  fprintf(o.f, "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,"
+               "newton_iterations,free_apex_mm,cone_force_N\n");
+  for (int i = 0; i < r->nvdone; i++)
+    for (int j = 0; j < r->nd; j++) {
+      const fm_point *q = &r->pt[(size_t)i * r->nd + j];
+      fprintf(o.f, "%.10g,%.10g,%.10g,%.10g,%d,%.12g,%d,%.10g,%.10g\n", r->v[i], 1e3 * r->d[j],
+              q->F, 1e3 * q->r, q->conv, q->Pi, q->its, 1e3 * r->apex[i], q->cone);
+    }
+  return dm_outfile_commit(&o);
+}
+
+static void fe_max(const fm_run *r, int vi, double *fmax, double *dmax)
+{
+  *fmax = 0, *dmax = 0;
+  for (int j = 0; j < r->nd; j++) {
+    const double F = r->pt[(size_t)vi * r->nd + j].F;
+    if (isfinite(F) && F > *fmax) *fmax = F, *dmax = r->d[j];
+  }
+}
+
+static dm_status write_plots(const fm_run *r)
+{
+  const int nv = r->nvdone, nd = r->nd;
+  if (nv < 2) return DM_OK;
+  double *fe = malloc(sizeof(double) * (size_t)nv * nd), *cf = malloc(sizeof(double) * nv * nd);
+  if (!fe || !cf) {
+    free(fe), free(cf);
+    return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  }
+  double zmax = 0;
+  for (int i = 0; i < nv; i++)
+    for (int j = 0; j < nd; j++) {
+      const fm_point *q = &r->pt[(size_t)i * nd + j];
+      fe[(size_t)i * nd + j] = q->F, cf[(size_t)i * nd + j] = q->cone;
+      if (isfinite(q->F)) zmax = fmax(zmax, q->F);
+      zmax = fmax(zmax, q->cone);
+    }
+  const char *titles[2] = {"Plate force, FE (axisymmetric, frictionless contact)",
+                           "Plate force, closed-form cone"};
+  const char *zl[2] = {"force (N)", "force (N)"};
+  const double *z[2] = {fe, cf};
+  const dm_mapopts mo = {0.0, zmax > 0 ? zmax : 1.0, 0, 0};
+  dm_status st = dm_plot_maps(r->out.output_dir, "forcemap.png", 2, titles, "voltage (kV)",
+                              "plate position: apex height held (mm)", zl, nv, nd, 1e-3 * r->v[0],
+                              1e-3 * r->v[nv - 1], 1e3 * r->d[0], 1e3 * r->d[nd - 1], z, &mo);
+  free(fe), free(cf);
+  if (st) return st;
+  /* force against displacement at up to four voltages, FE and closed form */
+  enum { NC = 4 };
+  int sel[NC], ns = 0;
+  for (int k = NC; k >= 1 && ns < NC; k--) {
+    const int i = (int)lround((double)(nv - 1) * k / NC);
+    if (i > 0 && (!ns || sel[ns - 1] != i)) sel[ns++] = i;
+  }
+  double *x = malloc(sizeof(double) * nd), *y = malloc(sizeof(double) * (size_t)2 * NC * nd);
+  char lab[NC][48];
+  dm_series ser[2 * NC];
+  if (!x || !y) {
+    free(x), free(y);
+    return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  }
+  for (int j = 0; j < nd; j++) x[j] = 1e3 * r->d[j];
+  for (int k = 0; k < ns; k++) {
+    double *yf = y + (size_t)2 * k * nd, *yc = yf + nd;
+    for (int j = 0; j < nd; j++)
+      yf[j] = r->pt[(size_t)sel[k] * nd + j].F, yc[j] = r->pt[(size_t)sel[k] * nd + j].cone;
+    snprintf(lab[k], sizeof lab[k], "%g kV", 1e-3 * r->v[sel[k]]);
+    ser[2 * k] = (dm_series){nd, x, yf, lab[k], 1 + k, DM_LINE_SOLID};
+    ser[2 * k + 1] = (dm_series){nd, x, yc, NULL, 1 + k, DM_LINE_DASHED};
+  }
+  st = dm_plot_xy(
+      r->out.output_dir, "force_curves.png", "Plate force: FE (solid), closed-form cone (dashed)",
+      "plate position: apex height held (mm)", "force (N)", DM_LEGEND_TOP_RIGHT, 2 * ns, ser);
+  free(x), free(y);
+  return st;
+}
+
+static dm_status write_summary(const fm_run *r, const dm_sim *s)
+{
+  dm_outfile o;
+  dm_status st = dm_outfile_open(&o, r->out.output_dir, "summary.txt", 1);
+  if (st) return st;
+  time_t now = time(NULL);
+  char date[64];
+  strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&now));
+  fprintf(o.f, "demorph %s forcemap (axisymmetric FE, rigid frictionless plate, SNESVI)\n",
+          DEMORPH_VERSION);
+  fprintf(o.f, "date: %s\nstatus: %s\n", date, r->stop[0] ? "stopped" : "complete");
+  if (r->stop[0]) fprintf(o.f, "stop_reason: %s\n", r->stop);
+  dm_actuator_print(o.f, r->a);
+  fprintf(o.f, "radial_cells: %d\nunknowns: %d\n", (int)s->ncells, (int)s->ndofs);
+  fprintf(o.f, "grid: %d voltages 0..%g V, %d plate positions 0..%g mm\n", r->nv, r->o.vmax, r->nd,
+          1e3 * r->o.dmax);
+  double fm = 0, vm = 0, dmx = 0, cm = 0, cv = 0, cd = 0;
+  int bad = 0;
+  for (int i = 0; i < r->nvdone; i++)
+    for (int j = 0; j < r->nd; j++) {
+      const fm_point *q = &r->pt[(size_t)i * r->nd + j];
+      bad += !q->conv;
+      if (isfinite(q->F) && q->F > fm) fm = q->F, vm = r->v[i], dmx = r->d[j];
+      if (q->cone > cm) cm = q->cone, cv = r->v[i], cd = r->d[j];
+    }
+  fprintf(o.f, "max_force_N: %.6g at %g V, %g mm\n", fm, vm, 1e3 * dmx);
+  fprintf(o.f, "cone_max_force_N: %.6g at %g V, %g mm\n", cm, cv, 1e3 * cd);
+  fprintf(o.f, "not_converged_points: %d\n", bad);
+  fprintf(o.f, "min_det_F_vertex_geometry: %.4f\n", r->jmin);
+  fprintf(o.f, "contact_solves: %d\ncontact_newton_iterations: %d\n", r->solves, r->iterations);
+  fprintf(o.f, "contact_time_s: %.2f\nwall_time_s: %.2f\n", r->t_contact, dm_cli_wtime() - r->t0);
+  fprintf(o.f, "\n[per voltage] voltage_V free_apex_mm max_force_N at_mm\n");
+  for (int i = 0; i < r->nvdone; i++) {
+    double f, d;
+    fe_max(r, i, &f, &d);
+    fprintf(o.f, "%g %.6f %.6g %g\n", r->v[i], 1e3 * r->apex[i], f, 1e3 * d);
+  }
+  fprintf(o.f, "\n[files]\nforcemap.csv\n%ssummary.txt\n",
+          r->out.plots && r->nvdone > 1 ? "forcemap.png\nforce_curves.png\n" : "");
+  return dm_outfile_commit(&o);
+}
+
+static void free_run(fm_run *r)
+{
+  free(r->v), free(r->d), free(r->apex), free(r->pt), free(r->a), free(r);
+}
+
+static int run_forcemap(int npos, char **pos)
+{
+  const char *cmd = "forcemap";
+  fm_run *r = calloc(1, sizeof *r);
+  dm_meshopts mo = {0};
+  dm_status st;
+  if (!r || !(r->a = calloc(1, sizeof *r->a))) {
+    free(r);
+    return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
+  }
+  r->t0 = dm_cli_wtime();
+  r->jmin = INFINITY;
+  if (npos)
+    st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
+  else if (!(st = dm_actuator_from_options(r->a)) &&
+           !(st = dm_options_read(&dm_mesh_options, &mo)) && !(st = dm_meshopts_check(&mo)) &&
+           !(st = dm_options_read(&fm_options, &r->o)) &&
+           !(st = dm_cli_read_output(cmd, &r->out)) && !(st = dm_cone_init(&r->cone, r->a)))
+    st = check_opts(&r->o, r->a, &r->cone);
+  if (st) {
+    free_run(r);
+    return dm_cli_fail(cmd, st);
+  }
+  r->nv = r->o.vsteps + 1, r->nd = r->o.dsteps + 1;
+  r->v = malloc(sizeof(double) * r->nv), r->d = malloc(sizeof(double) * r->nd);
+  r->apex = calloc((size_t)r->nv, sizeof(double));
+  r->pt = calloc((size_t)r->nv * r->nd, sizeof(fm_point));
+  double *cf = malloc(sizeof(double) * (size_t)r->nv * r->nd);
+  if (!r->v || !r->d || !r->apex || !r->pt || !cf) {
+    free(cf), free_run(r);
+    return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
+  }
+  for (int i = 0; i < r->nv; i++) r->v[i] = r->o.vmax * i / r->o.vsteps;
+  for (int j = 0; j < r->nd; j++) r->d[j] = r->o.dmax * j / r->o.dsteps;
+  /* closed form on the same grid; the plate only pushes (F >= 0) */
+  if ((st = dm_cone_forcemap(&r->cone, r->nv, r->v, r->nd, r->d, cf))) {
+    free(cf), free_run(r);
+    return dm_cli_fail(cmd, st);
+  }
+  for (size_t k = 0; k < (size_t)r->nv * r->nd; k++) r->pt[k].cone = fmax(cf[k], 0.0);
+  free(cf);
+
+  dm_sim s;
+  if (DemorphSimCreate(PETSC_COMM_WORLD, r->a, &mo, &s)) {
+    free_run(r);
+    return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "could not set up the FE problem"));
+  }
+  if ((st = dm_options_check_unused_ex(1)) ||
+      (!dm_cli_rank() && (st = dm_output_mkdir(r->out.output_dir)))) {
+    DemorphSimDestroy(&s);
+    free_run(r);
+    return dm_cli_fail(cmd, st);
+  }
+  PetscPrintf(PETSC_COMM_WORLD,
+              "forcemap: %d radial cells, %d unknowns; %d voltages to %g V x %d plate positions "
+              "to %g mm\n",
+              (int)s.ncells, (int)s.ndofs, r->nv, r->o.vmax, r->nd, 1e3 * r->o.dmax);
+  dm_continuation cont;
+  dm_continuation_defaults(&cont, r->o.vmax / r->o.vsteps);
+  cont.min_step = r->o.min_step;
+  cont.max_pseudo = r->o.pseudo_steps;
+  cont.damping = r->o.pseudo_steps > 0 ? PETSC_TRUE : PETSC_FALSE;
+  dm_plate plate_store, *plate = NULL;
+  Vec u = NULL;
+  PetscErrorCode ierr = VecDuplicate(s.u, &u);
+  int failed_voltages = 0;
+  for (int i = 0; i < r->nv && !ierr; i++) {
+    PetscBool ok = PETSC_TRUE;
+    PetscReal reached = 0;
+    if (i > 0)
+      ierr = DemorphContinuationRun(s.snes, s.u, &cont, r->v[i - 1], r->v[i], 0, NULL, set_voltage,
+                                    NULL, &s, &reached, &ok);
+    if (ierr) break;
+    if (!ok) {
+      snprintf(r->stop, sizeof r->stop,
+               "no free equilibrium beyond %g V (electromechanical instability or a limit "
+               "point); the voltages below are written",
+               (double)reached);
+      failed_voltages++;
+      break;
+    }
+    int nconv, ncontact;
+    if ((ierr = VecCopy(s.u, u))) break;
+    if ((ierr = press(r, &s, &plate, &plate_store, u, i, &nconv, &ncontact))) break;
+    /* the plate solver leaves the voltage untouched; the free state goes on */
+    r->nvdone = i + 1;
+    if (ncontact && !nconv) {
+      failed_voltages++;
+      if (!r->stop[0])
+        snprintf(r->stop, sizeof r->stop, "no converged plate position at %g V", r->v[i]);
+    }
+    double fm, dm;
+    fe_max(r, i, &fm, &dm);
+    PetscPrintf(PETSC_COMM_WORLD,
+                "V = %7.1f V  free apex %6.3f mm  %2d/%2d positions converged  F_max %.4f N at "
+                "%.2f mm  %.1f s\n",
+                r->v[i], 1e3 * r->apex[i], nconv, ncontact, fm, 1e3 * dm, dm_cli_wtime() - r->t0);
+  }
+  if (plate) r->solves = (int)plate->solves, r->iterations = (int)plate->iterations;
+  int code = 0;
+  if (ierr)
+    code =
+        dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "PETSc error %d during the solve", (int)ierr));
+  if (!code && !dm_cli_rank()) {
+    if ((st = write_csv(r)) || (r->out.plots && (st = write_plots(r))) ||
+        (st = write_summary(r, &s)))
+      code = dm_cli_fail(cmd, st);
+    else
+      printf("results in %s/ (forcemap.csv, summary.txt%s)\n", r->out.output_dir,
+             r->out.plots ? ", forcemap.png, force_curves.png" : "");
+  }
+  if (!code && failed_voltages) {
+    dm_error_set(DM_ERR_SOLVE, "%s (rows flagged converged = 0 in forcemap.csv)", r->stop);
+    code = dm_cli_rank() ? 3 : dm_cli_fail(cmd, DM_ERR_SOLVE);
+  }
+  if (dm_options_check_unused())
+    PetscPrintf(PETSC_COMM_WORLD, "demorph forcemap: warning: %s\n", dm_error_message());
+  if (plate) DemorphSimPlateDestroy(plate);
+  VecDestroy(&u);
+  DemorphSimDestroy(&s);
+  free_run(r);
+  return code;
+}
+
+const dm_command dm_cmd_forcemap = {
+    "forcemap", "FE force map of a rigid plate pressed on the sheet (beside the closed form)", NULL,
+    fm_groups, run_forcemap};

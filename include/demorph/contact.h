@@ -1,0 +1,92 @@
+/* Frictionless contact of the sheet with a rigid flat plate parallel to the
+ * base (the force measurement of the paper's Fig. 5), on the simulation's DM
+ * whatever its dimension.
+ *
+ * The plate sits at height h above the contact face's reference level at the
+ * rim, on the side the sheet bends to (sign = +1: towards +z, the top face
+ * touches; -1: towards -z, the bottom face). Every node of that face keeps
+ *     sign (Z + u_z - z_rim) <= h,
+ * exact at the vertices, at the Q2 mid-side nodes a discrete approximation
+ * that converges with the mesh. The bounds act on the nodal z displacement
+ * through PETSc's reduced-space active-set Newton (SNESVINEWTONRSLS); every
+ * other unknown is unbounded. The force on the plate is the sum of the
+ * constraint reactions (the residual at the active nodes), the contact
+ * radius the outermost active node (deformed). h = 0 presses the sheet flat.
+ *
+ * Faces come from the mesh labels: "top" = 1 (vertices of the top face) and
+ * "bc" = 2 (the bottom face); a mid-side node belongs to the face when all
+ * the vertices of its edge (face) do. The 2D (r, z) mesh is axisymmetric:
+ * forces and energies carry its 2 pi. */
+#ifndef DEMORPH_CONTACT_H
+#define DEMORPH_CONTACT_H
+
+#include "demorph/simulate.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+  SNES snes;       /* SNESVINEWTONRSLS on the simulation's DM, prefix contact_ */
+  Vec lo, hi;      /* variable bounds */
+  Vec uprev, ubak; /* previous converged plate state (secant predictor), backup */
+  Vec w, fw;       /* trial state and its residual (domain-safe steps) */
+  Mat J;           /* tangent predictor: Jacobian and its LU */
+  KSP ksp;
+  PetscInt sign;   /* side the sheet bends to */
+  PetscInt dim;    /* coordinate dimension; z is component dim - 1 */
+  PetscInt n;      /* contact nodes with an owned, unconstrained z dof */
+  PetscInt *gz;    /* their z dofs (index into the owned part of a global vector) */
+  PetscInt *loff;  /* field-0 offset of the node in the local vector */
+  PetscReal *Z;    /* reference z of the node (nondimensional) */
+  PetscReal *Xp;   /* reference in-plane coordinates (dim - 1 per node, stride 2) */
+  PetscReal z0;    /* reference z of the contact face at the rim */
+  PetscReal h;     /* plate height of the state last accepted (nondimensional) */
+  PetscReal hprev; /* plate height of uprev */
+  PetscBool have_prev;
+  PetscReal max_step, min_step; /* plate steps (nondimensional) */
+  PetscInt max_pseudo;          /* damped solves when the step fell below min_step */
+  PetscReal force_scale;        /* N per unit nondimensional reaction */
+  PetscReal energy_scale;       /* J per unit nondimensional enthalpy */
+  PetscInt solves, iterations;  /* contact SNES solves and their Newton iterations */
+  PetscLogEvent ev;             /* DemorphContact: time in contact solves */
+} dm_plate;
+
+/* Set up the plate on s (sign: side the sheet bends to, +1 or -1). The
+ * contact SNES reads -contact_snes_*, -contact_ksp_*, -contact_pc_* (default:
+ * basic steps, MUMPS LU, the free solver's tolerances). max_step: largest
+ * plate step (m) of DemorphSimPlateLower. */
+PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_step, dm_plate *p);
+PetscErrorCode DemorphSimPlateDestroy(dm_plate *p);
+/* Bounds for the plate at height h (m) above the rim level. */
+PetscErrorCode DemorphSimSetPlate(dm_sim *s, dm_plate *p, PetscReal h);
+/* Height (m) at which the plate just touches the state u: the largest
+ * sign (z - z_rim) over the contact face. */
+PetscErrorCode DemorphSimPlateApex(dm_sim *s, dm_plate *p, Vec u, PetscReal *apex);
+/* Start a descent from the free state u: the plate touches it (h = its
+ * apex); the predictor history is cleared. */
+PetscErrorCode DemorphSimPlateStart(dm_sim *s, dm_plate *p, Vec u, PetscReal *apex);
+/* Lower the plate from the state u (converged at p->h) to h (m): steps of at
+ * most max_step, each started from a predictor (after a free state the
+ * tangent: one Newton step with the pressed nodes prescribed on the plate;
+ * then a secant in h), halved on a failed solve down to min_step, then
+ * pseudo-transient damping. Only undamped converged solutions are
+ * accepted. *ok: reached h (u is that state); otherwise u is the last
+ * converged state, at p->h. *its: Newton iterations of the accepted steps. */
+PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, PetscBool *ok,
+                                    PetscInt *its);
+/* Force on the plate (N, >= 0), contact radius (m, deformed; 0 without
+ * contact) and number of active nodes of the state u under the current
+ * bounds. */
+PetscErrorCode DemorphSimPlateForce(dm_sim *s, dm_plate *p, Vec u, PetscReal *force,
+                                    PetscReal *radius, PetscInt *nactive);
+/* Electric enthalpy of u (J): the potential whose -d/dh is the plate force. */
+PetscErrorCode DemorphSimPlateEnergy(dm_sim *s, dm_plate *p, Vec u, PetscReal *energy);
+/* Smallest Jacobian determinant det F of u over the cells' quadrature
+ * points (> 0: no element inverted). */
+PetscErrorCode DemorphSimMinDetF(dm_sim *s, Vec u, PetscReal *jmin);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

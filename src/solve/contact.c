@@ -1,0 +1,563 @@
+/* Rigid flat plate on the sheet: bounds on the nodal z displacement of the
+ * contact face, SNESVINEWTONRSLS, reactions, descent with predictor and
+ * cutback. Written on the DM's labels and the z component only, so the
+ * axisymmetric and the 3D problems share it. */
+#include "demorph/contact.h"
+
+#include "demorph/fem.h"
+
+#include <math.h>
+#include <petscdmplex.h>
+
+/* Mark the nodes of the contact face: the vertices in the closure of the
+ * label's stratum, plus every edge/face whose vertices all are marked (the Q2
+ * mid-side nodes of a vertex label). inface has one flag per point of the
+ * chart [ps, pe). */
+static PetscErrorCode face_points(DM dm, const char *name, PetscInt value, PetscInt ps, PetscInt pe,
+                                  PetscBool *inface)
+{
+  DMLabel lab;
+  IS is = NULL;
+  PetscInt vs, ve, dim;
+  PetscFunctionBeginUser;
+  PetscCall(DMGetDimension(dm, &dim));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+  PetscCall(DMGetLabel(dm, name, &lab));
+  PetscCheck(lab, PetscObjectComm((PetscObject)dm), PETSC_ERR_ARG_WRONG,
+             "contact: the mesh has no \"%s\" label", name);
+  PetscCall(DMLabelGetStratumIS(lab, value, &is));
+  if (is) {
+    PetscInt n;
+    const PetscInt *pts;
+    PetscCall(ISGetLocalSize(is, &n));
+    PetscCall(ISGetIndices(is, &pts));
+    for (PetscInt i = 0; i < n; i++) {
+      PetscInt nc, *cl = NULL;
+      PetscCall(DMPlexGetTransitiveClosure(dm, pts[i], PETSC_TRUE, &nc, &cl));
+      for (PetscInt k = 0; k < nc; k++) inface[cl[2 * k] - ps] = PETSC_TRUE;
+      PetscCall(DMPlexRestoreTransitiveClosure(dm, pts[i], PETSC_TRUE, &nc, &cl));
+    }
+    PetscCall(ISRestoreIndices(is, &pts));
+    PetscCall(ISDestroy(&is));
+  }
+  /* edges (and faces in 3D) spanned by marked vertices */
+  for (PetscInt d = 1; d < dim; d++) {
+    PetscInt es, ee;
+    PetscCall(DMPlexGetDepthStratum(dm, d, &es, &ee));
+    for (PetscInt e = es; e < ee; e++) {
+      PetscInt nc, *cl = NULL;
+      PetscBool all = PETSC_TRUE;
+      if (inface[e - ps]) continue;
+      PetscCall(DMPlexGetTransitiveClosure(dm, e, PETSC_TRUE, &nc, &cl));
+      for (PetscInt k = 0; k < nc; k++)
+        if (cl[2 * k] >= vs && cl[2 * k] < ve && !inface[cl[2 * k] - ps]) all = PETSC_FALSE;
+      PetscCall(DMPlexRestoreTransitiveClosure(dm, e, PETSC_TRUE, &nc, &cl));
+      if (all) inface[e - ps] = PETSC_TRUE;
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+/* Reference position of a point's Lagrange node: the mean of its vertices
+ * (vertex, edge midpoint, face centre of straight-sided cells). */
+static PetscErrorCode node_position(DM dm, PetscInt p, PetscInt dim, const PetscScalar *X,
+                                    PetscSection csec, PetscInt vs, PetscInt ve, PetscReal *x)
+{
+  PetscInt nc, *cl = NULL, nv = 0;
+  PetscFunctionBeginUser;
+  for (PetscInt d = 0; d < dim; d++) x[d] = 0;
+  PetscCall(DMPlexGetTransitiveClosure(dm, p, PETSC_TRUE, &nc, &cl));
+  for (PetscInt k = 0; k < nc; k++) {
+    const PetscInt q = cl[2 * k];
+    PetscInt off;
+    if (q < vs || q >= ve) continue;
+    PetscCall(PetscSectionGetOffset(csec, q, &off));
+    for (PetscInt d = 0; d < dim; d++) x[d] += PetscRealPart(X[off + d]);
+    nv++;
+  }
+  PetscCall(DMPlexRestoreTransitiveClosure(dm, p, PETSC_TRUE, &nc, &cl));
+  for (PetscInt d = 0; d < dim; d++) x[d] /= nv;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode set_default(const char *name, const char *value)
+{
+  PetscBool set;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsHasName(NULL, NULL, name, &set));
+  if (!set) PetscCall(PetscOptionsSetValue(NULL, name, value));
+  PetscFunctionReturn(0);
+}
+
+/* Newton steps that stay in the model's domain: a full step from the
+ * current state may invert the cells under the plate (the contact first
+ * concentrates on a few nodes near the axis) and the residual there is NaN.
+ * The step is halved until the trial state (projected onto the bounds) has
+ * a finite residual; near the solution the full step is kept, so Newton's
+ * quadratic convergence is unchanged. */
+static PetscErrorCode safe_step(SNESLineSearch ls, Vec X, Vec Y, PetscBool *changed, void *ctx)
+{
+  dm_plate *p = ctx;
+  SNES snes;
+  PetscReal lam = 1.0, nrm = NAN;
+  PetscFunctionBeginUser;
+  *changed = PETSC_FALSE;
+  PetscCall(SNESLineSearchGetSNES(ls, &snes));
+  for (int k = 0; k < 12; k++) {
+    PetscCall(VecWAXPY(p->w, -lam, Y, X));
+    PetscCall(VecPointwiseMax(p->w, p->w, p->lo));
+    PetscCall(VecPointwiseMin(p->w, p->w, p->hi));
+    PetscCall(SNESComputeFunction(snes, p->w, p->fw));
+    PetscCall(VecNorm(p->fw, NORM_2, &nrm));
+    if (!PetscIsInfOrNanReal(nrm)) break;
+    lam *= 0.5;
+  }
+  if (lam < 1.0) {
+    PetscCall(PetscInfo(snes, "step scaled by %g to stay in the model's domain\n", (double)lam));
+    PetscCall(VecScale(Y, lam));
+    *changed = PETSC_TRUE;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_step, dm_plate *p)
+{
+  DM dm = s->dm, cdm;
+  PetscSection ls, csec;
+  Vec coords, mark, gmark;
+  const PetscScalar *X;
+  PetscInt ps, pe, vs, ve, rs, re;
+  PetscBool *inface;
+  MPI_Comm comm;
+
+  PetscFunctionBeginUser;
+  PetscCall(PetscMemzero(p, sizeof *p));
+  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
+  PetscCheck(sign == 1 || sign == -1, comm, PETSC_ERR_ARG_OUTOFRANGE, "contact: sign must be +-1");
+  p->sign = sign;
+  PetscCall(DMGetCoordinateDim(dm, &p->dim));
+  const PetscInt dim = p->dim;
+  /* axisymmetric (r, z): the residual is per unit 2 pi */
+  const PetscReal geo = dim == 2 ? 2 * PETSC_PI : 1.0;
+  p->force_scale = geo * s->S * s->L * s->L;
+  p->energy_scale = p->force_scale * s->L;
+  p->max_step = max_step / s->L;
+  p->min_step = p->max_step / 64;
+  p->max_pseudo = 40;
+  PetscCall(PetscLogEventRegister("DemorphContact", SNES_CLASSID, &p->ev));
+
+  PetscCall(DMGetLocalSection(dm, &ls));
+  PetscCall(PetscSectionGetChart(ls, &ps, &pe));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+  PetscCall(PetscCalloc1(pe - ps + 1, &inface));
+  PetscCall(face_points(dm, sign > 0 ? "top" : "bc", sign > 0 ? 1 : 2, ps, pe, inface));
+  PetscCall(DMGetCoordinateDM(dm, &cdm));
+  PetscCall(DMGetCoordinatesLocal(dm, &coords));
+  PetscCall(DMGetLocalSection(cdm, &csec));
+
+  /* marker vector: the z dof of every face node carries 1 + its point
+   * index; the local-to-global map then tells which owned, unconstrained
+   * global dofs they are */
+  PetscCall(DMGetLocalVector(dm, &mark));
+  PetscCall(DMGetGlobalVector(dm, &gmark));
+  PetscCall(VecSet(mark, 0.0));
+  PetscScalar *M;
+  PetscCall(VecGetArray(mark, &M));
+  for (PetscInt q = ps; q < pe; q++) {
+    PetscInt dof, off;
+    PetscCall(PetscSectionGetFieldDof(ls, q, 0, &dof));
+    if (dof < dim || !inface[q - ps]) continue;
+    PetscCall(PetscSectionGetFieldOffset(ls, q, 0, &off));
+    M[off + dim - 1] = (PetscScalar)(q + 1);
+  }
+  PetscCall(VecRestoreArray(mark, &M));
+  PetscCall(VecSet(gmark, 0.0));
+  PetscCall(DMLocalToGlobal(dm, mark, INSERT_VALUES, gmark));
+  PetscCall(DMRestoreLocalVector(dm, &mark));
+  PetscCall(VecGetOwnershipRange(gmark, &rs, &re));
+  const PetscScalar *G;
+  PetscCall(VecGetArrayRead(gmark, &G));
+  for (PetscInt i = 0; i < re - rs; i++) {
+    if (PetscRealPart(G[i]) > 0) p->n++;
+  }
+  PetscCall(
+      PetscMalloc4(p->n + 1, &p->gz, p->n + 1, &p->loff, p->n + 1, &p->Z, 2 * p->n + 2, &p->Xp));
+  PetscCall(VecGetArrayRead(coords, &X));
+  PetscInt k = 0;
+  PetscReal rmax = -1, zrim = 0;
+  for (PetscInt i = 0; i < re - rs; i++) {
+    const PetscReal g = PetscRealPart(G[i]);
+    if (g <= 0.0) continue;
+    const PetscInt q = (PetscInt)(g + 0.5) - 1;
+    PetscReal x[3], r2 = 0;
+    PetscCall(node_position(dm, q, dim, X, csec, vs, ve, x));
+    for (PetscInt d = 0; d < dim - 1; d++) r2 += x[d] * x[d], p->Xp[2 * k + d] = x[d];
+    p->gz[k] = i;
+    PetscCall(PetscSectionGetFieldOffset(ls, q, 0, &p->loff[k]));
+    p->Z[k] = x[dim - 1];
+    if (PetscSqrtReal(r2) > rmax + 1e-9) rmax = PetscSqrtReal(r2), zrim = p->Z[k];
+    k++;
+  }
+  PetscCall(VecRestoreArrayRead(coords, &X));
+  PetscCall(VecRestoreArrayRead(gmark, &G));
+  PetscCall(DMRestoreGlobalVector(dm, &gmark));
+  PetscCall(PetscFree(inface));
+  /* the rim level: z of the face node farthest from the axis, on any rank */
+  {
+    struct {
+      PetscReal r;
+      PetscMPIInt rank;
+    } in, out;
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(comm, &rank));
+    in.r = rmax, in.rank = rank;
+    PetscCallMPI(MPI_Allreduce(
+        &in, &out, 1, MPIU_REAL == MPI_DOUBLE ? MPI_DOUBLE_INT : MPI_FLOAT_INT, MPI_MAXLOC, comm));
+    p->z0 = zrim;
+    PetscCallMPI(MPI_Bcast(&p->z0, 1, MPIU_REAL, out.rank, comm));
+    PetscInt ntot;
+    PetscCallMPI(MPI_Allreduce(&p->n, &ntot, 1, MPIU_INT, MPI_SUM, comm));
+    PetscCheck(ntot > 0, comm, PETSC_ERR_ARG_WRONG, "contact: the contact face has no free z dofs");
+  }
+
+  PetscCall(DMCreateGlobalVector(dm, &p->lo));
+  PetscCall(VecDuplicate(p->lo, &p->hi));
+  PetscCall(VecDuplicate(p->lo, &p->uprev));
+  PetscCall(VecDuplicate(p->lo, &p->ubak));
+  /* the contact solver: same residual and Jacobian (the DM's), bounds on
+   * the face's z dofs; plain Newton steps projected onto the bounds, as the
+   * free solver (the saddle point defeats a line search on |F|^2) */
+  PetscCall(set_default("-contact_snes_linesearch_type", "basic"));
+  PetscCall(set_default("-contact_ksp_type", "preonly"));
+  PetscCall(set_default("-contact_pc_type", "lu"));
+  PetscCall(set_default("-contact_pc_factor_mat_solver_type", "mumps"));
+  /* nondimensional reactions are O(10..100) per N; the residual of a
+   * converged state stalls at round-off, ~1e-5 on these meshes */
+  PetscCall(set_default("-contact_snes_atol", "1e-4"));
+  PetscCall(set_default("-contact_snes_rtol", "1e-9"));
+  PetscCall(set_default("-contact_snes_stol", "1e-12"));
+  PetscCall(set_default("-contact_snes_max_it", "30"));
+  PetscCall(SNESCreate(comm, &p->snes));
+  PetscCall(SNESSetOptionsPrefix(p->snes, "contact_"));
+  PetscCall(SNESSetDM(p->snes, dm));
+  PetscCall(SNESSetType(p->snes, SNESVINEWTONRSLS));
+  PetscCall(SNESSetFromOptions(p->snes));
+  PetscCall(VecDuplicate(p->lo, &p->w));
+  PetscCall(VecDuplicate(p->lo, &p->fw));
+  {
+    SNESLineSearch ls;
+    PetscCall(SNESGetLineSearch(p->snes, &ls));
+    PetscCall(SNESLineSearchSetPreCheck(ls, safe_step, p));
+  }
+  PetscCall(DemorphSimSetPlate(s, p, PETSC_MAX_REAL));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimPlateDestroy(dm_plate *p)
+{
+  PetscFunctionBeginUser;
+  PetscCall(SNESDestroy(&p->snes));
+  PetscCall(VecDestroy(&p->lo));
+  PetscCall(VecDestroy(&p->hi));
+  PetscCall(VecDestroy(&p->uprev));
+  PetscCall(VecDestroy(&p->ubak));
+  PetscCall(VecDestroy(&p->w));
+  PetscCall(VecDestroy(&p->fw));
+  PetscCall(MatDestroy(&p->J));
+  PetscCall(KSPDestroy(&p->ksp));
+  PetscCall(PetscFree4(p->gz, p->loff, p->Z, p->Xp));
+  PetscFunctionReturn(0);
+}
+
+/* bound of contact node k for the plate at hn (nondimensional) */
+static inline PetscReal node_bound(const dm_plate *p, PetscInt k, PetscReal hn)
+{
+  /* sign (Z + u - z0) <= h  <=>  u <= z0 + h - Z (sign +1), u >= z0 - h - Z (-1) */
+  return p->z0 + p->sign * hn - p->Z[k];
+}
+
+PetscErrorCode DemorphSimSetPlate(dm_sim *s, dm_plate *p, PetscReal h)
+{
+  PetscScalar *lo, *hi;
+  PetscFunctionBeginUser;
+  const PetscReal hn = h >= PETSC_MAX_REAL ? PETSC_MAX_REAL : h / s->L;
+  /* no bound: +-PETSC_INFINITY (SNESVI's own default in PETSc 3.18) */
+  PetscCall(VecSet(p->lo, PETSC_NINFINITY));
+  PetscCall(VecSet(p->hi, PETSC_INFINITY));
+  PetscCall(VecGetArray(p->lo, &lo));
+  PetscCall(VecGetArray(p->hi, &hi));
+  if (hn < PETSC_MAX_REAL)
+    for (PetscInt k = 0; k < p->n; k++) {
+      if (p->sign > 0)
+        hi[p->gz[k]] = node_bound(p, k, hn);
+      else
+        lo[p->gz[k]] = node_bound(p, k, hn);
+    }
+  PetscCall(VecRestoreArray(p->lo, &lo));
+  PetscCall(VecRestoreArray(p->hi, &hi));
+  PetscCall(SNESVISetVariableBounds(p->snes, p->lo, p->hi));
+  if (hn < PETSC_MAX_REAL) p->h = hn;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimPlateApex(dm_sim *s, dm_plate *p, Vec u, PetscReal *apex)
+{
+  const PetscScalar *U;
+  PetscReal a = PETSC_MIN_REAL;
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(u, &U));
+  for (PetscInt k = 0; k < p->n; k++)
+    a = PetscMax(a, p->sign * (p->Z[k] + PetscRealPart(U[p->gz[k]]) - p->z0));
+  PetscCall(VecRestoreArrayRead(u, &U));
+  PetscCallMPI(
+      MPI_Allreduce(MPI_IN_PLACE, &a, 1, MPIU_REAL, MPI_MAX, PetscObjectComm((PetscObject)s->dm)));
+  *apex = a * s->L;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimPlateStart(dm_sim *s, dm_plate *p, Vec u, PetscReal *apex)
+{
+  PetscFunctionBeginUser;
+  PetscCall(DemorphSimPlateApex(s, p, u, apex));
+  PetscCall(DemorphSimSetPlate(s, p, *apex));
+  p->have_prev = PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+/* Tangent predictor: one Newton step of the contact problem with the
+ * active set frozen, the pressed nodes (on the plate, or crossing it at hn)
+ * moved onto the plate at hn as prescribed increments. The whole sheet then
+ * follows the plate to first order; projecting the state onto the bounds
+ * instead dents the face under the plate and inverts the thin cells there,
+ * and shifting nodes in z (scaling the deflection) shears the tilted
+ * cross-section against the near incompressibility. */
+static PetscErrorCode tangent_predict(dm_plate *p, Vec u, PetscReal hn)
+{
+  Vec F, d;
+  PetscInt rs, nr = 0, *rows;
+  const PetscScalar *U;
+  PetscScalar *D;
+  PetscFunctionBeginUser;
+  if (!p->J) {
+    DM dm;
+    PC pc;
+    PetscCall(SNESGetDM(p->snes, &dm));
+    PetscCall(DMCreateMatrix(dm, &p->J));
+    PetscCall(KSPCreate(PetscObjectComm((PetscObject)dm), &p->ksp));
+    PetscCall(KSPSetType(p->ksp, KSPPREONLY));
+    PetscCall(KSPGetPC(p->ksp, &pc));
+    PetscCall(PCSetType(pc, PCLU));
+    PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+  }
+  PetscCall(VecDuplicate(u, &F));
+  PetscCall(VecDuplicate(u, &d));
+  PetscCall(SNESComputeFunction(p->snes, u, F));
+  PetscCall(SNESComputeJacobian(p->snes, u, p->J, p->J));
+  PetscCall(VecGetOwnershipRange(u, &rs, NULL));
+  PetscCall(PetscMalloc1(p->n + 1, &rows));
+  PetscCall(VecSet(d, 0.0));
+  PetscCall(VecGetArrayRead(u, &U));
+  PetscCall(VecGetArray(d, &D));
+  for (PetscInt k = 0; k < p->n; k++) {
+    const PetscReal ui = PetscRealPart(U[p->gz[k]]), b0 = node_bound(p, k, p->h),
+                    b1 = node_bound(p, k, hn);
+    const PetscBool on = PetscAbsReal(ui - b0) <= 1e-9 * PetscMax(1.0, PetscAbsReal(b0));
+    const PetscBool crosses = p->sign > 0 ? ui > b1 : ui < b1;
+    if (!on && !crosses) continue;
+    rows[nr++] = rs + p->gz[k];
+    D[p->gz[k]] = b1 - ui;
+  }
+  PetscCall(VecRestoreArray(d, &D));
+  PetscCall(VecRestoreArrayRead(u, &U));
+  PetscCall(VecScale(F, -1.0));
+  PetscCall(MatZeroRowsColumns(p->J, nr, rows, 1.0, d, F));
+  PetscCall(KSPSetOperators(p->ksp, p->J, p->J));
+  PetscCall(KSPSolve(p->ksp, F, d));
+  PetscCall(VecAXPY(u, 1.0, d));
+  PetscCall(PetscFree(rows));
+  PetscCall(VecDestroy(&F));
+  PetscCall(VecDestroy(&d));
+  PetscFunctionReturn(0);
+}
+
+/* Predictor for the plate at hn from the state u at p->h: the tangent one
+ * (a secant in h extrapolates the local indentation of the first contact
+ * and inverts the cells under the plate). */
+static PetscErrorCode predict(dm_plate *p, Vec u, PetscReal hn)
+{
+  PetscFunctionBeginUser;
+  PetscCall(tangent_predict(p, u, hn));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, PetscBool *ok,
+                                    PetscInt *its)
+{
+  const PetscReal target = h / s->L;
+  PetscReal step = p->max_step;
+  SNESConvergedReason reason;
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(p->ev, 0, 0, 0, 0));
+  *ok = PETSC_TRUE;
+  *its = 0;
+  while (p->h > target + 1e-12 * PetscMax(1.0, target)) {
+    const PetscReal trial = PetscMax(p->h - step, target), h0 = p->h;
+    PetscInt it;
+    PetscCall(VecCopy(u, p->ubak));
+    PetscCall(predict(p, u, trial));
+    PetscCall(DemorphSimSetPlate(s, p, trial * s->L));
+    PetscCall(SNESSolve(p->snes, NULL, u));
+    PetscCall(SNESGetConvergedReason(p->snes, &reason));
+    PetscCall(SNESGetIterationNumber(p->snes, &it));
+    p->solves++, p->iterations += it;
+    if (reason <= 0 && step * 0.5 < p->min_step && p->max_pseudo > 0) {
+      /* the step cannot shrink further: damp at this plate height, from
+       * the last converged state (projected onto the new bounds by SNESVI) */
+      PetscBool passed;
+      PetscInt np;
+      PetscCall(VecCopy(p->ubak, u));
+      PetscCall(predict(p, u, trial));
+      PetscCall(DemorphPseudoTransientSolve(p->snes, u, 0, p->max_pseudo, &passed, &np));
+      PetscCall(SNESGetIterationNumber(p->snes, &it));
+      p->solves += np + 1, p->iterations += it;
+      reason = passed ? SNES_CONVERGED_FNORM_ABS : SNES_DIVERGED_MAX_IT;
+      PetscCall(PetscInfo(p->snes, "plate at %g: pseudo-transient %s after %d steps\n",
+                          (double)trial, passed ? "passed" : "failed", (int)np));
+    }
+    if (reason > 0) {
+      PetscCall(VecCopy(p->ubak, p->uprev));
+      p->hprev = h0, p->have_prev = PETSC_TRUE;
+      *its += it;
+      if (it <= 5) step = PetscMin(1.5 * step, p->max_step);
+    } else {
+      PetscCall(VecCopy(p->ubak, u));
+      PetscCall(DemorphSimSetPlate(s, p, h0 * s->L));
+      step *= 0.5;
+      PetscCall(PetscInfo(p->snes, "plate at %g: %s, step cut to %g\n", (double)trial,
+                          SNESConvergedReasons[reason], (double)step));
+      if (step < p->min_step) {
+        *ok = PETSC_FALSE;
+        break;
+      }
+    }
+  }
+  PetscCall(PetscLogEventEnd(p->ev, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimPlateForce(dm_sim *s, dm_plate *p, Vec u, PetscReal *force,
+                                    PetscReal *radius, PetscInt *nactive)
+{
+  Vec F, loc;
+  const PetscScalar *Fa, *U, *L;
+  PetscReal f = 0, r = 0, bnd[2];
+  PetscInt na = 0;
+  MPI_Comm comm;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)s->dm, &comm));
+  PetscCall(VecDuplicate(u, &F));
+  PetscCall(SNESComputeFunction(p->snes, u, F));
+  PetscCall(DMGetLocalVector(s->dm, &loc));
+  PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+  PetscCall(DMGlobalToLocal(s->dm, u, INSERT_VALUES, loc));
+  PetscCall(VecGetArrayRead(F, &Fa));
+  PetscCall(VecGetArrayRead(u, &U));
+  PetscCall(VecGetArrayRead(loc, &L));
+  for (PetscInt k = 0; k < p->n; k++) {
+    const PetscReal b = node_bound(p, k, p->h), ui = PetscRealPart(U[p->gz[k]]);
+    /* active: on the plate (to round-off of the projection) */
+    if (PetscAbsReal(ui - b) > 1e-9 * PetscMax(1.0, PetscAbsReal(b))) continue;
+    /* the reaction: the residual there, positive when it pushes the sheet
+     * back towards the flat position */
+    f += -p->sign * PetscRealPart(Fa[p->gz[k]]);
+    /* deformed distance from the axis */
+    PetscReal r2 = 0;
+    for (PetscInt d = 0; d < p->dim - 1; d++)
+      r2 += PetscSqr(p->Xp[2 * k + d] + PetscRealPart(L[p->loff[k] + d]));
+    r = PetscMax(r, PetscSqrtReal(r2));
+    na++;
+  }
+  PetscCall(VecRestoreArrayRead(loc, &L));
+  PetscCall(VecRestoreArrayRead(u, &U));
+  PetscCall(VecRestoreArrayRead(F, &Fa));
+  PetscCall(DMRestoreLocalVector(s->dm, &loc));
+  PetscCall(VecDestroy(&F));
+  bnd[0] = f, bnd[1] = (PetscReal)na;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, bnd, 2, MPIU_REAL, MPI_SUM, comm));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &r, 1, MPIU_REAL, MPI_MAX, comm));
+  *force = bnd[0] * p->force_scale;
+  *radius = r * s->L;
+  if (nactive) *nactive = (PetscInt)bnd[1];
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimPlateEnergy(dm_sim *s, dm_plate *p, Vec u, PetscReal *energy)
+{
+  PetscReal e;
+  PetscFunctionBeginUser;
+  PetscCall(DemorphFEEnergy(s->dm, u, &e));
+  *energy = e * p->energy_scale;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimMinDetF(dm_sim *s, Vec u, PetscReal *jmin)
+{
+  DM dm = s->dm, def;
+  Vec loc, X, Xd;
+  PetscSection ls, csec;
+  PetscQuadrature q;
+  PetscInt dim, vs, ve, cs, ce, nq;
+  PetscReal jm = PETSC_MAX_REAL;
+  PetscFunctionBeginUser;
+  /* the deformed vertex geometry on a clone of the mesh: its cells'
+   * Jacobians against the reference ones at Gauss points (the Q1
+   * interpolant of the deformation; independent of the material model) */
+  PetscCall(DMGetCoordinateDim(dm, &dim));
+  PetscCall(DMGetLocalVector(dm, &loc));
+  PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
+  PetscCall(DMGlobalToLocal(dm, u, INSERT_VALUES, loc));
+  PetscCall(DMGetLocalSection(dm, &ls));
+  PetscCall(DMGetCoordinatesLocal(dm, &X));
+  PetscCall(DMGetCoordinateSection(dm, &csec));
+  PetscCall(VecDuplicate(X, &Xd));
+  PetscCall(VecCopy(X, Xd));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+  {
+    PetscScalar *xd;
+    const PetscScalar *U;
+    PetscCall(VecGetArray(Xd, &xd));
+    PetscCall(VecGetArrayRead(loc, &U));
+    for (PetscInt v = vs; v < ve; v++) {
+      PetscInt xo, uo;
+      PetscCall(PetscSectionGetOffset(csec, v, &xo));
+      PetscCall(PetscSectionGetFieldOffset(ls, v, 0, &uo));
+      for (PetscInt d = 0; d < dim; d++) xd[xo + d] += U[uo + d];
+    }
+    PetscCall(VecRestoreArrayRead(loc, &U));
+    PetscCall(VecRestoreArray(Xd, &xd));
+  }
+  PetscCall(DMRestoreLocalVector(dm, &loc));
+  PetscCall(DMClone(dm, &def));
+  PetscCall(DMSetCoordinatesLocal(def, Xd));
+  PetscCall(PetscDTGaussTensorQuadrature(dim, 1, 3, -1.0, 1.0, &q));
+  PetscCall(PetscQuadratureGetData(q, NULL, NULL, &nq, NULL, NULL));
+  PetscCall(DMPlexGetHeightStratum(dm, 0, &cs, &ce));
+  {
+    PetscReal *v, *J, *iJ, *d0, *d1;
+    PetscCall(
+        PetscMalloc5(nq * dim, &v, nq * dim * dim, &J, nq * dim * dim, &iJ, nq, &d0, nq, &d1));
+    for (PetscInt c = cs; c < ce; c++) {
+      PetscCall(DMPlexComputeCellGeometryFEM(dm, c, q, v, J, iJ, d0));
+      PetscCall(DMPlexComputeCellGeometryFEM(def, c, q, v, J, iJ, d1));
+      for (PetscInt i = 0; i < nq; i++) jm = PetscMin(jm, d1[i] / d0[i]);
+    }
+    PetscCall(PetscFree5(v, J, iJ, d0, d1));
+  }
+  PetscCall(PetscQuadratureDestroy(&q));
+  PetscCall(DMDestroy(&def));
+  PetscCall(VecDestroy(&Xd));
+  PetscCallMPI(
+      MPI_Allreduce(MPI_IN_PLACE, &jm, 1, MPIU_REAL, MPI_MIN, PetscObjectComm((PetscObject)dm)));
+  *jmin = jm;
+  PetscFunctionReturn(0);
+}
