@@ -16,7 +16,7 @@
 #include <time.h>
 
 typedef struct {
-  double vmax, dmax, min_step;
+  double vmax, dmin, dmax, min_step;
   int vsteps, dsteps, pseudo_steps;
 } fm_opts;
 
@@ -28,6 +28,8 @@ static const dm_optspec fm_specs[] = {
      "force map: voltage intervals (250 V by default)"},
     {"forcemap_displacement_max", DM_OPT_REAL, OFF(dmax), "6e-3", "m", NULL,
      "force map: highest plate position (apex height it holds above the rim)"},
+    {"forcemap_displacement_min", DM_OPT_REAL, OFF(dmin), "0", "m", NULL,
+     "force map: lowest plate position (0: pressed flat)"},
     {"forcemap_displacement_steps", DM_OPT_INT, OFF(dsteps), "24", "-", NULL,
      "force map: plate position intervals (0.25 mm by default)"},
     {"continuation_min_step", DM_OPT_REAL, OFF(min_step), "0.5", "V", NULL,
@@ -80,6 +82,11 @@ static dm_status check_opts(const fm_opts *o, const dm_actuator *a, const dm_con
                         "option -forcemap_displacement_max: %g m is outside the reachable range "
                         "(0, %g) m (the plate holds the apex above the rim, below half the radius)",
                         o->dmax, 0.5 * a->radius);
+  if (!(o->dmin >= 0) || !(o->dmin < o->dmax))
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -forcemap_displacement_min: %g m is outside [0, %g) m (below "
+                        "-forcemap_displacement_max)",
+                        o->dmin, o->dmax);
   if (!(o->min_step > 0))
     return dm_error_set(DM_ERR_INPUT, "option -continuation_min_step: must be > 0 V");
   if (o->pseudo_steps < 0 || o->pseudo_steps > 10000)
@@ -108,7 +115,8 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
     PetscReal *rr, *zz, ap;
     PetscCall(DemorphSimTopSurface(s, &n, &rr, &zz, &ap));
     if (!dm_cli_rank()) PetscCall(PetscFree2(rr, zz));
-    PetscCall(DemorphSimPlateCreate(s, ap > 0 ? 1 : -1, r->o.dmax / r->o.dsteps, pstore));
+    PetscCall(
+        DemorphSimPlateCreate(s, ap > 0 ? 1 : -1, (r->o.dmax - r->o.dmin) / r->o.dsteps, pstore));
     *plate = pstore;
   }
   if (*plate) {
@@ -306,7 +314,7 @@ static int run_forcemap(int npos, char **pos)
     return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
   }
   for (int i = 0; i < r->nv; i++) r->v[i] = r->o.vmax * i / r->o.vsteps;
-  for (int j = 0; j < r->nd; j++) r->d[j] = r->o.dmax * j / r->o.dsteps;
+  for (int j = 0; j < r->nd; j++) r->d[j] = r->o.dmin + (r->o.dmax - r->o.dmin) * j / r->o.dsteps;
   /* closed form on the same grid; the plate only pushes (F >= 0) */
   if ((st = dm_cone_forcemap(&r->cone, r->nv, r->v, r->nd, r->d, cf))) {
     free(cf), free_run(r);

@@ -149,10 +149,11 @@ void dm_options_help(FILE *out, const dm_optgroup *g)
  * monitors at SNESSolve): those prefixes are checked after the run. */
 static int petsc_prefix(const char *name)
 {
-  static const char *pre[] = {"snes_",   "ksp_",     "pc_",      "mat_",    "log",
-                              "info",    "malloc",   "vec_",     "dm_",     "petsc",
-                              "ts_",     "options_", "viewer",   "draw",    "mpi",
-                              "history", "help",     "on_error", "fp_trap", "check_pointer"};
+  static const char *pre[] = {
+      "snes_", "ksp_",     "pc_",     "mat_",          "log",     "info", "malloc", "vec_",
+      "dm_",   "petsc",    "ts_",     "options_",      "viewer",  "draw", "mpi",    "history",
+      "help",  "on_error", "fp_trap", "check_pointer", "contact_"}; /* the plate solver of forcemap
+                                                                       (-contact_snes_...) */
   for (size_t i = 0; i < sizeof pre / sizeof pre[0]; i++)
     if (!strncmp(name, pre[i], strlen(pre[i]))) return 1;
   return 0;

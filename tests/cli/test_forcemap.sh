@@ -1,0 +1,41 @@
+# demorph forcemap on a coarse 5-ring actuator at 0 and 1500 V, plate
+# positions around the free apex (2.46 mm): files, columns, F >= 0, F = 0
+# above the apex, F growing as the plate lowers, bad input, flagged failures.
+source "$(dirname "$0")/lib.sh" "$@"
+args="-rings_count 5 -mesh_radial_size 1e-3 -forcemap_voltage_max 1500 -forcemap_voltage_steps 1 -forcemap_displacement_min 2.40e-3 -forcemap_displacement_max 2.5e-3 -forcemap_displacement_steps 2"
+d="$WORK/one"
+"$BIN" forcemap $args -output_dir "$d" > "$d.log" 2>&1 || fail "forcemap exited $?: $(tail -3 "$d.log")"
+[ "$(head -1 "$d/forcemap.csv")" = "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,newton_iterations,free_apex_mm,cone_force_N" ] && pass || fail "forcemap.csv header"
+[ "$(wc -l < "$d/forcemap.csv")" -eq 7 ] && pass || fail "forcemap.csv rows"
+[ "$(grep -c '^V = ' "$d.log")" -eq 2 ] && pass || fail "one progress line per voltage"
+awk -F, 'NR > 1 && ($5 != 1 || $3 < 0) {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "unconverged or negative forces"
+# 0 V: flat sheet, no contact anywhere on this grid
+awk -F, 'NR > 1 && $1 == 0 && $3 != 0 {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "force at 0 V"
+f240=$(awk -F, '$1 == 1500 && $2 == 2.4 {print $3}' "$d/forcemap.csv")
+f245=$(awk -F, '$1 == 1500 && $2 == 2.45 {print $3}' "$d/forcemap.csv")
+f250=$(awk -F, '$1 == 1500 && $2 == 2.5 {print $3}' "$d/forcemap.csv")
+apex=$(awk -F, '$1 == 1500 {print $8; exit}' "$d/forcemap.csv")
+expect_close free_apex_mm "$apex" 2.4604 0.002
+expect_close force_above_apex "$f250" 0 0
+awk -v a="$f240" -v b="$f245" 'BEGIN {exit !(a > b && b > 0 && a < 0.02)}' && pass || fail "F(2.40) = $f240, F(2.45) = $f245 N"
+# the closed form on the same grid, >= 0
+awk -F, 'NR > 1 && $9 < 0 {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "closed-form force < 0"
+grep -q "^status: complete" "$d/summary.txt" && grep -q "^max_force_N:" "$d/summary.txt" && grep -q "^wall_time_s:" "$d/summary.txt" && pass || fail "summary"
+[ -s "$d/forcemap.png" ] && [ -s "$d/force_curves.png" ] && pass || fail "figures"
+[ -z "$(ls -A "$d" | grep '^\.')" ] && pass || fail "temporary files left"
+# bad input: exit 2, nothing written
+expect_reject 2 "forcemap_displacement_steps" forcemap -forcemap_displacement_steps 0
+expect_reject 2 "forcemap_voltage_steps" forcemap -forcemap_voltage_steps 0
+expect_reject 2 "reachable range" forcemap -forcemap_displacement_max 9e-3
+expect_reject 2 "reachable range" forcemap -forcemap_displacement_max -1e-3
+expect_reject 2 "forcemap_displacement_min" forcemap -forcemap_displacement_min 7e-3
+expect_reject 2 "past the pull-in" forcemap -forcemap_voltage_max 5000
+expect_reject 2 "unknown option -forcemap_typo" forcemap -forcemap_typo 1
+# a contact solver that cannot converge: the points are flagged, exit 3
+d="$WORK/fail"
+"$BIN" forcemap $args -plots 0 -contact_snes_max_it 1 -output_dir "$d" > "$d.log" 2>&1
+rc=$?
+[ $rc -eq 3 ] && pass || fail "contact failure: exit $rc, want 3"
+grep -q "^status: stopped" "$d/summary.txt" && pass || fail "stopped state not flagged"
+awk -F, '$1 == 1500 && $2 < 2.45 && $5 != 0 {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "failed points not flagged"
+finish
