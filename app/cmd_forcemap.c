@@ -206,7 +206,7 @@ static dm_status write_plots(const fm_run *r)
   if (st) return st;
   /* force against displacement at up to four voltages, FE and closed form */
   enum { NC = 4 };
-  int sel[NC], ns = 0;
+  int sel[NC] = {0}, ns = 0;
   for (int k = NC; k >= 1 && ns < NC; k--) {
     const int i = (int)lround((double)(nv - 1) * k / NC);
     if (i > 0 && (!ns || sel[ns - 1] != i)) sel[ns++] = i;

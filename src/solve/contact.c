@@ -236,7 +236,9 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
   PetscCall(set_default("-contact_snes_atol", "1e-4"));
   PetscCall(set_default("-contact_snes_rtol", "1e-9"));
   PetscCall(set_default("-contact_snes_stol", "1e-12"));
-  PetscCall(set_default("-contact_snes_max_it", "30"));
+  /* a contact step converges in 4..7 iterations or not at all (the active
+   * set cycles): fail early and cut the plate step */
+  PetscCall(set_default("-contact_snes_max_it", "12"));
   PetscCall(SNESCreate(comm, &p->snes));
   PetscCall(SNESSetOptionsPrefix(p->snes, "contact_"));
   PetscCall(SNESSetDM(p->snes, dm));
