@@ -200,7 +200,7 @@ static dm_status write_plots(const fm_run *r)
   const double *z[2] = {fe, cf};
   const dm_mapopts mo = {0.0, zmax > 0 ? zmax : 1.0, 0, 0};
   dm_status st = dm_plot_maps(r->out.output_dir, "forcemap.png", 2, titles, "voltage (kV)",
-                              "plate position: apex height held (mm)", zl, nv, nd, 1e-3 * r->v[0],
+                              "plate position (mm)", zl, nv, nd, 1e-3 * r->v[0],
                               1e-3 * r->v[nv - 1], 1e3 * r->d[0], 1e3 * r->d[nd - 1], z, &mo);
   free(fe), free(cf);
   if (st) return st;
@@ -227,9 +227,9 @@ static dm_status write_plots(const fm_run *r)
     ser[2 * k] = (dm_series){nd, x, yf, lab[k], 1 + k, DM_LINE_SOLID};
     ser[2 * k + 1] = (dm_series){nd, x, yc, NULL, 1 + k, DM_LINE_DASHED};
   }
-  st = dm_plot_xy(
-      r->out.output_dir, "force_curves.png", "Plate force: FE (solid), closed-form cone (dashed)",
-      "plate position: apex height held (mm)", "force (N)", DM_LEGEND_TOP_RIGHT, 2 * ns, ser);
+  st = dm_plot_xy(r->out.output_dir, "force_curves.png",
+                  "Plate force: FE (solid), closed-form cone (dashed)", "plate position (mm)",
+                  "force (N)", DM_LEGEND_TOP_RIGHT, 2 * ns, ser);
   free(x), free(y);
   return st;
 }
