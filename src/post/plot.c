@@ -224,7 +224,7 @@ dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *co
   dm_status st = plot_begin(&o, dir, name);
   if (st) return st;
   pladv(0);
-  const double top = 0.93, bottom = 0.08, gap = 0.07, h = (top - bottom - gap * (np - 1)) / np;
+  const double top = 0.93, bottom = 0.11, gap = 0.13, h = (top - bottom - gap * (np - 1)) / np;
   double *sorted = malloc(sizeof(double) * ((size_t)nx * ny + 1));
   for (int k = 0; k < np; k++) {
     const double vp[4] = {0.12, 0.82, top - k * (h + gap) - h, top - k * (h + gap)};
