@@ -55,5 +55,6 @@ extern const dm_command dm_cmd_fit_permittivity;
 extern const dm_command dm_cmd_curvature;
 extern const dm_command dm_cmd_simulate;
 extern const dm_command dm_cmd_forcemap;
+extern const dm_command dm_cmd_design;
 
 #endif

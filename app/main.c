@@ -16,7 +16,8 @@
 
 static const dm_command *const commands[] = {
     &dm_cmd_cone,         &dm_cmd_simulate,         &dm_cmd_forcemap,
-    &dm_cmd_fit_material, &dm_cmd_fit_permittivity, &dm_cmd_curvature};
+    &dm_cmd_fit_material, &dm_cmd_fit_permittivity, &dm_cmd_curvature,
+    &dm_cmd_design};
 #define NCMD (sizeof commands / sizeof commands[0])
 
 static void list_commands(FILE *out)
@@ -68,7 +69,7 @@ static int is_option_word(const char *w)
 int main(int argc, char **argv)
 {
   dm_blas_apply_thread_policy(); /* before anything runs BLAS, and what `version` reports */
-  gsl_set_error_handler_off(); /* GSL's default aborts: its errors are status codes here */
+  gsl_set_error_handler_off();   /* GSL's default aborts: its errors are status codes here */
   for (size_t i = 0; i < NCMD; i++)
     for (const dm_optgroup *const *g = commands[i]->groups; *g; g++) dm_options_register(*g);
   if (argc < 2) {
