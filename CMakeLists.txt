@@ -44,6 +44,7 @@ add_library(demorph SHARED
   src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c
   src/mesh/axisym_mesh.c src/mesh/disk3d_mesh.c src/fem/kernels2d.c src/fem/assemble.c
   src/solve/continuation.c src/solve/arclength.c src/solve/simulate.c
+  src/solve/contact.c
   src/geometry/actuator.c src/geometry/stiffeners.c src/geometry/stiffeners_yaml.c
   src/geometry/gcode.c
   src/analytic/cone.c
@@ -57,7 +58,7 @@ set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c app/cmd_fit_material.c
   app/cmd_fit_permittivity.c app/cmd_curvature.c
-  app/cmd_simulate.c app/cmd_design.c)
+  app/cmd_simulate.c app/cmd_forcemap.c app/cmd_design.c)
 set_target_properties(demorph_cli PROPERTIES OUTPUT_NAME demorph
   INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 target_link_libraries(demorph_cli PRIVATE demorph PkgConfig::YAML)
