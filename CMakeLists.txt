@@ -46,7 +46,7 @@ add_library(demorph SHARED
   src/solve/continuation.c src/solve/simulate.c
   src/geometry/actuator.c
   src/analytic/cone.c
-  src/post/output.c src/post/plot.c)
+  src/post/output.c src/post/plot.c src/post/vtu.c)
 target_link_libraries(demorph PUBLIC demorph_models PkgConfig::PETSC PkgConfig::GSL MPI::MPI_C
   PRIVATE PkgConfig::PLPLOT)
 target_include_directories(demorph PUBLIC

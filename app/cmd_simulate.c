@@ -6,6 +6,7 @@
 #include "demorph/plot.h"
 #include "demorph/simulate.h"
 #include "demorph/solve.h"
+#include "demorph/vtu.h"
 
 #include <math.h>
 #include <petscsnes.h>
@@ -48,6 +49,9 @@ typedef struct {
   double *smap, sw, sh; /* strain maps of the cross-section then (3 planes) */
   char written[64][128];
   int nwritten;
+  int nvtu; /* VTU files so far, for solution.pvd */
+  char vtu[DM_LIST_MAX][128];
+  double vtuv[DM_LIST_MAX];
 } run_ctx;
 
 static PetscErrorCode set_voltage(void *ctx, PetscReal v)
@@ -128,7 +132,7 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
         const int k = r->nprof++;
         r->pv[k] = v, r->pn[k] = (int)n;
         r->pr[k] = malloc(sizeof(double) * (n + 1)), r->pz[k] = malloc(sizeof(double) * (n + 1));
-        for (PetscInt i = 0; i < n; i++) r->pr[k][i] = 1e3 * rr[i], r->pz[k][i] = 1e3 * fabs(zz[i]);
+        for (PetscInt i = 0; i < n; i++) r->pr[k][i] = 1e3 * rr[i], r->pz[k][i] = 1e3 * zz[i];
       }
       free(r->sr), free(r->se);
       r->sn = (int)ns, r->sv = v;
@@ -138,15 +142,20 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
       PetscCall(PetscFree2(sr, se));
       PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
     }
-    /* VTU under a hidden name, renamed into place (PETSc picks the format
-     * from the .vtu ending) */
-    char name[128], tmp[PATH_MAX], fin[PATH_MAX];
+    /* the VTU (metres, voltage in its field data) and the .pvd collection
+     * over the voltages written so far, for ParaView's time slider */
+    char name[128];
     snprintf(name, sizeof name, "solution_%gV.vtu", (double)v);
-    snprintf(tmp, sizeof tmp, "%s/.%s.tmp.vtu", r->out.output_dir, name);
-    snprintf(fin, sizeof fin, "%s/%s", r->out.output_dir, name);
-    PetscCall(DemorphSimWriteVTU(&r->sim, tmp));
-    if (!dm_cli_rank()) {
-      PetscCheck(!rename(tmp, fin), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", fin);
+    PetscCall(DemorphSimWriteVTU(&r->sim, r->out.output_dir, name, v));
+    if (!dm_cli_rank() && r->nvtu < DM_LIST_MAX) {
+      const int k = r->nvtu++;
+      snprintf(r->vtu[k], sizeof r->vtu[k], "%s", name);
+      r->vtuv[k] = v;
+      const char *files[DM_LIST_MAX];
+      for (int i = 0; i < r->nvtu; i++) files[i] = r->vtu[i];
+      const dm_status pst =
+          dm_pvd_write(r->out.output_dir, "solution.pvd", r->nvtu, r->vtuv, files);
+      PetscCheck(!pst, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
       if (r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
     }
   }
@@ -230,7 +239,7 @@ static int run_simulate(int npos, char **pos)
     if (!(st = dm_outfile_open(&o, r->out.output_dir, "apex.csv", 1))) {
       fprintf(o.f, "voltage_V,apex_mm,newton_iterations,cone_apex_mm\n");
       for (int k = 0; k < r->nrows; k++)
-        fprintf(o.f, "%.8g,%.8g,%d,%.8g\n", r->V[k], 1e3 * fabs(r->apex[k]), r->its[k],
+        fprintf(o.f, "%.8g,%.8g,%d,%.8g\n", r->V[k], 1e3 * r->apex[k], r->its[k],
                 1e3 * r->capex[k]);
       st = dm_outfile_commit(&o);
     }
@@ -249,8 +258,7 @@ static int run_simulate(int npos, char **pos)
               (int)r->sim.ndofs, dm_cli_wtime() - r->t0);
       fprintf(o.f, "\n[steps] voltage_V newton apex_mm cone_apex_mm\n");
       for (int k = 0; k < r->nrows; k++)
-        fprintf(o.f, "%g %d %.6f %.6f\n", r->V[k], r->its[k], 1e3 * fabs(r->apex[k]),
-                1e3 * r->capex[k]);
+        fprintf(o.f, "%g %d %.6f %.6f\n", r->V[k], r->its[k], 1e3 * r->apex[k], 1e3 * r->capex[k]);
       st = dm_outfile_commit(&o);
     }
     if (!st && r->out.plots) {
@@ -258,7 +266,7 @@ static int run_simulate(int npos, char **pos)
              *zk = malloc(sizeof(double) * (r->nrows + 1)),
              *ck = malloc(sizeof(double) * (r->nrows + 1));
       for (int k = 0; k < r->nrows; k++)
-        vk[k] = 1e-3 * r->V[k], zk[k] = 1e3 * fabs(r->apex[k]), ck[k] = 1e3 * r->capex[k];
+        vk[k] = 1e-3 * r->V[k], zk[k] = 1e3 * r->apex[k], ck[k] = 1e3 * r->capex[k];
       const dm_series s2[2] = {{r->nrows, vk, zk, "FE (axisymmetric)", 1, DM_LINE_SOLID},
                                {r->nrows, vk, ck, "closed-form cone", 2, DM_LINE_DASHED}};
       st = dm_plot_xy(r->out.output_dir, "apex.png", "Apex displacement", "voltage (kV)",
@@ -315,7 +323,7 @@ static int run_simulate(int npos, char **pos)
       code = dm_cli_fail(cmd, st);
     else
       printf("results in %s/ (apex.csv, profile_*V.csv, strains_*V.csv, solution_*V.vtu, "
-             "summary.txt%s)\n",
+             "solution.pvd, summary.txt%s)\n",
              r->out.output_dir,
              r->out.plots ? ", apex.png, profiles.png, strains.png, strain_map.png" : "");
   }

@@ -32,7 +32,8 @@ PetscErrorCode DemorphSimDestroy(dm_sim *s);
 PetscErrorCode DemorphSimSetVoltage(dm_sim *s, double volts);
 /* Deformed top surface on rank 0: n points (r, z) in m, z measured from the
  * outer edge, sorted by r. Caller frees r and z (PetscFree). Other ranks get
- * n = 0. *apex = z at the axis (signed: > 0 bends up). */
+ * n = 0. Heights are positive in the direction the sheet bends (the side
+ * its apex lies on), so *apex = z at the axis >= 0. */
 PetscErrorCode DemorphSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **z,
                                     PetscReal *apex);
 
@@ -55,9 +56,13 @@ PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscRea
 PetscErrorCode DemorphSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *mo,
                                    const dm_continuation *cont, PetscReal vtop, PetscBool progress,
                                    PetscInt *n, double **v, double **apex, PetscReal *reached);
-/* VTU file: displacement (m) and potential (V) at the vertices; electric
- * field, Cauchy stress, principal log strains and material per cell. */
-PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *path);
+/* dir/name (.vtu, written by rank 0, atomically), every length in metres on
+ * the reference (r, z) section as (x, y): displacement (m, vector) and
+ * potential (V) at the vertices; per cell the electric field (V/m, vector),
+ * the Cauchy stress (Pa, tensor: theta as the third axis), the principal log
+ * strains (in-plane max, min, hoop) and the material (0 elastomer, 1 rings);
+ * the voltage as field data (voltage_V, TimeValue). Collective. */
+PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *dir, const char *name, double volts);
 
 #ifdef __cplusplus
 }

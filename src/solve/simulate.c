@@ -1,6 +1,7 @@
 #include "demorph/simulate.h"
 
 #include "demorph/fem.h"
+#include "demorph/vtu.h"
 
 #include <math.h>
 #include <petscdmplex.h>
@@ -205,8 +206,10 @@ PetscErrorCode DemorphSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, Petsc
       (*z)[k] = (rows[4 * i + 1] + rows[4 * i + 3]) * s->L;
       k++;
     }
-    const PetscReal zedge = k ? (*z)[k - 1] : 0;
-    for (PetscInt i = 0; i < k; i++) (*z)[i] -= zedge;
+    /* heights above the rim, positive in the direction the sheet bends (the
+     * side of its apex), so console, CSV files and figures share one sign */
+    const PetscReal zedge = k ? (*z)[k - 1] : 0, sgn = k && (*z)[0] < zedge ? -1.0 : 1.0;
+    for (PetscInt i = 0; i < k; i++) (*z)[i] = sgn * ((*z)[i] - zedge);
     ap = k ? (*z)[0] : 0;
     *n = k;
     PetscCall(PetscFree(rows));
@@ -327,22 +330,157 @@ PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, 
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *path)
+/* Concatenate every rank's n[rank] * k values on rank 0 (*all, PetscFree). */
+static PetscErrorCode gather_reals(MPI_Comm comm, PetscInt n, const PetscReal *mine,
+                                   PetscReal **all, PetscInt *ntot)
+{
+  PetscMPIInt rank, size, cnt = (PetscMPIInt)n, *counts = NULL, *displ = NULL;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  if (!rank) PetscCall(PetscMalloc2(size, &counts, size, &displ));
+  PetscCallMPI(MPI_Gather(&cnt, 1, MPI_INT, counts, 1, MPI_INT, 0, comm));
+  *all = NULL, *ntot = 0;
+  if (!rank) {
+    for (PetscMPIInt q = 0; q < size; q++) displ[q] = (PetscMPIInt)*ntot, *ntot += counts[q];
+    PetscCall(PetscMalloc1(*ntot + 1, all));
+  }
+  PetscCallMPI(MPI_Gatherv(mine, cnt, MPIU_REAL, *all, counts, displ, MPIU_REAL, 0, comm));
+  if (!rank) PetscCall(PetscFree2(counts, displ));
+  PetscFunctionReturn(0);
+}
+
+/* Columns of one row of the VTU gathered per rank: points (x, y, z, u_x,
+ * u_y, u_z, phi) and cells (4 local point indices, E (3), sigma (9), 3
+ * principal log strains, material). */
+enum { VP = 7, VC = 4 + 3 + 9 + 3 + 1 };
+
+PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *dir, const char *name, double volts)
 {
   DM odm;
-  Vec loc, out;
-  PetscViewer vw;
+  Vec loc, out, oloc, coords;
+  PetscSection osec, csec;
+  const PetscScalar *O, *X;
+  MPI_Comm comm;
+  PetscMPIInt rank;
+  PetscInt vs, ve, cs, ce;
   PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)s->dm, &comm));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
   PetscCall(DMGetLocalVector(s->dm, &loc));
   PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
   PetscCall(DMGlobalToLocal(s->dm, s->u, INSERT_VALUES, loc));
   PetscCall(DemorphFEOutputFields(s->dm, loc, s->L, s->S, s->V0, &odm, &out));
   PetscCall(DMRestoreLocalVector(s->dm, &loc));
-  PetscCall(PetscViewerVTKOpen(PetscObjectComm((PetscObject)s->dm), path, FILE_MODE_WRITE, &vw));
-  PetscCall(VecView(out, vw));
-  PetscCall(PetscViewerDestroy(&vw));
+  PetscCall(DMGetLocalVector(odm, &oloc));
+  PetscCall(DMGlobalToLocal(odm, out, INSERT_VALUES, oloc));
+  PetscCall(DMGetLocalSection(odm, &osec));
+  PetscCall(DMGetCoordinatesLocal(s->dm, &coords));
+  {
+    DM cdm;
+    PetscCall(DMGetCoordinateDM(s->dm, &cdm));
+    PetscCall(DMGetLocalSection(cdm, &csec));
+  }
+  PetscCall(DMPlexGetDepthStratum(s->dm, 0, &vs, &ve));
+  PetscCall(DMPlexGetHeightStratum(s->dm, 0, &cs, &ce));
+  PetscReal *P, *C;
+  PetscCall(PetscMalloc2(VP * (ve - vs) + 1, &P, VC * (ce - cs) + 1, &C));
+  PetscCall(VecGetArrayRead(oloc, &O));
+  PetscCall(VecGetArrayRead(coords, &X));
+  /* points in metres: the reference mesh is nondimensional (length t0) */
+  for (PetscInt v = vs; v < ve; v++) {
+    PetscInt xo, uo, po;
+    PetscReal *p = P + VP * (v - vs);
+    PetscCall(PetscSectionGetOffset(csec, v, &xo));
+    PetscCall(PetscSectionGetFieldOffset(osec, v, 0, &uo));
+    PetscCall(PetscSectionGetFieldOffset(osec, v, 1, &po));
+    p[0] = X[xo] * s->L, p[1] = X[xo + 1] * s->L, p[2] = 0;
+    p[3] = O[uo], p[4] = O[uo + 1], p[5] = 0, p[6] = O[po];
+  }
+  for (PetscInt c = cs; c < ce; c++) {
+    PetscInt ncl, *cl = NULL, nv = 0, off[4];
+    PetscReal *q = C + VC * (c - cs);
+    PetscCall(DMPlexGetTransitiveClosure(s->dm, c, PETSC_TRUE, &ncl, &cl));
+    for (PetscInt i = 0; i < ncl && nv < 4; i++)
+      if (cl[2 * i] >= vs && cl[2 * i] < ve) q[nv++] = (PetscReal)(cl[2 * i] - vs);
+    PetscCall(DMPlexRestoreTransitiveClosure(s->dm, c, PETSC_TRUE, &ncl, &cl));
+    PetscCheck(nv == 4, comm, PETSC_ERR_SUP, "VTU output needs quadrilateral cells");
+    for (PetscInt f = 0; f < 4; f++) PetscCall(PetscSectionGetFieldOffset(osec, c, 2 + f, &off[f]));
+    const PetscScalar *E = O + off[0], *S = O + off[1], *e = O + off[2];
+    /* (r, z, theta) as (x, y, z): E = (E_r, E_z, 0); the axisymmetric Cauchy
+     * stress (rr, zz, tt, rz) as the full symmetric tensor */
+    q[4] = E[0], q[5] = E[1], q[6] = 0;
+    const PetscReal T[9] = {S[0], S[3], 0, S[3], S[1], 0, 0, 0, S[2]};
+    for (int k = 0; k < 9; k++) q[7 + k] = T[k];
+    q[16] = e[0], q[17] = e[1], q[18] = e[2], q[19] = O[off[3]];
+  }
+  PetscCall(VecRestoreArrayRead(coords, &X));
+  PetscCall(VecRestoreArrayRead(oloc, &O));
+  PetscCall(DMRestoreLocalVector(odm, &oloc));
   PetscCall(VecDestroy(&out));
   PetscCall(DMDestroy(&odm));
+  /* one piece on rank 0: cells' point indices shifted by the points of the
+   * ranks before (points on partition boundaries appear once per rank) */
+  const PetscReal np = (PetscReal)(ve - vs);
+  PetscReal *shift, *PA, *CA, *nps;
+  PetscInt ntp, ntc, nr;
+  PetscCall(gather_reals(comm, 1, &np, &nps, &nr));
+  PetscCall(gather_reals(comm, VP * (ve - vs), P, &PA, &ntp));
+  PetscCall(gather_reals(comm, VC * (ce - cs), C, &CA, &ntc));
+  const PetscReal nc = (PetscReal)(ce - cs);
+  PetscCall(gather_reals(comm, 1, &nc, &shift, &nr));
+  PetscCall(PetscFree2(P, C));
+  int werr = 0;
+  if (!rank) {
+    const int npt = (int)(ntp / VP), ncell = (int)(ntc / VC);
+    double *xyz = malloc(sizeof(double) * (3 * npt + 1)),
+           *u = malloc(sizeof(double) * (3 * npt + 1)), *phi = malloc(sizeof(double) * (npt + 1)),
+           *E = malloc(sizeof(double) * (3 * ncell + 1)),
+           *sig = malloc(sizeof(double) * (9 * ncell + 1)),
+           *ev = malloc(sizeof(double) * (4 * ncell + 1));
+    int *quads = malloc(sizeof(int) * (4 * ncell + 1));
+    if (xyz && u && phi && E && sig && ev && quads) {
+      for (int i = 0; i < npt; i++)
+        for (int k = 0; k < 3; k++)
+          xyz[3 * i + k] = PA[VP * i + k], u[3 * i + k] = PA[VP * i + 3 + k];
+      for (int i = 0; i < npt; i++) phi[i] = PA[VP * i + 6];
+      PetscInt base = 0, c = 0;
+      for (PetscInt q = 0; q < nr; q++) {
+        for (PetscInt j = 0; j < (PetscInt)shift[q]; j++, c++) {
+          const PetscReal *row = CA + VC * c;
+          for (int k = 0; k < 4; k++) quads[4 * c + k] = (int)(base + row[k]);
+          for (int k = 0; k < 3; k++) E[3 * c + k] = row[4 + k];
+          for (int k = 0; k < 9; k++) sig[9 * c + k] = row[7 + k];
+          for (int k = 0; k < 4; k++) ev[4 * c + k] = row[16 + k];
+        }
+        base += (PetscInt)nps[q];
+      }
+      /* scalar strain columns: a 3-component array would pass for a vector */
+      double *e3 = malloc(sizeof(double) * (4 * ncell + 1));
+      if (e3) {
+        for (int k = 0; k < 4; k++)
+          for (int i = 0; i < ncell; i++) e3[k * ncell + i] = ev[4 * i + k];
+        const dm_vtu_array pd[2] = {{"displacement_m", 3, u}, {"potential_V", 1, phi}};
+        const dm_vtu_array cd[6] = {
+            {"electric_field_V_per_m", 3, E},       {"cauchy_stress_Pa", 9, sig},
+            {"log_strain_inplane_max", 1, e3},      {"log_strain_inplane_min", 1, e3 + ncell},
+            {"log_strain_hoop", 1, e3 + 2 * ncell}, {"material", 1, e3 + 3 * ncell}};
+        const dm_vtu_grid g = {npt, xyz, ncell, quads, 2, 6, pd, cd, "voltage_V", volts};
+        if (dm_vtu_write(dir, name, &g)) werr = PETSC_ERR_FILE_WRITE;
+        free(e3);
+      } else
+        werr = PETSC_ERR_MEM;
+    } else
+      werr = PETSC_ERR_MEM;
+    free(xyz), free(u), free(phi), free(E), free(sig), free(ev), free(quads);
+    PetscCall(PetscFree(PA));
+    PetscCall(PetscFree(CA));
+    PetscCall(PetscFree(nps));
+    PetscCall(PetscFree(shift));
+  }
+  PetscCallMPI(MPI_Bcast(&werr, 1, MPI_INT, 0, comm));
+  PetscCheck(!werr, comm, (PetscErrorCode)werr, "cannot write %s/%s: %s", dir, name,
+             werr == PETSC_ERR_MEM ? "out of memory" : dm_error_message());
   PetscFunctionReturn(0);
 }
 
@@ -428,11 +566,11 @@ static PetscErrorCode curve_accept(void *ctx, PetscReal v, PetscInt its, Vec u)
     PetscCall(PetscRealloc(sizeof(double) * c->cap, &c->v));
     PetscCall(PetscRealloc(sizeof(double) * c->cap, &c->z));
   }
-  c->v[c->n] = v, c->z[c->n] = PetscAbsReal(apex), c->n++;
+  c->v[c->n] = v, c->z[c->n] = apex, c->n++;
   if (c->progress)
     PetscCall(PetscPrintf(PetscObjectComm((PetscObject)c->s->dm),
                           "V = %8.2f V  Newton %2d  apex = %8.4f mm\n", (double)v, (int)its,
-                          1e3 * PetscAbsReal(apex)));
+                          1e3 * apex));
   PetscFunctionReturn(0);
 }
 
