@@ -39,34 +39,62 @@ typedef struct {
   double *l, *s;
 } curve;
 
+/* The columns a uniaxial test may come in: the unit in the name says the
+ * scale to SI. Stress columns without "true" are nominal (engineering)
+ * stress; "strain" is the engineering strain (stretch - 1). */
+typedef struct {
+  const char *name;
+  double scale;
+} colname;
+static const colname stretch_cols[] = {{"stretch", 1}, {"strain", 1}, {"displacement_m", 1}};
+static const colname stress_cols[] = {{"nominal_stress_Pa", 1},    {"nominal_stress_kPa", 1e3},
+                                      {"nominal_stress_MPa", 1e6}, {"stress_Pa", 1},
+                                      {"stress_kPa", 1e3},         {"stress_MPa", 1e6},
+                                      {"true_stress_Pa", 1},       {"true_stress_kPa", 1e3},
+                                      {"true_stress_MPa", 1e6},    {"force_N", 1}};
+enum { NSTRETCH = 3, NSTRESS = 10, FIRST_TRUE = 6, FORCE = 9 };
+
+/* The first of cols[] the table has: its index in cols (-1: none), column. */
+static dm_status pick(const dm_csv *t, const colname *cols, int n, int *which, int *col)
+{
+  *which = *col = -1;
+  for (int k = 0; k < n; k++) {
+    int c;
+    const dm_status st = dm_csv_use(t, cols[k].name, &c);
+    if (st) return st;
+    if (c >= 0 && *which < 0) *which = k, *col = c;
+  }
+  return DM_OK;
+}
+
 /* Stretch and nominal stress from whichever columns the file has. */
 static dm_status load_curve(const char *path, const fm_opts *o, curve *c)
 {
   dm_csv t;
   dm_status st = dm_csv_read(path, 0, &t);
   if (st) return st;
-  int cl, cn, ct, cf, cd;
-  if ((st = dm_csv_use(&t, "stretch", &cl)) || (st = dm_csv_use(&t, "nominal_stress_Pa", &cn)) ||
-      (st = dm_csv_use(&t, "true_stress_Pa", &ct)) || (st = dm_csv_use(&t, "force_N", &cf)) ||
-      (st = dm_csv_use(&t, "displacement_m", &cd))) {
+  int wl, cl, ws, cs;
+  if ((st = pick(&t, stretch_cols, NSTRETCH, &wl, &cl)) ||
+      (st = pick(&t, stress_cols, NSTRESS, &ws, &cs))) {
     dm_csv_free(&t);
     return st;
   }
-  if ((cl < 0 && cd < 0) || (cn < 0 && ct < 0 && cf < 0)) {
+  if (wl < 0 || ws < 0) {
     char found[512] = "";
     size_t u = 0;
     for (int i = 0; i < t.ncol && u < sizeof found; i++)
       u += (size_t)snprintf(found + u, sizeof found - u, "%s%s", i ? ", " : "", t.names[i]);
     st = dm_error_set(DM_ERR_INPUT,
-                      "%s: needs columns stretch (or displacement_m) and nominal_stress_Pa, "
-                      "true_stress_Pa or force_N; found: %s",
+                      "%s: needs a column stretch, strain or displacement_m and one of "
+                      "nominal_stress_Pa, stress_Pa, true_stress_Pa (or _kPa, _MPa) or force_N; "
+                      "found: %s",
                       path, found);
     dm_csv_free(&t);
     return st;
   }
-  if (cl < 0 && !(o->gauge > 0))
+  if (wl == 2 && !(o->gauge > 0))
     st = dm_error_set(DM_ERR_INPUT, "%s: displacement_m needs -gauge_length > 0 (m)", path);
-  else if (cn < 0 && ct < 0 && !(o->area > 0))
+  else if (ws == FORCE && !(o->area > 0))
     st = dm_error_set(DM_ERR_INPUT, "%s: force_N needs -specimen_area > 0 (m^2)", path);
   if (st) {
     dm_csv_free(&t);
@@ -77,15 +105,17 @@ static dm_status load_curve(const char *path, const fm_opts *o, curve *c)
   c->s = malloc(sizeof(double) * (t.nrow + 1));
   if (!c->l || !c->s) st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
   for (size_t i = 0; !st && i < t.nrow; i++) {
-    const double l = cl >= 0 ? dm_csv_at(&t, i, cl) : 1.0 + dm_csv_at(&t, i, cd) / o->gauge;
+    const double x = dm_csv_at(&t, i, cl);
+    const double l = wl == 0 ? x : wl == 1 ? 1.0 + x : 1.0 + x / o->gauge;
     if (!(l > 0)) {
       st = dm_error_set(DM_ERR_INPUT, "%s:%zu: stretch must be > 0 (got %g)", path, t.lines[i], l);
       break;
     }
     c->l[i] = l;
-    c->s[i] = cn >= 0   ? dm_csv_at(&t, i, cn)
-              : ct >= 0 ? dm_csv_at(&t, i, ct) / l /* incompressible: s = sigma / l */
-                        : dm_csv_at(&t, i, cf) / o->area;
+    const double y = dm_csv_at(&t, i, cs) * stress_cols[ws].scale;
+    c->s[i] = ws == FORCE        ? y / o->area
+              : ws >= FIRST_TRUE ? y / l /* incompressible: s = sigma / l */
+                                 : y;
   }
   dm_csv_free(&t);
   return st;
@@ -189,17 +219,18 @@ static int run_fit_material(int npos, char **pos)
         (st = dm_outfile_open(&f, out.output_dir, "fit.csv", 1))) {
       code = dm_cli_fail("fit-material", st);
     } else {
-      fprintf(f.f, "file,model,mu_Pa,mu_stderr_Pa,jlim,jlim_stderr,c2_Pa,c2_stderr_Pa,r2,rms_Pa\n");
+      fprintf(f.f, "file,model,mu_Pa,mu_stderr_Pa,jlim,jlim_stderr,c2_Pa,c2_stderr_Pa,r2,rms_Pa,"
+                   "bound\n");
       for (int i = 0, j = 0; i < npos; i++) {
         fprintf(f.f, "%s,%s", pos[i], m->name);
         if (!ok[i]) {
-          fprintf(f.f, ",,,,,,,,\n");
+          fprintf(f.f, ",,,,,,,,,\n");
           continue;
         }
         const dm_fit_result *q = &r[j++];
         put(f.f, q->mu), put(f.f, q->mu_se), put(f.f, q->jlim), put(f.f, q->jlim_se);
         put(f.f, q->c2), put(f.f, q->c2_se), put(f.f, q->r2), put(f.f, q->rms);
-        fprintf(f.f, "\n");
+        fprintf(f.f, ",%s\n", q->bound_key);
       }
       const int offs[4] = {F_MU, F_JLIM, F_C2, F_R2};
       for (int row = 0; row < 2 && nok; row++) {
@@ -209,7 +240,7 @@ static int run_fit_material(int npos, char **pos)
         put(f.f, fn(r, nok, offs[1])), fprintf(f.f, ",");
         put(f.f, fn(r, nok, offs[2])), fprintf(f.f, ",");
         put(f.f, fn(r, nok, offs[3])), put(f.f, fn(r, nok, F_RMS));
-        fprintf(f.f, "\n");
+        fprintf(f.f, ",\n");
       }
       if ((st = dm_outfile_commit(&f))) code = dm_cli_fail("fit-material", st);
     }
@@ -228,17 +259,23 @@ static int run_fit_material(int npos, char **pos)
       size_t tot = 0;
       for (int i = 0; i < npos; i++) tot += (size_t)c[i].n;
       sk = malloc(sizeof(double) * (tot + 1));
-      char(*lab)[64] = calloc((size_t)npos, sizeof *lab);
+      char(*lab)[128] = calloc((size_t)npos, sizeof *lab);
       if (ser && buf && sk && lab) {
         size_t at = 0;
         for (int i = 0, j = 0; i < npos; i++) {
           for (int p = 0; p < c[i].n; p++) sk[at + p] = 1e-3 * c[i].s[p];
-          snprintf(lab[i], sizeof lab[i], "%.40s",
-                   strrchr(pos[i], '/') ? strrchr(pos[i], '/') + 1 : pos[i]);
+          /* the legend names the file and its fitted parameters */
+          const char *base = strrchr(pos[i], '/') ? strrchr(pos[i], '/') + 1 : pos[i];
+          const dm_fit_result *q = ok[i] ? &r[j++] : NULL;
+          int u = snprintf(lab[i], sizeof lab[i], "%.32s", base);
+          if (q) u += snprintf(lab[i] + u, sizeof lab[i] - u, ": mu = %.4g kPa", 1e-3 * q->mu);
+          if (q && isfinite(q->jlim))
+            u += snprintf(lab[i] + u, sizeof lab[i] - u, ", J#dlim#u = %.4g", q->jlim);
+          if (q && isfinite(q->c2))
+            snprintf(lab[i] + u, sizeof lab[i] - u, ", c#d2#u = %.4g kPa", 1e-3 * q->c2);
           ser[ns++] = (dm_series){c[i].n, c[i].l, sk + at, lab[i], i % 8, DM_LINE_POINTS};
           at += (size_t)c[i].n;
-          if (!ok[i]) continue;
-          const dm_fit_result *q = &r[j++];
+          if (!q) continue;
           const dm_params p = {q->mu, 1.0, isfinite(q->jlim) ? q->jlim : 1.0,
                                isfinite(q->c2) ? q->c2 : 0.0, 0.0};
           double lmin = c[i].l[0], lmax = c[i].l[0];
@@ -272,15 +309,32 @@ static int run_fit_material(int npos, char **pos)
         }
         const dm_fit_result *q = &r[j++];
         printf("%s: mu = %.6g +- %.3g Pa", pos[i], q->mu, q->mu_se);
-        if (isfinite(q->jlim)) printf(", J_lim = %.5g +- %.3g", q->jlim, q->jlim_se);
-        if (isfinite(q->c2)) printf(", c2 = %.5g +- %.3g Pa", q->c2, q->c2_se);
+        /* a parameter at a bound has no standard error */
+        if (isfinite(q->jlim))
+          isfinite(q->jlim_se) ? printf(", J_lim = %.5g +- %.3g", q->jlim, q->jlim_se)
+                               : printf(", J_lim = %.5g (at its bound)", q->jlim);
+        if (isfinite(q->c2))
+          isfinite(q->c2_se) ? printf(", c2 = %.5g +- %.3g Pa", q->c2, q->c2_se)
+                             : printf(", c2 = %.5g Pa (at its bound)", q->c2);
         printf(", R^2 = %.6f, RMS = %.4g Pa, %d points\n", q->r2, q->rms, q->npts);
+        if (q->bound[0]) printf("  bound active: %s\n", q->bound);
       }
-      if (nok > 1)
-        printf("mean over %d files: mu = %.6g Pa (std %.3g)\n", nok, mu, std_of(r, nok, F_MU));
+      /* every fitted parameter's mean and sample std over the files */
+      if (nok) {
+        printf("mean over %d file%s: mu = %.6g Pa", nok, nok > 1 ? "s" : "", mu);
+        if (nok > 1) printf(" (std %.4g)", std_of(r, nok, F_MU));
+        const int which[2] = {F_JLIM, F_C2};
+        const char *pname[2] = {"J_lim", "c2"}, *unit[2] = {"", " Pa"};
+        for (int w = 0; w < 2; w++) {
+          if (!isfinite(field(&r[0], which[w]))) continue;
+          printf(", %s = %.6g%s", pname[w], mean_of(r, nok, which[w]), unit[w]);
+          if (nok > 1) printf(" (std %.4g%s)", std_of(r, nok, which[w]), unit[w]);
+        }
+        printf("\n");
+      }
       if (nok) printf("\nYAML for the solvers (also in %s/fit.yaml):\n%s", out.output_dir, yaml);
-      printf("results in %s/ (fit.csv, fit.yaml%s)\n", out.output_dir,
-             out.plots ? ", fit.png" : "");
+      printf("results in %s/ (fit.csv%s%s)\n", out.output_dir, nok ? ", fit.yaml" : "",
+             out.plots && nok ? ", fit.png" : "");
     }
   }
   if (!code && fitst) {

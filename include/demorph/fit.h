@@ -16,14 +16,25 @@ typedef struct {
   double c2, c2_se;     /* mooney-rivlin only (NAN otherwise), Pa */
   double r2, rms;       /* coefficient of determination, RMS residual (Pa) */
   int npts, iterations;
+  /* the parameter held at a bound of the admissible set (key: jlim_upper,
+   * c2_lower, c2_upper; "" = none), its standard error then NAN */
+  char bound_key[16], bound[128];
 } dm_fit_result;
+
+/* Admissible sets of the fits (the solvers accept every value inside):
+ * Gent J_lim <= DM_FIT_JLIM_MAX, Mooney-Rivlin 0 <= c2 <= DM_FIT_C2_MAX mu
+ * (the solvers need c2 < mu/2: c1 = mu/2 - c2 > 0). */
+#define DM_FIT_JLIM_MAX 1e6
+#define DM_FIT_C2_MAX 0.499
 
 /* Fit model to an incompressible uniaxial test: nominal stress s (Pa) at
  * stretch l. Points with |l - 1| > strain_max are left out (strain_max <= 0:
  * all). relative = 0: ordinary least squares (constant noise); 1: residuals
- * relative to the data (noise proportional to the signal). Standard errors from the Jacobian at the
- * optimum, scaled by the residual variance. DM_ERR_INPUT for too few points, DM_ERR_SOLVE if the
- * optimiser does not converge. */
+ * relative to the data (noise proportional to the signal). Parameters stay in the
+ * model's admissible set (out->bound names one held at a bound). Standard errors from the
+ * Jacobian at the optimum, scaled by the residual variance. DM_ERR_INPUT for too few points or
+ * fewer distinct stretches (other than 1) than parameters + 1; DM_ERR_SOLVE if the optimiser
+ * does not converge or the fit is singular (no finite standard errors). */
 dm_status dm_fit_uniaxial(const dm_model *m, int n, const double *l, const double *s,
                           double strain_max, int relative, dm_fit_result *out);
 

@@ -5,16 +5,62 @@
 #include <math.h>
 #include <string.h>
 
+/* GSL's finite-difference Jacobian steps by h |x_j|: a parameter at (or
+ * converging to) 0 gets a step below round-off, a zero Jacobian column and
+ * a zero standard error. Central differences with a step relative to
+ * max(|x_j|, 1) instead (parameters are O(1) by construction of the fits). */
+typedef struct {
+  dm_nlls_fn fn;
+  void *params;
+  size_t n;
+} nlls_ctx;
+
+static int ctx_f(const gsl_vector *x, void *c, gsl_vector *f)
+{
+  const nlls_ctx *u = c;
+  return u->fn(x, u->params, f);
+}
+
+static int ctx_df(const gsl_vector *x, void *c, gsl_matrix *J)
+{
+  const nlls_ctx *u = c;
+  const size_t p = x->size;
+  gsl_vector *xs = gsl_vector_alloc(p), *fp = gsl_vector_alloc(u->n), *fm = gsl_vector_alloc(u->n);
+  int st = GSL_SUCCESS;
+  for (size_t j = 0; j < p && st == GSL_SUCCESS; j++) {
+    const double xj = gsl_vector_get(x, j), h = 6.055e-6 * fmax(fabs(xj), 1.0);
+    gsl_vector_memcpy(xs, x);
+    gsl_vector_set(xs, j, xj + h);
+    int sp = u->fn(xs, u->params, fp);
+    gsl_vector_set(xs, j, xj - h);
+    int sm = u->fn(xs, u->params, fm);
+    double w = 2 * h;
+    /* one-sided next to the edge of the model's domain */
+    if (sp != GSL_SUCCESS && sm == GSL_SUCCESS)
+      sp = u->fn(x, u->params, fp), w = h;
+    else if (sm != GSL_SUCCESS && sp == GSL_SUCCESS)
+      sm = u->fn(x, u->params, fm), w = h;
+    if (sp != GSL_SUCCESS || sm != GSL_SUCCESS) {
+      st = GSL_EDOM;
+      break;
+    }
+    for (size_t i = 0; i < u->n; i++)
+      gsl_matrix_set(J, i, j, (gsl_vector_get(fp, i) - gsl_vector_get(fm, i)) / w);
+  }
+  gsl_vector_free(xs), gsl_vector_free(fp), gsl_vector_free(fm);
+  return st;
+}
+
 int dm_nlls_solve(dm_nlls_fn fn, void *params, size_t n, size_t p, const double *x0v, int maxiter,
                   dm_nlls *out)
 {
   gsl_multifit_nlinear_fdf fdf_, *fdf = &fdf_;
   memset(fdf, 0, sizeof *fdf);
-  fdf->f = fn, fdf->n = n, fdf->p = p, fdf->params = params;
+  nlls_ctx ctx = {fn, params, n};
+  fdf->f = ctx_f, fdf->df = ctx_df, fdf->n = n, fdf->p = p, fdf->params = &ctx;
   gsl_vector *x0 = gsl_vector_alloc(p);
   for (size_t i = 0; i < p; i++) gsl_vector_set(x0, i, x0v[i]);
   gsl_multifit_nlinear_parameters prm = gsl_multifit_nlinear_default_parameters();
-  prm.fdtype = GSL_MULTIFIT_NLINEAR_CTRDIFF;
 
   gsl_multifit_nlinear_workspace *w =
       gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &prm, n, p);

@@ -20,7 +20,7 @@ gent_curve 327e3 5.7 "$WORK/s2.csv"
 gent_curve 334e3 5.7 "$WORK/s3.csv"
 out="$WORK/fm"
 "$BIN" fit-material "$WORK/s1.csv" "$WORK/s2.csv" "$WORK/s3.csv" -fit_model gent -output_dir "$out" > "$WORK/fm.log" 2>&1 || fail "fit-material exited $?: $(tail -3 "$WORK/fm.log")"
-[ "$(head -1 "$out/fit.csv")" = "file,model,mu_Pa,mu_stderr_Pa,jlim,jlim_stderr,c2_Pa,c2_stderr_Pa,r2,rms_Pa" ] && pass || fail "fit.csv header"
+[ "$(head -1 "$out/fit.csv")" = "file,model,mu_Pa,mu_stderr_Pa,jlim,jlim_stderr,c2_Pa,c2_stderr_Pa,r2,rms_Pa,bound" ] && pass || fail "fit.csv header"
 [ "$(wc -l < "$out/fit.csv")" -eq 6 ] && pass || fail "fit.csv rows"
 expect_close mu_file1 "$(sed -n 2p "$out/fit.csv" | cut -d, -f3)" 320e3 0.5
 expect_close jlim_file1 "$(sed -n 2p "$out/fit.csv" | cut -d, -f5)" 5.7 1e-5
@@ -50,7 +50,7 @@ grep -q "^rings:" "$WORK/fr/fit.yaml" && pass || fail "rings yaml"
 
 # bad input
 printf 'stretch,force\n1,2\n1.1,3\n' > "$WORK/nocol.csv"
-expect_reject 2 "needs columns" fit-material "$WORK/nocol.csv"
+expect_reject 2 "needs a column stretch" fit-material "$WORK/nocol.csv"
 printf 'stretch,nominal_stress_Pa\n1,0\n1.1,3e4\nx2,5\n' > "$WORK/nonnum.csv"
 expect_reject 2 "nonnum.csv:4: column 1 (stretch): 'x2' is not a number" fit-material "$WORK/nonnum.csv"
 printf 'stretch,nominal_stress_Pa\n1,0\n1.1,3e4\n' > "$WORK/few.csv"
