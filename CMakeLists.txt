@@ -46,7 +46,7 @@ add_library(demorph SHARED
   src/solve/continuation.c src/solve/simulate.c
   src/geometry/actuator.c
   src/analytic/cone.c
-  src/post/output.c src/post/plot.c src/post/vtu.c)
+  src/post/output.c src/post/plot.c src/post/vtu.c src/post/summary.c)
 target_link_libraries(demorph PUBLIC demorph_models PkgConfig::PETSC PkgConfig::GSL MPI::MPI_C
   PRIVATE PkgConfig::PLPLOT)
 target_include_directories(demorph PUBLIC
@@ -55,7 +55,7 @@ set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c app/cmd_fit_material.c
   app/cmd_fit_permittivity.c app/cmd_curvature.c
-  app/cmd_simulate.c)
+  app/cmd_simulate.c app/cmd_sweep.c)
 set_target_properties(demorph_cli PROPERTIES OUTPUT_NAME demorph
   INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 target_link_libraries(demorph_cli PRIVATE demorph PkgConfig::YAML)

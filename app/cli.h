@@ -37,5 +37,6 @@ extern const dm_command dm_cmd_fit_material;
 extern const dm_command dm_cmd_fit_permittivity;
 extern const dm_command dm_cmd_curvature;
 extern const dm_command dm_cmd_simulate;
+extern const dm_command dm_cmd_sweep;
 
 #endif

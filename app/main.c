@@ -11,8 +11,9 @@
 #define DEMORPH_VERSION "unknown"
 #endif
 
-static const dm_command *const commands[] = {&dm_cmd_cone, &dm_cmd_simulate, &dm_cmd_fit_material,
-                                             &dm_cmd_fit_permittivity, &dm_cmd_curvature};
+static const dm_command *const commands[] = {&dm_cmd_cone,         &dm_cmd_simulate,
+                                             &dm_cmd_fit_material, &dm_cmd_fit_permittivity,
+                                             &dm_cmd_curvature,    &dm_cmd_sweep};
 #define NCMD (sizeof commands / sizeof commands[0])
 
 static void list_commands(FILE *out)
