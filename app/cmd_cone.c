@@ -176,9 +176,20 @@ static dm_status write_plots(cone_run *r)
     if (st) return st;
     note_written(r, "profiles.png");
   }
-  st = dm_plot_map(r->out.output_dir, "forcemap.png", "Actuation force (closed-form cone)",
-                   "voltage (V)", "apex displacement (mm)", "force (N)", r->nv, r->nd, r->fv[0],
-                   r->fv[r->nv - 1], 1e3 * r->fd[0], 1e3 * r->fd[r->nd - 1], r->fF, NULL);
+  /* the force a plate on the apex feels: pushing only; where the sheet would
+   * have to be pulled (F < 0) the map is blank, so those forces do not set
+   * the colour scale */
+  double *push = malloc(sizeof(double) * (size_t)r->nv * (size_t)r->nd);
+  if (!push) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  double fmax = 0;
+  for (size_t i = 0; i < (size_t)r->nv * r->nd; i++)
+    push[i] = r->fF[i] >= 0 ? r->fF[i] : NAN, fmax = fmax > r->fF[i] ? fmax : r->fF[i];
+  const dm_mapopts mo = {0.0, fmax > 0 ? fmax : 1.0, 0, 0};
+  st = dm_plot_map(r->out.output_dir, "forcemap.png",
+                   "Actuation force (closed-form cone; blank: no push)", "voltage (kV)",
+                   "apex displacement (mm)", "force (N)", r->nv, r->nd, 1e-3 * r->fv[0],
+                   1e-3 * r->fv[r->nv - 1], 1e3 * r->fd[0], 1e3 * r->fd[r->nd - 1], push, &mo);
+  free(push);
   if (!st) note_written(r, "forcemap.png");
   return st;
 }

@@ -310,13 +310,11 @@ static int run_simulate(int npos, char **pos)
       }
       /* the strain fields on the cross-section, like the paper's Fig. 4d */
       if (!st && r->smap) {
-        const char *titles[3] = {"radial", "hoop", "thickness"};
+        char t0[96];
+        snprintf(t0, sizeof t0, "Radial log strain at %g kV", 1e-3 * r->sv);
+        const char *titles[3] = {t0, "Hoop log strain", "Thickness log strain"};
         const char *zl[3] = {"%", "%", "%"};
         const double *z3[3] = {r->smap, r->smap + MAP_NX * MAP_NY, r->smap + 2 * MAP_NX * MAP_NY};
-        char t0[96];
-        snprintf(t0, sizeof t0, "Principal log strains on the cross-section, %g kV: radial",
-                 1e-3 * r->sv);
-        titles[0] = t0;
         st = dm_plot_maps(r->out.output_dir, "strain_map.png", 3, titles, "R (mm, undeformed)",
                           "Z (mm)", zl, MAP_NX, MAP_NY, 0, r->sw, 0, r->sh, z3, NULL);
       }

@@ -46,11 +46,52 @@ dm_status dm_plot_xy(const char *dir, const char *name, const char *title, const
   if (xmax - xmin <= 0) xmax = xmin + 1;
   if (ymax - ymin <= 0) ymax = ymin + 1;
   const double pad = 0.05 * (ymax - ymin);
+  double y0 = ymin - pad, y1 = ymax + pad;
+  /* the legend goes in a corner free of data: the preferred top corner,
+   * the other top corner, the bottom ones; if all hold data, headroom
+   * above the data takes it */
+  int nlab = 0, maxlen = 0;
+  for (int k = 0; k < ns && nlab < 16; k++)
+    if (s[k].label) nlab++, maxlen = (int)fmax(maxlen, (double)strlen(s[k].label));
+  const double lh = 0.02 + 0.066 * nlab, lw = 0.13 + 0.0135 * maxlen;
+  PLINT corner =
+      PL_POSITION_TOP | (legend == DM_LEGEND_TOP_RIGHT ? PL_POSITION_RIGHT : PL_POSITION_LEFT);
+  if (nlab) {
+    const PLINT cand[4] = {corner, corner ^ (PL_POSITION_RIGHT | PL_POSITION_LEFT),
+                           PL_POSITION_BOTTOM | (corner & (PL_POSITION_RIGHT | PL_POSITION_LEFT)),
+                           PL_POSITION_BOTTOM | ((corner ^ (PL_POSITION_RIGHT | PL_POSITION_LEFT)) &
+                                                 (PL_POSITION_RIGHT | PL_POSITION_LEFT))};
+    int found = -1;
+    for (int c = 0; c < 4 && found < 0; c++) {
+      const int right = (cand[c] & PL_POSITION_RIGHT) != 0, top = (cand[c] & PL_POSITION_TOP) != 0;
+      const double bx0 = right ? 1 - 0.02 - lw : 0.02, bx1 = bx0 + lw + 0.02;
+      const double by1 = top ? 1 - 0.02 + 0.02 : 0.02 + lh + 0.02, by0 = by1 - lh - 0.04;
+      int hit = 0;
+      for (int k = 0; k < ns && !hit; k++)
+        for (int i = 0; i < s[k].n && !hit; i++) {
+          /* lines: their segments too, sampled */
+          const int sub = s[k].style == DM_LINE_POINTS || i + 1 == s[k].n ? 1 : 24;
+          for (int t = 0; t < sub && !hit; t++) {
+            const double f = (double)t / sub;
+            const double x = sub > 1 ? s[k].x[i] + f * (s[k].x[i + 1] - s[k].x[i]) : s[k].x[i];
+            const double y = sub > 1 ? s[k].y[i] + f * (s[k].y[i + 1] - s[k].y[i]) : s[k].y[i];
+            if (!isfinite(x) || !isfinite(y)) continue;
+            const double u = (x - xmin) / (xmax - xmin), v = (y - y0) / (y1 - y0);
+            hit = u >= bx0 && u <= bx1 && v >= by0 && v <= by1;
+          }
+        }
+      if (!hit) found = c;
+    }
+    if (found >= 0)
+      corner = cand[found];
+    else
+      y1 = y0 + (y1 - y0) / fmax(1 - lh - 0.06, 0.3);
+  }
   dm_outfile o;
   dm_status st = plot_begin(&o, dir, name);
   if (st) return st;
   plcol0(1);
-  plenv(xmin, xmax, ymin - pad, ymax + pad, 0, 0);
+  plenv(xmin, xmax, y0, y1, 0, 0);
   pllab(xlabel, ylabel, title);
   PLINT opt[16], tcol[16], lcol[16], lsty[16], scol[16], snum[16];
   PLFLT lwid[16], sscale[16];
@@ -76,11 +117,9 @@ dm_status dm_plot_xy(const char *dir, const char *name, const char *title, const
     text[nl++] = s[k].label;
   }
   if (nl) {
-    PLFLT lw, lh;
+    PLFLT lgw, lgh;
     plcol0(1);
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             PL_POSITION_TOP | PL_POSITION_INSIDE |
-                 (legend == DM_LEGEND_TOP_RIGHT ? PL_POSITION_RIGHT : PL_POSITION_LEFT),
+    pllegend(&lgw, &lgh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, corner | PL_POSITION_INSIDE,
              0.02, 0.02, 0.08, 0, 1, 1, 0, 0, nl, opt, 1.0, 0.9, 2.0, 0.0, tcol, text, NULL, NULL,
              NULL, NULL, lcol, lsty, lwid, scol, sscale, snum, sym);
   }
@@ -132,9 +171,23 @@ static void map_panel(const double *z, int nx, int ny, double xmin, double xmax,
   for (int i = 0; i < mx; i++)
     for (int j = 0; j < my; j++)
       if (!isnan(a[i][j])) a[i][j] = fmin(fmax(a[i][j], zmin), zmax);
-  enum { NLEV = 21 };
-  PLFLT clev[NLEV];
-  for (int k = 0; k < NLEV; k++) clev[k] = zmin + (zmax - zmin) * k / (NLEV - 1);
+  /* levels on a round step (1, 2, 2.5, 5 x 10^k, 10..25 of them) so the
+   * colour bar reads in regular numbers; the outer levels just beyond the
+   * range, so cells at its ends are filled, never left white */
+  double step = pow(10.0, floor(log10((zmax - zmin) / 10.0)));
+  static const double mult[] = {1, 2, 2.5, 5, 10};
+  for (int k = 0; k < 5; k++)
+    if ((zmax - zmin) / (step * mult[k]) <= 24) {
+      step *= mult[k];
+      break;
+    }
+  const double l0 = floor(zmin / step + 1e-9) * step;
+  int nlev = (int)ceil((zmax - l0) / step - 1e-9) + 1;
+  if (nlev < 2) nlev = 2;
+  if (nlev > 64) nlev = 64;
+  PLFLT clev[64];
+  for (int k = 0; k < nlev; k++) clev[k] = l0 + step * k;
+  clev[0] -= 1e-9 * step, clev[nlev - 1] += 1e-9 * step;
   const double xhi = xmin + (xmax - xmin) * (double)((mx - 1) * sx) / (nx > 1 ? nx - 1 : 1);
   const double yhi = ymin + (ymax - ymin) * (double)((my - 1) * sy) / (ny > 1 ? ny - 1 : 1);
   plcol0(1);
@@ -154,18 +207,31 @@ static void map_panel(const double *z, int nx, int ny, double xmin, double xmax,
   static const PLFLT cb[5] = {0.329, 0.546, 0.551, 0.383, 0.144};
   plscmap1l(1, 5, pos, cr, cg, cb, NULL);
   const int lines = opts && opts->contour_lines;
-  plshades((PLFLT_MATRIX)a, mx, my, anynan ? defined_cell : NULL, xmin, xhi, ymin, yhi, clev, NLEV,
+  plshades((PLFLT_MATRIX)a, mx, my, anynan ? defined_cell : NULL, xmin, xhi, ymin, yhi, clev, nlev,
            0.0, lines ? 1 : 0, lines ? 0.5 : 0.0, plfill, 1, NULL, NULL);
   plcol0(1);
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
-  pllab(xlabel, ylabel, title);
+  /* the title close above the panel, clear of the tick labels of a panel
+   * above it */
+  pllab(xlabel, ylabel, "");
+  plmtex("t", 0.9, 0.5, 0.5, title);
   PLFLT cw, ch;
-  PLINT lopt[1] = {PL_COLORBAR_LABEL_RIGHT}, nval[1] = {NLEV}, sub[1] = {0};
+  PLINT lopt[1] = {PL_COLORBAR_LABEL_RIGHT}, nval[1] = {nlev}, sub[1] = {0};
   const char *labels[1] = {zlabel}, *axis[1] = {"bcvtm"};
-  PLFLT ticks[1] = {0.0};
+  /* colour-bar ticks: a round step giving 3..5 labels on a short bar, up
+   * to 10 on a tall one */
+  const double want = vp[3] - vp[2] > 0.5 ? 8.0 : 3.0;
+  double tick = pow(10.0, floor(log10((zmax - zmin) / want)));
+  for (int k = 0; k < 5; k++)
+    if ((zmax - zmin) / (tick * mult[k]) <= want + 1) {
+      tick *= mult[k];
+      break;
+    }
+  PLFLT ticks[1] = {tick};
   const PLFLT *vals[1] = {clev};
-  /* a label per level only where the bar is tall enough to hold them */
-  const PLINT bopt = PL_COLORBAR_SHADE | (vp[3] - vp[2] > 0.5 ? PL_COLORBAR_SHADE_LABEL : 0);
+  /* the bar's own axis with PLplot's round ticks (a label per level
+   * crowds the bar and shows the levels' round-off) */
+  const PLINT bopt = PL_COLORBAR_SHADE;
   plcolorbar(&cw, &ch, bopt, PL_POSITION_RIGHT, 0.03, 0.0, 0.04, 0.8, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1,
              lopt, labels, 1, axis, ticks, sub, nval, vals);
   plFree2dGrid(a, mx, my);
@@ -186,7 +252,7 @@ dm_status dm_plot_map(const char *dir, const char *name, const char *title, cons
   dm_status st = plot_begin(&o, dir, name);
   if (st) return st;
   pladv(0);
-  const double vp[4] = {0.1, 0.82, 0.12, 0.9};
+  const double vp[4] = {0.12, 0.82, 0.12, 0.9};
   map_panel(z, nx, ny, xmin, xmax, ymin, ymax, opts, vp, title, xlabel, ylabel, zlabel);
   return plot_end(&o);
 }
@@ -200,7 +266,9 @@ dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *co
   dm_status st = plot_begin(&o, dir, name);
   if (st) return st;
   pladv(0);
-  const double top = 0.93, bottom = 0.08, gap = 0.07, h = (top - bottom - gap * (np - 1)) / np;
+  /* room under each panel for its tick labels and above it for its title;
+   * the last one's x label inside the page */
+  const double top = 0.93, bottom = 0.13, gap = 0.1, h = (top - bottom - gap * (np - 1)) / np;
   double *sorted = malloc(sizeof(double) * ((size_t)nx * ny + 1));
   for (int k = 0; k < np; k++) {
     const double vp[4] = {0.12, 0.82, top - k * (h + gap) - h, top - k * (h + gap)};
