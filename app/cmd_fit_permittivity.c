@@ -159,6 +159,16 @@ static int run_fit_permittivity(int npos, char **pos)
                         v[i]);
   }
   dm_csv_free(&t);
+  /* heights are positive in the direction the sheet bends: data measured
+   * the other way round would fit nothing */
+  double zext = 0;
+  for (int i = 0; v && z && i < n; i++)
+    if (fabs(z[i]) > fabs(zext)) zext = z[i];
+  if (!st && v && z && zext < 0)
+    st = dm_error_set(DM_ERR_INPUT,
+                      "%s: apex_mm is negative (largest |apex| %g mm): heights are positive in "
+                      "the direction the sheet bends; flip the sign of the column",
+                      pos[0], 1e3 * zext);
   const dm_fit_param what =
       !strcmp(o.param, "permittivity") ? DM_FIT_PERMITTIVITY : DM_FIT_SHEAR_MODULUS;
   dm_fitp_result r = {0};
@@ -166,12 +176,19 @@ static int run_fit_permittivity(int npos, char **pos)
   if (!v || !z) st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
   int nfe = 0;
   double *vfe = NULL, *zfe = NULL; /* FE curve at the fitted permittivity */
+  const double t0 = dm_cli_wtime();
+  if (!st)
+    PetscPrintf(PETSC_COMM_WORLD, "fit-permittivity: %d points from %s, %s backend  %.1f s\n", n,
+                pos[0], fe ? "FE" : "cone", dm_cli_wtime() - t0);
   if (!st) {
     const int rel = !strcmp(o.weighting, "relative");
     st = fe ? fit_fe(a, &mo, &o, n, v, z, rel, &r, &nfe, &vfe, &zfe)
             : dm_fit_cone_apex(a, what, n, v, z, rel, &r);
     if (st == DM_ERR_INPUT) st = dm_error_prefix(st, "%s: ", pos[0]);
   }
+  if (!st)
+    PetscPrintf(PETSC_COMM_WORLD, "fit-permittivity: fitted in %d iterations  %.1f s\n",
+                r.iterations, dm_cli_wtime() - t0);
   if (st) code = dm_cli_fail(cmd, st);
   if (!code && !dm_cli_rank()) {
     if (what == DM_FIT_PERMITTIVITY)
@@ -180,6 +197,31 @@ static int run_fit_permittivity(int npos, char **pos)
       a->elastomer.shear_modulus = r.value;
     dm_cone c;
     dm_cone_init(&c, a);
+    /* residuals (m) in voltage order, and whether they are systematic: a
+     * Wald-Wolfowitz runs test on their signs (too few runs: the model's
+     * shape differs from the data's, not noise) */
+    double *res = malloc(sizeof(double) * (size_t)(n + 1));
+    int runs = 0, npos_ = 0, nneg = 0, last = 0;
+    for (int i = 0; res && i < n; i++) {
+      dm_cone_state cs;
+      res[i] = fe ? z[i] - interp(nfe, vfe, zfe, v[i])
+                  : (dm_cone_solve(&c, v[i], &cs) ? NAN : z[i] - cs.apex);
+    }
+    for (int i = 0; res && i < n; i++) {
+      /* at 0 V both are 0: no information */
+      if (!(v[i] > 0) || !isfinite(res[i]) || res[i] == 0) continue;
+      const int sg = res[i] > 0 ? 1 : -1;
+      sg > 0 ? npos_++ : nneg++;
+      runs += sg != last, last = sg;
+    }
+    const int nr = npos_ + nneg;
+    const double mr = nr ? 1.0 + 2.0 * npos_ * nneg / nr : 0,
+                 vr = nr > 1 ? (mr - 1) * (mr - 2) / (nr - 1) : 0;
+    const double zruns = vr > 0 ? (runs - mr) / sqrt(vr) : 0;
+    double zmax = 0;
+    for (int i = 0; i < n; i++) zmax = fmax(zmax, fabs(z[i]));
+    /* (residuals at round-off of exact data are no evidence either way) */
+    const int systematic = nr >= 8 && zruns < -3.0 && r.rms > 1e-4 * zmax;
     dm_outfile f;
     char yaml[256];
     if (what == DM_FIT_PERMITTIVITY)
@@ -199,6 +241,8 @@ static int run_fit_permittivity(int npos, char **pos)
               "backend: %s\nmodel: %s\nr2: %.8f\nrms_mm: %.6g\npoints: %d\niterations: %d\n"
               "file: %s\n",
               fe ? "fe" : "cone", c.model->name, r.r2, 1e3 * r.rms, r.npts, r.iterations, pos[0]);
+      fprintf(f.f, "residual_sign_runs: %d\nresidual_runs_z: %.3f\nresiduals: %s\n", runs, zruns,
+              systematic ? "systematic" : "random");
       if ((st = dm_outfile_commit(&f))) code = dm_cli_fail(cmd, st);
     }
     if (!code && out.plots) {
@@ -208,7 +252,7 @@ static int run_fit_permittivity(int npos, char **pos)
       enum { NC = 200 };
       double cv_[NC], cz[NC], *vk = malloc(sizeof(double) * (size_t)(n + 1)),
                               *zk = malloc(sizeof(double) * (size_t)(n + 1)),
-                              *res = malloc(sizeof(double) * (size_t)(n + 1));
+                              *rum = malloc(sizeof(double) * (size_t)(n + 1));
       int nc = 0;
       for (int k = 0; k < NC; k++) {
         const double vv = vmax * k / (NC - 1);
@@ -221,37 +265,48 @@ static int run_fit_permittivity(int npos, char **pos)
           cv_[nc] = 1e-3 * s.voltage, cz[nc++] = 1e3 * s.apex;
         }
       }
-      for (int i = 0; vk && zk && res && i < n; i++) {
-        dm_cone_state s;
-        vk[i] = 1e-3 * v[i], zk[i] = 1e3 * z[i];
-        if (fe)
-          res[i] = 1e3 * (z[i] - interp(nfe, vfe, zfe, v[i]));
-        else
-          res[i] = dm_cone_solve(&c, v[i], &s) ? NAN : 1e3 * (z[i] - s.apex);
-      }
-      if (vk && zk && res) {
+      /* residuals in um, or in mm once they reach 1 mm */
+      double rmax = 0;
+      for (int i = 0; res && i < n; i++)
+        if (isfinite(res[i])) rmax = fmax(rmax, fabs(res[i]));
+      const double rs = rmax < 1e-3 ? 1e6 : 1e3;
+      for (int i = 0; vk && zk && rum && res && i < n; i++)
+        vk[i] = 1e-3 * v[i], zk[i] = 1e3 * z[i], rum[i] = rs * res[i];
+      if (vk && zk && rum && res) {
         char lab[64];
         snprintf(lab, sizeof lab, "%s fit (%s = %.4g)", fe ? "FE" : "cone", what ? "mu" : "eps_r",
                  r.value);
         const dm_series s2[2] = {{n, vk, zk, "measured", 0, DM_LINE_POINTS},
                                  {nc, cv_, cz, lab, 2, DM_LINE_SOLID}};
-        const dm_series s1 = {n, vk, res, "measured - fit", 1, DM_LINE_POINTS};
+        const dm_series s1 = {n, vk, rum, "measured - fit", 1, DM_LINE_POINTS};
         if ((st = dm_plot_xy(out.output_dir, "fit_apex.png", "Apex versus voltage", "voltage (kV)",
                              "apex (mm)", DM_LEGEND_TOP_LEFT, 2, s2)) ||
             (st = dm_plot_xy(out.output_dir, "fit_residual.png", "Apex residual", "voltage (kV)",
-                             "residual (mm)", DM_LEGEND_TOP_LEFT, 1, &s1)))
+                             rs > 1e3 ? "residual (um)" : "residual (mm)", DM_LEGEND_TOP_LEFT, 1,
+                             &s1)))
           code = dm_cli_fail(cmd, st);
       }
-      free(vk), free(zk), free(res);
+      free(vk), free(zk), free(rum);
     }
     if (!code) {
       printf("%s = %.6g +- %.3g (R^2 = %.6f, RMS %.4g mm, %d points)\n",
              what == DM_FIT_PERMITTIVITY ? "permittivity" : "shear_modulus_Pa", r.value, r.se, r.r2,
              1e3 * r.rms, r.npts);
+      if (systematic && !fe)
+        printf("note: the residuals are systematic (%d sign runs in %d points, z = %.1f): the "
+               "closed-form cone does not follow the shape of these data (an FE or measured curve "
+               "that is flat at first, say), so the fitted value is biased; fit with "
+               "-fit_backend fe\n",
+               runs, nr, zruns);
+      else if (systematic)
+        printf("note: the residuals are systematic (%d sign runs in %d points, z = %.1f): the FE "
+               "model with these options does not follow the data's shape\n",
+               runs, nr, zruns);
       printf("\nYAML for the solvers:\n%s", yaml);
       printf("results in %s/ (permittivity.txt%s)\n", out.output_dir,
              out.plots ? ", fit_apex.png, fit_residual.png" : "");
     }
+    free(res);
   }
   /* solver options nobody read */
   if (fe && !code && dm_options_check_unused())

@@ -45,6 +45,13 @@ dm_status dm_plot_xy(const char *dir, const char *name, const char *title, const
   if (!(ymax >= ymin)) ymin = 0, ymax = 1;
   if (xmax - xmin <= 0) xmax = xmin + 1;
   if (ymax - ymin <= 0) ymax = ymin + 1;
+  /* points on the frame would be cut in half */
+  int points = 0;
+  for (int k = 0; k < ns; k++) points |= s[k].style == DM_LINE_POINTS;
+  if (points) {
+    const double px = 0.02 * (xmax - xmin);
+    xmin -= px, xmax += px;
+  }
   const double pad = 0.05 * (ymax - ymin);
   double y0 = ymin - pad, y1 = ymax + pad;
   /* the legend goes in a corner free of data: the preferred top corner,

@@ -546,6 +546,7 @@ typedef struct {
   PetscInt n, cap;
   double *v, *z;
   PetscBool progress;
+  double t0; /* for the elapsed time of the progress lines */
 } curve_ctx;
 
 static PetscErrorCode curve_load(void *ctx, PetscReal v)
@@ -569,8 +570,8 @@ static PetscErrorCode curve_accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   c->v[c->n] = v, c->z[c->n] = apex, c->n++;
   if (c->progress)
     PetscCall(PetscPrintf(PetscObjectComm((PetscObject)c->s->dm),
-                          "V = %8.2f V  Newton %2d  apex = %8.4f mm\n", (double)v, (int)its,
-                          1e3 * apex));
+                          "V = %8.2f V  Newton %2d  apex = %8.4f mm  %.1f s\n", (double)v, (int)its,
+                          1e3 * apex, MPI_Wtime() - c->t0));
   PetscFunctionReturn(0);
 }
 
@@ -579,7 +580,7 @@ PetscErrorCode DemorphSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm
                                    PetscInt *n, double **v, double **apex, PetscReal *reached)
 {
   dm_sim s;
-  curve_ctx c = {&s, 0, 0, NULL, NULL, progress};
+  curve_ctx c = {&s, 0, 0, NULL, NULL, progress, MPI_Wtime()};
   PetscBool ok;
   PetscFunctionBeginUser;
   PetscCall(DemorphSimCreate(comm, a, mo, &s));
