@@ -1,10 +1,12 @@
 /* demorph cone: the closed-form cone model (stretch, apex, profiles, force). */
 #include "cli.h"
+#include "compare.h"
 #include "demorph/actuator.h"
 #include "demorph/blas.h"
 #include "demorph/cone.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
+#include "demorph/summary.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -32,7 +34,8 @@ static const dm_optspec cone_specs[] = {
 static const dm_optgroup cone_options = {"Cone model and force map", cone_specs,
                                          sizeof cone_specs / sizeof cone_specs[0]};
 static const dm_optgroup *const cone_groups[] = {&dm_actuator_options, &dm_voltage_options,
-                                                 &cone_options, &dm_output_options, NULL};
+                                                 &cone_options,        &dm_compare_options,
+                                                 &dm_output_options,   NULL};
 
 static dm_status check_opts(const cone_opts *o)
 {
@@ -68,6 +71,7 @@ typedef struct {
   char stop_msg[1024];
   char written[32][128];
   int nwritten;
+  dm_compare cmp; /* measured data for the figures */
 } cone_run;
 
 static void note_written(cone_run *r, const char *name)
@@ -139,9 +143,10 @@ static dm_status write_plots(cone_run *r)
     return dm_error_set(DM_ERR_SYSTEM, "out of memory");
   }
   for (int k = 0; k < n; k++) v[k] = 1e-3 * r->steps[k].voltage, z[k] = 1e3 * r->steps[k].apex;
-  dm_series s = {n, v, z, "closed-form cone", 2, DM_LINE_SOLID};
+  const dm_series s[2] = {{n, v, z, "closed-form cone", 2, DM_LINE_SOLID},
+                          {r->cmp.na, r->cmp.av, r->cmp.az, "measured", 0, DM_LINE_POINTS}};
   st = dm_plot_xy(r->out.output_dir, "apex.png", "Apex displacement", "voltage (kV)", "apex (mm)",
-                  DM_LEGEND_TOP_LEFT, 1, &s);
+                  DM_LEGEND_TOP_LEFT, r->cmp.na ? 2 : 1, s);
   free(v), free(z);
   if (st) return st;
   note_written(r, "apex.png");
@@ -170,8 +175,13 @@ static dm_status write_plots(cone_run *r)
       ser[k].color = k % 8;
       ser[k].style = DM_LINE_SOLID;
     }
+    char mlab[48];
+    snprintf(mlab, sizeof mlab, "measured, %g kV", 1e-3 * r->cmp.pv);
+    int nser = r->nrep;
+    if (r->cmp.np && nser < DM_LIST_MAX)
+      ser[nser++] = (dm_series){r->cmp.np, r->cmp.pr, r->cmp.pz, mlab, 0, DM_LINE_POINTS};
     st = dm_plot_xy(r->out.output_dir, "profiles.png", "Profiles (closed-form cone)", "r (mm)",
-                    "z (mm)", DM_LEGEND_TOP_RIGHT, r->nrep, ser);
+                    "height above the rim (mm)", DM_LEGEND_TOP_RIGHT, nser, ser);
     free(x), free(y);
     if (st) return st;
     note_written(r, "profiles.png");
@@ -196,43 +206,55 @@ static dm_status write_plots(cone_run *r)
 
 static dm_status write_summary(cone_run *r, double wall)
 {
-  dm_outfile o;
-  dm_status st = dm_outfile_open(&o, r->out.output_dir, "summary.txt", 1);
+  dm_summary sm;
+  dm_status st = dm_summary_begin(&sm, r->out.output_dir, "cone", "closed-form cone model");
   if (st) return st;
-  time_t now = time(NULL);
-  char date[64];
-  strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&now));
-  fprintf(o.f, "demorph %s cone (closed-form cone model)\ndate: %s\n", DEMORPH_VERSION, date);
-  dm_blas_print(o.f);
-  fprintf(o.f, "status: %s\n", r->stop_msg[0] ? "stopped" : "complete");
-  if (r->stop_msg[0]) fprintf(o.f, "stop_reason: %s\n", r->stop_msg);
-  fprintf(o.f, "\n[parameters]\n");
-  dm_actuator_print(o.f, &r->act);
-  fprintf(o.f, "active_layers_between_electrodes: %d\n", r->cone.n);
-  fprintf(o.f, "limit_voltage_V (E_hat = 1): %.6g\n", dm_cone_limit_voltage(&r->cone));
-  fprintf(o.f, "\n[steps] voltage_V iterations stretch apex_mm\n");
-  for (int k = 0; k < r->nvalid; k++)
-    fprintf(o.f, "%g %d %.8f %.6f\n", r->steps[k].voltage, r->steps[k].iterations,
-            r->steps[k].stretch, 1e3 * r->steps[k].apex);
+  FILE *f = sm.f;
+  dm_actuator_print(f, &r->act);
+  fprintf(f, "active_layers_between_electrodes: %d\n", r->cone.n);
+  fprintf(f, "limit_voltage_V (E_hat = 1): %.6g\n", dm_cone_limit_voltage(&r->cone));
+  dm_summary_section(&sm, "result");
   if (r->nvalid) {
     const dm_cone_state *last = &r->steps[r->nvalid - 1];
-    fprintf(o.f, "\n[result]\nlast_voltage_V: %g\nE_hat: %.6f\nstretch: %.6f\napex_mm: %.6f\n",
-            last->voltage, last->ehat, last->stretch, 1e3 * last->apex);
+    fprintf(f, "last_voltage_V: %g\nE_hat: %.6f\nstretch: %.6f\napex_mm: %.6f\n", last->voltage,
+            last->ehat, last->stretch, 1e3 * last->apex);
   }
   double fmax = -INFINITY, dmax = 0, vmax = 0;
   for (int i = 0; i < r->nv; i++)
     for (int j = 0; j < r->nd; j++)
       if (r->fF[(size_t)i * r->nd + j] > fmax)
         fmax = r->fF[(size_t)i * r->nd + j], vmax = r->fv[i], dmax = r->fd[j];
-  fprintf(o.f, "forcemap_max_force_N: %.6g at %g V, %g mm\n", fmax, vmax, 1e3 * dmax);
-  fprintf(o.f, "wall_time_s: %.3f\n\n[files]\n", wall);
-  for (int k = 0; k < r->nwritten; k++) fprintf(o.f, "%s\n", r->written[k]);
-  fprintf(o.f, "summary.txt\n");
-  return dm_outfile_commit(&o);
+  fprintf(f, "forcemap_max_force_N: %.6g at %g V, %g mm\n", fmax, vmax, 1e3 * dmax);
+  /* RMS differences from the measured data */
+  const int n = r->nvalid, np = r->co.profile_points;
+  double *av = malloc(sizeof(double) * (size_t)(n + 1)),
+         *az = malloc(sizeof(double) * (size_t)(n + 1));
+  double *pr = malloc(sizeof(double) * (size_t)np), *pz = malloc(sizeof(double) * (size_t)np);
+  int npm = 0;
+  for (int k = 0; av && az && k < n; k++)
+    av[k] = 1e-3 * r->steps[k].voltage, az[k] = 1e3 * r->steps[k].apex;
+  for (int k = 0; pr && pz && k < r->nrep; k++)
+    if (fabs(r->rep[k].voltage - r->cmp.pv) < 1e-9 * (1 + r->cmp.pv)) {
+      for (int i = 0; i < np; i++) {
+        const double rr = r->cone.R * i / (np - 1);
+        pr[i] = 1e3 * rr, pz[i] = 1e3 * dm_cone_profile_z(&r->cone, &r->rep[k], rr);
+      }
+      npm = np;
+    }
+  if (av && az && pr && pz) dm_compare_report(f, &r->cmp, n, av, az, npm, pr, pz);
+  free(av), free(az), free(pr), free(pz);
+  fprintf(f, "# steps: voltage_V iterations stretch apex_mm\n");
+  for (int k = 0; k < r->nvalid; k++)
+    fprintf(f, "%g %d %.8f %.6f\n", r->steps[k].voltage, r->steps[k].iterations,
+            r->steps[k].stretch, 1e3 * r->steps[k].apex);
+  const char *files[32];
+  for (int k = 0; k < r->nwritten; k++) files[k] = r->written[k];
+  return dm_summary_end(&sm, r->nwritten, files, r->stop_msg[0] != 0, r->stop_msg, wall);
 }
 
 static void free_run(cone_run *r)
 {
+  dm_compare_free(&r->cmp);
   free(r->steps);
   free(r->fv);
   free(r->fd);
@@ -252,6 +274,7 @@ static int run_cone(int npos, char **pos)
   dm_status st;
   if ((st = dm_actuator_from_options(&r->act)) || (st = dm_options_read(&cone_options, &r->co)) ||
       (st = check_opts(&r->co)) || (st = dm_cli_read_output("cone", &r->out)) ||
+      (st = dm_compare_read(&r->act.voltage_report, r->act.voltage_max, &r->cmp)) ||
       (st = dm_options_check_unused()) || (st = dm_cone_init(&r->cone, &r->act))) {
     free_run(r);
     return dm_cli_fail("cone", st);

@@ -1,5 +1,6 @@
 /* demorph simulate: the axisymmetric coupled FE model, continuation in voltage. */
 #include "cli.h"
+#include "compare.h"
 #include "demorph/actuator.h"
 #include "demorph/blas.h"
 #include "demorph/cone.h"
@@ -8,6 +9,7 @@
 #include "demorph/simulate.h"
 #include "demorph/solve.h"
 #include "demorph/stiffeners.h"
+#include "demorph/summary.h"
 #include "demorph/vtu.h"
 
 #include <math.h>
@@ -30,13 +32,9 @@ static const dm_optspec sim_specs[] = {
 };
 static const dm_optgroup sim_options = {"Continuation", sim_specs,
                                         sizeof sim_specs / sizeof sim_specs[0]};
-static const dm_optgroup *const sim_groups[] = {&dm_actuator_options,
-                                                &dm_stiffener_options,
-                                                &dm_voltage_options,
-                                                &dm_mesh_options,
-                                                &sim_options,
-                                                &dm_output_options,
-                                                NULL};
+static const dm_optgroup *const sim_groups[] = {
+    &dm_actuator_options, &dm_stiffener_options, &dm_voltage_options, &dm_mesh_options,
+    &sim_options,         &dm_compare_options,   &dm_output_options,  NULL};
 
 /* The axisymmetric run takes a pattern file only as concentric rings. */
 static dm_status pattern_axisym(dm_actuator *a)
@@ -68,6 +66,7 @@ typedef struct {
   int nvtu; /* VTU files so far, for solution.pvd */
   char vtu[DM_LIST_MAX][128];
   double vtuv[DM_LIST_MAX];
+  dm_compare cmp; /* measured data for the figures */
 } run_ctx;
 
 static PetscErrorCode set_voltage(void *ctx, PetscReal v)
@@ -215,7 +214,9 @@ static int run_simulate(int npos, char **pos)
     free(r), free(a);
     return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "could not set up the FE problem"));
   }
-  if ((st = dm_options_check_unused_ex(1))) {
+  if (!(st = dm_compare_read(&a->voltage_report, a->voltage_max, &r->cmp)))
+    st = dm_options_check_unused_ex(1);
+  if (st) {
     DemorphSimDestroy(&r->sim);
     free(r), free(a);
     return dm_cli_fail(cmd, st);
@@ -259,35 +260,17 @@ static int run_simulate(int npos, char **pos)
                 1e3 * r->capex[k]);
       st = dm_outfile_commit(&o);
     }
-    if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, "summary.txt", 1))) {
-      fprintf(o.f, "demorph %s simulate (axisymmetric FE, Q2 displacement and potential)\n",
-              DEMORPH_VERSION);
-      fprintf(o.f, "status: %s\n", ok ? "complete" : "stopped");
-      if (!ok)
-        fprintf(o.f,
-                "stop_reason: no converged state beyond %g V (Newton and pseudo-transient "
-                "damping failed: electromechanical instability or a limit point)\n",
-                (double)reached);
-      dm_actuator_print(o.f, a);
-      fprintf(o.f, "support: %s\nassembly: fused element loop, Q2/Q2\n", r->sim.mesh.support);
-      dm_blas_print(o.f);
-      fprintf(o.f, "radial_cells: %d\nunknowns: %d\nwall_time_s: %.2f\n", (int)r->sim.ncells,
-              (int)r->sim.ndofs, dm_cli_wtime() - r->t0);
-      fprintf(o.f, "\n[steps] voltage_V newton apex_mm cone_apex_mm\n");
-      for (int k = 0; k < r->nrows; k++)
-        fprintf(o.f, "%g %d %.6f %.6f\n", r->V[k], r->its[k], 1e3 * r->apex[k], 1e3 * r->capex[k]);
-      st = dm_outfile_commit(&o);
-    }
     if (!st && r->out.plots) {
       double *vk = malloc(sizeof(double) * (r->nrows + 1)),
              *zk = malloc(sizeof(double) * (r->nrows + 1)),
              *ck = malloc(sizeof(double) * (r->nrows + 1));
       for (int k = 0; k < r->nrows; k++)
         vk[k] = 1e-3 * r->V[k], zk[k] = 1e3 * r->apex[k], ck[k] = 1e3 * r->capex[k];
-      const dm_series s2[2] = {{r->nrows, vk, zk, "FE (axisymmetric)", 1, DM_LINE_SOLID},
-                               {r->nrows, vk, ck, "closed-form cone", 2, DM_LINE_DASHED}};
+      const dm_series s2[3] = {{r->nrows, vk, zk, "FE (axisymmetric)", 1, DM_LINE_SOLID},
+                               {r->nrows, vk, ck, "closed-form cone", 2, DM_LINE_DASHED},
+                               {r->cmp.na, r->cmp.av, r->cmp.az, "measured", 0, DM_LINE_POINTS}};
       st = dm_plot_xy(r->out.output_dir, "apex.png", "Apex displacement", "voltage (kV)",
-                      "apex (mm)", DM_LEGEND_TOP_LEFT, 2, s2);
+                      "apex (mm)", DM_LEGEND_TOP_LEFT, r->cmp.na ? 3 : 2, s2);
       free(vk), free(zk), free(ck);
       /* profiles: FE (solid) and closed-form cone (dashed) */
       if (!st && r->nprof) {
@@ -305,6 +288,10 @@ static int run_simulate(int npos, char **pos)
             ser[nser++] = (dm_series){2, cr[k], cz[k], NULL, k % 8, DM_LINE_DASHED};
           }
         }
+        char mlab[48];
+        snprintf(mlab, sizeof mlab, "measured, %g kV", 1e-3 * r->cmp.pv);
+        if (r->cmp.np)
+          ser[nser++] = (dm_series){r->cmp.np, r->cmp.pr, r->cmp.pz, mlab, 0, DM_LINE_POINTS};
         st = dm_plot_xy(r->out.output_dir, "profiles.png",
                         "Profiles: FE (solid), closed-form cone (dashed)", "r (mm)",
                         "height above the rim (mm)", DM_LEGEND_TOP_RIGHT, nser, ser);
@@ -334,6 +321,45 @@ static int run_simulate(int npos, char **pos)
                           "Z (mm)", zl, MAP_NX, MAP_NY, 0, r->sw, 0, r->sh, z3, NULL);
       }
     }
+    /* summary.txt last: it lists every file of the run */
+    dm_summary sm;
+    if (!st && !(st = dm_summary_begin(&sm, r->out.output_dir, "simulate",
+                                       "axisymmetric FE, Q2 displacement and potential"))) {
+      dm_actuator_print(sm.f, a);
+      fprintf(sm.f, "support: %s\nassembly: fused element loop, Q2/Q2\n", r->sim.mesh.support);
+      fprintf(sm.f, "radial_cells: %d\nunknowns: %d\n", (int)r->sim.ncells, (int)r->sim.ndofs);
+      dm_summary_section(&sm, "result");
+      if (r->nrows)
+        fprintf(sm.f, "last_voltage_V: %g\napex_mm: %.6f\ncone_apex_mm: %.6f\n", r->V[r->nrows - 1],
+                1e3 * r->apex[r->nrows - 1], 1e3 * r->capex[r->nrows - 1]);
+      double *vk = malloc(sizeof(double) * (r->nrows + 1)),
+             *zk = malloc(sizeof(double) * (r->nrows + 1));
+      int kp = -1;
+      for (int k = 0; k < r->nprof; k++)
+        if (fabs(r->pv[k] - r->cmp.pv) < 1e-9 * (1 + r->cmp.pv)) kp = k;
+      for (int k = 0; vk && zk && k < r->nrows; k++)
+        vk[k] = 1e-3 * r->V[k], zk[k] = 1e3 * r->apex[k];
+      if (vk && zk)
+        dm_compare_report(sm.f, &r->cmp, r->nrows, vk, zk, kp >= 0 ? r->pn[kp] : 0,
+                          kp >= 0 ? r->pr[kp] : NULL, kp >= 0 ? r->pz[kp] : NULL);
+      free(vk), free(zk);
+      fprintf(sm.f, "# steps: voltage_V newton apex_mm cone_apex_mm\n");
+      for (int k = 0; k < r->nrows; k++)
+        fprintf(sm.f, "%g %d %.6f %.6f\n", r->V[k], r->its[k], 1e3 * r->apex[k], 1e3 * r->capex[k]);
+      static const char *const more[] = {"apex.csv",     "solution.pvd", "apex.png",
+                                         "profiles.png", "strains.png",  "strain_map.png"};
+      const char *files[64 + 6];
+      int nf = 0;
+      for (int k = 0; k < r->nwritten; k++) files[nf++] = r->written[k];
+      for (int k = 0; k < (r->out.plots ? 6 : 2); k++)
+        if (k != 1 || r->nvtu) files[nf++] = more[k];
+      char why[160];
+      snprintf(why, sizeof why,
+               "no converged state beyond %g V (Newton and pseudo-transient damping failed: "
+               "electromechanical instability or a limit point)",
+               (double)reached);
+      st = dm_summary_end(&sm, nf, files, !ok, why, dm_cli_wtime() - r->t0);
+    }
     if (st)
       code = dm_cli_fail(cmd, st);
     else
@@ -357,6 +383,7 @@ static int run_simulate(int npos, char **pos)
   for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);
   free(r->sr), free(r->se), free(r->smap);
   free(r->V), free(r->apex), free(r->capex), free(r->its);
+  dm_compare_free(&r->cmp);
   free(r), free(a);
   return code;
 }

@@ -15,8 +15,8 @@ typedef struct {
   FILE *f; /* the caller prints "key: value" lines into the open section */
 } dm_summary;
 
-/* Open dir/summary.txt: "demorph <version> <command> (<what>)" and the
- * date (UTC, ISO 8601), then the [parameters] section. */
+/* Open dir/summary.txt: "demorph <version> <command> (<what>)", the date
+ * (UTC, ISO 8601) and the BLAS line, then the [parameters] section. */
 dm_status dm_summary_begin(dm_summary *s, const char *dir, const char *command, const char *what);
 /* Start the next section ("result", or extra tables like "steps"). */
 void dm_summary_section(dm_summary *s, const char *name);

@@ -1,5 +1,7 @@
 #include "demorph/summary.h"
 
+#include "demorph/blas.h"
+
 #include <time.h>
 
 #ifndef DEMORPH_VERSION
@@ -14,8 +16,9 @@ dm_status dm_summary_begin(dm_summary *s, const char *dir, const char *command, 
   const time_t now = time(NULL);
   char date[64];
   strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&now));
-  fprintf(s->f, "demorph %s %s (%s)\ndate: %s\n\n[parameters]\n", DEMORPH_VERSION, command, what,
-          date);
+  fprintf(s->f, "demorph %s %s (%s)\ndate: %s\n", DEMORPH_VERSION, command, what, date);
+  dm_blas_print(s->f); /* the BLAS/LAPACK really loaded: timings depend on it */
+  fprintf(s->f, "\n[parameters]\n");
   return DM_OK;
 }
 
