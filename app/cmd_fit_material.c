@@ -5,6 +5,7 @@
 #include "demorph/fit.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
+#include "demorph/summary.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -157,6 +158,7 @@ static double std_of(const dm_fit_result *r, int n, int which)
 
 static int run_fit_material(int npos, char **pos)
 {
+  const double t0 = dm_cli_wtime();
   fm_opts o;
   dm_outopts out;
   dm_status st;
@@ -332,8 +334,31 @@ static int run_fit_material(int npos, char **pos)
         }
         printf("\n");
       }
+      /* summary.txt, the layout every command shares */
+      dm_summary sm;
+      if (!(st = dm_summary_begin(&sm, out.output_dir, "fit-material",
+                                  "uniaxial fits of an incompressible model"))) {
+        fprintf(sm.f, "model: %s\nweighting: %s\nstrain_max: %g\ntarget: %s\n", m->name,
+                o.weighting, o.strain_max, o.target);
+        for (int i = 0; i < npos; i++) fprintf(sm.f, "file: %s\n", pos[i]);
+        dm_summary_section(&sm, "result");
+        fprintf(sm.f, "converged: %d of %d\n", nok, npos);
+        const int which[3] = {F_MU, F_JLIM, F_C2};
+        const char *key[3] = {"mu_Pa", "jlim", "c2_Pa"};
+        for (int w = 0; w < 3 && nok; w++) {
+          if (!isfinite(field(&r[0], which[w]))) continue;
+          fprintf(sm.f, "mean_%s: %.8g\n", key[w], mean_of(r, nok, which[w]));
+          if (nok > 1) fprintf(sm.f, "std_%s: %.6g\n", key[w], std_of(r, nok, which[w]));
+        }
+        for (int j = 0; j < nok; j++)
+          if (r[j].bound[0]) fprintf(sm.f, "bound_active: %s\n", r[j].bound_key);
+        const char *files[3] = {"fit.csv", "fit.yaml", "fit.png"};
+        const int nf = nok ? (out.plots ? 3 : 2) : 1;
+        st = dm_summary_end(&sm, nf, files, fitst != DM_OK, fitmsg, dm_cli_wtime() - t0);
+      }
+      if (st) code = dm_cli_fail("fit-material", st);
       if (nok) printf("\nYAML for the solvers (also in %s/fit.yaml):\n%s", out.output_dir, yaml);
-      printf("results in %s/ (fit.csv%s%s)\n", out.output_dir, nok ? ", fit.yaml" : "",
+      printf("results in %s/ (fit.csv%s%s, summary.txt)\n", out.output_dir, nok ? ", fit.yaml" : "",
              out.plots && nok ? ", fit.png" : "");
     }
   }

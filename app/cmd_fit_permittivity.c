@@ -8,6 +8,7 @@
 #include "demorph/output.h"
 #include "demorph/plot.h"
 #include "demorph/simulate.h"
+#include "demorph/summary.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -302,8 +303,25 @@ static int run_fit_permittivity(int npos, char **pos)
         printf("note: the residuals are systematic (%d sign runs in %d points, z = %.1f): the FE "
                "model with these options does not follow the data's shape\n",
                runs, nr, zruns);
+      dm_summary sm;
+      if (!(st = dm_summary_begin(&sm, out.output_dir, "fit-permittivity",
+                                  "apex-voltage fit of the permittivity or shear modulus"))) {
+        fprintf(sm.f, "file: %s\nbackend: %s\nfitted: %s\nweighting: %s\n", pos[0],
+                fe ? "fe" : "cone", o.param, o.weighting);
+        dm_actuator_print(sm.f, a);
+        dm_summary_section(&sm, "result");
+        fprintf(sm.f,
+                "%s: %.8g\n%s_stderr: %.6g\nr2: %.8f\nrms_mm: %.6g\npoints: %d\n"
+                "residuals: %s\n",
+                what == DM_FIT_PERMITTIVITY ? "permittivity" : "shear_modulus_Pa", r.value,
+                what == DM_FIT_PERMITTIVITY ? "permittivity" : "shear_modulus_Pa", r.se, r.r2,
+                1e3 * r.rms, r.npts, systematic ? "systematic" : "random");
+        const char *files[3] = {"permittivity.txt", "fit_apex.png", "fit_residual.png"};
+        st = dm_summary_end(&sm, out.plots ? 3 : 1, files, 0, NULL, dm_cli_wtime() - t0);
+      }
+      if (st) code = dm_cli_fail(cmd, st);
       printf("\nYAML for the solvers:\n%s", yaml);
-      printf("results in %s/ (permittivity.txt%s)\n", out.output_dir,
+      printf("results in %s/ (permittivity.txt%s, summary.txt)\n", out.output_dir,
              out.plots ? ", fit_apex.png, fit_residual.png" : "");
     }
     free(res);

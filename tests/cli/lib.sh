@@ -45,6 +45,20 @@ expect_reject() {
   fi
 }
 
+# expect_summary DIR COMMAND FILE: DIR/summary.txt has the layout every
+# command shares (title, date, [parameters], [result], [files] listing FILE,
+# [status])
+expect_summary() {
+  if awk -v c="$2" 'NR == 1 && $1 == "demorph" && $3 == c {t = 1} /^date: [0-9-]+T[0-9:]+Z$/ {d = NR}
+    /^\[parameters\]$/ {p = NR} /^\[result\]$/ {r = NR} /^\[files\]$/ {f = NR} /^\[status\]$/ {s = NR}
+    END {exit !(t && d && d < p && p < r && r < f && f < s)}' "$1/summary.txt" &&
+    sed -n '/^\[files\]$/,/^$/p' "$1/summary.txt" | grep -qx "$3"; then
+    pass
+  else
+    fail "$1/summary.txt: sections $(grep -n '^\[' "$1/summary.txt" 2>&1 | tr '\n' ' ') (want $3 listed)"
+  fi
+}
+
 finish() {
   echo "$CHECKS passed, $FAILS failed"
   [ "$FAILS" -eq 0 ]

@@ -17,11 +17,8 @@ grep -q "^compare_apex_points: 31 of 31" "$WORK/off/summary.txt" && pass || fail
 for p in apex profiles; do
   head -c 8 "$WORK/same/$p.png" | od -An -c | grep -q "P   N   G" && pass || fail "$p.png"
 done
-# one layout for every summary.txt: title, date, [parameters], [result], [files], [status]
-awk 'NR == 1 && /^demorph .* cone / {t = 1} /^date: [0-9-]+T[0-9:]+Z$/ {d = NR}
-  /^\[parameters\]$/ {p = NR} /^\[result\]$/ {r = NR} /^\[files\]$/ {f = NR} /^\[status\]$/ {s = NR}
-  END {exit !(t && d && d < p && p < r && r < f && f < s)}' "$WORK/same/summary.txt" && pass || fail "summary.txt sections: $(grep -n '^\[' "$WORK/same/summary.txt")"
-sed -n '/^\[files\]$/,/^$/p' "$WORK/same/summary.txt" | grep -q "^profiles.png$" && pass || fail "files list"
+# one layout for every summary.txt
+expect_summary "$WORK/same" cone profiles.png
 # bad input
 printf 'voltage_V,height\n0,0\n' > "$WORK/badcols.csv"
 expect_reject 2 "option -compare_apex: .*needs columns voltage_V and apex_mm" cone -compare_apex "$WORK/badcols.csv"

@@ -33,6 +33,8 @@ expect_close mr_mu_equals_nh "$(col "$WORK/mr" 2 3)" "$(col "$WORK/nh" 2 3)" 1e-
 awk -v s="$(col "$WORK/mr" 2 4)" 'BEGIN {exit !(s > 1e3)}' && pass || fail "mu standard error $(col "$WORK/mr" 2 4) (zero or tiny for a poor fit)"
 "$BIN" cone -options_file "$WORK/mr/fit.yaml" -plots 0 -output_dir "$WORK/c_mr" > /dev/null 2>&1 && pass || fail "MR fit.yaml rejected by cone"
 "$BIN" simulate -options_file "$WORK/mr/fit.yaml" $quick -output_dir "$WORK/s_mr" > "$WORK/s.log" 2>&1 && pass || fail "MR fit.yaml rejected by simulate: $(tail -2 "$WORK/s.log")"
+expect_summary "$WORK/mr" fit-material fit.yaml
+grep -q "^bound_active: c2_lower" "$WORK/mr/summary.txt" && pass || fail "summary.txt bound"
 # Mooney-Rivlin data: recovered inside the set, no bound
 curve mr 400e3 60e3 "$WORK/mr.csv"
 run "$WORK/mr.csv" -fit_model mooney-rivlin -plots 0 -output_dir "$WORK/mr2" || fail "MR data"

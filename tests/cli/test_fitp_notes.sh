@@ -9,6 +9,8 @@ grep -q "^note: the residuals are systematic.*-fit_backend fe" "$WORK/a.log" && 
 grep -q "^residuals: systematic" "$WORK/a/permittivity.txt" && pass || fail "permittivity.txt residuals"
 expect_close sign_runs "$(awk '/^residual_sign_runs:/ {print $2}' "$WORK/a/permittivity.txt")" 2 0
 [ "$(grep -c '^fit-permittivity: .*  [0-9.]* s$' "$WORK/a.log")" -ge 2 ] && pass || fail "progress lines with elapsed time"
+expect_summary "$WORK/a" fit-permittivity permittivity.txt
+grep -q "^residuals: systematic" "$WORK/a/summary.txt" && pass || fail "summary.txt residuals"
 # the cone's own curve plus noise of +-25 um: residuals random, no note
 "$BIN" cone -plots 0 -output_dir "$WORK/cone" > /dev/null 2>&1
 awk -F, 'BEGIN {srand(3); print "voltage_V,apex_mm"} NR > 2 {printf "%s,%.6g\n", $1, $2 + 0.05 * (rand() - 0.5)}' "$WORK/cone/apex.csv" > "$WORK/noisy.csv"

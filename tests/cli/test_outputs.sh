@@ -54,10 +54,7 @@ expect_close profile_axis "$(sed -n 2p "$d/profile_1200V.csv" | cut -d, -f2)" "$
 awk -F, 'NR > 1 && $2 < -1e-9 {bad = 1} END {exit bad}' "$d/profile_1200V.csv" && pass || fail "profile has negative heights"
 grep -q "^1200 9 $(printf %.6f "$apex")" "$d/summary.txt" && pass || fail "summary.txt apex"
 # summary.txt: the same sections as every command's, files listed
-awk 'NR == 1 && /^demorph .* simulate / {t = 1} /^date: / {d = NR} /^\[parameters\]$/ {p = NR}
-  /^\[result\]$/ {r = NR} /^\[files\]$/ {f = NR} /^\[status\]$/ {s = NR}
-  END {exit !(t && d && d < p && p < r && r < f && f < s)}' "$d/summary.txt" && pass || fail "summary.txt sections"
-sed -n '/^\[files\]$/,/^$/p' "$d/summary.txt" | grep -q "^solution.pvd$" && pass || fail "summary.txt files"
+expect_summary "$d" simulate solution.pvd
 # curvature reads that profile as an upright cone with the same apex
 "$BIN" curvature "$d/profile_1200V.csv" -plots 0 -output_dir "$WORK/curv" > /dev/null 2>&1 || fail "curvature on the profile"
 cz=$(awk '/^cone_apex_z_mm:/ {print $2}' "$WORK/curv/fit.txt")

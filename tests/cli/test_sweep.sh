@@ -13,7 +13,8 @@ expect_close cone_apex_eps4 "$(awk -F, '$1 == 4 && $2 == 3000 {print $3}' "$d/sw
 for p in sweep_apex sweep_profiles; do
   head -c 8 "$d/$p.png" | od -An -c | grep -q "P   N   G" && pass || fail "$p.png"
 done
-grep -q "^status: complete" "$d/summary.txt" && grep -q "^\[parameters\]" "$d/summary.txt" && grep -q "^\[result\]" "$d/summary.txt" && grep -q "^\[files\]" "$d/summary.txt" && pass || fail "summary.txt sections"
+grep -q "^status: complete" "$d/summary.txt" && pass || fail "sweep status"
+expect_summary "$d" sweep sweep.csv
 # simulate over the ring count: each run equals the same run on its own
 q="-mesh_radial_size 1e-3 -voltage_max 400 -voltage_steps 2 -voltage_report 400"
 "$BIN" sweep -sweep_option rings_count -sweep_values 3,5 $q -output_dir "$WORK/sim" > "$WORK/sim.log" 2>&1 || fail "simulate sweep exited $?: $(tail -3 "$WORK/sim.log")"
