@@ -37,6 +37,7 @@ extern const dm_command dm_cmd_fit_material;
 extern const dm_command dm_cmd_fit_permittivity;
 extern const dm_command dm_cmd_curvature;
 extern const dm_command dm_cmd_simulate;
+extern const char dm_simulate_notes[]; /* simulate -help: the PETSc options that matter */
 extern const dm_command dm_cmd_sweep;
 
 #endif

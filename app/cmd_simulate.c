@@ -388,6 +388,19 @@ static int run_simulate(int npos, char **pos)
   return code;
 }
 
+/* the PETSc options that change what a run does (any other PETSc option works too) */
+const char dm_simulate_notes[] =
+    "PETSc solver options that matter (defaults in brackets):\n"
+    "  -snes_rtol, -snes_atol [1e-9]      Newton tolerances (relative, absolute residual norm)\n"
+    "  -snes_max_it [25]                  Newton iterations per step before the step is cut\n"
+    "  -snes_linesearch_type [basic]      plain Newton steps (bt backtracks on |F|^2, which the\n"
+    "                                     saddle point of the enthalpy defeats)\n"
+    "  -ksp_type [preonly] -pc_type [lu]  direct solve; -pc_type cholesky (MUMPS LDL^T) is\n"
+    "                                     about 30 % faster on this symmetric tangent\n"
+    "  -pc_factor_mat_solver_type [mumps] the factorisation package\n"
+    "  -snes_monitor, -ksp_converged_reason, -log_view   diagnostics\n"
+    "An unknown or misspelled PETSc option is reported by name.\n";
+
 const dm_command dm_cmd_simulate = {"simulate",
                                     "axisymmetric coupled FE: shape versus voltage with rings",
                                     NULL, sim_groups, run_simulate};

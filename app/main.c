@@ -39,6 +39,7 @@ static void command_help(const dm_command *c)
     dm_options_help(stdout, *g);
     printf("\n");
   }
+  if (c == &dm_cmd_simulate) printf("%s\n", dm_simulate_notes);
   printf("Options can also come from a YAML file: nested keys join with '_'\n"
          "(actuator: {radius: 15.5e-3} is -actuator_radius 15.5e-3); the command line wins.\n");
 }
