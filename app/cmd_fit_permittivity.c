@@ -55,16 +55,20 @@ static dm_status fit_fe(dm_actuator *a, const dm_meshopts *mo, const fp_opts *o,
   PetscInt np = 0;
   double *cv = NULL, *cz = NULL;
   PetscReal reached = 0;
-  PetscPrintf(PETSC_COMM_WORLD, "fit-permittivity: FE sweep 0..%g V at eps_r = %g\n", vtop,
-              eps_ref);
+  /* formatted here: PETSc's printf appends a dot to integral %g values */
+  char line[160];
+  snprintf(line, sizeof line, "fit-permittivity: FE sweep 0..%g V at eps_r = %g\n", vtop, eps_ref);
+  PetscPrintf(PETSC_COMM_WORLD, "%s", line);
   if (DemorphSimApexCurve(PETSC_COMM_WORLD, a, mo, &cont, vtop, PETSC_TRUE, &np, &cv, &cz,
                           &reached))
     return dm_error_set(DM_ERR_SOLVE, "the FE sweep failed");
-  if (reached < vtop)
-    PetscPrintf(PETSC_COMM_WORLD,
-                "fit-permittivity: the sweep stopped at %g V (no equilibrium beyond); fitting "
-                "on the part computed\n",
-                (double)reached);
+  if (reached < vtop) {
+    snprintf(line, sizeof line,
+             "fit-permittivity: the sweep stopped at %g V (no equilibrium beyond); fitting on the "
+             "part computed\n",
+             (double)reached);
+    PetscPrintf(PETSC_COMM_WORLD, "%s", line);
+  }
   dm_status st = np < 4 ? dm_error_set(DM_ERR_SOLVE,
                                        "the FE sweep converged only up to %g V (%d states): "
                                        "nothing to fit on",

@@ -226,8 +226,13 @@ static int run_simulate(int npos, char **pos)
     free(r), free(a);
     return dm_cli_fail(cmd, st);
   }
-  PetscPrintf(PETSC_COMM_WORLD, "simulate: %d radial cells, %d unknowns, 0..%g V\n",
-              (int)r->sim.ncells, (int)r->sim.ndofs, a->voltage_max);
+  {
+    /* formatted here: PETSc's printf appends a dot to integral %g values */
+    char line[160];
+    snprintf(line, sizeof line, "simulate: %d radial cells, %d unknowns, 0..%g V\n",
+             (int)r->sim.ncells, (int)r->sim.ndofs, a->voltage_max);
+    PetscPrintf(PETSC_COMM_WORLD, "%s", line);
+  }
   /* stops: the ramp and the reported voltages */
   const int ns = a->voltage_steps + a->voltage_report.n;
   double *stops = malloc(sizeof(double) * (size_t)ns);

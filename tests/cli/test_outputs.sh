@@ -48,6 +48,7 @@ expect_close vtu_apex_mm "$(awk -v d="$drop" 'BEGIN {print 1e3 * d}')" "$apex" 1
   [ "$(grep -c '<DataSet timestep="1200" .*file="solution_1200V.vtu"' "$d/solution.pvd")" -eq 1 ] && pass || fail "solution.pvd: $(cat "$d/solution.pvd")"
 # one sign: the sheet bends away from the rings (down); every height is positive that way
 awk -v a="$apex" 'BEGIN {exit !(a > 1 && a < 2)}' && pass || fail "apex.csv at 1200 V = $apex mm"
+grep -q "unknowns, 0\.\.1200 V$" "$WORK/sim.log" && pass || fail "stray dot: $(head -1 "$WORK/sim.log")"
 console=$(awk '/^V = +1200.00 V/ {print $9}' "$WORK/sim.log")
 expect_close console_apex "$console" "$apex" 1e-4
 expect_close profile_axis "$(sed -n 2p "$d/profile_1200V.csv" | cut -d, -f2)" "$apex" 1e-6
