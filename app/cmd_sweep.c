@@ -4,6 +4,7 @@
  * this process, through the same options database: each run sees the
  * user's options with the swept one and its own output folder set. */
 #include "cli.h"
+#include "compare.h"
 #include "demorph/actuator.h"
 #include "demorph/csv.h"
 #include "demorph/output.h"
@@ -62,27 +63,13 @@ static int split(const char *s, char out[][64], int max)
   return n;
 }
 
-static dm_status read_xy(const char *dir, const char *name, const char *cx, const char *cy,
-                         double sx, double sy, int *n, double **x, double **y)
+static dm_status read_xy(const char *dir, const char *name, const char *cx, const char *cy, int *n,
+                         double **x, double **y)
 {
   char path[PATH_MAX];
-  dm_csv t;
-  int ix, iy;
-  dm_status st = dm_output_path(path, sizeof path, dir, name);
-  if (!st) st = dm_csv_read(path, 0, &t);
-  if (st) return st;
-  if (!(st = dm_csv_use(&t, cx, &ix)) && !(st = dm_csv_use(&t, cy, &iy)) && (ix < 0 || iy < 0))
-    st = dm_error_set(DM_ERR_INPUT, "%s: no columns %s, %s", path, cx, cy);
+  const dm_status st = dm_output_path(path, sizeof path, dir, name);
   *n = 0, *x = *y = NULL;
-  if (!st) {
-    *x = malloc(sizeof(double) * (t.nrow + 1)), *y = malloc(sizeof(double) * (t.nrow + 1));
-    if (!*x || !*y) st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
-    for (size_t i = 0; !st && i < t.nrow; i++)
-      (*x)[i] = sx * dm_csv_at(&t, i, ix), (*y)[i] = sy * dm_csv_at(&t, i, iy);
-    if (!st) *n = (int)t.nrow;
-  }
-  dm_csv_free(&t);
-  return st;
+  return st ? st : dm_csv_load_xy(path, cx, cy, 1.0, n, x, y);
 }
 
 static int run_sweep(int npos, char **pos)
@@ -172,8 +159,8 @@ static int run_sweep(int npos, char **pos)
     for (int k = 0; k < nv && !st; k++) {
       char sub[PATH_MAX];
       dm_output_path(sub, sizeof sub, out.output_dir, r[k].dir);
-      st = read_xy(sub, "apex.csv", "voltage_V", "apex_mm", 1.0, 1.0, &r[k].n, &r[k].v, &r[k].z);
-      if (!st && read_xy(sub, pname, "r_mm", "z_mm", 1.0, 1.0, &r[k].np, &r[k].pr, &r[k].pz))
+      st = read_xy(sub, "apex.csv", "voltage_V", "apex_mm", &r[k].n, &r[k].v, &r[k].z);
+      if (!st && read_xy(sub, pname, "r_mm", "z_mm", &r[k].np, &r[k].pr, &r[k].pz))
         r[k].np = 0; /* a run stopped below the profile voltage */
     }
     dm_outfile f;

@@ -18,9 +18,10 @@ static const dm_optspec compare_specs[] = {
 const dm_optgroup dm_compare_options = {"Measured data on the figures", compare_specs,
                                         sizeof compare_specs / sizeof compare_specs[0]};
 
-static dm_status load(const char *path, const char *cx, const char *cy, double sx, int *n,
-                      double **x, double **y)
+dm_status dm_csv_load_xy(const char *path, const char *cx, const char *cy, double sx, int *n,
+                         double **x, double **y)
 {
+  *n = 0, *x = *y = NULL;
   dm_csv t;
   int ix, iy;
   dm_status st = dm_csv_read(path, 0, &t);
@@ -62,9 +63,13 @@ dm_status dm_compare_read(const dm_reallist *report, double vmax, dm_compare *c)
                           "-voltage_report voltages",
                           c->pv);
   }
-  if (o.apex[0] && (st = load(o.apex, "voltage_V", "apex_mm", 1e-3, &c->na, &c->av, &c->az)))
+  if (o.apex[0] &&
+      (st = dm_csv_load_xy(o.apex, "voltage_V", "apex_mm", 1e-3, &c->na, &c->av, &c->az))) {
+    dm_compare_free(c);
     return dm_error_prefix(st, "option -compare_apex: ");
-  if (o.profile[0] && (st = load(o.profile, "r_mm", "z_mm", 1.0, &c->np, &c->pr, &c->pz))) {
+  }
+  if (o.profile[0] &&
+      (st = dm_csv_load_xy(o.profile, "r_mm", "z_mm", 1.0, &c->np, &c->pr, &c->pz))) {
     dm_compare_free(c);
     return dm_error_prefix(st, "option -compare_profile: ");
   }

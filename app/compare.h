@@ -27,6 +27,10 @@ typedef struct {
  * the highest). */
 dm_status dm_compare_read(const dm_reallist *report, double vmax, dm_compare *c);
 void dm_compare_free(dm_compare *c);
+/* Two columns of a CSV file (x scaled by sx), finite numbers, at least one
+ * row; *x, *y malloc'ed (free them also on error). */
+dm_status dm_csv_load_xy(const char *path, const char *cx, const char *cy, double sx, int *n,
+                         double **x, double **y);
 /* RMS of measured - model over the measured points inside the model's x
  * range (model x increasing, linear interpolation); *used = their count. */
 double dm_compare_rms(int nm, const double *xm, const double *ym, int n, const double *x,
