@@ -34,6 +34,8 @@ add_test(NAME fe_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_fe_ch
 set_tests_properties(fe_checks PROPERTIES LABELS long)
 
 set_tests_properties(fem_locking PROPERTIES LABELS long)
+# several simulate runs each (about 40 s, minutes under ASan on a loaded box)
+set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
