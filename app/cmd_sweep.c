@@ -83,8 +83,13 @@ static int run_sweep(int npos, char **pos)
   memset(&o, 0, sizeof o);
   if (!a) return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
   if (npos) st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
-  if (!st && !(st = dm_options_read(&sw_options, &o)) && !(st = dm_cli_read_output(cmd, &out)))
+  /* the output options read directly: each run opens (and commits) its
+   * own staged output folder inside this one */
+  if (!st && !(st = dm_options_read(&sw_options, &o)) &&
+      !(st = dm_options_read(&dm_output_options, &out))) {
+    if (!out.output_dir[0]) snprintf(out.output_dir, sizeof out.output_dir, "results/%s", cmd);
     st = dm_options_read(&dm_voltage_options, a);
+  }
   const dm_command *run = !strcmp(o.command, "cone") ? &dm_cmd_cone : &dm_cmd_simulate;
   const char *name = o.option[0] == '-' ? o.option + 1 : o.option;
   char vals[MAXV][64];
@@ -143,6 +148,14 @@ static int run_sweep(int npos, char **pos)
     PetscOptionsSetValue(NULL, "-output_dir", sub);
     PetscOptionsSetValue(NULL, "-plots", "false");
     w->code = run->run(0, NULL);
+    /* what main does after a command: replace the run's folder, or drop it */
+    MPI_Barrier(PETSC_COMM_WORLD);
+    if (dm_run_active()) {
+      if (w->code == 0 || w->code == 3) {
+        if (dm_run_commit(run->name, w->code, dm_options_unused())) w->code = 1;
+      } else
+        dm_run_discard();
+    }
     if (w->code == 3)
       stopped = 1;
     else if (w->code) {

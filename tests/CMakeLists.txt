@@ -9,12 +9,16 @@ add_executable(test_models test_models.c)
 target_link_libraries(test_models PRIVATE demorph_models PkgConfig::GSL)
 add_test(NAME models COMMAND test_models)
 
-foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook fem_snap)
+foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook fem_snap design)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE demorph)
   add_test(NAME ${t} COMMAND test_${t})
 endforeach()
 
+# seeded mutation fuzzing of the CSV, options-file/YAML and option readers
+add_executable(test_fuzz_readers test_fuzz_readers.c ${CMAKE_SOURCE_DIR}/app/cli.c)
+target_link_libraries(test_fuzz_readers PRIVATE demorph PkgConfig::YAML)
+add_test(NAME fuzz_readers COMMAND test_fuzz_readers)
 add_executable(test_stiffeners test_stiffeners.c)
 target_link_libraries(test_stiffeners PRIVATE demorph)
 add_test(NAME stiffeners COMMAND test_stiffeners ${CMAKE_SOURCE_DIR})
@@ -34,6 +38,9 @@ add_test(NAME fe_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_fe_ch
 set_tests_properties(fe_checks PROPERTIES LABELS long)
 
 set_tests_properties(fem_locking PROPERTIES LABELS long)
+add_test(NAME design_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_design_checks.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(design_checks PROPERTIES LABELS long)
 # several simulate runs each (about 40 s, minutes under ASan on a loaded box)
 set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 
