@@ -1,5 +1,6 @@
 /* demorph simulate: the axisymmetric coupled FE model, continuation in voltage. */
 #include "cli.h"
+#include "compare.h"
 #include "demorph/actuator.h"
 #include "demorph/blas.h"
 #include "demorph/cone.h"
@@ -9,6 +10,8 @@
 #include "demorph/simulate.h"
 #include "demorph/solve.h"
 #include "demorph/stiffeners.h"
+#include "demorph/summary.h"
+#include "demorph/vtu.h"
 
 #include <math.h>
 #include <petscsnes.h>
@@ -57,8 +60,9 @@ static const dm_optspec sim_specs[] = {
 static const dm_optgroup sim_options = {"Continuation", sim_specs,
                                         sizeof sim_specs / sizeof sim_specs[0]};
 static const dm_optgroup *const sim_groups[] = {
-    &dm_actuator_options, &dm_stiffener_options, &dm_voltage_options, &dm_mesh_options,
-    &dm_model3d_options,  &sim_options,          &dm_output_options,  NULL};
+    &dm_actuator_options, &dm_stiffener_options, &dm_voltage_options,
+    &dm_mesh_options,     &dm_model3d_options,   &sim_options,
+    &dm_compare_options,  &dm_output_options,    NULL};
 
 /* The axisymmetric run takes a pattern file only as concentric rings. */
 static dm_status pattern_axisym(dm_actuator *a)
@@ -114,10 +118,12 @@ typedef struct {
     double V, apex, q, s;
   } * path;
   double qscale; /* C per nondimensional charge */
-  /* 3D: apex position per step (m), the VTU series */
+  /* 3D: apex position per step (m) */
   double *ax, *ay;
-  int nvtu;
-  double vtu_v[DM_LIST_MAX];
+  int nvtu; /* VTU files so far, for solution.pvd */
+  char vtu[DM_LIST_MAX][128];
+  double vtuv[DM_LIST_MAX];
+  dm_compare cmp; /* measured data for the figures */
 } run_ctx;
 
 static PetscErrorCode set_voltage(void *ctx, PetscReal v)
@@ -231,21 +237,6 @@ static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const Pet
   return st;
 }
 
-/* solution.pvd: the VTU series, voltage as the time value (rank 0) */
-static dm_status write_pvd(run_ctx *r)
-{
-  dm_outfile o;
-  dm_status st = dm_outfile_open(&o, r->out.output_dir, "solution.pvd", 1);
-  if (st) return st;
-  fprintf(o.f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
-               "  <Collection>\n");
-  for (int k = 0; k < r->nvtu; k++)
-    fprintf(o.f, "    <DataSet timestep=\"%g\" part=\"0\" file=\"solution_%gV.vtu\"/>\n",
-            r->vtu_v[k], r->vtu_v[k]);
-  fprintf(o.f, "  </Collection>\n</VTKFile>\n");
-  return dm_outfile_commit(&o);
-}
-
 static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
 {
   run_ctx *r = ctx;
@@ -265,7 +256,7 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
       PetscCall(DemorphSimTopPoints(&r->sim, &n3, &xyz, ap3));
     else
       PetscCall(DemorphSimApexPoint(&r->sim, ap3));
-    apex = ap3[2];
+    apex = fabs(ap3[2]); /* positive in the direction the sheet bends */
   }
   if (r->nrows == r->cap) {
     r->cap = r->cap ? 2 * r->cap : 256;
@@ -306,13 +297,13 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
       dm_status st = write_table(r, "profile", v, "r_mm,z_mm", n, rr, zz, 1, 1e3);
       if (!st && r->sim.dim == 2)
         st = write_table(r, "strains", v, "r_mm,radial,hoop,thickness", ns, sr, se, 3, 1.0);
-      if (!st && r->sim.dim == 3) st = write_heightmap(r, v, n3, xyz, apex < 0 ? -1.0 : 1.0);
+      if (!st && r->sim.dim == 3) st = write_heightmap(r, v, n3, xyz, ap3[2] < 0 ? -1.0 : 1.0);
       /* keep for the figures */
       if (r->nprof < DM_LIST_MAX) {
         const int k = r->nprof++;
         r->pv[k] = v, r->pn[k] = (int)n;
         r->pr[k] = malloc(sizeof(double) * (n + 1)), r->pz[k] = malloc(sizeof(double) * (n + 1));
-        for (PetscInt i = 0; i < n; i++) r->pr[k][i] = 1e3 * rr[i], r->pz[k][i] = 1e3 * fabs(zz[i]);
+        for (PetscInt i = 0; i < n; i++) r->pr[k][i] = 1e3 * rr[i], r->pz[k][i] = 1e3 * zz[i];
       }
       free(r->sr), free(r->se);
       r->sn = (int)ns, r->sv = v;
@@ -322,18 +313,21 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
       PetscCall(PetscFree2(sr, se));
       PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
     }
-    /* VTU under a hidden name, renamed into place (PETSc picks the format
-     * from the .vtu ending) */
-    char name[128], tmp[PATH_MAX], fin[PATH_MAX];
+    /* the VTU (metres, voltage in its field data) and the .pvd collection
+     * over the voltages written so far, for ParaView's time slider */
+    char name[128];
     snprintf(name, sizeof name, "solution_%gV.vtu", (double)v);
-    const char *dir = dm_run_dir(r->out.output_dir); /* the run's staging folder */
-    snprintf(tmp, sizeof tmp, "%s/.%s.tmp.vtu", dir, name);
-    snprintf(fin, sizeof fin, "%s/%s", dir, name);
-    PetscCall(DemorphSimWriteVTU(&r->sim, tmp));
-    if (!dm_cli_rank()) {
-      PetscCheck(!rename(tmp, fin), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", fin);
+    PetscCall(DemorphSimWriteVTU(&r->sim, r->out.output_dir, name, v));
+    if (!dm_cli_rank() && r->nvtu < DM_LIST_MAX) {
+      const int k = r->nvtu++;
+      snprintf(r->vtu[k], sizeof r->vtu[k], "%s", name);
+      r->vtuv[k] = v;
+      const char *files[DM_LIST_MAX];
+      for (int i = 0; i < r->nvtu; i++) files[i] = r->vtu[i];
+      const dm_status pst =
+          dm_pvd_write(r->out.output_dir, "solution.pvd", r->nvtu, r->vtuv, files);
+      PetscCheck(!pst, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
       if (r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
-      if (r->nvtu < DM_LIST_MAX) r->vtu_v[r->nvtu++] = v;
     }
   }
   if (xyz) PetscCall(PetscFree(xyz));
@@ -467,7 +461,9 @@ static int run_simulate(int npos, char **pos)
     free(r), free(a);
     return dm_cli_fail(cmd, dm_cli_petsc_status(ierr0, "setting up the FE problem"));
   }
-  if ((st = dm_options_check_unused_ex(DM_CHECK_SKIP_PETSC_LAZY))) {
+  if (!(st = dm_compare_read(&a->voltage_report, a->voltage_max, &r->cmp)))
+    st = dm_options_check_unused_ex(DM_CHECK_SKIP_PETSC_LAZY);
+  if (st) {
     DemorphSimDestroy(&r->sim);
     free(r), free(a);
     return dm_cli_fail(cmd, st);
@@ -477,8 +473,13 @@ static int run_simulate(int npos, char **pos)
     free(r), free(a);
     return dm_cli_fail(cmd, st);
   }
-  PetscPrintf(PETSC_COMM_WORLD, "simulate: %d %s, %d unknowns, 0..%g V\n", (int)r->sim.ncells,
-              r->sim.dim == 3 ? "hexahedra" : "radial cells", (int)r->sim.ndofs, a->voltage_max);
+  {
+    /* formatted here: PETSc's printf appends a dot to integral %g values */
+    char line[160];
+    snprintf(line, sizeof line, "simulate: %d %s, %d unknowns, 0..%g V\n", (int)r->sim.ncells,
+             r->sim.dim == 3 ? "hexahedra" : "radial cells", (int)r->sim.ndofs, a->voltage_max);
+    PetscPrintf(PETSC_COMM_WORLD, "%s", line);
+  }
   /* stops: the ramp and the reported voltages */
   const int ns = a->voltage_steps + a->voltage_report.n;
   double *stops = malloc(sizeof(double) * (size_t)ns);
@@ -553,68 +554,10 @@ static int run_simulate(int npos, char **pos)
       fprintf(o.f, "voltage_V,apex_mm,newton_iterations,cone_apex_mm%s\n",
               r->sim.dim == 3 ? ",apex_x_mm,apex_y_mm" : "");
       for (int k = 0; k < r->nrows; k++) {
-        fprintf(o.f, "%.8g,%.8g,%d,%.8g", r->V[k], 1e3 * fabs(r->apex[k]), r->its[k],
-                1e3 * r->capex[k]);
+        fprintf(o.f, "%.8g,%.8g,%d,%.8g", r->V[k], 1e3 * r->apex[k], r->its[k], 1e3 * r->capex[k]);
         if (r->sim.dim == 3) fprintf(o.f, ",%.6f,%.6f", 1e3 * r->ax[k], 1e3 * r->ay[k]);
         fprintf(o.f, "\n");
       }
-      st = dm_outfile_commit(&o);
-    }
-    if (!st && r->sim.dim == 3) st = write_pvd(r);
-    if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, "summary.txt", 1))) {
-      fprintf(o.f, "demorph %s simulate (%s FE, Q2 displacement%s)\n", DEMORPH_VERSION,
-              r->sim.dim == 3 ? "3D" : "axisymmetric",
-              r->sim.prescribed ? ", prescribed ideal-electrode field" : " and potential");
-      if (r->sim.dim == 3)
-        fprintf(o.f, "symmetry: %s\nhexahedra: %d\nstiffener_pieces: %d\n", r->sim.mesh.symmetry,
-                (int)r->sim.ncells, (int)r->sim.nlines);
-      fprintf(o.f, "status: %s\n", limited ? "complete (step limit)" : ok ? "complete" : "stopped");
-      if (!ok && (arc || charge))
-        fprintf(o.f,
-                "stop_reason: the path corrector failed below the smallest step at %g V (a "
-                "bifurcation or the model's domain, e.g. the Gent lock)\n",
-                (double)reached);
-      else if (!ok)
-        fprintf(o.f,
-                "stop_reason: no converged state beyond %g V (Newton and pseudo-transient "
-                "damping failed: electromechanical instability or a limit point)\n",
-                (double)reached);
-      dm_actuator_print(o.f, a);
-      fprintf(o.f, "support: %s\nassembly: fused element loop, Q2/Q2\n", r->sim.mesh.support);
-      dm_blas_print(o.f);
-      fprintf(o.f, "radial_cells: %d\nunknowns: %d\nwall_time_s: %.2f\n", (int)r->sim.ncells,
-              (int)r->sim.ndofs, dm_cli_wtime() - r->t0);
-      fprintf(o.f, "continuation: %s\ncontrol: %s\n", so.continuation, so.control);
-      fprintf(o.f,
-              "accepted_steps: %d\nnewton_iterations: %d\nfactorizations: %d (%.2f per accepted "
-              "step)\nrejected_attempts: %d\n",
-              (int)stats.steps, (int)stats.newton, (int)stats.factorizations,
-              stats.steps ? (double)stats.factorizations / (double)stats.steps : 0.0,
-              (int)stats.rejected);
-      int nstab = 0, nuns = 0, nunk = 0, ncrit = 0;
-      for (int k = 0; k < r->np; k++)
-        if (r->path[k].critical)
-          ncrit++;
-        else if (r->path[k].stable < 0)
-          nunk++;
-        else if (r->path[k].stable)
-          nstab++;
-        else
-          nuns++;
-      fprintf(o.f,
-              "states: %d stable, %d unstable, %d unknown (inertia needs -pc_type cholesky "
-              "with MUMPS)\n",
-              nstab, nuns, nunk);
-      fprintf(o.f, "\n[critical points] voltage_V apex_mm charge_C becomes\n");
-      for (int k = 0; k < r->np; k++)
-        if (r->path[k].critical)
-          fprintf(o.f, "%.6f %.6f %.8g %s\n", r->path[k].V, 1e3 * r->path[k].apex, r->path[k].q,
-                  r->path[k].stable ? "stable" : "unstable");
-      if (!ncrit) fprintf(o.f, "none\n");
-      fprintf(o.f, "\n[steps] voltage_V newton apex_mm cone_apex_mm\n");
-      for (int k = 0; k < r->nrows; k++)
-        fprintf(o.f, "%g %d %.6f %.6f\n", r->V[k], r->its[k], 1e3 * fabs(r->apex[k]),
-                1e3 * r->capex[k]);
       st = dm_outfile_commit(&o);
     }
     if (!st && r->out.plots) {
@@ -623,7 +566,7 @@ static int run_simulate(int npos, char **pos)
       const int n = r->np;
       double *vk = malloc(sizeof(double) * (n + 1)), *zk = malloc(sizeof(double) * (n + 1));
       double cv[NCONE], cz[NCONE];
-      dm_series ser[MAXSEG + 1];
+      dm_series ser[MAXSEG + 2];
       int nser = 0, seen_s = 0, seen_u = 0, ncone = 0;
       for (int k = 0; k < n; k++) vk[k] = 1e-3 * r->path[k].V, zk[k] = 1e3 * r->path[k].apex;
       for (int k = 0; k < n && nser < MAXSEG;) {
@@ -646,6 +589,8 @@ static int run_simulate(int npos, char **pos)
         cv[ncone] = 1e-3 * v, cz[ncone] = 1e3 * cs.apex, ncone++;
       }
       ser[nser++] = (dm_series){ncone, cv, cz, "closed-form cone", 6, DM_LINE_DASHED};
+      if (r->cmp.na)
+        ser[nser++] = (dm_series){r->cmp.na, r->cmp.av, r->cmp.az, "measured", 0, DM_LINE_POINTS};
       st = dm_plot_xy(r->out.output_dir, "apex.png",
                       seen_u ? "Apex displacement (unstable states dashed)" : "Apex displacement",
                       "voltage (kV)", "apex (mm)", DM_LEGEND_TOP_LEFT, nser, ser);
@@ -666,6 +611,10 @@ static int run_simulate(int npos, char **pos)
             ser[nser++] = (dm_series){2, cr[k], cz[k], NULL, k % 8, DM_LINE_DASHED};
           }
         }
+        char mlab[48];
+        snprintf(mlab, sizeof mlab, "measured, %g kV", 1e-3 * r->cmp.pv);
+        if (r->cmp.np)
+          ser[nser++] = (dm_series){r->cmp.np, r->cmp.pr, r->cmp.pz, mlab, 0, DM_LINE_POINTS};
         st = dm_plot_xy(r->out.output_dir, "profiles.png",
                         "Profiles: FE (solid), closed-form cone (dashed)", "r (mm)",
                         "height above the rim (mm)", DM_LEGEND_TOP_RIGHT, nser, ser);
@@ -686,22 +635,103 @@ static int run_simulate(int npos, char **pos)
       }
       /* the strain fields on the cross-section, like the paper's Fig. 4d */
       if (!st && r->smap) {
-        const char *titles[3] = {"radial", "hoop", "thickness"};
+        char t0[96];
+        snprintf(t0, sizeof t0, "Radial log strain at %g kV", 1e-3 * r->sv);
+        const char *titles[3] = {t0, "Hoop log strain", "Thickness log strain"};
         const char *zl[3] = {"%", "%", "%"};
         const double *z3[3] = {r->smap, r->smap + MAP_NX * MAP_NY, r->smap + 2 * MAP_NX * MAP_NY};
-        char t0[96];
-        snprintf(t0, sizeof t0, "Principal log strains on the cross-section, %g kV: radial",
-                 1e-3 * r->sv);
-        titles[0] = t0;
         st = dm_plot_maps(r->out.output_dir, "strain_map.png", 3, titles, "R (mm, undeformed)",
                           "Z (mm)", zl, MAP_NX, MAP_NY, 0, r->sw, 0, r->sh, z3, NULL);
       }
+    }
+    /* summary.txt last: it lists every file of the run */
+    dm_summary sm;
+    char what[128];
+    snprintf(what, sizeof what, "%s FE, Q2 displacement%s", r->sim.dim == 3 ? "3D" : "axisymmetric",
+             r->sim.prescribed ? ", prescribed ideal-electrode field" : " and potential");
+    if (!st && !(st = dm_summary_begin(&sm, r->out.output_dir, "simulate", what))) {
+      dm_actuator_print(sm.f, a);
+      fprintf(sm.f, "support: %s\nassembly: fused element loop, Q2/Q2\n", r->sim.mesh.support);
+      if (r->sim.dim == 3)
+        fprintf(sm.f, "symmetry: %s\nhexahedra: %d\nstiffener_pieces: %d\n", r->sim.mesh.symmetry,
+                (int)r->sim.ncells, (int)r->sim.nlines);
+      else
+        fprintf(sm.f, "radial_cells: %d\n", (int)r->sim.ncells);
+      fprintf(sm.f, "unknowns: %d\n", (int)r->sim.ndofs);
+      fprintf(sm.f, "continuation: %s\ncontrol: %s\n", so.continuation, so.control);
+      dm_summary_section(&sm, "result");
+      if (limited) fprintf(sm.f, "path: complete at the step limit (-arclength_max_steps)\n");
+      fprintf(sm.f,
+              "accepted_steps: %d\nnewton_iterations: %d\nfactorizations: %d (%.2f per accepted "
+              "step)\nrejected_attempts: %d\n",
+              (int)stats.steps, (int)stats.newton, (int)stats.factorizations,
+              stats.steps ? (double)stats.factorizations / (double)stats.steps : 0.0,
+              (int)stats.rejected);
+      {
+        int nstab = 0, nuns = 0, nunk = 0, ncrit = 0;
+        for (int k = 0; k < r->np; k++)
+          if (r->path[k].critical)
+            ncrit++;
+          else if (r->path[k].stable < 0)
+            nunk++;
+          else if (r->path[k].stable)
+            nstab++;
+          else
+            nuns++;
+        fprintf(sm.f,
+                "states: %d stable, %d unstable, %d unknown (inertia needs -pc_type cholesky "
+                "with MUMPS)\n",
+                nstab, nuns, nunk);
+        fprintf(sm.f, "# critical points: voltage_V apex_mm charge_C becomes\n");
+        for (int k = 0; k < r->np; k++)
+          if (r->path[k].critical)
+            fprintf(sm.f, "%.6f %.6f %.8g %s\n", r->path[k].V, 1e3 * r->path[k].apex, r->path[k].q,
+                    r->path[k].stable ? "stable" : "unstable");
+        if (!ncrit) fprintf(sm.f, "critical_points: none\n");
+      }
+      if (r->nrows)
+        fprintf(sm.f, "last_voltage_V: %g\napex_mm: %.6f\ncone_apex_mm: %.6f\n", r->V[r->nrows - 1],
+                1e3 * r->apex[r->nrows - 1], 1e3 * r->capex[r->nrows - 1]);
+      double *vk = malloc(sizeof(double) * (r->nrows + 1)),
+             *zk = malloc(sizeof(double) * (r->nrows + 1));
+      int kp = -1;
+      for (int k = 0; k < r->nprof; k++)
+        if (fabs(r->pv[k] - r->cmp.pv) < 1e-9 * (1 + r->cmp.pv)) kp = k;
+      for (int k = 0; vk && zk && k < r->nrows; k++)
+        vk[k] = 1e-3 * r->V[k], zk[k] = 1e3 * r->apex[k];
+      if (vk && zk)
+        dm_compare_report(sm.f, &r->cmp, r->nrows, vk, zk, kp >= 0 ? r->pn[kp] : 0,
+                          kp >= 0 ? r->pr[kp] : NULL, kp >= 0 ? r->pz[kp] : NULL);
+      free(vk), free(zk);
+      fprintf(sm.f, "# steps: voltage_V newton apex_mm cone_apex_mm\n");
+      for (int k = 0; k < r->nrows; k++)
+        fprintf(sm.f, "%g %d %.6f %.6f\n", r->V[k], r->its[k], 1e3 * r->apex[k], 1e3 * r->capex[k]);
+      static const char *const more[] = {"apex.csv",      "solution.pvd", "path.csv",
+                                         "apex.png",      "profiles.png", "strains.png",
+                                         "strain_map.png"};
+      const char *files[64 + 7];
+      int nf = 0;
+      for (int k = 0; k < r->nwritten; k++) files[nf++] = r->written[k];
+      for (int k = 0; k < (r->out.plots ? 7 : 3); k++)
+        if (k != 1 || r->nvtu) files[nf++] = more[k];
+      char why[192];
+      if (arc || charge)
+        snprintf(why, sizeof why,
+                 "the path corrector failed below the smallest step at %g V (a bifurcation or "
+                 "the model's domain, e.g. the Gent lock)",
+                 (double)reached);
+      else
+        snprintf(why, sizeof why,
+                 "no converged state beyond %g V (Newton and pseudo-transient damping failed: "
+                 "electromechanical instability or a limit point)",
+                 (double)reached);
+      st = dm_summary_end(&sm, nf, files, !ok, why, dm_cli_wtime() - r->t0);
     }
     if (st)
       code = dm_cli_fail(cmd, st);
     else
       printf("results in %s/ (apex.csv, path.csv, profile_*V.csv, strains_*V.csv, solution_*V.vtu, "
-             "summary.txt%s)\n",
+             "solution.pvd, summary.txt%s)\n",
              r->out.output_dir,
              r->out.plots ? ", apex.png, profiles.png, strains.png, strain_map.png" : "");
   }
@@ -725,11 +755,24 @@ static int run_simulate(int npos, char **pos)
   DemorphSimDestroy(&r->sim);
   for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);
   free(r->sr), free(r->se), free(r->smap);
-  free(r->V), free(r->apex), free(r->capex), free(r->its), free(r->path), free(r->ax),
-      free(r->ay);
+  free(r->V), free(r->apex), free(r->capex), free(r->its), free(r->path), free(r->ax), free(r->ay);
+  dm_compare_free(&r->cmp);
   free(r), free(a);
   return code;
 }
+
+/* the PETSc options that change what a run does (any other PETSc option works too) */
+const char dm_simulate_notes[] =
+    "PETSc solver options that matter (defaults in brackets):\n"
+    "  -snes_rtol, -snes_atol [1e-9]      Newton tolerances (relative, absolute residual norm)\n"
+    "  -snes_max_it [25]                  Newton iterations per step before the step is cut\n"
+    "  -snes_linesearch_type [basic]      plain Newton steps (bt backtracks on |F|^2, which the\n"
+    "                                     saddle point of the enthalpy defeats)\n"
+    "  -ksp_type [preonly] -pc_type [lu]  direct solve; -pc_type cholesky (MUMPS LDL^T) is\n"
+    "                                     about 30 % faster on this symmetric tangent\n"
+    "  -pc_factor_mat_solver_type [mumps] the factorisation package\n"
+    "  -snes_monitor, -ksp_converged_reason, -log_view   diagnostics\n"
+    "An unknown or misspelled PETSc option is reported by name.\n";
 
 const dm_command dm_cmd_simulate = {"simulate",
                                     "axisymmetric coupled FE: shape versus voltage with rings",

@@ -17,7 +17,7 @@
 static const dm_command *const commands[] = {
     &dm_cmd_cone,         &dm_cmd_simulate,         &dm_cmd_forcemap,
     &dm_cmd_fit_material, &dm_cmd_fit_permittivity, &dm_cmd_curvature,
-    &dm_cmd_design};
+    &dm_cmd_design,       &dm_cmd_sweep};
 #define NCMD (sizeof commands / sizeof commands[0])
 
 static void list_commands(FILE *out)
@@ -43,6 +43,7 @@ static void command_help(const dm_command *c)
     dm_options_help(stdout, *g);
     printf("\n");
   }
+  if (c == &dm_cmd_simulate) printf("%s\n", dm_simulate_notes);
   printf("Options can also come from a YAML file: nested keys join with '_'\n"
          "(actuator: {radius: 15.5e-3} is -actuator_radius 15.5e-3); the command line wins.\n");
 }
