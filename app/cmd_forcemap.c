@@ -111,12 +111,9 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
   PetscFunctionBeginUser;
   *nconv = *ncontact = 0;
   if (!*plate && r->v[i] > 0) {
-    PetscInt n;
-    PetscReal *rr, *zz, ap;
-    PetscCall(DemorphSimTopSurface(s, &n, &rr, &zz, &ap));
-    if (!dm_cli_rank()) PetscCall(PetscFree2(rr, zz));
-    PetscCall(
-        DemorphSimPlateCreate(s, ap > 0 ? 1 : -1, (r->o.dmax - r->o.dmin) / r->o.dsteps, pstore));
+    PetscInt side;
+    PetscCall(DemorphSimBendSign(s, &side));
+    PetscCall(DemorphSimPlateCreate(s, side, (r->o.dmax - r->o.dmin) / r->o.dsteps, pstore));
     *plate = pstore;
   }
   if (*plate) {

@@ -365,11 +365,11 @@ static PetscErrorCode voltage_accept(void *ctx, PetscReal v, PetscInt its, Vec u
   PetscFunctionReturn(0);
 }
 
+/* the path's load is the nondimensional voltage: every channel follows it */
 static PetscErrorCode set_vhat(void *ctx, PetscReal l)
 {
   run_ctx *r = ctx;
-  r->sim.vhat = l;
-  return 0;
+  return DemorphSimSetVoltage(&r->sim, l * r->sim.V0);
 }
 
 static PetscErrorCode path_accept(void *ctx, const dm_path_point *p, Vec u)
@@ -524,9 +524,14 @@ static int run_simulate(int npos, char **pos)
     /* the state at 0 V, factorised for its inertia */
     Mat J, P;
     KSP ksp;
-    ierr = SNESSetUp(r->sim.snes) || SNESGetJacobian(r->sim.snes, &J, &P, NULL, NULL) ||
-           SNESComputeJacobian(r->sim.snes, r->sim.u, J, P) || SNESGetKSP(r->sim.snes, &ksp) ||
-           KSPSetOperators(ksp, J, P) || KSPSetUp(ksp);
+    /* each call's own code (not `a || b`, which makes every error 1): the
+     * error class decides between exit 2 (a bad solver option) and 5 */
+    ierr = SNESSetUp(r->sim.snes);
+    if (!ierr) ierr = SNESGetJacobian(r->sim.snes, &J, &P, NULL, NULL);
+    if (!ierr) ierr = SNESComputeJacobian(r->sim.snes, r->sim.u, J, P);
+    if (!ierr) ierr = SNESGetKSP(r->sim.snes, &ksp);
+    if (!ierr) ierr = KSPSetOperators(ksp, J, P);
+    if (!ierr) ierr = KSPSetUp(ksp);
     if (!ierr) ierr = voltage_accept(r, 0.0, 0, r->sim.u);
     if (!ierr)
       ierr = DemorphContinuationRun(r->sim.snes, r->sim.u, &cont, 0.0, a->voltage_max, ns, stops,

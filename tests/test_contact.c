@@ -55,15 +55,18 @@ int main(int argc, char **argv)
   PetscReal *rr, *zz, top;
   PetscCall(DemorphSimTopSurface(&s, &n, &rr, &zz, &top));
   PetscCall(PetscFree2(rr, zz));
-  CHECK(top < 0); /* the sheet bends away from the rings: the bottom face touches */
+  PetscInt side;
+  PetscCall(DemorphSimBendSign(&s, &side));
+  CHECK(side == -1); /* the sheet bends away from the rings: the bottom face touches */
+  CHECK(top > 0);    /* heights are positive in the bending direction */
   PetscCall(DemorphSimPlateCreate(&s, -1, 0.5e-3, &p));
   PetscReal apex, Pi0;
   PetscCall(DemorphSimPlateStart(&s, &p, s.u, &apex));
   PetscCall(DemorphSimPlateEnergy(&s, &p, s.u, &Pi0));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "free apex %.4f mm (top face %.4f mm)\n", 1e3 * apex,
-                        -1e3 * top));
+                        1e3 * top));
   /* the bottom face's apex against the top face's: within the thickness change */
-  CHECK_CLOSE(apex, -top, 0.2 * a.layers * a.layer_thickness);
+  CHECK_CLOSE(apex, top, 0.2 * a.layers * a.layer_thickness);
 
   /* positions near the first contact (indentation d below the free apex):
    * the map's hard part, where the contact spreads from the axis */

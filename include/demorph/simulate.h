@@ -70,6 +70,10 @@ PetscErrorCode DemorphSimApexCurve(MPI_Comm comm, const dm_actuator *a, const dm
  * symmetric model included), for height maps; the apex (the point of the
  * largest |z|) in apex[3]. Caller frees xyz (PetscFree; 3 n entries). */
 PetscErrorCode DemorphSimTopPoints(dm_sim *s, PetscInt *n, PetscReal **xyz, PetscReal apex[3]);
+/* The side the sheet bends to: +1 towards +z (the top face leads), -1
+ * towards -z (the bottom face leads). Heights elsewhere are magnitudes in
+ * that direction; contact needs the side itself. Collective. */
+PetscErrorCode DemorphSimBendSign(dm_sim *s, PetscInt *sign);
 /* The same apex from the mesh vertices only (cheap: every step). */
 PetscErrorCode DemorphSimApexPoint(dm_sim *s, PetscReal apex[3]);
 

@@ -603,6 +603,30 @@ PetscErrorCode DemorphSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, Petsc
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode DemorphSimBendSign(dm_sim *s, PetscInt *sign)
+{
+  PetscReal d = 0;
+  PetscFunctionBeginUser;
+  if (s->dim == 3) {
+    PetscReal ap[3];
+    PetscCall(DemorphSimApexPoint(s, ap));
+    d = ap[2];
+  } else {
+    PetscInt nv = 0;
+    PetscReal *rows = NULL;
+    PetscCall(gather_vertices(s, "top", &nv, &rows));
+    if (rows && nv) {
+      /* the top face at the axis against the rim (deformed heights) */
+      qsort(rows, (size_t)nv, 4 * sizeof(PetscReal), cmp_r);
+      d = (rows[1] + rows[3]) - (rows[4 * (nv - 1) + 1] + rows[4 * (nv - 1) + 3]);
+    }
+    PetscCall(PetscFree(rows));
+    PetscCallMPI(MPI_Bcast(&d, 1, MPIU_REAL, 0, PetscObjectComm((PetscObject)s->dm)));
+  }
+  *sign = d < 0 ? -1 : 1;
+  PetscFunctionReturn(0);
+}
+
 /* vertex lookup by reference position: rows sorted by (Z, R) */
 static int cmp_zr(const void *a, const void *b)
 {

@@ -11,7 +11,7 @@ expect_close last_voltage "$(tail -1 "$WORK/arc/path.csv" | cut -d, -f2)" 3000 1
 awk -F, 'NR > 1 && $10 == 0 { if (prev != "" && $4 != prev) n++; prev = $4 } END { exit !(n == 1) }' "$WORK/arc/path.csv" && pass || fail "stability changes once"
 crit=$(awk -F, 'NR > 1 && $10 == 1 {print $2; exit}' "$WORK/arc/path.csv")
 expect_close critical_voltage "${crit:-nan}" 1779.5 5
-grep -A1 "^\[critical points\]" "$WORK/arc/summary.txt" | tail -1 | grep -q " unstable$" && pass || fail "summary critical point"
+grep -A1 "^# critical points" "$WORK/arc/summary.txt" | tail -1 | grep -q " unstable$" && pass || fail "summary critical point"
 # charge control below that point: every state stable, charge reached
 "$BIN" simulate "${common[@]}" -control charge -charge_max 1.2e-5 -charge_steps 6 -output_dir "$WORK/q" > "$WORK/q.log" 2>&1 || fail "charge: $(tail -3 "$WORK/q.log")"
 expect_close final_charge "$(tail -1 "$WORK/q/path.csv" | cut -d, -f5)" 1.2e-5 1e-12
