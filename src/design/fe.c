@@ -158,11 +158,9 @@ PetscErrorCode DemorphDesignFESolve(dm_design_fe *fe, const double *p, PetscBool
     for (int j = 0; j < fe->np; j++) fe->p[j] = p[j];
     if (fe->sigma == 0) {
       /* heights in the direction the sheet bends: fixed at the first state */
-      PetscInt n;
-      PetscReal *r, *z, apex;
-      PetscCall(DemorphSimTopSurface(&fe->sim, &n, &r, &z, &apex));
-      PetscCall(PetscFree2(r, z));
-      fe->sigma = apex < 0 ? -1.0 : 1.0;
+      PetscInt side;
+      PetscCall(DemorphSimBendSign(&fe->sim, &side));
+      fe->sigma = (double)side;
     }
   } else {
     PetscCall(VecCopy(save, fe->sim.u));
@@ -344,7 +342,7 @@ PetscErrorCode DemorphDesignFEProfile(dm_design_fe *fe, PetscInt *n, PetscReal *
 {
   PetscReal apex;
   PetscFunctionBeginUser;
+  /* already heights in the direction the sheet bends, as the objective's */
   PetscCall(DemorphSimTopSurface(&fe->sim, n, r, z, &apex));
-  for (PetscInt i = 0; i < *n; i++) (*z)[i] *= fe->sigma ? fe->sigma : 1.0;
   PetscFunctionReturn(0);
 }

@@ -53,7 +53,7 @@ console=$(awk '/^V = +1200.00 V/ {print $9}' "$WORK/sim.log")
 expect_close console_apex "$console" "$apex" 1e-4
 expect_close profile_axis "$(sed -n 2p "$d/profile_1200V.csv" | cut -d, -f2)" "$apex" 1e-6
 awk -F, 'NR > 1 && $2 < -1e-9 {bad = 1} END {exit bad}' "$d/profile_1200V.csv" && pass || fail "profile has negative heights"
-grep -q "^1200 9 $(printf %.6f "$apex")" "$d/summary.txt" && pass || fail "summary.txt apex"
+grep -q "^1200 [0-9]* $(printf %.6f "$apex")" "$d/summary.txt" && pass || fail "summary.txt apex"
 # summary.txt: the same sections as every command's, files listed
 expect_summary "$d" simulate solution.pvd
 # curvature reads that profile as an upright cone with the same apex

@@ -17,5 +17,11 @@ expect_close permittivity_fe "$(awk '/^permittivity:/ {print $2}' "$WORK/fpfe/pe
 grep -q "^backend: fe" "$WORK/fpfe/permittivity.txt" && pass || fail "backend: fe"
 # the measured range beyond what the sweep can reach: a clear solve error
 printf 'voltage_V,apex_mm\n0,0\n1000,6\n2000,12\n' > "$WORK/steep.csv"
-expect_reject 3 "end of the computed curve" fit-permittivity "$WORK/steep.csv" -fit_backend fe -fit_fe_steps 10 -rings_count 3 -mesh_radial_size 1e-3
+# (exit 3: the run's folder replaces the old one, flagged as stopped)
+"$BIN" fit-permittivity "$WORK/steep.csv" -fit_backend fe -fit_fe_steps 10 -rings_count 3 \
+  -mesh_radial_size 1e-3 -output_dir "$WORK/steep" > "$WORK/steep.log" 2> "$WORK/steep.err"
+rc=$?
+[ "$rc" -eq 3 ] && pass || fail "steep data: exit $rc, want 3"
+grep -q "end of the computed curve" "$WORK/steep.err" && pass || fail "steep data message: $(head -c 300 "$WORK/steep.err")"
+grep -q "status: stopped" "$WORK/steep/summary.txt" && pass || fail "steep data: summary not flagged stopped"
 finish
