@@ -1,6 +1,7 @@
 #include "demorph/simulate.h"
 
 #include "demorph/fem.h"
+#include "demorph/output.h"
 #include "demorph/vtu.h"
 
 #include <limits.h>
@@ -8,6 +9,7 @@
 #include <petscdmplex.h>
 #include <petscsf.h>
 #include <petscviewer.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #ifndef PATH_MAX
@@ -841,10 +843,23 @@ PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *dir, const char *name, 
   if (s->dim == 3 || s->prescribed) {
     /* 3D and the prescribed field: the displacement on a Q1 copy (PETSc's
      * writer; the 2D coupled file below has every field) */
-    char path[PATH_MAX];
-    PetscCheck(snprintf(path, sizeof path, "%s/%s", dir, name) < (int)sizeof path, comm,
-               PETSC_ERR_ARG_SIZ, "VTU path too long");
-    PetscCall(write_vtu_u(s, path));
+    /* rank 0 reserves the file in the run's (staged) output folder; every
+     * rank writes through PETSc's collective viewer to that name */
+    dm_outfile o;
+    char tmp[PATH_MAX] = "";
+    int bad = 0;
+    if (!rank) {
+      bad = dm_outfile_open(&o, dir, name, 0) != DM_OK;
+      /* PETSc's viewer picks its format from the extension */
+      if (!bad) bad = snprintf(tmp, sizeof tmp, "%s.vtu", o.tmp) >= (int)sizeof tmp;
+    }
+    PetscCallMPI(MPI_Bcast(&bad, 1, MPI_INT, 0, comm));
+    PetscCheck(!bad, comm, PETSC_ERR_FILE_OPEN, "%s", dm_error_message());
+    PetscCallMPI(MPI_Bcast(tmp, (PetscMPIInt)sizeof tmp, MPI_CHAR, 0, comm));
+    PetscCall(write_vtu_u(s, tmp));
+    if (!rank) bad = rename(tmp, o.tmp) != 0 || dm_outfile_commit(&o) != DM_OK;
+    PetscCallMPI(MPI_Bcast(&bad, 1, MPI_INT, 0, comm));
+    PetscCheck(!bad, comm, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
     PetscFunctionReturn(0);
   }
   PetscCall(DMGetLocalVector(s->dm, &loc));
