@@ -56,9 +56,11 @@ static dm_status fit_fe(dm_actuator *a, const dm_meshopts *mo, const fp_opts *o,
   PetscReal reached = 0;
   PetscPrintf(PETSC_COMM_WORLD, "fit-permittivity: FE sweep 0..%g V at eps_r = %g\n", vtop,
               eps_ref);
-  if (DemorphSimApexCurve(PETSC_COMM_WORLD, a, mo, &cont, vtop, PETSC_TRUE, &np, &cv, &cz,
-                          &reached))
-    return dm_error_set(DM_ERR_SOLVE, "the FE sweep failed");
+  const PetscErrorCode ierr = DemorphSimApexCurve(PETSC_COMM_WORLD, a, mo, &cont, vtop, PETSC_TRUE,
+                                                  &np, &cv, &cz, &reached);
+  /* a PETSc error is not a convergence failure: bad solver options or a
+   * mesh the options cannot build are input errors naming the option */
+  if (ierr) return dm_cli_petsc_status(ierr, "in the FE sweep");
   if (reached < vtop)
     PetscPrintf(PETSC_COMM_WORLD,
                 "fit-permittivity: the sweep stopped at %g V (no equilibrium beyond); fitting "

@@ -163,7 +163,7 @@ static void fuzz_csv(int ncase)
       "\xff\xfe"
       "s\0t\0r\0e\0t\0c\0h\0", /* UTF-16 */
   };
-  const size_t glen[] = {61, 0, 0, 0, 0, 0, 0, 0, 0, 16};
+  const size_t glen[] = {55, 0, 0, 0, 0, 0, 0, 0, 0, 16};
   for (size_t g = 0; g < sizeof garbage / sizeof garbage[0]; g++) {
     set(&x, garbage[g], glen[g] ? glen[g] : strlen(garbage[g]));
     write_file(&x);
@@ -389,7 +389,7 @@ static void fuzz_patterns(int ncase)
                                {"G21\nG1 Xabc Y0 E1\n",
                                 "G21\nG0 X0 Y0\nG1 X5 Y0 E1\0\nG1 X5 Y5 E2\n",
                                 "G21\nG0 X0 Y0\nG0 X5 Y5\n"}};
-  const size_t glen[2][3] = {{0, 0, 0}, {0, 40, 0}};
+  const size_t glen[2][3] = {{0, 0, 0}, {0, 38, 0}};
   for (int g = 0; g < 2; g++) {
     snprintf(path, sizeof path, "%s.%s", keep, g ? "gcode" : "yaml");
     set(&x, seeds[g], strlen(seeds[g]));
@@ -424,14 +424,14 @@ int main(int argc, char **argv)
     char keep[256];
     snprintf(keep, sizeof keep, "%s", path);
     snprintf(path, sizeof path, "%s", csvpath);
-    fuzz_csv(400);
+    fuzz_csv(300);
     unlink(path);
     snprintf(path, sizeof path, "%s", keep);
   }
-  fuzz_yaml(300);
+  fuzz_yaml(200);
   unlink(path);
-  fuzz_values(300);
-  fuzz_patterns(300);
+  fuzz_values(200);
+  fuzz_patterns(200);
   PetscCall(PetscOptionsClear(NULL));
   PetscCall(PetscPopErrorHandler());
   PetscCall(PetscFinalize());

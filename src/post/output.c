@@ -127,8 +127,9 @@ static int pjoin(char *buf, size_t n, const char *dir, const char *name)
   return (size_t)snprintf(buf, n, "%s/%s", dir, name) >= n;
 }
 
-static const char *const output_ext[] = {".csv", ".png", ".txt", ".yaml", ".yml",
-                                         ".vtu", ".pvd", ".log", ".dat"};
+static const char *const output_ext[] = {".csv", ".png",  ".txt", ".yaml", ".yml",
+                                         ".vtu", ".pvd",  ".log", ".dat",  ".json",
+                                         ".h5",  ".xdmf", ".svg", ".pdf",  ".vtk"};
 
 /* Remove a folder and what it holds (one level of subfolders is enough: runs
  * write flat folders, and foreign folders are refused at open). */
@@ -169,6 +170,16 @@ static int foreign_entry(const char *dir, char *bad, size_t nbad)
 {
   DIR *d = opendir(dir);
   if (!d) return 0;
+  /* what the previous run says it wrote (summary.txt, [run] files:) */
+  char listed[8192] = "", sp[PATH_MAX];
+  FILE *sf = pjoin(sp, sizeof sp, dir, "summary.txt") ? NULL : fopen(sp, "r");
+  if (sf) {
+    char line[8192];
+    while (fgets(line, sizeof line, sf))
+      if (!strncmp(line, "files:", 6)) snprintf(listed, sizeof listed, "%s ", line + 6);
+    fclose(sf);
+    listed[strcspn(listed, "\n")] = ' ';
+  }
   struct dirent *e;
   int found = 0;
   while (!found && (e = readdir(d))) {
@@ -177,7 +188,10 @@ static int foreign_entry(const char *dir, char *bad, size_t nbad)
     struct stat sb;
     if (pjoin(p, sizeof p, dir, e->d_name) || lstat(p, &sb)) continue;
     /* hidden: only the temporaries of an older demorph's interrupted run */
-    if (S_ISDIR(sb.st_mode) || (e->d_name[0] != '.' && !is_output_name(e->d_name)) ||
+    char word[NAME_MAX + 3];
+    snprintf(word, sizeof word, " %s ", e->d_name);
+    const int was_listed = listed[0] && strstr(listed, word);
+    if (S_ISDIR(sb.st_mode) || (e->d_name[0] != '.' && !is_output_name(e->d_name) && !was_listed) ||
         (e->d_name[0] == '.' && !strstr(e->d_name, ".tmp"))) {
       snprintf(bad, nbad, "%s", e->d_name);
       found = 1;
