@@ -33,6 +33,9 @@ endforeach()
 add_test(NAME paper_regression COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_paper.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(paper_regression PROPERTIES LABELS long)
+add_test(NAME reliability_fe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_reliability_fe.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(reliability_fe PROPERTIES LABELS long)
 add_test(NAME fe_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_fe_checks.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(fe_checks PROPERTIES LABELS long)

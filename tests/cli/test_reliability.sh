@@ -12,21 +12,6 @@ Q="-plots false"
 # --- crashes: fixed arrays, GSL aborts -> exit 2 naming the option
 expect_reject 2 "absurd magnitude" cone -voltage_max 1e200 -voltage_report 0 -voltage_steps 3
 expect_reject 2 "actuator_layer_thickness: 1e-300" cone -actuator_layer_thickness 1e-300
-expect_reject 2 "mesh would need more than 20000 radial cells" simulate -mesh_radial_size 1e-7 -mesh_grading 1
-# the 512-entry overflow case: grading 1 with 8 cells per ring builds (620 radial cells);
-# a bogus factorisation package stops it at its first solve, before anything is written
-i=$CHECKS
-expect_reject 2 "pc_factor_mat_solver_type bogus" simulate -voltage_max 1000 -voltage_steps 1 \
-  -voltage_report 1000 -rings_count 1 -mesh_grading 1 -mesh_ring_elements 8 -plots 0 \
-  -actuator_layers 2 -actuator_active_layers 1 -pc_factor_mat_solver_type bogus
-grep -q "^simulate: 620 radial cells" "$WORK/reject.$i/stdout" && pass || fail "grading-1 mesh: $(head -1 "$WORK/reject.$i/stdout")"
-# -mesh_radial_size is honoured past the old cap of 1024 cells per gap
-i=$CHECKS
-expect_reject 2 "pc_factor_mat_solver_type bogus" simulate -rings_count 0 -actuator_layers 2 \
-  -actuator_active_layers 1 -mesh_radial_size 1.2e-5 -plots 0 -pc_factor_mat_solver_type bogus
-n=$(sed -n 's/^simulate: \([0-9]*\) radial cells.*/\1/p' "$WORK/reject.$i/stdout")
-[ "${n:-0}" -ge 1292 ] && pass || fail "radial_size 1.2e-5: $n radial cells, want >= 1292"
-
 # --- positional arguments anywhere; stray words refused
 "$BIN" fit-material ok.csv $Q -output_dir fm other.csv > fm.log 2>&1
 [ $? -eq 0 ] && [ "$(grep -c '^ok.csv\|^other.csv' fm/fit.csv)" -eq 2 ] && pass || fail "positional after an option: $(cat fm/fit.csv)"
@@ -60,13 +45,6 @@ expect_reject 2 "voltage_report: value longer than 4095" cone -voltage_report "$
 # fit-permittivity: data no actuator makes are bad input, not "not converged"
 printf 'voltage_V,apex_mm\n0,0\n1000,1e9\n2000,2e9\n3000,3e9\n' > absurd.csv
 expect_reject 2 "absurd.csv:3: apex_mm 1e+09 is larger than the disk" fit-permittivity "$WORK/absurd.csv"
-
-# --- PETSc solver options: checked before the first solve, one line, exit 2
-for o in "-pc_type bogus" "-snes_type bogus" "-snes_rtol abc" "-snes_rtoll 1e-3"; do
-  i=$CHECKS
-  expect_reject 2 "${o%% *}" simulate -rings_count 1 -plots 0 $o
-  [ "$(wc -l < "$WORK/reject.$i/stderr")" -eq 1 ] && pass || fail "$o: more than one line: $(head -c 300 "$WORK/reject.$i/stderr")"
-done
 
 # --- options files and output folders
 "$BIN" cone $Q -output_dir /proc > proc.log 2>&1
@@ -106,15 +84,14 @@ before=$(cd runs && md5sum * | md5sum)
 rc=$?
 [ $rc -eq 1 ] && [ "$(cd runs && md5sum * | md5sum)" = "$before" ] && pass || fail "failed write: exit $rc, folder changed: $(cat wf.log)"
 [ -z "$(ls -A | grep '^\.runs')" ] && pass || fail "failed write left $(ls -A | grep '^\.runs')"
-# concurrency and interruption: a long run holds the lock, a second run into the
+# concurrency and interruption: a long run (a 1e7-point force map) holds the lock, a second run into the
 # same folder is refused, SIGINT removes the staging folder and exits 130
-"$BIN" simulate -rings_count 3 -mesh_radial_size 0.5e-3 -voltage_max 3000 -voltage_steps 300 -plots 0 \
+"$BIN" cone -plots false -forcemap_voltage_steps 10000 -forcemap_displacement_steps 1000 \
   -output_dir "$WORK/runs" > long.log 2>&1 &
 pid=$!
 for i in $(seq 1 600); do [ -n "$(ls -A | grep '^\.runs\.staging-')" ] && break; sleep 0.1; done
 "$BIN" cone $Q -output_dir runs > second.log 2>&1
 [ $? -eq 2 ] && grep -q "in use by another demorph run (pid $pid" second.log && pass || fail "second run: $(cat second.log)"
-for i in $(seq 1 600); do grep -q '^V = ' long.log && break; sleep 0.1; done
 kill -INT $pid
 wait $pid
 rc=$?
