@@ -9,7 +9,7 @@ add_executable(test_models test_models.c)
 target_link_libraries(test_models PRIVATE demorph_models PkgConfig::GSL)
 add_test(NAME models COMMAND test_models)
 
-foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook fem_snap)
+foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook fem_snap design)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE demorph)
   add_test(NAME ${t} COMMAND test_${t})
@@ -41,6 +41,9 @@ add_test(NAME fe_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_fe_ch
 set_tests_properties(fe_checks PROPERTIES LABELS long)
 
 set_tests_properties(fem_locking PROPERTIES LABELS long)
+add_test(NAME design_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_design_checks.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(design_checks PROPERTIES LABELS long)
 
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
