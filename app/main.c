@@ -68,7 +68,7 @@ static int is_option_word(const char *w)
 int main(int argc, char **argv)
 {
   dm_blas_apply_thread_policy(); /* before anything runs BLAS, and what `version` reports */
-  gsl_set_error_handler_off(); /* GSL's default aborts: its errors are status codes here */
+  gsl_set_error_handler_off();   /* GSL's default aborts: its errors are status codes here */
   for (size_t i = 0; i < NCMD; i++)
     for (const dm_optgroup *const *g = commands[i]->groups; *g; g++) dm_options_register(*g);
   if (argc < 2) {
@@ -98,7 +98,10 @@ int main(int argc, char **argv)
   char **pargv = malloc(sizeof(char *) * (size_t)(argc + 1));
   char *isval = calloc((size_t)argc + 1, 1);
   const char **files = malloc(sizeof(char *) * (size_t)argc);
-  if (!pos || !pargv || !files || !isval) return 1;
+  if (!pos || !pargv || !files || !isval) {
+    free(pos), free(pargv), free(files), free(isval);
+    return 1;
+  }
   int npos = 0, pargc = 1, nfiles = 0;
   pargv[0] = argv[0];
   for (int i = 2; i < argc; i++) {
@@ -109,6 +112,7 @@ int main(int argc, char **argv)
     }
     if (!strcmp(w, "-help") || !strcmp(w, "--help") || !strcmp(w, "-h")) {
       command_help(cmd);
+      free(pos), free(pargv), free(files), free(isval);
       return 0;
     }
     const char *opt = w + 1;
@@ -116,10 +120,14 @@ int main(int argc, char **argv)
     if (!strcmp(opt, "options_file")) {
       if (i + 1 >= argc) {
         fprintf(stderr, "demorph %s: error: option -options_file needs a file name\n", name);
+        free(pos), free(pargv), free(files), free(isval);
         return 2;
       }
       const int rc = check_options_file(name, argv[i + 1]);
-      if (rc) return rc;
+      if (rc) {
+        free(pos), free(pargv), free(files), free(isval);
+        return rc;
+      }
       files[nfiles++] = argv[++i]; /* inserted after PetscInitialize, see below */
       continue;
     }
@@ -136,6 +144,7 @@ int main(int argc, char **argv)
   char **pargv_mut = pargv;
   if (PetscInitialize(&pargc, &pargv_mut, NULL, NULL)) {
     fprintf(stderr, "demorph %s: error: could not read the options\n", name);
+    free(pos), free(pargv), free(files), free(isval);
     return 2;
   }
   /* PETSc errors return to the caller, which reports them in one line */
