@@ -37,13 +37,14 @@ target_link_libraries(demorph_models PUBLIC m)
 
 # the fused element loop is the solver's hot loop: -O3 vectorises its
 # runtime-length node loops (-O2's cheap cost model does not)
-set_source_files_properties(src/fem/assemble2d.c PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(src/fem/assemble.c PROPERTIES COMPILE_OPTIONS "-O3")
 add_library(demorph SHARED
   src/util/options.c src/util/csv.c src/util/blas.c
   src/fit/nlls.c src/fit/material.c src/fit/permittivity.c
   src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c
-  src/mesh/axisym_mesh.c src/fem/kernels2d.c src/fem/assemble2d.c
-  src/solve/continuation.c src/solve/simulate.c
+  src/mesh/axisym_mesh.c src/mesh/disk3d_mesh.c src/fem/kernels2d.c src/fem/assemble.c
+  src/solve/continuation.c src/solve/arclength.c src/solve/simulate.c
+  src/solve/contact.c
   src/geometry/actuator.c src/geometry/stiffeners.c src/geometry/stiffeners_yaml.c
   src/geometry/gcode.c
   src/analytic/cone.c
@@ -57,7 +58,7 @@ set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c app/cmd_fit_material.c
   app/cmd_fit_permittivity.c app/cmd_curvature.c
-  app/cmd_simulate.c app/cmd_design.c)
+  app/cmd_simulate.c app/cmd_forcemap.c app/cmd_design.c)
 set_target_properties(demorph_cli PROPERTIES OUTPUT_NAME demorph
   INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 target_link_libraries(demorph_cli PRIVATE demorph PkgConfig::YAML)

@@ -5,6 +5,7 @@
 #include "demorph/cone.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
+#include "demorph/scan.h"
 #include "demorph/simulate.h"
 #include "demorph/solve.h"
 #include "demorph/stiffeners.h"
@@ -18,6 +19,9 @@ typedef struct {
   double min_step;
   int pseudo_steps;
   int profile_every;
+  char continuation[DM_STR_MAX], control[DM_STR_MAX], predictor[DM_STR_MAX];
+  double reuse_rate, arc_step, arc_max_step, charge_max;
+  int arc_max_steps, charge_steps, bisections;
 } sim_opts;
 
 #define OFF(f) offsetof(sim_opts, f)
@@ -26,16 +30,35 @@ static const dm_optspec sim_specs[] = {
      "smallest voltage step before a failed step is given up"},
     {"continuation_pseudo_steps", DM_OPT_INT, OFF(pseudo_steps), "100", "-", NULL,
      "most pseudo-transient damped solves to pass a limit point (0: no damping)"},
+    {"continuation", DM_OPT_STRING, OFF(continuation), "voltage", "-", "voltage|arclength",
+     "voltage steps landing on the requested voltages, or pseudo-arclength in (u, V) through "
+     "limit points (path.csv)"},
+    {"control", DM_OPT_STRING, OFF(control), "voltage", "-", "voltage|charge",
+     "prescribe the electrode voltage, or the total electrode charge (-charge_max): the voltage "
+     "is then an unknown"},
+    {"continuation_predictor", DM_OPT_STRING, OFF(predictor), "tangent", "-", "tangent|secant|none",
+     "start of each voltage step's Newton: K du/dV = -dR/dV, or the secant"},
+    {"continuation_reuse_rate", DM_OPT_REAL, OFF(reuse_rate), "0", "-", NULL,
+     "modified Newton: keep a factorisation while the residual falls by at least this factor "
+     "per iteration (0: refactorise every iteration)"},
+    {"arclength_step", DM_OPT_REAL, OFF(arc_step), "0", "-", NULL,
+     "first arclength step (nondimensional; 0: the voltage step over t0 sqrt(mu/eps))"},
+    {"arclength_max_step", DM_OPT_REAL, OFF(arc_max_step), "0", "-", NULL,
+     "largest arclength step (0: 50 x the first)"},
+    {"arclength_max_steps", DM_OPT_INT, OFF(arc_max_steps), "400", "-", NULL,
+     "most accepted steps of a path (arclength or charge control)"},
+    {"charge_max", DM_OPT_REAL, OFF(charge_max), "0", "C", NULL,
+     "final total charge of the high-voltage electrodes (-control charge)"},
+    {"charge_steps", DM_OPT_INT, OFF(charge_steps), "30", "-", NULL,
+     "charge steps (-control charge): the largest step is charge_max / charge_steps"},
+    {"path_bisections", DM_OPT_INT, OFF(bisections), "8", "-", NULL,
+     "bisections locating each change of stability on a path (0: none)"},
 };
 static const dm_optgroup sim_options = {"Continuation", sim_specs,
                                         sizeof sim_specs / sizeof sim_specs[0]};
-static const dm_optgroup *const sim_groups[] = {&dm_actuator_options,
-                                                &dm_stiffener_options,
-                                                &dm_voltage_options,
-                                                &dm_mesh_options,
-                                                &sim_options,
-                                                &dm_output_options,
-                                                NULL};
+static const dm_optgroup *const sim_groups[] = {
+    &dm_actuator_options, &dm_stiffener_options, &dm_voltage_options, &dm_mesh_options,
+    &dm_model3d_options,  &sim_options,          &dm_output_options,  NULL};
 
 /* The axisymmetric run takes a pattern file only as concentric rings. */
 static dm_status pattern_axisym(dm_actuator *a)
@@ -43,6 +66,25 @@ static dm_status pattern_axisym(dm_actuator *a)
   dm_pattern p;
   dm_status st = dm_pattern_from_options(a, &p);
   if (!st) st = dm_pattern_apply_axisym(&p, a);
+  dm_pattern_free(&p);
+  return st;
+}
+
+/* 3D: the pattern (file, toolpath or rings) as segments of at most h, after
+ * checking the mirror symmetry the run asks for. Caller frees *seg. */
+static dm_status pattern_segments3d(const dm_actuator *a, const dm_meshopts *mo, int *nseg,
+                                    dm_segment **seg)
+{
+  dm_pattern p;
+  dm_status st = dm_pattern_from_options(a, &p);
+  const int q = dm_meshopts_quadrants(mo);
+  if (!st && q < 4 && !dm_pattern_is_symmetric(&p, q == 1 ? 2 : 1, 1e-6 * a->radius))
+    st = dm_error_set(DM_ERR_INPUT,
+                      "option -symmetry %s: the stiffener pattern%s%s is not mirror-symmetric "
+                      "about %s (use -symmetry none)",
+                      mo->symmetry, p.source[0] ? " of " : "", p.source,
+                      q == 1 ? "x = 0 and y = 0" : "y = 0");
+  if (!st) st = dm_pattern_segments(&p, 0.25 * mo->inplane_size, nseg, seg);
   dm_pattern_free(&p);
   return st;
 }
@@ -64,6 +106,18 @@ typedef struct {
   double *smap, sw, sh; /* strain maps of the cross-section then (3 planes) */
   char written[64][128];
   int nwritten;
+  int quiet; /* path mode prints its own progress line */
+  /* path.csv rows (every accepted state and critical point) */
+  int np, pcap;
+  struct path_row {
+    int step, stable, negative, its, fact, critical;
+    double V, apex, q, s;
+  } * path;
+  double qscale; /* C per nondimensional charge */
+  /* 3D: apex position per step (m), the VTU series */
+  double *ax, *ay;
+  int nvtu;
+  double vtu_v[DM_LIST_MAX];
 } run_ctx;
 
 static PetscErrorCode set_voltage(void *ctx, PetscReal v)
@@ -95,6 +149,103 @@ static dm_status write_table(run_ctx *r, const char *prefix, double volts, const
 
 enum { MAP_NX = 620, MAP_NY = 48 }; /* strain map samples: radial, through the stack */
 
+enum { HMAP_STEP_UM = 250 }; /* height-map grid spacing */
+
+static int cmp_abs(const void *a, const void *b)
+{
+  const double x = fabs(*(const double *)a), y = fabs(*(const double *)b);
+  return (x > y) - (x < y);
+}
+
+/* 3D at a reported voltage (rank 0): heightmap_<V>V.csv (x_mm,y_mm,z_mm on a
+ * regular grid of the deformed top surface, z positive in the direction the
+ * sheet bends), and with plots the height map with contours and its
+ * Gaussian curvature (curvature module, 1.5 mm window) as PNGs. */
+static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const PetscReal *xyz,
+                                 double sign)
+{
+  dm_grid g = {0};
+  double *x = malloc(sizeof(double) * 3 * (n + 1));
+  if (!x) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  double *y = x + n, *z = y + n;
+  for (PetscInt i = 0; i < n; i++)
+    x[i] = 1e3 * xyz[3 * i], y[i] = 1e3 * xyz[3 * i + 1], z[i] = 1e3 * sign * xyz[3 * i + 2];
+  dm_status st = dm_grid_from_points((size_t)n, x, y, z, 1e-3 * HMAP_STEP_UM, &g, NULL);
+  /* nodes beyond the deformed outline stay empty */
+  double rmax = 0;
+  for (PetscInt i = 0; i < n; i++) rmax = fmax(rmax, hypot(x[i], y[i]));
+  free(x);
+  for (int j = 0; !st && j < g.ny; j++)
+    for (int i = 0; i < g.nx; i++)
+      if (hypot(g.x0 + i * g.h, g.y0 + j * g.h) > rmax) g.z[j * g.nx + i] = NAN;
+  char name[128];
+  dm_outfile o;
+  snprintf(name, sizeof name, "heightmap_%gV.csv", volts);
+  if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, name, 1))) {
+    fprintf(o.f, "x_mm,y_mm,z_mm\n");
+    for (int j = 0; j < g.ny; j++)
+      for (int i = 0; i < g.nx; i++)
+        if (!isnan(g.z[j * g.nx + i]))
+          fprintf(o.f, "%.6f,%.6f,%.6f\n", g.x0 + i * g.h, g.y0 + j * g.h, g.z[j * g.nx + i]);
+    st = dm_outfile_commit(&o);
+    if (!st && r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+  }
+  if (!st && r->out.plots) {
+    const size_t N = (size_t)g.nx * g.ny;
+    double *K = malloc(sizeof(double) * N), *t = malloc(sizeof(double) * N),
+           *srt = malloc(sizeof(double) * N);
+    dm_curvature_out co = {0};
+    co.K = K;
+    if (!K || !t || !srt)
+      st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
+    else
+      st = dm_curvature(&g, 1.5, &co);
+    /* K colour range: symmetric, the 98th percentile of |K| (the apex
+     * concentrates curvature: its few nodes would wash out the rest) */
+    size_t ns = 0;
+    for (size_t k = 0; !st && k < N; k++)
+      if (!isnan(K[k])) srt[ns++] = K[k];
+    double kr = 1e-9;
+    if (ns) {
+      qsort(srt, ns, sizeof(double), cmp_abs);
+      kr = fmax(fabs(srt[(size_t)(0.98 * (ns - 1))]), 1e-9);
+    }
+    const double xmin = g.x0, xmax = g.x0 + (g.nx - 1) * g.h, ymin = g.y0,
+                 ymax = g.y0 + (g.ny - 1) * g.h;
+    const dm_mapopts hz = {NAN, NAN, 1, 1}, kz = {-kr, kr, 0, 1};
+    char title[96], png[128];
+    for (int pass = 0; !st && pass < 2; pass++) {
+      const double *src = pass ? K : g.z;
+      for (int i = 0; i < g.nx; i++)
+        for (int j = 0; j < g.ny; j++) t[i * g.ny + j] = src[j * g.nx + i];
+      snprintf(title, sizeof title, pass ? "Gaussian curvature, %g kV" : "Height, %g kV",
+               1e-3 * volts);
+      snprintf(png, sizeof png, pass ? "curvature_%gV.png" : "heightmap_%gV.png", volts);
+      st = dm_plot_map(r->out.output_dir, png, title, "x (mm)", "y (mm)",
+                       pass ? "K (1/mm2)" : "z (mm)", g.nx, g.ny, xmin, xmax, ymin, ymax, t,
+                       pass ? &kz : &hz);
+    }
+    free(K), free(t), free(srt);
+  }
+  dm_grid_free(&g);
+  return st;
+}
+
+/* solution.pvd: the VTU series, voltage as the time value (rank 0) */
+static dm_status write_pvd(run_ctx *r)
+{
+  dm_outfile o;
+  dm_status st = dm_outfile_open(&o, r->out.output_dir, "solution.pvd", 1);
+  if (st) return st;
+  fprintf(o.f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
+               "  <Collection>\n");
+  for (int k = 0; k < r->nvtu; k++)
+    fprintf(o.f, "    <DataSet timestep=\"%g\" part=\"0\" file=\"solution_%gV.vtu\"/>\n",
+            r->vtu_v[k], r->vtu_v[k]);
+  fprintf(o.f, "  </Collection>\n</VTKFile>\n");
+  return dm_outfile_commit(&o);
+}
+
 static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
 {
   run_ctx *r = ctx;
@@ -102,8 +253,24 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   PetscReal *rr, *zz, apex;
   PetscFunctionBeginUser;
   PetscCall(DemorphSimTopSurface(&r->sim, &n, &rr, &zz, &apex));
+  PetscInt n3 = 0;
+  PetscReal *xyz = NULL, ap3[3] = {0, 0, 0};
+  int report = 0;
+  for (int k = 0; k < r->sim.act.voltage_report.n; k++)
+    report |= fabs(r->sim.act.voltage_report.v[k] - v) < 1e-9 * (1 + v);
+  if (r->sim.dim == 3) {
+    /* the apex is the highest point, wherever it is; the dense sampling of
+     * the top face only for the height maps */
+    if (report)
+      PetscCall(DemorphSimTopPoints(&r->sim, &n3, &xyz, ap3));
+    else
+      PetscCall(DemorphSimApexPoint(&r->sim, ap3));
+    apex = ap3[2];
+  }
   if (r->nrows == r->cap) {
     r->cap = r->cap ? 2 * r->cap : 256;
+    r->ax = realloc(r->ax, sizeof(double) * r->cap),
+    r->ay = realloc(r->ay, sizeof(double) * r->cap);
     r->V = realloc(r->V, sizeof(double) * r->cap),
     r->apex = realloc(r->apex, sizeof(double) * r->cap);
     r->capex = realloc(r->capex, sizeof(double) * r->cap),
@@ -113,14 +280,13 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   const double ca = dm_cone_solve(&r->cone, v, &cs) ? NAN : cs.apex;
   r->V[r->nrows] = v, r->apex[r->nrows] = apex, r->capex[r->nrows] = ca,
   r->its[r->nrows] = (int)its;
+  r->ax[r->nrows] = ap3[0], r->ay[r->nrows] = ap3[1];
   r->nrows++;
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD,
-                        "V = %8.2f V  Newton %2d  apex = %8.4f mm  (cone %.4f mm)  %.1f s\n",
-                        (double)v, (int)its, 1e3 * apex, 1e3 * ca, dm_cli_wtime() - r->t0));
+  if (!r->quiet)
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "V = %8.2f V  Newton %2d  apex = %8.4f mm  (cone %.4f mm)  %.1f s\n",
+                          (double)v, (int)its, 1e3 * apex, 1e3 * ca, dm_cli_wtime() - r->t0));
   /* profiles, strains and fields at the reported voltages */
-  int report = 0;
-  for (int k = 0; k < r->sim.act.voltage_report.n; k++)
-    report |= fabs(r->sim.act.voltage_report.v[k] - v) < 1e-9 * (1 + v);
   if (report) {
     PetscInt ns;
     PetscReal *sr, *se;
@@ -138,7 +304,9 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
     }
     if (!dm_cli_rank()) {
       dm_status st = write_table(r, "profile", v, "r_mm,z_mm", n, rr, zz, 1, 1e3);
-      if (!st) st = write_table(r, "strains", v, "r_mm,radial,hoop,thickness", ns, sr, se, 3, 1.0);
+      if (!st && r->sim.dim == 2)
+        st = write_table(r, "strains", v, "r_mm,radial,hoop,thickness", ns, sr, se, 3, 1.0);
+      if (!st && r->sim.dim == 3) st = write_heightmap(r, v, n3, xyz, apex < 0 ? -1.0 : 1.0);
       /* keep for the figures */
       if (r->nprof < DM_LIST_MAX) {
         const int k = r->nprof++;
@@ -165,9 +333,79 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
     if (!dm_cli_rank()) {
       PetscCheck(!rename(tmp, fin), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", fin);
       if (r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+      if (r->nvtu < DM_LIST_MAX) r->vtu_v[r->nvtu++] = v;
     }
   }
+  if (xyz) PetscCall(PetscFree(xyz));
   if (!dm_cli_rank()) PetscCall(PetscFree2(rr, zz));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode path_add(run_ctx *r, int step, double v, double apex, int stable,
+                               int negative, double q, double s, int its, int fact, int critical)
+{
+  PetscFunctionBeginUser;
+  if (r->np == r->pcap) {
+    r->pcap = r->pcap ? 2 * r->pcap : 256;
+    r->path = realloc(r->path, sizeof *r->path * (size_t)r->pcap);
+    PetscCheck(r->path, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  }
+  r->path[r->np++] = (struct path_row){step, stable, negative, its, fact, critical, v, apex, q, s};
+  PetscFunctionReturn(0);
+}
+
+/* voltage continuation: the state's stability from the last factorisation
+ * (LDL^T inertia, one Newton iterate old) and its charge */
+static PetscErrorCode voltage_accept(void *ctx, PetscReal v, PetscInt its, Vec u)
+{
+  run_ctx *r = ctx;
+  PetscInt neg, nphi;
+  PetscReal q;
+  PetscFunctionBeginUser;
+  PetscCall(accept(ctx, v, its, u));
+  PetscCall(DemorphInertia(r->sim.snes, &neg));
+  PetscCall(DemorphFreeDofsOutside(r->sim.snes, 0, &nphi));
+  PetscCall(DemorphCharge(r->sim.snes, u, v, set_voltage, r, &q, NULL));
+  PetscCall(path_add(r, r->np, v, fabs(r->apex[r->nrows - 1]), neg < 0 ? -1 : neg == nphi, (int)neg,
+                     q * r->qscale * r->sim.V0, 0, (int)its, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode set_vhat(void *ctx, PetscReal l)
+{
+  run_ctx *r = ctx;
+  r->sim.vhat = l;
+  return 0;
+}
+
+static PetscErrorCode path_accept(void *ctx, const dm_path_point *p, Vec u)
+{
+  run_ctx *r = ctx;
+  const double v = p->load * r->sim.V0;
+  double apex;
+  PetscFunctionBeginUser;
+  if (!p->critical) {
+    PetscCall(accept(ctx, v, p->its, u));
+    apex = fabs(r->apex[r->nrows - 1]);
+  } else {
+    PetscInt n;
+    PetscReal *rr, *zz, a;
+    PetscCall(DemorphSimTopSurface(&r->sim, &n, &rr, &zz, &a));
+    if (!dm_cli_rank()) PetscCall(PetscFree2(rr, zz));
+    apex = fabs(a);
+  }
+  PetscCall(path_add(r, (int)p->step, v, apex, (int)p->stable, (int)p->negative,
+                     p->charge * r->qscale + 0.0, p->s, (int)p->its, (int)p->factorizations,
+                     p->critical ? 1 : 0));
+  PetscCall(
+      PetscPrintf(PETSC_COMM_WORLD,
+                  "%s %4d  V = %8.2f V  apex = %8.4f mm  q = %.4g C  %s  Newton %2d  %.1f s\n",
+                  p->critical ? "critical" : "step    ", (int)p->step, v, 1e3 * apex,
+                  p->charge * r->qscale + 0.0,
+                  p->stable < 0 ? "stability ?"
+                  : p->stable   ? "stable  "
+                                : "UNSTABLE",
+                  (int)p->its, dm_cli_wtime() - r->t0));
   PetscFunctionReturn(0);
 }
 
@@ -185,11 +423,16 @@ static int run_simulate(int npos, char **pos)
   dm_meshopts mo = {0};
   sim_opts so = {0};
   dm_status st;
+  int nseg = 0;
+  dm_segment *seg = NULL;
   if (!r || !a) return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
   r->t0 = dm_cli_wtime();
   if (npos)
     st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
-  else if (!(st = dm_actuator_from_options(a)) && !(st = pattern_axisym(a)) &&
+  else if (!(st = dm_actuator_from_options(a)) &&
+           !(st = dm_options_read(&dm_model3d_options, &mo)) && !(st = dm_meshopts_check3d(&mo)) &&
+           !(st =
+                 mo.dimension == 3 ? pattern_segments3d(a, &mo, &nseg, &seg) : pattern_axisym(a)) &&
            !(st = dm_options_read(&dm_mesh_options, &mo)) && !(st = dm_meshopts_check(&mo)) &&
            !(st = dm_options_read(&sim_options, &so)) && !(st = dm_cli_read_output(cmd, &r->out)))
     st = dm_cone_init(&r->cone, a);
@@ -198,7 +441,21 @@ static int run_simulate(int npos, char **pos)
   if (!st && (so.pseudo_steps < 0 || so.pseudo_steps > 10000))
     st = dm_error_set(DM_ERR_INPUT, "option -continuation_pseudo_steps: must be 0..10000 (got %d)",
                       so.pseudo_steps);
+  const int charge = !st && !strcmp(so.control, "charge"),
+            arc = !st && !strcmp(so.continuation, "arclength");
+  if (!st && charge && !(so.charge_max > 0))
+    st = dm_error_set(DM_ERR_INPUT, "option -charge_max: must be > 0 C with -control charge");
+  if (!st && !(so.reuse_rate >= 0 && so.reuse_rate < 1))
+    st = dm_error_set(DM_ERR_INPUT, "option -continuation_reuse_rate: must be in [0, 1) (got %g)",
+                      so.reuse_rate);
+  if (!st && !(so.arc_step >= 0 && so.arc_max_step >= 0))
+    st = dm_error_set(DM_ERR_INPUT, "options -arclength_step, -arclength_max_step: must be >= 0");
+  if (!st &&
+      (so.arc_max_steps < 1 || so.charge_steps < 1 || so.bisections < 0 || so.bisections > 50))
+    st = dm_error_set(DM_ERR_INPUT, "options -arclength_max_steps, -charge_steps: must be >= 1; "
+                                    "-path_bisections: 0..50");
   if (st) {
+    free(seg);
     free(r), free(a);
     return dm_cli_fail(cmd, st);
   }
@@ -220,8 +477,8 @@ static int run_simulate(int npos, char **pos)
     free(r), free(a);
     return dm_cli_fail(cmd, st);
   }
-  PetscPrintf(PETSC_COMM_WORLD, "simulate: %d radial cells, %d unknowns, 0..%g V\n",
-              (int)r->sim.ncells, (int)r->sim.ndofs, a->voltage_max);
+  PetscPrintf(PETSC_COMM_WORLD, "simulate: %d %s, %d unknowns, 0..%g V\n", (int)r->sim.ncells,
+              r->sim.dim == 3 ? "hexahedra" : "radial cells", (int)r->sim.ndofs, a->voltage_max);
   /* stops: the ramp and the reported voltages */
   const int ns = a->voltage_steps + a->voltage_report.n;
   double *stops = malloc(sizeof(double) * (size_t)ns);
@@ -234,29 +491,90 @@ static int run_simulate(int npos, char **pos)
   cont.min_step = so.min_step;
   cont.max_pseudo = so.pseudo_steps;
   cont.damping = so.pseudo_steps > 0 ? PETSC_TRUE : PETSC_FALSE;
+  cont.predictor = !strcmp(so.predictor, "tangent")  ? DM_PREDICT_TANGENT
+                   : !strcmp(so.predictor, "secant") ? DM_PREDICT_SECANT
+                                                     : DM_PREDICT_NONE;
+  cont.reuse_rate = so.reuse_rate;
+  dm_continuation_stats stats = {0};
+  cont.stats = &stats;
+  /* charge: the residual's reactions are per radian, nondimensional */
+  r->qscale = 2 * M_PI * r->sim.S * pow(r->sim.L, 3) / r->sim.V0;
   PetscReal reached = 0;
   PetscBool ok = PETSC_FALSE;
-  PetscErrorCode ierr = accept(r, 0.0, 0, r->sim.u);
-  if (!ierr)
-    ierr = DemorphContinuationRun(r->sim.snes, r->sim.u, &cont, 0.0, a->voltage_max, ns, stops,
-                                  set_voltage, accept, r, &reached, &ok);
+  PetscErrorCode ierr = 0;
+  dm_path path;
+  if (arc || charge) {
+    const double dl = a->voltage_max / a->voltage_steps / r->sim.V0;
+    dm_path_defaults(&path, charge ? DM_PATH_CHARGE : DM_PATH_ARCLENGTH,
+                     charge ? so.charge_max / r->qscale / so.charge_steps
+                            : (so.arc_step > 0 ? so.arc_step : dl));
+    if (!charge) path.ds_max = so.arc_max_step > 0 ? so.arc_max_step : 50 * path.ds;
+    path.ds_min = path.ds / 4096;
+    path.q_to = so.charge_max / r->qscale;
+    path.max_steps = so.arc_max_steps;
+    path.bisections = so.bisections;
+    path.reuse_rate = so.reuse_rate;
+    path.stats = &stats;
+    r->quiet = 1;
+    ierr = DemorphPathRun(r->sim.snes, r->sim.u, &path, 0.0, a->voltage_max / r->sim.V0, set_vhat,
+                          path_accept, r, &reached, &ok);
+    reached *= r->sim.V0;
+  } else {
+    /* the state at 0 V, factorised for its inertia */
+    Mat J, P;
+    KSP ksp;
+    ierr = SNESSetUp(r->sim.snes) || SNESGetJacobian(r->sim.snes, &J, &P, NULL, NULL) ||
+           SNESComputeJacobian(r->sim.snes, r->sim.u, J, P) || SNESGetKSP(r->sim.snes, &ksp) ||
+           KSPSetOperators(ksp, J, P) || KSPSetUp(ksp);
+    if (!ierr) ierr = voltage_accept(r, 0.0, 0, r->sim.u);
+    if (!ierr)
+      ierr = DemorphContinuationRun(r->sim.snes, r->sim.u, &cont, 0.0, a->voltage_max, ns, stops,
+                                    set_voltage, voltage_accept, r, &reached, &ok);
+  }
   free(stops);
   int code = 0;
   if (ierr) code = dm_cli_fail(cmd, dm_cli_petsc_status(ierr, "during the solve"));
+  /* a path that used up its steps stopped where it was asked to */
+  const int limited = (arc || charge) && !ok && stats.steps >= so.arc_max_steps;
+  if (limited) ok = PETSC_TRUE;
   if (!code && !dm_cli_rank()) {
     dm_outfile o;
-    if (!(st = dm_outfile_open(&o, r->out.output_dir, "apex.csv", 1))) {
-      fprintf(o.f, "voltage_V,apex_mm,newton_iterations,cone_apex_mm\n");
-      for (int k = 0; k < r->nrows; k++)
-        fprintf(o.f, "%.8g,%.8g,%d,%.8g\n", r->V[k], 1e3 * fabs(r->apex[k]), r->its[k],
-                1e3 * r->capex[k]);
+    if (!(st = dm_outfile_open(&o, r->out.output_dir, "path.csv", 1))) {
+      fprintf(o.f, "step,voltage_V,apex_mm,stable,charge_C,arclength,negative_eigenvalues,"
+                   "newton_iterations,factorizations,critical\n");
+      for (int k = 0; k < r->np; k++) {
+        const struct path_row *w = &r->path[k];
+        fprintf(o.f, "%d,%.10g,%.10g,%d,%.10g,%.10g,%d,%d,%d,%d\n", w->step, w->V, 1e3 * w->apex,
+                w->stable, w->q, w->s, w->negative, w->its, w->fact, w->critical);
+      }
       st = dm_outfile_commit(&o);
     }
+    if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, "apex.csv", 1))) {
+      fprintf(o.f, "voltage_V,apex_mm,newton_iterations,cone_apex_mm%s\n",
+              r->sim.dim == 3 ? ",apex_x_mm,apex_y_mm" : "");
+      for (int k = 0; k < r->nrows; k++) {
+        fprintf(o.f, "%.8g,%.8g,%d,%.8g", r->V[k], 1e3 * fabs(r->apex[k]), r->its[k],
+                1e3 * r->capex[k]);
+        if (r->sim.dim == 3) fprintf(o.f, ",%.6f,%.6f", 1e3 * r->ax[k], 1e3 * r->ay[k]);
+        fprintf(o.f, "\n");
+      }
+      st = dm_outfile_commit(&o);
+    }
+    if (!st && r->sim.dim == 3) st = write_pvd(r);
     if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, "summary.txt", 1))) {
-      fprintf(o.f, "demorph %s simulate (axisymmetric FE, Q2 displacement and potential)\n",
-              DEMORPH_VERSION);
-      fprintf(o.f, "status: %s\n", ok ? "complete" : "stopped");
-      if (!ok)
+      fprintf(o.f, "demorph %s simulate (%s FE, Q2 displacement%s)\n", DEMORPH_VERSION,
+              r->sim.dim == 3 ? "3D" : "axisymmetric",
+              r->sim.prescribed ? ", prescribed ideal-electrode field" : " and potential");
+      if (r->sim.dim == 3)
+        fprintf(o.f, "symmetry: %s\nhexahedra: %d\nstiffener_pieces: %d\n", r->sim.mesh.symmetry,
+                (int)r->sim.ncells, (int)r->sim.nlines);
+      fprintf(o.f, "status: %s\n", limited ? "complete (step limit)" : ok ? "complete" : "stopped");
+      if (!ok && (arc || charge))
+        fprintf(o.f,
+                "stop_reason: the path corrector failed below the smallest step at %g V (a "
+                "bifurcation or the model's domain, e.g. the Gent lock)\n",
+                (double)reached);
+      else if (!ok)
         fprintf(o.f,
                 "stop_reason: no converged state beyond %g V (Newton and pseudo-transient "
                 "damping failed: electromechanical instability or a limit point)\n",
@@ -266,6 +584,33 @@ static int run_simulate(int npos, char **pos)
       dm_blas_print(o.f);
       fprintf(o.f, "radial_cells: %d\nunknowns: %d\nwall_time_s: %.2f\n", (int)r->sim.ncells,
               (int)r->sim.ndofs, dm_cli_wtime() - r->t0);
+      fprintf(o.f, "continuation: %s\ncontrol: %s\n", so.continuation, so.control);
+      fprintf(o.f,
+              "accepted_steps: %d\nnewton_iterations: %d\nfactorizations: %d (%.2f per accepted "
+              "step)\nrejected_attempts: %d\n",
+              (int)stats.steps, (int)stats.newton, (int)stats.factorizations,
+              stats.steps ? (double)stats.factorizations / (double)stats.steps : 0.0,
+              (int)stats.rejected);
+      int nstab = 0, nuns = 0, nunk = 0, ncrit = 0;
+      for (int k = 0; k < r->np; k++)
+        if (r->path[k].critical)
+          ncrit++;
+        else if (r->path[k].stable < 0)
+          nunk++;
+        else if (r->path[k].stable)
+          nstab++;
+        else
+          nuns++;
+      fprintf(o.f,
+              "states: %d stable, %d unstable, %d unknown (inertia needs -pc_type cholesky "
+              "with MUMPS)\n",
+              nstab, nuns, nunk);
+      fprintf(o.f, "\n[critical points] voltage_V apex_mm charge_C becomes\n");
+      for (int k = 0; k < r->np; k++)
+        if (r->path[k].critical)
+          fprintf(o.f, "%.6f %.6f %.8g %s\n", r->path[k].V, 1e3 * r->path[k].apex, r->path[k].q,
+                  r->path[k].stable ? "stable" : "unstable");
+      if (!ncrit) fprintf(o.f, "none\n");
       fprintf(o.f, "\n[steps] voltage_V newton apex_mm cone_apex_mm\n");
       for (int k = 0; k < r->nrows; k++)
         fprintf(o.f, "%g %d %.6f %.6f\n", r->V[k], r->its[k], 1e3 * fabs(r->apex[k]),
@@ -273,16 +618,38 @@ static int run_simulate(int npos, char **pos)
       st = dm_outfile_commit(&o);
     }
     if (!st && r->out.plots) {
-      double *vk = malloc(sizeof(double) * (r->nrows + 1)),
-             *zk = malloc(sizeof(double) * (r->nrows + 1)),
-             *ck = malloc(sizeof(double) * (r->nrows + 1));
-      for (int k = 0; k < r->nrows; k++)
-        vk[k] = 1e-3 * r->V[k], zk[k] = 1e3 * fabs(r->apex[k]), ck[k] = 1e3 * r->capex[k];
-      const dm_series s2[2] = {{r->nrows, vk, zk, "FE (axisymmetric)", 1, DM_LINE_SOLID},
-                               {r->nrows, vk, ck, "closed-form cone", 2, DM_LINE_DASHED}};
-      st = dm_plot_xy(r->out.output_dir, "apex.png", "Apex displacement", "voltage (kV)",
-                      "apex (mm)", DM_LEGEND_TOP_LEFT, 2, s2);
-      free(vk), free(zk), free(ck);
+      /* the path in pieces of one stability: unstable ones dashed */
+      enum { MAXSEG = 48, NCONE = 61 };
+      const int n = r->np;
+      double *vk = malloc(sizeof(double) * (n + 1)), *zk = malloc(sizeof(double) * (n + 1));
+      double cv[NCONE], cz[NCONE];
+      dm_series ser[MAXSEG + 1];
+      int nser = 0, seen_s = 0, seen_u = 0, ncone = 0;
+      for (int k = 0; k < n; k++) vk[k] = 1e-3 * r->path[k].V, zk[k] = 1e3 * r->path[k].apex;
+      for (int k = 0; k < n && nser < MAXSEG;) {
+        const int unst = r->path[k].stable == 0;
+        int e = k + 1;
+        while (e < n && (r->path[e].stable == 0) == unst) e++;
+        /* share the boundary state with the next piece */
+        const int len = e - k + (e < n ? 1 : 0);
+        const char *lab = NULL;
+        if (unst && !seen_u) lab = "FE, unstable", seen_u = 1;
+        if (!unst && !seen_s) lab = "FE, stable", seen_s = 1;
+        ser[nser++] = (dm_series){len, vk + k,       zk + k,
+                                  lab, unst ? 2 : 1, unst ? DM_LINE_DASHED : DM_LINE_SOLID};
+        k = e;
+      }
+      for (int k = 0; k < NCONE; k++) {
+        dm_cone_state cs;
+        const double v = a->voltage_max * k / (NCONE - 1);
+        if (dm_cone_solve(&r->cone, v, &cs)) break;
+        cv[ncone] = 1e-3 * v, cz[ncone] = 1e3 * cs.apex, ncone++;
+      }
+      ser[nser++] = (dm_series){ncone, cv, cz, "closed-form cone", 6, DM_LINE_DASHED};
+      st = dm_plot_xy(r->out.output_dir, "apex.png",
+                      seen_u ? "Apex displacement (unstable states dashed)" : "Apex displacement",
+                      "voltage (kV)", "apex (mm)", DM_LEGEND_TOP_LEFT, nser, ser);
+      free(vk), free(zk);
       /* profiles: FE (solid) and closed-form cone (dashed) */
       if (!st && r->nprof) {
         dm_series ser[2 * DM_LIST_MAX];
@@ -333,12 +700,18 @@ static int run_simulate(int npos, char **pos)
     if (st)
       code = dm_cli_fail(cmd, st);
     else
-      printf("results in %s/ (apex.csv, profile_*V.csv, strains_*V.csv, solution_*V.vtu, "
+      printf("results in %s/ (apex.csv, path.csv, profile_*V.csv, strains_*V.csv, solution_*V.vtu, "
              "summary.txt%s)\n",
              r->out.output_dir,
              r->out.plots ? ", apex.png, profiles.png, strains.png, strain_map.png" : "");
   }
-  if (!code && !ok) {
+  if (!code && !ok && (arc || charge)) {
+    dm_error_set(DM_ERR_SOLVE,
+                 "the path stopped at %g V: its corrector failed below the smallest step; the "
+                 "states traced so far are written and flagged",
+                 (double)reached);
+    code = dm_cli_rank() ? 3 : dm_cli_fail(cmd, DM_ERR_SOLVE);
+  } else if (!code && !ok) {
     dm_error_set(DM_ERR_SOLVE,
                  "no converged state beyond %g V: Newton failed below -continuation_min_step and "
                  "pseudo-transient damping found no equilibrium there (electromechanical "
@@ -352,7 +725,8 @@ static int run_simulate(int npos, char **pos)
   DemorphSimDestroy(&r->sim);
   for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);
   free(r->sr), free(r->se), free(r->smap);
-  free(r->V), free(r->apex), free(r->capex), free(r->its);
+  free(r->V), free(r->apex), free(r->capex), free(r->its), free(r->path), free(r->ax),
+      free(r->ay);
   free(r), free(a);
   return code;
 }

@@ -232,7 +232,8 @@ static int petsc_prefix(const char *name)
                               "info",    "malloc",      "vec_",     "dm_",     "petsc",
                               "ts_",     "options_",    "viewer",   "draw",    "mpi",
                               "history", "help",        "on_error", "fp_trap", "check_pointer",
-                              "sub_",    "fieldsplit_", "mg_",      "memory",  "tao_"};
+                              "sub_",    "fieldsplit_", "mg_",      "memory",  "tao_",
+                              "contact_"}; /* the plate solver of forcemap (-contact_snes_...) */
   for (size_t i = 0; i < sizeof pre / sizeof pre[0]; i++)
     if (!strncmp(name, pre[i], strlen(pre[i]))) return 1;
   return 0;
