@@ -30,6 +30,9 @@ typedef struct {
   PetscInt nlines; /* embedded stiffener pieces (3D) */
 } dm_sim;
 
+/* A solver option's default: set name to value unless the user gave it
+ * (the free solver and the plate solver share this). */
+PetscErrorCode DemorphOptionsSetDefault(const char *name, const char *value);
 PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *m,
                                 dm_sim *s);
 /* The same with the stiffeners as straight segments (stiffeners.h; 3D

@@ -80,15 +80,6 @@ static PetscErrorCode node_position(DM dm, PetscInt p, PetscInt dim, const Petsc
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode set_default(const char *name, const char *value)
-{
-  PetscBool set;
-  PetscFunctionBeginUser;
-  PetscCall(PetscOptionsHasName(NULL, NULL, name, &set));
-  if (!set) PetscCall(PetscOptionsSetValue(NULL, name, value));
-  PetscFunctionReturn(0);
-}
-
 /* Newton steps that stay in the model's domain: a full step from the
  * current state may invert the cells under the plate (the contact first
  * concentrates on a few nodes near the axis) and the residual there is NaN.
@@ -227,18 +218,18 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
   /* the contact solver: same residual and Jacobian (the DM's), bounds on
    * the face's z dofs; plain Newton steps projected onto the bounds, as the
    * free solver (the saddle point defeats a line search on |F|^2) */
-  PetscCall(set_default("-contact_snes_linesearch_type", "basic"));
-  PetscCall(set_default("-contact_ksp_type", "preonly"));
-  PetscCall(set_default("-contact_pc_type", "lu"));
-  PetscCall(set_default("-contact_pc_factor_mat_solver_type", "mumps"));
+  PetscCall(DemorphOptionsSetDefault("-contact_snes_linesearch_type", "basic"));
+  PetscCall(DemorphOptionsSetDefault("-contact_ksp_type", "preonly"));
+  PetscCall(DemorphOptionsSetDefault("-contact_pc_type", "lu"));
+  PetscCall(DemorphOptionsSetDefault("-contact_pc_factor_mat_solver_type", "mumps"));
   /* nondimensional reactions are O(10..100) per N; the residual of a
    * converged state stalls at round-off, ~1e-5 on these meshes */
-  PetscCall(set_default("-contact_snes_atol", "1e-4"));
-  PetscCall(set_default("-contact_snes_rtol", "1e-9"));
-  PetscCall(set_default("-contact_snes_stol", "1e-12"));
+  PetscCall(DemorphOptionsSetDefault("-contact_snes_atol", "1e-4"));
+  PetscCall(DemorphOptionsSetDefault("-contact_snes_rtol", "1e-9"));
+  PetscCall(DemorphOptionsSetDefault("-contact_snes_stol", "1e-12"));
   /* a contact step converges in 4..7 iterations or not at all (the active
    * set cycles): fail early and cut the plate step */
-  PetscCall(set_default("-contact_snes_max_it", "12"));
+  PetscCall(DemorphOptionsSetDefault("-contact_snes_max_it", "12"));
   PetscCall(SNESCreate(comm, &p->snes));
   PetscCall(SNESSetOptionsPrefix(p->snes, "contact_"));
   PetscCall(SNESSetDM(p->snes, dm));

@@ -34,7 +34,7 @@ static PetscErrorCode bc_volt(PetscInt dim, PetscReal t, const PetscReal x[], Pe
  * Newton steps (the saddle point defeats backtracking on |F|^2, PHYSICS.md),
  * a direct solver that pivots (MUMPS), and an absolute floor so a converged
  * state is not refused for round-off. */
-static PetscErrorCode set_default(const char *name, const char *value)
+PetscErrorCode DemorphOptionsSetDefault(const char *name, const char *value)
 {
   PetscBool set;
   PetscFunctionBeginUser;
@@ -81,14 +81,15 @@ static PetscErrorCode prescribed_field(const PetscReal X[], void *ctx, PetscReal
 static PetscErrorCode sim_solver(MPI_Comm comm, dm_sim *s)
 {
   PetscFunctionBeginUser;
-  PetscCall(set_default("-snes_linesearch_type", "basic"));
-  PetscCall(set_default("-ksp_type", "preonly"));
-  PetscCall(set_default("-pc_type", "cholesky")); /* LDL^T: half the flops, and the inertia */
-  PetscCall(set_default("-pc_factor_mat_solver_type", "mumps"));
-  PetscCall(set_default("-snes_atol", "1e-9"));
-  PetscCall(set_default("-snes_rtol", "1e-9"));
-  PetscCall(set_default("-snes_stol", "1e-12"));
-  PetscCall(set_default("-snes_max_it", "25"));
+  PetscCall(DemorphOptionsSetDefault("-snes_linesearch_type", "basic"));
+  PetscCall(DemorphOptionsSetDefault("-ksp_type", "preonly"));
+  PetscCall(DemorphOptionsSetDefault("-pc_type",
+                                     "cholesky")); /* LDL^T: half the flops, and the inertia */
+  PetscCall(DemorphOptionsSetDefault("-pc_factor_mat_solver_type", "mumps"));
+  PetscCall(DemorphOptionsSetDefault("-snes_atol", "1e-9"));
+  PetscCall(DemorphOptionsSetDefault("-snes_rtol", "1e-9"));
+  PetscCall(DemorphOptionsSetDefault("-snes_stol", "1e-12"));
+  PetscCall(DemorphOptionsSetDefault("-snes_max_it", "25"));
   PetscCall(SNESCreate(comm, &s->snes));
   PetscCall(SNESSetDM(s->snes, s->dm));
   PetscCall(SNESSetFromOptions(s->snes));
