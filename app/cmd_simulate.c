@@ -39,11 +39,14 @@ static const dm_optspec sim_specs[] = {
     {"control", DM_OPT_STRING, OFF(control), "voltage", "-", "voltage|charge",
      "prescribe the electrode voltage, or the total electrode charge (-charge_max): the voltage "
      "is then an unknown"},
-    {"continuation_predictor", DM_OPT_STRING, OFF(predictor), "tangent", "-", "tangent|secant|none",
-     "start of each voltage step's Newton: K du/dV = -dR/dV, or the secant"},
-    {"continuation_reuse_rate", DM_OPT_REAL, OFF(reuse_rate), "0", "-", NULL,
-     "modified Newton: keep a factorisation while the residual falls by at least this factor "
-     "per iteration (0: refactorise every iteration)"},
+    {"continuation_predictor", DM_OPT_STRING, OFF(predictor), "quadratic", "-",
+     "quadratic|tangent|secant|none",
+     "start of each voltage step's Newton: second-order Taylor (K du/dV = -dR/dV and d2u/dV2), "
+     "the tangent alone, or the secant"},
+    {"continuation_reuse_rate", DM_OPT_REAL, OFF(reuse_rate), "0.7", "-", NULL,
+     "modified Newton: from a step's third iterate on, keep the factorisation after a Newton "
+     "step that cut the residual to this fraction, and while chord steps cut it 4x (0: "
+     "refactorise every iteration)"},
     {"arclength_step", DM_OPT_REAL, OFF(arc_step), "0", "-", NULL,
      "first arclength step (nondimensional; 0: the voltage step over t0 sqrt(mu/eps))"},
     {"arclength_max_step", DM_OPT_REAL, OFF(arc_max_step), "0", "-", NULL,
@@ -492,9 +495,11 @@ static int run_simulate(int npos, char **pos)
   cont.min_step = so.min_step;
   cont.max_pseudo = so.pseudo_steps;
   cont.damping = so.pseudo_steps > 0 ? PETSC_TRUE : PETSC_FALSE;
-  cont.predictor = !strcmp(so.predictor, "tangent")  ? DM_PREDICT_TANGENT
-                   : !strcmp(so.predictor, "secant") ? DM_PREDICT_SECANT
-                                                     : DM_PREDICT_NONE;
+  cont.predictor = !strcmp(so.predictor, "quadratic") ? DM_PREDICT_QUADRATIC
+                   : !strcmp(so.predictor, "tangent") ? DM_PREDICT_TANGENT
+                   : !strcmp(so.predictor, "secant")  ? DM_PREDICT_SECANT
+                                                      : DM_PREDICT_NONE;
+  cont.start_factored = PETSC_TRUE; /* the 0 V state is factorised below */
   cont.reuse_rate = so.reuse_rate;
   dm_continuation_stats stats = {0};
   cont.stats = &stats;

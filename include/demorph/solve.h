@@ -25,7 +25,13 @@ typedef struct {
   PetscInt rejected;       /* failed attempts (step cut back) */
 } dm_continuation_stats;
 
-typedef enum { DM_PREDICT_NONE, DM_PREDICT_SECANT, DM_PREDICT_TANGENT } dm_predictor;
+typedef enum {
+  DM_PREDICT_NONE,
+  DM_PREDICT_SECANT,
+  DM_PREDICT_TANGENT,  /* u + h du/dload */
+  DM_PREDICT_QUADRATIC /* + h^2/2 d2u/dload2 from the last two tangents (at the start: from a
+                          second difference of the residual along the tangent) */
+} dm_predictor;
 
 typedef struct {
   PetscReal step;               /* first and largest step */
@@ -37,10 +43,14 @@ typedef struct {
   PetscInt mask_field;          /* the field whose dofs are damped (displacement) */
   PetscInt max_pseudo;          /* most damped solves per limit point (a snap to a distant
                                    branch took 62 in tests/test_fem_snap.c) */
-  dm_predictor predictor;       /* start of each step's Newton (default tangent) */
-  PetscReal reuse_rate;         /* modified Newton: keep the last factorisation while
-                                   |F| falls by at least this factor per iteration
-                                   (0: refactor every iteration, plain Newton) */
+  dm_predictor predictor;       /* start of each step's Newton (default quadratic) */
+  PetscReal reuse_rate;         /* modified Newton: from the third iterate of a step on,
+                                   keep the last factorisation for the next iteration when the
+                                   last Newton step cut |F| to this fraction of the previous
+                                   one, and while each chord step cuts it by 4 (0: refactor
+                                   every iteration, plain Newton; default 0.7) */
+  PetscBool start_factored;     /* the SNES's KSP holds the factorisation of the Jacobian at
+                                   the start state: the first step gets a predictor too */
   dm_continuation_stats *stats; /* filled when not NULL */
 } dm_continuation;
 

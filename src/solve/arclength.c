@@ -261,6 +261,7 @@ static PetscErrorCode corrector(path_ws *w, Vec u, PetscReal *load, cmode mode, 
                                 PetscReal l0, PetscReal target, PetscInt *its, PetscBool *conv)
 {
   PetscReal fnorm0 = 0, fprev = 0, dnorm = PETSC_MAX_REAL;
+  PetscBool chord = PETSC_FALSE;
   PetscInt k;
   PetscFunctionBeginUser;
   *conv = PETSC_FALSE;
@@ -305,9 +306,13 @@ static PetscErrorCode corrector(path_ws *w, Vec u, PetscReal *load, cmode mode, 
       break;
     }
     if (k == w->o->max_its) break;
-    /* modified Newton: keep the factorisation while the residual falls fast */
-    const PetscBool reuse =
-        w->have_factor && w->o->reuse_rate > 0 && (k == 0 || fnorm <= w->o->reuse_rate * fprev);
+    /* modified Newton as in the voltage continuation: from the third
+     * iterate on, keep the factorisation after a Newton step that cut the
+     * residual to reuse_rate of the one before, and while chord steps cut
+     * it 4x */
+    const PetscBool reuse = w->have_factor && w->o->reuse_rate > 0 && k >= 2 &&
+                            fnorm <= (chord ? 0.25 : w->o->reuse_rate) * fprev;
+    chord = reuse;
     if (!reuse) PetscCall(factorise(w, u, *load));
     fprev = fnorm;
     PetscCall(KSPSolve(w->ksp, w->R, w->w1));

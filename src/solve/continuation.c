@@ -13,8 +13,9 @@ void dm_continuation_defaults(dm_continuation *c, PetscReal step)
   c->damping = PETSC_TRUE;
   c->mask_field = 0;
   c->max_pseudo = 100;
-  c->predictor = DM_PREDICT_TANGENT;
-  c->reuse_rate = 0.0;
+  c->predictor = DM_PREDICT_QUADRATIC;
+  c->reuse_rate = 0.7;
+  c->start_factored = PETSC_FALSE;
   c->stats = NULL;
 }
 
@@ -27,9 +28,11 @@ typedef struct {
   PetscErrorCode (*jac)(SNES, Vec, Mat, Mat, void *);
   void *jctx;
   PetscReal rate, fprev;
+  PetscReal fmax;     /* largest residual of this solve (or fref) */
   PetscReal fref;     /* residual the load step causes at the unpredicted state */
   PetscBool active;   /* off during pseudo-transient damping */
   PetscBool factored; /* the KSP holds a factorisation of this problem */
+  PetscBool chord;    /* the next iteration keeps the last factorisation */
   dm_continuation_stats *stats;
   PetscInt nfact;
 } work_ctx;
@@ -60,12 +63,32 @@ static PetscErrorCode reuse_test(SNES snes, PetscInt it, PetscReal xnorm, PetscR
     PetscCall(SNESGetTolerances(snes, &atol, &rtol, &stol, &maxit, &maxf));
     if (fnorm <= rtol * wc->fref) *reason = SNES_CONVERGED_FNORM_RELATIVE;
   }
-  /* keep the factorisation (the previous step's at iteration 0) while the
-   * residual falls at least `rate` per iteration: the iterates stay
-   * undamped Newton-type steps and the tolerances are unchanged */
-  PetscBool reuse =
-      wc->active && wc->rate > 0 && wc->factored && (it == 0 || fnorm <= wc->rate * wc->fprev);
+  /* round-off floor: once the residual is 1e-8 of the largest of the
+   * solve, an iteration that neither halves nor doubles it shows the floor
+   * of the assembly's sums (it grows with the stresses, about 1e-9 of the
+   * load step's residual in the paper sweep, where rtol = 1e-9 would
+   * otherwise ask for one more factorisation that changes nothing) */
+  wc->fmax = it == 0 ? PetscMax(fnorm, wc->fref) : PetscMax(wc->fmax, fnorm);
+  if (!*reason && it > 0 && fnorm >= 0.5 * wc->fprev && fnorm <= 2 * wc->fprev &&
+      wc->fprev <= 1e-8 * wc->fmax)
+    *reason = SNES_CONVERGED_FNORM_RELATIVE;
+  /* modified Newton: from the third iterate of a step on, keep the
+   * factorisation for the next iteration when the last Newton step cut the
+   * residual to `rate` of the one before, and keep it up while each chord
+   * step cuts the residual by 4 (a chord step costs a residual and a solve,
+   * a tenth of a factorisation and Jacobian); a chord step that does not
+   * refactorises next. In the paper sweep the second Newton step of a
+   * voltage step cuts the residual only 2-3x (the thin sheet's membrane
+   * response), yet the chord steps that follow with its factorisation
+   * converge like Newton's: 2.7 instead of 4.4 factorisations per step.
+   * Never in the first two iterations: the first step's large cut only
+   * resolves the load increment, and the previous state's factorisation at
+   * the predicted state made steps fail. The iterates stay undamped and the
+   * tolerances are unchanged. */
+  PetscBool reuse = wc->active && wc->rate > 0 && wc->factored && it >= 2 &&
+                    fnorm <= (wc->chord ? 0.25 : wc->rate) * wc->fprev;
   PetscCall(SNESSetLagJacobian(snes, reuse ? -1 : -2));
+  wc->chord = reuse;
   wc->fprev = fnorm;
   PetscFunctionReturn(0);
 }
@@ -179,14 +202,66 @@ PetscErrorCode DemorphPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field
   PetscFunctionReturn(0);
 }
 
+/* du/dload at a converged state from the KSP's factorisation of J there:
+ * J du/dload = -dR/dload; *rlnorm = |dR/dload| */
+static PetscErrorCode tangent_solve(SNES snes, KSP ksp, Vec u, PetscReal load,
+                                    dm_setload_fn setload, void *ctx, Vec t, PetscReal *rlnorm,
+                                    PetscBool *ok)
+{
+  KSPConvergedReason kr;
+  PetscFunctionBeginUser;
+  PetscCall(DemorphLoadDerivative(snes, u, load, setload, ctx, t));
+  PetscCall(VecNorm(t, NORM_2, rlnorm));
+  PetscCall(KSPSolve(ksp, t, t));
+  PetscCall(KSPGetConvergedReason(ksp, &kr));
+  PetscCall(VecScale(t, -1.0));
+  *ok = kr >= 0 ? PETSC_TRUE : PETSC_FALSE;
+  PetscFunctionReturn(0);
+}
+
+/* d2u/dload2 at a converged state (u, load) with tangent t, with the
+ * KSP's factorisation of J there: differentiating R(u(l), l) = 0 twice,
+ * J u'' = -d2/de2 R(u + e t, l + e) at e = 0, the second derivative along
+ * the tangent taken as a central difference of step e (the next load step:
+ * it averages the curvature over the step the predictor covers). */
+static PetscErrorCode curvature(SNES snes, KSP ksp, Vec u, PetscReal load, Vec t, PetscReal e,
+                                dm_setload_fn setload, void *ctx, Vec a, PetscBool *ok)
+{
+  Vec x, F;
+  KSPConvergedReason kr;
+  PetscFunctionBeginUser;
+  PetscCall(VecDuplicate(u, &x));
+  PetscCall(VecDuplicate(u, &F));
+  PetscCall(VecWAXPY(x, e, t, u));
+  PetscCall(setload(ctx, load + e));
+  PetscCall(SNESComputeFunction(snes, x, a));
+  PetscCall(VecWAXPY(x, -e, t, u));
+  PetscCall(setload(ctx, load - e));
+  PetscCall(SNESComputeFunction(snes, x, F));
+  PetscCall(VecAXPY(a, 1.0, F));
+  PetscCall(setload(ctx, load));
+  PetscCall(SNESComputeFunction(snes, u, F));
+  PetscCall(VecAXPY(a, -2.0, F));
+  PetscCall(VecScale(a, -1.0 / (e * e)));
+  PetscCall(KSPSolve(ksp, a, a));
+  PetscCall(KSPGetConvergedReason(ksp, &kr));
+  *ok = kr >= 0 ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(VecDestroy(&x));
+  PetscCall(VecDestroy(&F));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
                                       PetscReal to, PetscInt nstops, const PetscReal *stops,
                                       dm_setload_fn setload, dm_accept_fn accept, void *ctx,
                                       PetscReal *reached, PetscBool *ok)
 {
-  Vec ubak, uprev, dudl = NULL;
+  Vec ubak, uprev, dudl = NULL, d2u = NULL, dudl_prev = NULL;
   PetscReal load = from, h = c->step, prev_load = from, rlnorm = 0;
-  PetscBool have_prev = PETSC_FALSE, have_tangent = PETSC_FALSE;
+  PetscBool have_prev = PETSC_FALSE, have_tangent = PETSC_FALSE, have_curv = PETSC_FALSE;
+  const PetscBool tangent =
+      c->predictor == DM_PREDICT_TANGENT || c->predictor == DM_PREDICT_QUADRATIC;
+  const PetscBool quadratic = c->predictor == DM_PREDICT_QUADRATIC;
   PetscInt next = 0;
   work_ctx wc;
   KSP ksp;
@@ -210,7 +285,19 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
   }
   PetscCall(SNESSetJacobian(snes, NULL, NULL, counted_j, &wc));
   PetscCall(SNESSetConvergenceTest(snes, reuse_test, &wc, NULL));
-  if (c->predictor == DM_PREDICT_TANGENT) PetscCall(VecDuplicate(u, &dudl));
+  if (tangent) PetscCall(VecDuplicate(u, &dudl));
+  if (quadratic) {
+    PetscCall(VecDuplicate(u, &d2u));
+    PetscCall(VecDuplicate(u, &dudl_prev));
+  }
+  if (tangent && c->start_factored) {
+    /* the start's tangent and curvature with its factorisation (from rest
+     * the tangent is zero and the curvature is the whole predictor) */
+    PetscCall(tangent_solve(snes, ksp, u, load, setload, ctx, dudl, &rlnorm, &have_tangent));
+    if (have_tangent && quadratic)
+      PetscCall(curvature(snes, ksp, u, load, dudl, PetscMin(h, to - load), setload, ctx, d2u,
+                          &have_curv));
+  }
   *ok = PETSC_TRUE;
   while (next < nstops && stops[next] <= from) next++;
   while (load < to - 1e-12 * PetscMax(1.0, PetscAbsReal(to))) {
@@ -224,6 +311,9 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
     if (have_tangent) {
       /* tangent predictor: du/dload from K du/dload = -dR/dload */
       PetscCall(VecAXPY(u, trial - load, dudl));
+      /* and the second-order term: the first-order one leaves a residual
+       * 20x larger in the paper sweep, and Newton needs a step more */
+      if (have_curv) PetscCall(VecAXPY(u, 0.5 * (trial - load) * (trial - load), d2u));
     } else if (c->predictor == DM_PREDICT_SECANT && have_prev && load > prev_load) {
       const PetscReal s = (trial - load) / (load - prev_load);
       PetscCall(VecAXPBYPCZ(u, -s, s, 1.0, uprev, ubak)); /* u += s (u - uprev) */
@@ -242,16 +332,18 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
       while (next < nstops && stops[next] <= load * (1 + 1e-12)) next++; /* duplicates too */
       if (c->stats) c->stats->steps++;
       if (dudl && wc.factored) {
-        /* with the last factorisation (this solve's, at most one iterate
+        /* with the last factorisation (this solve's, at most two iterates
          * old): one solve and two residuals, no factorisation */
-        KSPConvergedReason kr;
-        PetscCall(DemorphLoadDerivative(snes, u, load, setload, ctx, dudl));
-        PetscCall(VecNorm(dudl, NORM_2, &rlnorm));
-        PetscCall(KSPSolve(ksp, dudl, dudl));
-        PetscCall(KSPGetConvergedReason(ksp, &kr));
-        PetscCall(VecScale(dudl, -1.0));
-        have_tangent = kr >= 0 ? PETSC_TRUE : PETSC_FALSE;
-      }
+        const PetscBool had = have_tangent;
+        if (quadratic && had) PetscCall(VecCopy(dudl, dudl_prev));
+        PetscCall(tangent_solve(snes, ksp, u, load, setload, ctx, dudl, &rlnorm, &have_tangent));
+        /* d2u/dload2 from the last two tangents: free, O(step) accurate */
+        have_curv = quadratic && had && have_tangent;
+        if (have_curv)
+          PetscCall(VecAXPBYPCZ(d2u, 1.0 / (load - prev_load), -1.0 / (load - prev_load), 0.0, dudl,
+                                dudl_prev));
+      } else
+        have_tangent = have_curv = PETSC_FALSE;
       if (accept) PetscCall(accept(ctx, load, its, u));
       if (its <= c->easy_its) h = PetscMin(h * c->growth, c->step);
     } else {
@@ -276,7 +368,7 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
                                 (int)np));
             PetscCall(VecCopy(ubak, uprev));
             prev_load = load, have_prev = PETSC_FALSE; /* no secant across a jump */
-            have_tangent = PETSC_FALSE;
+            have_tangent = have_curv = PETSC_FALSE;
             load = target;
             while (next < nstops && stops[next] <= load * (1 + 1e-12)) next++;
             PetscCall(SNESGetIterationNumber(snes, &its));
@@ -297,6 +389,8 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
   PetscCall(SNESSetConvergenceTest(snes, SNESConvergedDefault, NULL, NULL));
   PetscCall(SNESSetLagJacobian(snes, 1));
   PetscCall(VecDestroy(&dudl));
+  PetscCall(VecDestroy(&d2u));
+  PetscCall(VecDestroy(&dudl_prev));
   PetscCall(VecDestroy(&ubak));
   PetscCall(VecDestroy(&uprev));
   PetscFunctionReturn(0);
