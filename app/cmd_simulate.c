@@ -352,7 +352,9 @@ static PetscErrorCode path_add(run_ctx *r, int step, double v, double apex, int 
 }
 
 /* voltage continuation: the state's stability from the last factorisation
- * (LDL^T inertia, one Newton iterate old) and its charge */
+ * (LDL^T inertia of J at the last iterate, or at most a few chord steps
+ * before it under modified Newton: the same inertia away from a critical
+ * point) and its charge */
 static PetscErrorCode voltage_accept(void *ctx, PetscReal v, PetscInt its, Vec u)
 {
   run_ctx *r = ctx;
