@@ -294,7 +294,7 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
     /* the start's tangent and curvature with its factorisation (from rest
      * the tangent is zero and the curvature is the whole predictor) */
     PetscCall(tangent_solve(snes, ksp, u, load, setload, ctx, dudl, &rlnorm, &have_tangent));
-    if (have_tangent && quadratic)
+    if (have_tangent && quadratic && to > load)
       PetscCall(curvature(snes, ksp, u, load, dudl, PetscMin(h, to - load), setload, ctx, d2u,
                           &have_curv));
   }
@@ -332,8 +332,8 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
       while (next < nstops && stops[next] <= load * (1 + 1e-12)) next++; /* duplicates too */
       if (c->stats) c->stats->steps++;
       if (dudl && wc.factored) {
-        /* with the last factorisation (this solve's, at most two iterates
-         * old): one solve and two residuals, no factorisation */
+        /* with the last factorisation (this solve's; after chord steps a few
+         * iterates old): one solve and two residuals, no factorisation */
         const PetscBool had = have_tangent;
         if (quadratic && had) PetscCall(VecCopy(dudl, dudl_prev));
         PetscCall(tangent_solve(snes, ksp, u, load, setload, ctx, dudl, &rlnorm, &have_tangent));
