@@ -153,7 +153,49 @@ static dm_status write_table(run_ctx *r, const char *prefix, double volts, const
   return st;
 }
 
-enum { MAP_NX = 620, MAP_NY = 48 }; /* strain map samples: radial, through the stack */
+/* strain map samples over the section (edges included): radial (about 50 um
+ * apart, 4 across a ring; what a 1000-pixel figure shows), through the stack */
+enum { MAP_NX = 300, MAP_NY = 37 };
+
+/* strain_section_<V>V.csv: the section's samples where they went (the
+ * planes of DemorphSimStrainMap), and with plots its figure at true scale,
+ * like the paper's Fig. 4d (rank 0) */
+static dm_status write_section(run_ctx *r, double volts, const PetscReal *maps, double w, double h)
+{
+  const size_t N = (size_t)MAP_NX * MAP_NY;
+  char name[128];
+  dm_outfile o;
+  snprintf(name, sizeof name, "strain_section_%gV.csv", volts);
+  dm_status st = dm_outfile_open(&o, r->out.output_dir, name, 1);
+  if (st) return st;
+  fprintf(o.f, "R_mm,Z_mm,r_mm,z_mm,radial,hoop,thickness\n");
+  for (int i = 0; i < MAP_NX; i++)
+    for (int j = 0; j < MAP_NY; j++) {
+      const size_t k = (size_t)i * MAP_NY + j;
+      fprintf(o.f, "%.6f,%.6f,%.8g,%.8g,%.8g,%.8g,%.8g\n", 1e3 * w * i / (MAP_NX - 1),
+              1e3 * h * j / (MAP_NY - 1), 1e3 * maps[3 * N + k], 1e3 * maps[4 * N + k], maps[k],
+              maps[N + k], maps[2 * N + k]);
+    }
+  st = dm_outfile_commit(&o);
+  if (st) return st;
+  if (r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+  if (!r->out.plots) return DM_OK;
+  double *p = malloc(sizeof(double) * 5 * N);
+  if (!p) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  for (size_t k = 0; k < 3 * N; k++) p[k] = 100 * maps[k];
+  for (size_t k = 3 * N; k < 5 * N; k++) p[k] = 1e3 * maps[k];
+  char t0[128];
+  snprintf(t0, sizeof t0, "Radial log strain, deformed section at %g kV", 1e-3 * volts);
+  const char *titles[3] = {t0, "Hoop log strain", "Thickness log strain"};
+  const char *zl[3] = {"%", "%", "%"};
+  const double *z3[3] = {p, p + N, p + 2 * N};
+  snprintf(name, sizeof name, "strain_section_%gV.png", volts);
+  st = dm_plot_sections(r->out.output_dir, name, 3, titles, "r (mm)", "height (mm)", zl, MAP_NX,
+                        MAP_NY, p + 3 * N, p + 4 * N, z3, NULL);
+  free(p);
+  if (!st && r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+  return st;
+}
 
 enum { HMAP_STEP_UM = 250 }; /* height-map grid spacing */
 
@@ -282,21 +324,19 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
     PetscInt ns;
     PetscReal *sr, *se;
     PetscCall(DemorphSimMidplaneStrains(&r->sim, &ns, &sr, &se));
-    if (r->out.plots) {
-      PetscReal *maps, w, h;
-      PetscCall(DemorphSimStrainMap(&r->sim, MAP_NX, MAP_NY, &w, &h, &maps));
-      if (maps) {
-        free(r->smap);
-        r->smap = malloc(sizeof(double) * 3 * MAP_NX * MAP_NY);
-        for (int i = 0; i < 3 * MAP_NX * MAP_NY; i++) r->smap[i] = 100 * maps[i];
-        r->sw = 1e3 * w, r->sh = 1e3 * h;
-        PetscCall(PetscFree(maps));
-      }
+    PetscReal *maps, w, h;
+    PetscCall(DemorphSimStrainMap(&r->sim, MAP_NX, MAP_NY, &w, &h, &maps));
+    if (maps && r->out.plots) {
+      free(r->smap);
+      r->smap = malloc(sizeof(double) * 3 * MAP_NX * MAP_NY);
+      for (int i = 0; r->smap && i < 3 * MAP_NX * MAP_NY; i++) r->smap[i] = 100 * maps[i];
+      r->sw = 1e3 * w, r->sh = 1e3 * h;
     }
     if (!dm_cli_rank()) {
       dm_status st = write_table(r, "profile", v, "r_mm,z_mm", n, rr, zz, 1, 1e3);
       if (!st && r->sim.dim == 2)
         st = write_table(r, "strains", v, "r_mm,radial,hoop,thickness", ns, sr, se, 3, 1.0);
+      if (!st && maps) st = write_section(r, v, maps, w, h);
       if (!st && r->sim.dim == 3) st = write_heightmap(r, v, n3, xyz, ap3[2] < 0 ? -1.0 : 1.0);
       /* keep for the figures */
       if (r->nprof < DM_LIST_MAX) {
@@ -311,6 +351,7 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
       for (PetscInt i = 0; i < ns; i++) r->sr[i] = 1e3 * sr[i];
       for (PetscInt i = 0; i < 3 * ns; i++) r->se[i] = 100 * se[i];
       PetscCall(PetscFree2(sr, se));
+      PetscCall(PetscFree(maps));
       PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
     }
     /* the VTU (metres, voltage in its field data) and the .pvd collection

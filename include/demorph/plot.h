@@ -44,6 +44,16 @@ dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *co
                        int ny, double xmin, double xmax, double ymin, double ymax,
                        const double *const z[], const dm_mapopts *opts);
 
+/* np maps of fields on a curvilinear grid (a deformed cross-section, say)
+ * stacked in one figure at true scale (equal axes; the page as tall as the
+ * panels need): the point (i, j) of the nx x ny grid lies at (x, y)[i * ny +
+ * j] and holds z[k][i * ny + j]. Colour range: opts', else each field's
+ * 1..99 % quantiles. opts may be NULL. */
+dm_status dm_plot_sections(const char *dir, const char *name, int np, const char *const titles[],
+                           const char *xlabel, const char *ylabel, const char *const zlabels[],
+                           int nx, int ny, const double *x, const double *y,
+                           const double *const z[], const dm_mapopts *opts);
+
 #ifdef __cplusplus
 }
 #endif

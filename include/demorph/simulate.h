@@ -55,10 +55,14 @@ PetscErrorCode DemorphSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, Petsc
  * deformed mid-plane). Caller frees r and e (PetscFree2); e has 3 n entries. */
 PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e);
 /* Principal log strains (radial, hoop, thickness, as DemorphSimMidplaneStrains)
- * over the undeformed cross-section of the stack on rank 0, sampled at the
- * centres of an nx x ny grid on [0, radius] x [0, stack height]: maps holds 3
- * planes of nx * ny values, index i * ny + j (i radial). width and height
- * are the section's size in m. Caller frees maps (PetscFree). */
+ * over the cross-section of the stack on rank 0, sampled on an nx x ny grid
+ * of the undeformed section [0, radius] x [0, stack height] (edges
+ * included), and where those points went: maps holds 5 planes of nx * ny
+ * values, index i * ny + j (i radial, j from the bottom face): the three
+ * strains, then the deformed r (m) and the deformed height (m) above the top
+ * surface at the outer edge, positive in the direction the sheet bends (as
+ * DemorphSimTopSurface). width and height are the undeformed section's size
+ * in m. Caller frees maps (PetscFree); NULL on other ranks and in 3D. */
 PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscReal *width,
                                    PetscReal *height, PetscReal **maps);
 /* Apex (m, |height at the axis|) against voltage from 0 to vtop with the

@@ -12,17 +12,26 @@ static const PLINT pal_r[] = {255, 0, 31, 214, 44, 255, 148, 127, 23};
 static const PLINT pal_g[] = {255, 0, 119, 39, 160, 127, 103, 127, 190};
 static const PLINT pal_b[] = {255, 0, 180, 40, 44, 14, 189, 127, 207};
 
-static dm_status plot_begin(dm_outfile *o, const char *dir, const char *name)
+enum { PAGE_W = 1000, PAGE_H = 720 }; /* pixels */
+
+static dm_status plot_begin_h(dm_outfile *o, const char *dir, const char *name, int height)
 {
   dm_status st = dm_outfile_open(o, dir, name, 0);
   if (st) return st;
   plsdev("pngcairo");
   plsfnam(o->tmp);
-  plspage(0.0, 0.0, 1000, 720, 0, 0);
+  plspage(0.0, 0.0, PAGE_W, height, 0, 0);
   plscmap0(pal_r, pal_g, pal_b, 9);
   plinit();
-  plschr(0.0, 1.1);
+  /* PLplot's default character height grows with the mean side of the
+   * page: text as large as on the standard page whatever its height */
+  plschr(0.0, 1.1 * (PAGE_W + PAGE_H) / (double)(PAGE_W + height));
   return DM_OK;
+}
+
+static dm_status plot_begin(dm_outfile *o, const char *dir, const char *name)
+{
+  return plot_begin_h(o, dir, name, PAGE_H);
 }
 
 static dm_status plot_end(dm_outfile *o)
@@ -175,21 +184,30 @@ static PLINT defined_cell(PLFLT x, PLFLT y)
 }
 
 /* One filled-contour panel with its colour bar in the viewport
- * (vx0..vx1, vy0..vy1) of the current page. */
-static void map_panel(const double *z, int nx, int ny, double xmin, double xmax, double ymin,
-                      double ymax, const dm_mapopts *opts, const double vp[4], const char *title,
-                      const char *xlabel, const char *ylabel, const char *zlabel)
+ * (vx0..vx1, vy0..vy1) of the current page. xc, yc (NULL: the regular grid
+ * xmin..xmax, ymin..ymax) are the world coordinates of each grid point,
+ * index i * ny + j like z: a curvilinear grid (a deformed section). */
+static void map_panel(const double *z, const double *xc, const double *yc, int nx, int ny,
+                      double xmin, double xmax, double ymin, double ymax, const dm_mapopts *opts,
+                      const double vp[4], const char *title, const char *xlabel, const char *ylabel,
+                      const char *zlabel)
 {
   /* more than ~300 points a side adds nothing to a 1000-pixel figure */
   const int sx = nx > 300 ? (nx + 299) / 300 : 1, sy = ny > 300 ? (ny + 299) / 300 : 1;
   const int mx = (nx - 1) / sx + 1, my = (ny - 1) / sy + 1;
-  PLFLT **a = NULL;
+  PLFLT **a = NULL, **xg = NULL, **yg = NULL;
   plAlloc2dGrid(&a, mx, my);
+  if (xc) plAlloc2dGrid(&xg, mx, my), plAlloc2dGrid(&yg, mx, my);
   double zmin = INFINITY, zmax = -INFINITY;
   for (int i = 0; i < mx; i++)
     for (int j = 0; j < my; j++) {
-      const double v = z[(size_t)(i * sx) * ny + j * sy];
+      /* a curvilinear grid keeps its last row and column: they are the
+       * section's outline */
+      const int ii = xc && i == mx - 1 ? nx - 1 : i * sx, jj = xc && j == my - 1 ? ny - 1 : j * sy;
+      const size_t ij = (size_t)ii * ny + jj;
+      const double v = z[ij];
       a[i][j] = v;
+      if (xc) xg[i][j] = xc[ij], yg[i][j] = yc[ij];
       if (isfinite(v)) zmin = fmin(zmin, v), zmax = fmax(zmax, v);
     }
   int anynan = 0;
@@ -219,8 +237,10 @@ static void map_panel(const double *z, int nx, int ny, double xmin, double xmax,
   PLFLT clev[64];
   for (int k = 0; k < nlev; k++) clev[k] = l0 + step * k;
   clev[0] -= 1e-9 * step, clev[nlev - 1] += 1e-9 * step;
-  const double xhi = xmin + (xmax - xmin) * (double)((mx - 1) * sx) / (nx > 1 ? nx - 1 : 1);
-  const double yhi = ymin + (ymax - ymin) * (double)((my - 1) * sy) / (ny > 1 ? ny - 1 : 1);
+  const double xhi =
+      xc ? xmax : xmin + (xmax - xmin) * (double)((mx - 1) * sx) / (nx > 1 ? nx - 1 : 1);
+  const double yhi =
+      yc ? ymax : ymin + (ymax - ymin) * (double)((my - 1) * sy) / (ny > 1 ? ny - 1 : 1);
   plcol0(1);
   const double wx = xhi > xmin ? xhi - xmin : 1, wy = yhi > ymin ? yhi - ymin : 1;
   if (opts && opts->equal_aspect) {
@@ -238,8 +258,14 @@ static void map_panel(const double *z, int nx, int ny, double xmin, double xmax,
   static const PLFLT cb[5] = {0.329, 0.546, 0.551, 0.383, 0.144};
   plscmap1l(1, 5, pos, cr, cg, cb, NULL);
   const int lines = opts && opts->contour_lines;
-  plshades((PLFLT_MATRIX)a, mx, my, anynan ? defined_cell : NULL, xmin, xhi, ymin, yhi, clev, nlev,
-           0.0, lines ? 1 : 0, lines ? 0.5 : 0.0, plfill, 1, NULL, NULL);
+  if (xc) {
+    /* grid coordinates = indices, which pltr2 maps onto the points */
+    PLcGrid2 cg = {xg, yg, NULL, mx, my};
+    plshades((PLFLT_MATRIX)a, mx, my, NULL, 0, mx - 1, 0, my - 1, clev, nlev, 0.0, lines ? 1 : 0,
+             lines ? 0.5 : 0.0, plfill, 0, pltr2, &cg);
+  } else
+    plshades((PLFLT_MATRIX)a, mx, my, anynan ? defined_cell : NULL, xmin, xhi, ymin, yhi, clev,
+             nlev, 0.0, lines ? 1 : 0, lines ? 0.5 : 0.0, plfill, 1, NULL, NULL);
   plcol0(1);
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
   /* the title close above the panel, clear of the tick labels of a panel
@@ -266,6 +292,7 @@ static void map_panel(const double *z, int nx, int ny, double xmin, double xmax,
   plcolorbar(&cw, &ch, bopt, PL_POSITION_RIGHT, 0.03, 0.0, 0.04, 0.8, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1,
              lopt, labels, 1, axis, ticks, sub, nval, vals);
   plFree2dGrid(a, mx, my);
+  if (xc) plFree2dGrid(xg, mx, my), plFree2dGrid(yg, mx, my);
 }
 
 static int cmp_double(const void *x, const void *y)
@@ -284,8 +311,26 @@ dm_status dm_plot_map(const char *dir, const char *name, const char *title, cons
   if (st) return st;
   pladv(0);
   const double vp[4] = {0.12, 0.82, 0.12, 0.9};
-  map_panel(z, nx, ny, xmin, xmax, ymin, ymax, opts, vp, title, xlabel, ylabel, zlabel);
+  map_panel(z, NULL, NULL, nx, ny, xmin, xmax, ymin, ymax, opts, vp, title, xlabel, ylabel, zlabel);
   return plot_end(&o);
+}
+
+/* Without a given range: the 1 %..99 % quantiles of z's n finite values,
+ * so a few singular points (corners, electrode and ring edges) do not
+ * flatten the picture. sorted holds n values of scratch. */
+static dm_mapopts robust_range(const dm_mapopts *opts, const double *z, size_t n, double *sorted)
+{
+  dm_mapopts po = opts ? *opts : (dm_mapopts){NAN, NAN, 0, 0};
+  if (sorted && !(po.zmin < po.zmax)) {
+    size_t m = 0;
+    for (size_t i = 0; i < n; i++)
+      if (isfinite(z[i])) sorted[m++] = z[i];
+    if (m > 1) {
+      qsort(sorted, m, sizeof(double), cmp_double);
+      po.zmin = sorted[(size_t)(0.01 * (m - 1))], po.zmax = sorted[(size_t)(0.99 * (m - 1))];
+    }
+  }
+  return po;
 }
 
 dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *const titles[],
@@ -293,30 +338,64 @@ dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *co
                        int ny, double xmin, double xmax, double ymin, double ymax,
                        const double *const z[], const dm_mapopts *opts)
 {
+  /* pixels: 50 above the first title, 95 between panels for the tick
+   * labels and the next title, 100 under the last one for its tick labels
+   * and the x label; a taller page for more than two panels */
+  const int H = np > 2 ? 960 : PAGE_H;
+  const double tpx = 50, gpx = 95, bpx = 100, hpx = (H - tpx - bpx - gpx * (np - 1)) / np;
   dm_outfile o;
-  dm_status st = plot_begin(&o, dir, name);
+  dm_status st = plot_begin_h(&o, dir, name, H);
   if (st) return st;
   pladv(0);
-  /* room under each panel for its tick labels and above it for its title;
-   * the last one's x label inside the page */
-  const double top = 0.93, bottom = 0.13, gap = 0.1, h = (top - bottom - gap * (np - 1)) / np;
   double *sorted = malloc(sizeof(double) * ((size_t)nx * ny + 1));
   for (int k = 0; k < np; k++) {
-    const double vp[4] = {0.12, 0.82, top - k * (h + gap) - h, top - k * (h + gap)};
-    /* without a given range: the 1 %..99 % quantiles, so a few singular
-     * points (corners, electrode edges) do not flatten the picture */
-    dm_mapopts po = opts ? *opts : (dm_mapopts){NAN, NAN, 0, 0};
-    if (sorted && !(po.zmin < po.zmax)) {
-      size_t n = 0;
-      for (size_t i = 0; i < (size_t)nx * ny; i++)
-        if (isfinite(z[k][i])) sorted[n++] = z[k][i];
-      if (n > 1) {
-        qsort(sorted, n, sizeof(double), cmp_double);
-        po.zmin = sorted[(size_t)(0.01 * (n - 1))], po.zmax = sorted[(size_t)(0.99 * (n - 1))];
-      }
-    }
-    map_panel(z[k], nx, ny, xmin, xmax, ymin, ymax, &po, vp, titles[k], k == np - 1 ? xlabel : "",
-              ylabel, zlabels[k]);
+    const double t = tpx + k * (hpx + gpx);
+    const double vp[4] = {0.12, 0.82, 1 - (t + hpx) / H, 1 - t / H};
+    const dm_mapopts po = robust_range(opts, z[k], (size_t)nx * ny, sorted);
+    map_panel(z[k], NULL, NULL, nx, ny, xmin, xmax, ymin, ymax, &po, vp, titles[k],
+              k == np - 1 ? xlabel : "", ylabel, zlabels[k]);
+  }
+  free(sorted);
+  return plot_end(&o);
+}
+
+dm_status dm_plot_sections(const char *dir, const char *name, int np, const char *const titles[],
+                           const char *xlabel, const char *ylabel, const char *const zlabels[],
+                           int nx, int ny, const double *x, const double *y,
+                           const double *const z[], const dm_mapopts *opts)
+{
+  const size_t n = (size_t)nx * ny;
+  double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+  for (size_t i = 0; i < n; i++)
+    if (isfinite(x[i]) && isfinite(y[i]))
+      xmin = fmin(xmin, x[i]), xmax = fmax(xmax, x[i]), ymin = fmin(ymin, y[i]),
+      ymax = fmax(ymax, y[i]);
+  if (!(xmax > xmin)) xmin = 0, xmax = 1;
+  if (!(ymax > ymin)) ymin = 0, ymax = 1;
+  /* true scale: panels as tall as the section is for their width, at least
+   * 0.3 of it (room above a nearly flat sheet), the page as tall as the panels need;
+   * pixels: 50 above the first title, 95 per title and tick labels, 100
+   * for the last tick labels and the x label */
+  const double pad = 0.03 * (ymax - ymin);
+  ymin -= pad, ymax += pad;
+  if (ymax - ymin < 0.3 * (xmax - xmin)) ymax = ymin + 0.3 * (xmax - xmin);
+  const double vx0 = 0.12, vx1 = 0.82, wpx = (vx1 - vx0) * PAGE_W;
+  const double hpx = fmin(wpx * (ymax - ymin) / (xmax - xmin), 1.5 * wpx);
+  const double tpx = 50, gpx = 95, bpx = 100;
+  const int H = (int)ceil(tpx + np * hpx + (np - 1) * gpx + bpx);
+  dm_outfile o;
+  dm_status st = plot_begin_h(&o, dir, name, H);
+  if (st) return st;
+  pladv(0);
+  double *sorted = malloc(sizeof(double) * (n + 1));
+  const dm_mapopts eq = {opts ? opts->zmin : NAN, opts ? opts->zmax : NAN,
+                         opts ? opts->contour_lines : 0, 1};
+  for (int k = 0; k < np; k++) {
+    const double t = tpx + k * (hpx + gpx);
+    const double vp[4] = {vx0, vx1, 1 - (t + hpx) / H, 1 - t / H};
+    const dm_mapopts po = robust_range(&eq, z[k], n, sorted);
+    map_panel(z[k], x, y, nx, ny, xmin, xmax, ymin, ymax, &po, vp, titles[k],
+              k == np - 1 ? xlabel : "", ylabel, zlabels[k]);
   }
   free(sorted);
   return plot_end(&o);

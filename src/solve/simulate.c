@@ -596,7 +596,7 @@ PetscErrorCode DemorphSimTopSurface(dm_sim *s, PetscInt *n, PetscReal **r, Petsc
     /* heights above the rim, positive in the direction the sheet bends (the
      * side of its apex), so console, CSV files and figures share one sign */
     const PetscReal zedge = k ? (*z)[k - 1] : 0, sgn = k && (*z)[0] < zedge ? -1.0 : 1.0;
-    for (PetscInt i = 0; i < k; i++) (*z)[i] = sgn * ((*z)[i] - zedge);
+    for (PetscInt i = 0; i < k; i++) (*z)[i] = sgn * ((*z)[i] - zedge) + 0.0; /* no -0 */
     ap = k ? (*z)[0] : 0;
     *n = k;
     PetscCall(PetscFree(rows));
@@ -988,20 +988,22 @@ PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscRea
   PetscFunctionBeginUser;
   *maps = NULL;
   *width = s->act.radius, *height = s->act.layers * s->L;
-  if (s->dim == 3) PetscFunctionReturn(0);
+  if (s->dim == 3 || nx < 2 || ny < 2) PetscFunctionReturn(0);
   PetscCall(section_rows(s, &nv, &rows));
+  if (!rows) PetscFunctionReturn(0);
   const dm_actuator *a = &s->act;
   const PetscInt le = s->mesh.layer_elements, nz = a->layers * le;
-  const PetscReal Rn = a->radius / s->L;
-  *width = a->radius, *height = a->layers * s->L;
-  if (!rows) PetscFunctionReturn(0);
+  const PetscReal Rn = a->radius / s->L, imp = s->mesh.imperfection / s->L;
   /* the bottom row gives the radial node positions (sorted) */
   PetscInt nr = 0;
   while (nr < nv && fabs(rows[4 * nr + 1]) < 1e-9) nr++;
-  PetscCall(PetscMalloc1(3 * nx * ny, maps));
+  const size_t N = (size_t)nx * ny;
+  PetscCall(PetscMalloc1(5 * N, maps));
+  PetscReal *e = *maps;
   for (PetscInt i = 0; i < nx; i++)
     for (PetscInt j = 0; j < ny; j++) {
-      const PetscReal R = Rn * (i + 0.5) / nx, Z = (PetscReal)a->layers * (j + 0.5) / ny;
+      const size_t ij = (size_t)i * ny + j;
+      const PetscReal R = Rn * i / (nx - 1), Z = (PetscReal)a->layers * j / (ny - 1);
       /* the stack cell (ir, iz) holding (R, Z) and its corner vertices */
       PetscInt lo = 0, hi = nr - 1;
       while (hi - lo > 1) {
@@ -1016,26 +1018,37 @@ PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscRea
                       Z1 = (PetscReal)(iz + 1) / le;
       const PetscReal *v00 = find_vertex(rows, nv, R0, Z0), *v10 = find_vertex(rows, nv, R1, Z0),
                       *v01 = find_vertex(rows, nv, R0, Z1), *v11 = find_vertex(rows, nv, R1, Z1);
-      PetscReal *e = &(*maps)[0];
       if (!v00 || !v10 || !v01 || !v11) {
-        for (int k = 0; k < 3; k++) e[k * nx * ny + i * ny + j] = NAN;
+        for (int k = 0; k < 5; k++) e[k * N + ij] = NAN;
         continue;
       }
       /* bilinear displacement in the cell: its gradient and value at (R, Z) */
       const PetscReal x = (R - R0) / (R1 - R0), y = (Z - Z0) / (Z1 - Z0);
-      double du[2][2], ur = 0;
+      double du[2][2], uu[2];
       for (int c = 0; c < 2; c++) {
         const double a00 = v00[2 + c], a10 = v10[2 + c], a01 = v01[2 + c], a11 = v11[2 + c];
         du[c][0] = ((1 - y) * (a10 - a00) + y * (a11 - a01)) / (R1 - R0);
         du[c][1] = ((1 - x) * (a01 - a00) + x * (a11 - a10)) / (Z1 - Z0);
-        if (!c) ur = (1 - x) * (1 - y) * a00 + x * (1 - y) * a10 + (1 - x) * y * a01 + x * y * a11;
+        uu[c] = (1 - x) * (1 - y) * a00 + x * (1 - y) * a10 + (1 - x) * y * a01 + x * y * a11;
       }
-      const double F[5] = {1 + du[0][0], du[0][1], du[1][0], 1 + du[1][1], 1 + ur / R};
+      /* on the axis u_r/R is its limit du_r/dR (u_r = 0 there) */
+      const double Ftt = R > 1e-12 ? 1 + uu[0] / R : 1 + du[0][0];
+      const double F[5] = {1 + du[0][0], du[0][1], du[1][0], 1 + du[1][1], Ftt};
       double ev[3];
       principal(F, ev);
-      for (int k = 0; k < 3; k++) e[k * nx * ny + i * ny + j] = ev[k];
+      for (int k = 0; k < 3; k++) e[k * N + ij] = ev[k];
+      /* the deformed position; the (stress-free) imperfection is part of
+       * the reference shape */
+      e[3 * N + ij] = (R + uu[0]) * s->L;
+      e[4 * N + ij] = (Z + imp * (1 - pow(R / Rn, 2)) + uu[1]) * s->L;
     }
   PetscCall(PetscFree(rows));
+  /* heights above the top surface at the outer edge, positive in the
+   * direction the sheet bends, as DemorphSimTopSurface measures them */
+  const PetscReal ztop_axis = e[4 * N + (ny - 1)],
+                  ztop_rim = e[4 * N + (size_t)(nx - 1) * ny + ny - 1];
+  const PetscReal sgn = ztop_axis < ztop_rim ? -1.0 : 1.0;
+  for (size_t k = 0; k < N; k++) e[4 * N + k] = sgn * (e[4 * N + k] - ztop_rim) + 0.0; /* no -0 */
   PetscFunctionReturn(0);
 }
 
