@@ -8,6 +8,7 @@
 #include "demorph/output.h"
 #include "demorph/plot.h"
 #include "demorph/scan.h"
+#include "demorph/summary.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -393,6 +394,7 @@ static int run_curvature(int npos, char **pos)
         cmd,
         dm_error_set(DM_ERR_INPUT, "option -section: '%s' is not an angle in degrees", o.section));
 
+  const double t0 = dm_cli_wtime();
   dm_grid g = {0}, raw = {0};
   char kind[160] = "";
   if ((st = load_grid(pos[0], 1e3 * o.spacing, &g, kind, sizeof kind))) {
@@ -623,6 +625,53 @@ static int run_curvature(int npos, char **pos)
                                         "residual (mm)", &raw, res, &rz))))
         code = dm_cli_fail(cmd, st);
     }
+    /* the files written, for summary.txt and the console */
+    const char *files[12];
+    int nf = 0;
+    files[nf++] = "curvature.csv";
+    if (isfinite(section)) files[nf++] = "section.csv";
+    files[nf++] = "fit.txt";
+    if (out.plots) {
+      static const char *const png[] = {"height.png",
+                                        "gaussian_curvature.png",
+                                        "mean_curvature.png",
+                                        "principal_curvature_k1.png",
+                                        "principal_curvature_k2.png",
+                                        "cone_residual.png"};
+      for (int k = 0; k < 6; k++)
+        if (k < 5 || cone_values) files[nf++] = png[k];
+    }
+    dm_summary sm;
+    if (!code && !(st = dm_summary_begin(&sm, out.output_dir, cmd,
+                                         "height-map curvature, Gauss-Bonnet, shape fits"))) {
+      fprintf(sm.f,
+              "input: %s\ninput_kind: %s\ngrid: %d x %d\ngrid_spacing_mm: %.6g\nwindow_m: %g\n"
+              "level: %s\nfits: %s\nfit_exclude_apex_m: %g\nfit_exclude_rim_m: %g\n",
+              pos[0], kind, g.nx, g.ny, g.h, 1e-3 * window, o.level, o.fits, o.excl_apex,
+              o.excl_rim);
+      if (isfinite(section)) fprintf(sm.f, "section_deg: %g\n", section);
+      dm_summary_section(&sm, "result");
+      fprintf(sm.f, "height_range_mm: %.6g\nnoise_rms_mm: %.4g\ncone_fit: %s\n", range, noise,
+              cone_note);
+      if (cone_values)
+        fprintf(sm.f,
+                "cone_half_angle_deg: %.6f\ncone_apex_mm: %.6f %.6f %.6f\ncone_axis_tilt_deg: "
+                "%.6f\ncone_rms_mm: %.6g\n",
+                cf.half_angle * 180 / M_PI, cf.apex[0], cf.apex[1], cf.apex[2],
+                cf.tilt * 180 / M_PI, cf.rms);
+      fprintf(sm.f, "sphere_fit: %s\n", sphere_note);
+      if (fits & FIT_SPHERE)
+        fprintf(sm.f, "sphere_radius_mm: %.6g\nsphere_rms_mm: %.6g\n", sf.radius, sf.rms);
+      fprintf(sm.f, "plane_fit: %s\n", plane_note);
+      if (fits & FIT_PLANE) fprintf(sm.f, "plane_rms_mm: %.6g\n", prms);
+      fprintf(sm.f,
+              "gauss_bonnet_radius_mm: %.6g\ngauss_bonnet_sum: %.6f\ntotal_curvature: %.6f\n"
+              "height_maxima: %d\nheight_minima: %d\nrim_lobes: %d\nrim_troughs: %d\n"
+              "details: fit.txt\n",
+              rad, gb.area_term + gb.boundary_term, gb.total, nmax, nmin, nlobe, ntrough);
+      st = dm_summary_end(&sm, nf, files, 0, NULL, dm_cli_wtime() - t0);
+    }
+    if (!code && st) code = dm_cli_fail(cmd, st);
     if (!code) {
       printf("%s (%s): %d x %d grid, spacing %.4g mm, window %g mm\n", pos[0], kind, g.nx, g.ny,
              g.h, window);
@@ -644,14 +693,9 @@ static int run_curvature(int npos, char **pos)
       if (cone_ok) printf("; cone: 2 pi (1 - sin alpha) = %.5f", tau * (1 - sin(cf.half_angle)));
       printf("\nheight extrema: %d maxima, %d minima; along the disk's edge %d lobes, %d troughs\n",
              nmax, nmin, nlobe, ntrough);
-      printf("results in %s/ (curvature.csv, fit.txt%s%s)\n", out.output_dir,
-             isfinite(section) ? ", section.csv" : "",
-             !out.plots ? ""
-             : cone_values
-                 ? ", height.png, gaussian_curvature.png, mean_curvature.png, "
-                   "principal_curvature_k1.png, principal_curvature_k2.png, cone_residual.png"
-                 : ", height.png, gaussian_curvature.png, mean_curvature.png, "
-                   "principal_curvature_k1.png, principal_curvature_k2.png");
+      printf("results in %s/ (", out.output_dir);
+      for (int k = 0; k < nf; k++) printf("%s, ", files[k]);
+      printf("summary.txt)\n");
     }
   }
   free(buf), free(raw.z);

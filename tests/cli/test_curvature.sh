@@ -31,6 +31,13 @@ expect_close gauss_bonnet "$(v gauss_bonnet_integral)" "$gbx" "$(awk -v e="$gbx"
 for k in cone_rms_mm sphere_radius_mm plane_rms_mm gauss_bonnet_radius_mm; do
   [ -n "$(v $k)" ] && pass || fail "fit.txt lacks $k"
 done
+# summary.txt in the layout every command shares, its numbers those of fit.txt
+expect_summary "$WORK/scan" curvature fit.txt
+sv() { sed -n '/^\[result\]$/,/^\[files\]$/p' "$WORK/scan/summary.txt" | awk -v k="$1:" '$1 == k {print $2}'; }
+expect_close summary_half_angle "$(sv cone_half_angle_deg)" 68.5 0.1
+expect_close summary_vs_fit "$(sv cone_half_angle_deg)" "$(v cone_half_angle_deg)" 1e-6
+expect_close summary_total_curvature "$(sv total_curvature)" "$(v total_curvature)" 1e-6
+grep -q "^input: $WORK/scan.csv$" "$WORK/scan/summary.txt" && grep -q "^status: complete$" "$WORK/scan/summary.txt" && pass || fail "curvature summary parameters/status"
 # a solver's profile: the closed-form cone at 3 kV, half-angle atan(R / apex)
 "$BIN" cone -plots 0 -output_dir "$WORK/cone" > /dev/null || fail "cone"
 "$BIN" curvature "$WORK/cone/profile_3000V.csv" -plots 0 -output_dir "$WORK/prof" > /dev/null 2>&1 || fail "profile input"
