@@ -5,6 +5,7 @@
 #include "demorph/design.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
+#include "demorph/summary.h"
 
 #include <math.h>
 #include <petscsys.h>
@@ -213,35 +214,40 @@ static dm_status write_outputs(run_t *r, const dm_actuator *a, const dm_meshopts
             1e3 * dm_target_eval(t, 1e-3 * r->pr[1][i], NULL));
   if ((st = dm_outfile_commit(&f))) return st;
 
-  if ((st = dm_outfile_open(&f, dir, "summary.txt", 1))) return st;
+  dm_summary sm;
+  if ((st = dm_summary_begin(&sm, dir, "design", "inverse design, axisymmetric FE"))) return st;
+  FILE *sf = sm.f;
   const double H = t->height;
-  fprintf(f.f, "demorph %s design (inverse design, axisymmetric FE)\nstatus: complete\n",
-          DEMORPH_VERSION);
-  fprintf(f.f, "target: %s\ntarget_height_mm: %.6f\ndesign_variables: %s\nzones: %d\n",
+  fprintf(sf, "target: %s\ntarget_height_mm: %.6f\ndesign_variables: %s\nzones: %d\n",
           *o->profile ? o->profile : o->shape, 1e3 * H, o->vars, fin->nz);
-  fprintf(f.f, "design_voltage_V: %g\napplied_voltage_V: %.6f\n", o->voltage, fin->voltage);
-  dm_actuator_print(f.f, a);
-  fprintf(f.f, "\n[stages] stage rms_mm rms_pct_of_height max_mm max_pct_of_height\n");
+  fprintf(sf, "design_voltage_V: %g\n", o->voltage);
+  dm_actuator_print(sf, a);
+  dm_summary_section(&sm, "result");
+  fprintf(sf, "applied_voltage_V: %.6f\n", fin->voltage);
+  fprintf(sf, "fe_solves: %d\nnewton_iterations: %d\nadjoint_gradients: %d\n", r->nsolves,
+          r->nnewton, r->ngrad);
+  if (r->nevals) fprintf(sf, "time_per_objective_and_gradient_s: %.3f\n", r->t_eval / r->nevals);
+  fprintf(sf, "cpu_time_s: %.2f\n", (double)clock() / CLOCKS_PER_SEC);
+  dm_summary_section(&sm, "stages");
+  fprintf(sf, "# stage rms_mm rms_pct_of_height max_mm max_pct_of_height\n");
   for (int k = 0; k < NSTAGE; k++)
     if (r->st[k].done)
-      fprintf(f.f, "%s %.6f %.4f %.6f %.4f\n", r->st[k].name, 1e3 * r->st[k].rms,
+      fprintf(sf, "%s %.6f %.4f %.6f %.4f\n", r->st[k].name, 1e3 * r->st[k].rms,
               100 * r->st[k].rms / H, 1e3 * r->st[k].maxerr, 100 * r->st[k].maxerr / H);
-  fprintf(f.f, "\n[zones] zone r_inner_mm r_outer_mm closed_form_layers closed_form_voltage_V "
-               "final_layers final_voltage_V\n");
+  dm_summary_section(&sm, "zones");
+  fprintf(sf, "# zone r_inner_mm r_outer_mm closed_form_layers closed_form_voltage_V "
+              "final_layers final_voltage_V\n");
   for (int i = 0; i < fin->nz; i++)
-    fprintf(f.f, "%d %.4f %.4f %d %.3f %d %.3f\n", i + 1, 1e3 * fin->edge[i],
-            1e3 * fin->edge[i + 1], cf->layers[i],
+    fprintf(sf, "%d %.4f %.4f %d %.3f %d %.3f\n", i + 1, 1e3 * fin->edge[i], 1e3 * fin->edge[i + 1],
+            cf->layers[i],
             cf->vars == DM_DESIGN_LAYERS ? (cf->layers[i] ? cf->voltage : 0) : cf->volts[i],
             fin->layers[i],
             fin->vars == DM_DESIGN_LAYERS ? (fin->layers[i] ? fin->voltage : 0) : fin->volts[i]);
-  fprintf(f.f, "\nfe_solves: %d\nnewton_iterations: %d\nadjoint_gradients: %d\n", r->nsolves,
-          r->nnewton, r->ngrad);
-  if (r->nevals) fprintf(f.f, "time_per_objective_and_gradient_s: %.3f\n", r->t_eval / r->nevals);
-  fprintf(f.f, "wall_time_s: %.2f\ncpu_time_s: %.2f\n", dm_cli_wtime() - r->t0,
-          (double)clock() / CLOCKS_PER_SEC);
-  fprintf(f.f, "files: design.yaml design.csv design_profile.csv summary.txt%s\n",
-          r->out.plots ? " design_profile.png electrodes.png" : "");
-  if ((st = dm_outfile_commit(&f))) return st;
+  /* the figures follow: listed here, written next */
+  const char *files[5] = {"design.yaml", "design.csv", "design_profile.csv", "design_profile.png",
+                          "electrodes.png"};
+  if ((st = dm_summary_end(&sm, r->out.plots ? 5 : 3, files, 0, NULL, dm_cli_wtime() - r->t0)))
+    return st;
   if (!r->out.plots) return DM_OK;
 
   /* profiles */

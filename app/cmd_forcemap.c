@@ -8,12 +8,12 @@
 #include "demorph/plot.h"
 #include "demorph/simulate.h"
 #include "demorph/solve.h"
+#include "demorph/summary.h"
 
 #include <math.h>
 #include <petscsnes.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 typedef struct {
   double vmax, dmin, dmax, min_step;
@@ -233,20 +233,16 @@ static dm_status write_plots(const fm_run *r)
 
 static dm_status write_summary(const fm_run *r, const dm_sim *s)
 {
-  dm_outfile o;
-  dm_status st = dm_outfile_open(&o, r->out.output_dir, "summary.txt", 1);
+  dm_summary sm;
+  dm_status st = dm_summary_begin(&sm, r->out.output_dir, "forcemap",
+                                  "axisymmetric FE, rigid frictionless plate, SNESVI");
   if (st) return st;
-  time_t now = time(NULL);
-  char date[64];
-  strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&now));
-  fprintf(o.f, "demorph %s forcemap (axisymmetric FE, rigid frictionless plate, SNESVI)\n",
-          DEMORPH_VERSION);
-  fprintf(o.f, "date: %s\nstatus: %s\n", date, r->stop[0] ? "stopped" : "complete");
-  if (r->stop[0]) fprintf(o.f, "stop_reason: %s\n", r->stop);
-  dm_actuator_print(o.f, r->a);
-  fprintf(o.f, "radial_cells: %d\nunknowns: %d\n", (int)s->ncells, (int)s->ndofs);
-  fprintf(o.f, "grid: %d voltages 0..%g V, %d plate positions 0..%g mm\n", r->nv, r->o.vmax, r->nd,
+  FILE *f = sm.f;
+  dm_actuator_print(f, r->a);
+  fprintf(f, "radial_cells: %d\nunknowns: %d\n", (int)s->ncells, (int)s->ndofs);
+  fprintf(f, "grid: %d voltages 0..%g V, %d plate positions 0..%g mm\n", r->nv, r->o.vmax, r->nd,
           1e3 * r->o.dmax);
+  dm_summary_section(&sm, "result");
   double fm = 0, vm = 0, dmx = 0, cm = 0, cv = 0, cd = 0;
   int bad = 0;
   for (int i = 0; i < r->nvdone; i++)
@@ -256,21 +252,22 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
       if (isfinite(q->F) && q->F > fm) fm = q->F, vm = r->v[i], dmx = r->d[j];
       if (q->cone > cm) cm = q->cone, cv = r->v[i], cd = r->d[j];
     }
-  fprintf(o.f, "max_force_N: %.6g at %g V, %g mm\n", fm, vm, 1e3 * dmx);
-  fprintf(o.f, "cone_max_force_N: %.6g at %g V, %g mm\n", cm, cv, 1e3 * cd);
-  fprintf(o.f, "not_converged_points: %d\n", bad);
-  fprintf(o.f, "min_det_F_vertex_geometry: %.4f\n", r->jmin);
-  fprintf(o.f, "contact_solves: %d\ncontact_newton_iterations: %d\n", r->solves, r->iterations);
-  fprintf(o.f, "contact_time_s: %.2f\nwall_time_s: %.2f\n", r->t_contact, dm_cli_wtime() - r->t0);
-  fprintf(o.f, "\n[per voltage] voltage_V free_apex_mm max_force_N at_mm\n");
+  fprintf(f, "max_force_N: %.6g at %g V, %g mm\n", fm, vm, 1e3 * dmx);
+  fprintf(f, "cone_max_force_N: %.6g at %g V, %g mm\n", cm, cv, 1e3 * cd);
+  fprintf(f, "not_converged_points: %d\n", bad);
+  fprintf(f, "min_det_F_vertex_geometry: %.4f\n", r->jmin);
+  fprintf(f, "contact_solves: %d\ncontact_newton_iterations: %d\n", r->solves, r->iterations);
+  fprintf(f, "contact_time_s: %.2f\n", r->t_contact);
+  dm_summary_section(&sm, "per voltage");
+  fprintf(f, "# voltage_V free_apex_mm max_force_N at_mm\n");
   for (int i = 0; i < r->nvdone; i++) {
-    double f, d;
-    fe_max(r, i, &f, &d);
-    fprintf(o.f, "%g %.6f %.6g %g\n", r->v[i], 1e3 * r->apex[i], f, 1e3 * d);
+    double fv, d;
+    fe_max(r, i, &fv, &d);
+    fprintf(f, "%g %.6f %.6g %g\n", r->v[i], 1e3 * r->apex[i], fv, 1e3 * d);
   }
-  fprintf(o.f, "\n[files]\nforcemap.csv\n%ssummary.txt\n",
-          r->out.plots && r->nvdone > 1 ? "forcemap.png\nforce_curves.png\n" : "");
-  return dm_outfile_commit(&o);
+  const char *files[3] = {"forcemap.csv", "forcemap.png", "force_curves.png"};
+  return dm_summary_end(&sm, r->out.plots && r->nvdone > 1 ? 3 : 1, files, r->stop[0] != 0, r->stop,
+                        dm_cli_wtime() - r->t0);
 }
 
 static void free_run(fm_run *r)

@@ -21,6 +21,10 @@ awk -v a="$f240" -v b="$f245" 'BEGIN {exit !(a > b && b > 0 && a < 0.02)}' && pa
 # the closed form on the same grid, >= 0
 awk -F, 'NR > 1 && $9 < 0 {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "closed-form force < 0"
 grep -q "^status: complete" "$d/summary.txt" && grep -q "^max_force_N:" "$d/summary.txt" && grep -q "^wall_time_s:" "$d/summary.txt" && pass || fail "summary"
+expect_summary "$d" forcemap forcemap.png
+# the summary's maximum is forcemap.csv's
+fmax=$(awk -F, 'NR > 1 && $3 > m {m = $3} END {print m}' "$d/forcemap.csv")
+expect_close summary_max_force "$(awk '/^max_force_N:/ {print $2}' "$d/summary.txt")" "$fmax" "$(awk -v m="$fmax" 'BEGIN {print 1e-5 * m}')"
 [ -s "$d/forcemap.png" ] && [ -s "$d/force_curves.png" ] && pass || fail "figures"
 [ -z "$(ls -A "$d" | grep '^\.')" ] && pass || fail "temporary files left"
 # bad input: exit 2, nothing written

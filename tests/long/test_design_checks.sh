@@ -15,12 +15,13 @@ done
 [ "$(head -1 "$WORK/d/design.csv")" = "zone,r_inner_mm,r_outer_mm,active_layers,voltage_V" ] && pass || fail "design.csv header"
 [ "$(wc -l < "$WORK/d/design.csv")" -eq 4 ] && pass || fail "design.csv rows"
 grep -q "refine eval .* s$" "$WORK/d.log" && pass || fail "progress lines with elapsed time"
-rms() { awk -v s="$1" '$1 == s { print $(NF - 3) }' "$WORK/d/summary.txt"; }
+rms() { sed -n '/^\[stages\]$/,/^$/p' "$WORK/d/summary.txt" | awk -v s="$1" '$1 == s { print $(NF - 3) }'; }
 r2=$(rms 2); r3=$(rms 3); r4=$(rms 4)
 awk -v a="$r2" -v b="$r3" 'BEGIN { exit !(b < 0.5 * a) }' && pass || fail "refinement gain: FE of closed form $r2 %, refined $r3 %"
 awk -v b="$r4" 'BEGIN { exit !(b < 4) }' && pass || fail "final RMS $r4 % of the height"
 expect_close final_equals_refined "$r4" "$r3" 0.01
 grep -q "^fe_solves: [1-9]" "$WORK/d/summary.txt" && pass || fail "fe_solves in summary"
+expect_summary "$WORK/d" design design.yaml
 # design.yaml as it is: simulate reproduces the final shape
 "$BIN" simulate -options_file "$WORK/d/design.yaml" -plots 0 -output_dir "$WORK/s" > "$WORK/s.log" 2>&1 || fail "simulate design.yaml: $(tail -3 "$WORK/s.log")"
 V=$(awk -F': ' '$1 == "voltage_max" { print $2 }' "$WORK/d/design.yaml")
@@ -51,7 +52,7 @@ awk -F, 'NR > 2 && $2 > prev + 0.01 { bad = 1 } NR > 1 { prev = $2 } END { exit 
 "$BIN" design -target_shape cap -target_height 3e-3 -design_zones 3 -design_variables layers -design_max_it 6 $coarse \
   -output_dir "$WORK/lay" > "$WORK/lay.log" 2>&1 || fail "layers design exited $?: $(tail -3 "$WORK/lay.log")"
 awk -F, 'NR > 1 && ($4 != int($4) || $4 < 0 || $4 > 10) { bad = 1 } END { exit bad }' "$WORK/lay/design.csv" && pass || fail "layers not integers 0..10"
-rms() { awk -v s="$1" '$1 == s { print $(NF - 3) }' "$WORK/lay/summary.txt"; }
+rms() { sed -n '/^\[stages\]$/,/^$/p' "$WORK/lay/summary.txt" | awk -v s="$1" '$1 == s { print $(NF - 3) }'; }
 awk -v a="$(rms 2)" -v b="$(rms 4)" 'BEGIN { exit !(b < a) }' && pass || fail "layers: final $(rms 4) % not below FE of closed form $(rms 2) %"
 grep -q "electrodes_zone_layers: \[" "$WORK/lay/design.yaml" && pass || fail "design.yaml lacks the zone layers"
 finish
