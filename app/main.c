@@ -14,10 +14,14 @@
 #define DEMORPH_VERSION "unknown"
 #endif
 
-static const dm_command *const commands[] = {
-    &dm_cmd_cone,         &dm_cmd_simulate,         &dm_cmd_forcemap,
-    &dm_cmd_fit_material, &dm_cmd_fit_permittivity, &dm_cmd_curvature,
-    &dm_cmd_design,       &dm_cmd_sweep};
+static const dm_command *const commands[] = {&dm_cmd_cone,
+                                             &dm_cmd_simulate,
+                                             &dm_cmd_forcemap,
+                                             &dm_cmd_fit_material,
+                                             &dm_cmd_fit_permittivity,
+                                             &dm_cmd_curvature,
+                                             &dm_cmd_design,
+                                             &dm_cmd_sweep};
 #define NCMD (sizeof commands / sizeof commands[0])
 
 static void list_commands(FILE *out)
@@ -27,10 +31,10 @@ static void list_commands(FILE *out)
           "usage: demorph <command> [-options_file FILE.yaml] [-option value ...]\n"
           "       demorph <command> -help\n\ncommands:\n",
           DEMORPH_VERSION);
-  fprintf(out, "  %-12s %s\n", "help", "list the commands (this text)");
-  fprintf(out, "  %-12s %s\n", "version", "print the version");
+  fprintf(out, "  %-16s %s\n", "help", "list the commands (this text)");
+  fprintf(out, "  %-16s %s\n", "version", "print the version");
   for (size_t i = 0; i < NCMD; i++)
-    fprintf(out, "  %-12s %s\n", commands[i]->name, commands[i]->summary);
+    fprintf(out, "  %-16s %s\n", commands[i]->name, commands[i]->summary);
   fprintf(out, "\nAll inputs are SI (m, Pa, V). Exit codes: 0 success, 2 invalid input, "
                "3 solve did not converge.\n");
 }

@@ -18,6 +18,18 @@ awk -F, 'NR > 1 && $1 > 3 && $1 < 13 { n++; r += $2; h += $3; t += $4 }
 grep -q "^status: complete" "$WORK/paper/summary.txt" && pass || fail "summary status"
 # the cross-section strain map is written
 head -c 8 "$WORK/paper/strain_map.png" 2>/dev/null | od -An -c | grep -q "P   N   G" && pass || fail "strain_map.png"
+# the deformed section at 3 kV (Fig. 4d): body strains +14.2 / +4.0 / -18.2 %
+# (r 5..12 mm), the axis thickness 0.5233 mm = integral of exp(thickness strain)
+sec="$WORK/paper/strain_section_3000V.csv"
+head -c 8 "$WORK/paper/strain_section_3000V.png" 2>/dev/null | od -An -c | grep -q "P   N   G" && pass || fail "strain_section_3000V.png"
+read sr sh st < <(awk -F, 'NR > 1 && $3 > 5 && $3 < 12 {a += $5; b += $6; c += $7; n++} END {print a / n, b / n, c / n}' "$sec")
+expect_close section_radial "$sr" 0.142 0.003
+expect_close section_hoop "$sh" 0.040 0.003
+expect_close section_thickness "$st" -0.182 0.003
+read th ti < <(awk -F, 'NR > 1 && $1 == 0 { if (n) t += 0.5 * ($2 - pz) * (exp($7) + exp(pe)); if (!n) zb = $4
+  n++; pz = $2; pe = $7; zt = $4 } END {d = zt - zb; if (d < 0) d = -d; print d, t}' "$sec")
+expect_close section_axis_thickness_mm "$th" 0.5233 0.001
+expect_close section_axis_integral_mm "$ti" "$th" 0.003
 # 3 rings (5 mm spacing): 7.059 mm, 14 % below 15 rings, mesh-independent
 # (docs/validation.md: the rings' hoop stiffness against a 5 mm strip)
 "$BIN" simulate -options_file "$SRC/examples/paper.yaml" -rings_count 3 -voltage_report 3000 -plots 0 -output_dir "$WORK/r3" > "$WORK/r3.log" 2>&1 || fail "3 rings: $(tail -3 "$WORK/r3.log")"
