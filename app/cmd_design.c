@@ -361,7 +361,7 @@ static int run_design(int npos, char **pos)
     return dm_cli_fail(cmd, st);
   }
   const double H = t.height;
-  PetscPrintf(PETSC_COMM_WORLD, "design: %s, %d zones, target height %.4f mm, %g V\n", o.vars,
+  PetscPrintf(PETSC_COMM_WORLD, "design: %s, %d zones, target height %.4f mm, %.6g V\n", o.vars,
               cf.nz, 1e3 * H, o.voltage);
   for (int i = 0; i < cf.nz; i++)
     PetscPrintf(PETSC_COMM_WORLD,

@@ -329,8 +329,8 @@ static int run_forcemap(int npos, char **pos)
     return dm_cli_fail(cmd, st);
   }
   PetscPrintf(PETSC_COMM_WORLD,
-              "forcemap: %d radial cells, %d unknowns; %d voltages to %g V x %d plate positions "
-              "to %g mm\n",
+              "forcemap: %d radial cells, %d unknowns; %d voltages to %.6g V x %d plate positions "
+              "to %.6g mm\n",
               (int)s.ncells, (int)s.ndofs, r->nv, r->o.vmax, r->nd, 1e3 * r->o.dmax);
   dm_continuation cont;
   dm_continuation_defaults(&cont, r->o.vmax / r->o.vsteps);

@@ -418,7 +418,7 @@ PetscErrorCode DemorphPathRun(SNES snes, Vec u, const dm_path *o, PetscReal from
     PetscCall(VecCopy(u, u0));
     PetscCall(corrector(&w, u, &load, C_LOAD, u0, from, from, &its, &conv));
     PetscCheck(conv, PetscObjectComm((PetscObject)snes), PETSC_ERR_NOT_CONVERGED,
-               "the start of the path is not an equilibrium at load %g", (double)from);
+               "the start of the path is not an equilibrium at load %.6g", (double)from);
   }
   PetscCall(refresh(&w, u, load));
   if (!charge) PetscCall(arc_tangent(&w, PETSC_TRUE));

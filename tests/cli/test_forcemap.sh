@@ -8,6 +8,8 @@ d="$WORK/one"
 [ "$(head -1 "$d/forcemap.csv")" = "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,newton_iterations,free_apex_mm,cone_force_N" ] && pass || fail "forcemap.csv header"
 [ "$(wc -l < "$d/forcemap.csv")" -eq 7 ] && pass || fail "forcemap.csv rows"
 [ "$(grep -c '^V = ' "$d.log")" -eq 2 ] && pass || fail "one progress line per voltage"
+# numbers as written, without the dot PETSc's printf appends to %g ("1500. V")
+grep -q "voltages to 1500 V x 3 plate positions to 2.5 mm" "$d.log" && ! grep -q "[0-9]\. " "$d.log" && pass || fail "stray dots: $(head -1 "$d.log")"
 awk -F, 'NR > 1 && ($5 != 1 || $3 < 0) {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "unconverged or negative forces"
 # 0 V: flat sheet, no contact anywhere on this grid
 awk -F, 'NR > 1 && $1 == 0 && $3 != 0 {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "force at 0 V"

@@ -15,6 +15,7 @@ done
 [ "$(head -1 "$WORK/d/design.csv")" = "zone,r_inner_mm,r_outer_mm,active_layers,voltage_V" ] && pass || fail "design.csv header"
 [ "$(wc -l < "$WORK/d/design.csv")" -eq 4 ] && pass || fail "design.csv rows"
 grep -q "refine eval .* s$" "$WORK/d.log" && pass || fail "progress lines with elapsed time"
+grep -q "^design: .* 3000 V$" "$WORK/d.log" && pass || fail "design line: $(grep '^design:' "$WORK/d.log")"
 rms() { sed -n '/^\[stages\]$/,/^$/p' "$WORK/d/summary.txt" | awk -v s="$1" '$1 == s { print $(NF - 3) }'; }
 r2=$(rms 2); r3=$(rms 3); r4=$(rms 4)
 awk -v a="$r2" -v b="$r3" 'BEGIN { exit !(b < 0.5 * a) }' && pass || fail "refinement gain: FE of closed form $r2 %, refined $r3 %"
