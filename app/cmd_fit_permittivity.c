@@ -216,11 +216,9 @@ static int run_fit_permittivity(int npos, char **pos)
      * shape differs from the data's, not noise) */
     double *res = malloc(sizeof(double) * (size_t)(n + 1));
     int runs = 0, npos_ = 0, nneg = 0, last = 0;
-    for (int i = 0; res && i < n; i++) {
-      dm_cone_state cs;
-      res[i] = fe ? z[i] - interp(nfe, vfe, zfe, v[i])
-                  : (dm_cone_solve(&c, v[i], &cs) ? NAN : z[i] - cs.apex);
-    }
+    if (res && !fe && dm_cone_apex_many(&c, n, v, res))
+      for (int i = 0; i < n; i++) res[i] = NAN;
+    for (int i = 0; res && i < n; i++) res[i] = z[i] - (fe ? interp(nfe, vfe, zfe, v[i]) : res[i]);
     for (int i = 0; res && i < n; i++) {
       /* at 0 V both are 0: no information */
       if (!(v[i] > 0) || !isfinite(res[i]) || res[i] == 0) continue;

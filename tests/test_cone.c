@@ -79,5 +79,48 @@ int main(void)
   CHECK(s.stretch < 1.1542 && s.stretch > 1.14); /* stiffening lowers it slightly */
   /* a displacement beyond the lock is a domain error, not a NaN */
   CHECK(dm_cone_force(&c, 1000, 60e-3, &F) == DM_ERR_DOMAIN);
+
+  /* many points at once (the table over the stretch) against one root find
+   * per point: neo-Hookean up to 0.9999 of pull-in (l = 8.4: l(V) is nearly
+   * vertical there) and against its closed form, Gent far into stiffening,
+   * Mooney-Rivlin; random order, repeats, 0 V. Both are limited by l - 1 in
+   * double precision at the smallest voltages (l - 1 ~ 1e-8 at 1 V). */
+  {
+    enum { NP = 3000 };
+    static double vv[NP], za[NP];
+    const char *models[3] = {"neohookean", "gent", "mooney-rivlin"};
+    for (int m = 0; m < 3; m++) {
+      strcpy(a.elastomer.model, models[m]);
+      CHECK(dm_cone_init(&c, &a) == DM_OK);
+      const double vtop = m == 1 ? 9000 : 0.9999 * dm_cone_limit_voltage(&c);
+      for (int i = 0; i < NP; i++) vv[i] = i % 97 == 0 ? 0.0 : vtop * (i == 5 ? 1.0 : t_rand());
+      vv[7] = vv[8], vv[9] = 1e-3 * vtop;
+      CHECK(dm_cone_apex_many(&c, NP, vv, za) == DM_OK);
+      double worst = 0, wclosed = 0;
+      for (int i = 0; i < NP; i++) {
+        CHECK(dm_cone_solve(&c, vv[i], &s) == DM_OK);
+        /* (a root find to 1e-15 in l leaves sqrt(l - 1) uncertain by 1e-15 / sqrt(l - 1)) */
+        const double e =
+            fabs(za[i] - s.apex) / (1e-9 * s.apex + 1e-15 * c.R / sqrt(s.stretch - 1 + 1e-300));
+        if (e > worst) worst = e;
+        if (m == 0 && vv[i] > 0) {
+          const double E = dm_cone_ehat(&c, vv[i]), x = expm1(-0.25 * log1p(-E * E));
+          const double z = c.R * sqrt(x * (2 + x)), ez = fabs(za[i] - z) / z;
+          if (ez > wclosed) wclosed = ez;
+        }
+      }
+      printf("%s: apex table vs root find, worst %.3g of its tolerance\n", models[m], worst);
+      CHECK(worst <= 1.0);
+      if (m == 0) {
+        printf("neohookean: apex table vs closed form, worst relative %.3g\n", wclosed);
+        CHECK_CLOSE(wclosed, 0.0, 2e-8);
+      }
+    }
+    /* past the pull-in: the same error as one solve */
+    strcpy(a.elastomer.model, "neohookean");
+    CHECK(dm_cone_init(&c, &a) == DM_OK);
+    vv[3] = 1.001 * dm_cone_limit_voltage(&c);
+    CHECK(dm_cone_apex_many(&c, NP, vv, za) == DM_ERR_SOLVE);
+  }
   TEST_DONE();
 }

@@ -35,6 +35,19 @@ double dm_cone_ehat(const dm_cone *c, double voltage);
 /* Equilibrium at a voltage. DM_ERR_SOLVE (message says why) where the model
  * has no stable pure-shear equilibrium (neo-Hookean E_hat >= 1). */
 dm_status dm_cone_solve(const dm_cone *c, double voltage, dm_cone_state *out);
+/* Apex (m) at n voltages v (V, >= 0) in any order: what dm_cone_solve gives,
+ * for many points at once (a fit's residual over 1e6 measured rows). One
+ * exact solve at the largest voltage bounds the stable branch 1..l_top; since
+ * Omega is quadratic in the field, the equilibrium field there is explicit,
+ * G^2 = X(l) = -s_mech(l) / s_el(l), increasing along the stable branch. X and
+ * dX/dl are tabulated on DM_CONE_TABLE stretches and each point's stretch
+ * comes from inverting the cubic Hermite interpolant of X(l) (smooth in l,
+ * also next to the limit point where l(V) is not). Small n, or a model whose
+ * stress is not quadratic in the field, get one exact solve per point.
+ * DM_ERR_SOLVE (dm_cone_solve's message) if the largest voltage has no
+ * stable equilibrium. */
+enum { DM_CONE_TABLE = 2048 };
+dm_status dm_cone_apex_many(const dm_cone *c, int n, const double *v, double *apex);
 /* Height of the top surface above the rim at deformed radius r (m). */
 double dm_cone_profile_z(const dm_cone *c, const dm_cone_state *s, double r);
 /* Apex force (N) at a voltage and an imposed apex displacement dz (m). */

@@ -18,6 +18,7 @@ typedef struct {
   dm_fit_param what;
   int bounded, n;
   const double *v, *apex, *w;
+  double *z;         /* the model's apex per row */
   double eps_r, mu;  /* the fixed one comes from the actuator */
   double lim, scale; /* e_max or mu_min (bounded), or the starting value */
 } cfit;
@@ -49,11 +50,9 @@ static int cfit_f(const gsl_vector *x, void *ctx, gsl_vector *f)
 {
   cfit *u = ctx;
   cset(u, cvalue(u, gsl_vector_get(x, 0)));
-  for (int i = 0; i < u->n; i++) {
-    dm_cone_state s;
-    if (dm_cone_solve(&u->c, u->v[i], &s)) return GSL_EDOM;
-    gsl_vector_set(f, (size_t)i, (s.apex - u->apex[i]) / u->w[i]);
-  }
+  /* all rows at once: a table over the stretch, not a root find per row */
+  if (dm_cone_apex_many(&u->c, u->n, u->v, u->z)) return GSL_EDOM;
+  for (int i = 0; i < u->n; i++) gsl_vector_set(f, (size_t)i, (u->z[i] - u->apex[i]) / u->w[i]);
   return GSL_SUCCESS;
 }
 
@@ -103,23 +102,28 @@ dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const
     return dm_error_set(DM_ERR_INPUT,
                         "%d data point%s with voltage > 0 and apex > 0; the fit needs at least 2",
                         nuse, nuse == 1 ? "" : "s");
-  /* starting value: invert each point (Omega is quadratic in the field) */
+  /* starting value: invert each point (Omega is quadratic in the field),
+   * the median over at most ~4096 of them */
   double *est = malloc(sizeof(double) * (size_t)nuse);
   if (!est) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
   int k = 0;
+  const int stride = n > 8192 ? n / 4096 : 1;
   cset(&u, what == DM_FIT_PERMITTIVITY ? u.eps_r : u.mu);
-  for (int i = 0; i < n; i++) {
-    if (!(v[i] > 0 && apex[i] > 0)) continue;
-    const double x = apex[i] / u.c.R, l = sqrt(1 + x * x);
-    double s0, s1;
-    if (dm_homog_incompressible(u.c.model, &u.c.p, DM_HOMOG_PURESHEAR, l, 0, &s0, NULL) ||
-        dm_homog_incompressible(u.c.model, &u.c.p, DM_HOMOG_PURESHEAR, l, v[i] / u.c.t0, &s1, NULL))
-      continue;
-    if (what == DM_FIT_PERMITTIVITY)
-      est[k++] = u.eps_r * s0 / (s0 - s1);
-    else
-      est[k++] = u.mu * (s0 - s1) / s0;
-  }
+  /* (every point if that sample holds none inside the model's range) */
+  for (int pass = stride > 1 ? 0 : 1; pass < 2 && !k; pass++)
+    for (int i = 0; i < n; i += pass ? 1 : stride) {
+      if (!(v[i] > 0 && apex[i] > 0)) continue;
+      const double x = apex[i] / u.c.R, l = sqrt(1 + x * x);
+      double s0, s1;
+      if (dm_homog_incompressible(u.c.model, &u.c.p, DM_HOMOG_PURESHEAR, l, 0, &s0, NULL) ||
+          dm_homog_incompressible(u.c.model, &u.c.p, DM_HOMOG_PURESHEAR, l, v[i] / u.c.t0, &s1,
+                                  NULL))
+        continue;
+      if (what == DM_FIT_PERMITTIVITY)
+        est[k++] = u.eps_r * s0 / (s0 - s1);
+      else
+        est[k++] = u.mu * (s0 - s1) / s0;
+    }
   if (!k) {
     free(est);
     return dm_error_set(DM_ERR_INPUT, "no data point lies inside the %s model's range",
@@ -128,8 +132,9 @@ dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const
   qsort(est, (size_t)k, sizeof(double), cmp_double);
   double guess = est[k / 2];
   free(est);
-  double *w = malloc(sizeof(double) * (size_t)n), zmax = 0;
+  double *w = malloc(sizeof(double) * 2 * (size_t)n), zmax = 0;
   if (!w) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  u.z = w + n;
   for (int i = 0; i < n; i++) zmax = fmax(zmax, fabs(apex[i]));
   /* relative: residual over the data, floored at 1 % of the largest apex */
   for (int i = 0; i < n; i++) w[i] = relative ? fmax(fabs(apex[i]), 0.01 * zmax) : u.c.R;

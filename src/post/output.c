@@ -406,7 +406,8 @@ static dm_status write_run_section(const char *cmd, int code, const char *unused
   if (pjoin(p, sizeof p, run.staging, "summary.txt"))
     return dm_error_set(DM_ERR_SYSTEM, "path too long");
   const int had = !access(p, F_OK);
-  FILE *f = fopen(p, "a");
+  FILE *f = fopen(p, "a"); /* creates summary.txt if the command wrote none: the listing below
+                              then holds it */
   if (!f) return dm_error_set(DM_ERR_SYSTEM, "cannot write '%s': %s", p, strerror(errno));
   time_t now = time(NULL);
   char date[64];
@@ -421,7 +422,6 @@ static dm_status write_run_section(const char *cmd, int code, const char *unused
   while (d && (e = readdir(d)))
     if (e->d_name[0] != '.') fprintf(f, " %s", e->d_name);
   if (d) closedir(d);
-  if (!had) fprintf(f, " summary.txt");
   fprintf(f, "\n");
   const int bad = ferror(f) != 0;
   if ((fclose(f) != 0) | bad)
