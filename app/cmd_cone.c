@@ -69,14 +69,15 @@ typedef struct {
   int nv, nd;
   double *fv, *fd, *fF;
   char stop_msg[1024];
-  char written[32][128];
+  char written[DM_LIST_MAX + 8][128]; /* a profile per reported voltage, and 7 more */
   int nwritten;
   dm_compare cmp; /* measured data for the figures */
 } cone_run;
 
 static void note_written(cone_run *r, const char *name)
 {
-  if (r->nwritten < 32) snprintf(r->written[r->nwritten++], sizeof r->written[0], "%s", name);
+  if (r->nwritten < DM_LIST_MAX + 8)
+    snprintf(r->written[r->nwritten++], sizeof r->written[0], "%s", name);
 }
 
 static dm_status write_apex(cone_run *r)
@@ -247,7 +248,7 @@ static dm_status write_summary(cone_run *r, double wall)
   for (int k = 0; k < r->nvalid; k++)
     fprintf(f, "%g %d %.8f %.6f\n", r->steps[k].voltage, r->steps[k].iterations,
             r->steps[k].stretch, 1e3 * r->steps[k].apex);
-  const char *files[32];
+  const char *files[DM_LIST_MAX + 8];
   for (int k = 0; k < r->nwritten; k++) files[k] = r->written[k];
   return dm_summary_end(&sm, r->nwritten, files, r->stop_msg[0] != 0, r->stop_msg, wall);
 }

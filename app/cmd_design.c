@@ -376,7 +376,7 @@ static int run_design(int npos, char **pos)
   PetscPrintf(PETSC_COMM_WORLD, "stage 2: FE of the closed-form design (ramp from 0 V)\n");
   ierr = fe_of_design(a, &mo, &t, &cf, NULL, r, &fe, &ok);
   if (ierr || !ok) {
-    code = ierr ? dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "PETSc error %d", (int)ierr))
+    code = ierr ? dm_cli_fail(cmd, dm_cli_petsc_status(ierr, "in the FE of the closed-form design"))
                 : dm_cli_fail(cmd, dm_error_set(DM_ERR_SOLVE,
                                                 "no FE equilibrium for the closed-form design"));
     goto done;
@@ -492,9 +492,9 @@ static int run_design(int npos, char **pos)
       DemorphDesignFEDestroy(&fe);
     }
     if (ierr || !ok) {
-      code = dm_cli_fail(cmd, dm_error_set(ierr ? DM_ERR_SYSTEM : DM_ERR_SOLVE,
-                                           "FE refinement failed (%s)",
-                                           ierr ? "PETSc error" : "no equilibrium"));
+      code = dm_cli_fail(
+          cmd, ierr ? dm_cli_petsc_status(ierr, "in the FE refinement")
+                    : dm_error_set(DM_ERR_SOLVE, "FE refinement failed (no equilibrium)"));
       goto done;
     }
   }

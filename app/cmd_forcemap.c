@@ -321,9 +321,11 @@ static int run_forcemap(int npos, char **pos)
   free(cf);
 
   dm_sim s;
-  if (DemorphSimCreate(PETSC_COMM_WORLD, r->a, &mo, &s)) {
+  const PetscErrorCode ierr0 = DemorphSimCreate(PETSC_COMM_WORLD, r->a, &mo, &s);
+  if (ierr0) {
+    /* a mesh the options cannot build, a bad solver option: input errors */
     free_run(r);
-    return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "could not set up the FE problem"));
+    return dm_cli_fail(cmd, dm_cli_petsc_status(ierr0, "setting up the FE problem"));
   }
   if ((st = dm_options_check_unused_ex(1)) ||
       (!dm_cli_rank() && (st = dm_output_mkdir(r->out.output_dir)))) {
@@ -378,9 +380,7 @@ static int run_forcemap(int npos, char **pos)
   }
   if (plate) r->solves = (int)plate->solves, r->iterations = (int)plate->iterations;
   int code = 0;
-  if (ierr)
-    code =
-        dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "PETSc error %d during the solve", (int)ierr));
+  if (ierr) code = dm_cli_fail(cmd, dm_cli_petsc_status(ierr, "during the solve"));
   if (!code && !dm_cli_rank()) {
     if ((st = write_csv(r)) || (r->out.plots && (st = write_plots(r))) ||
         (st = write_summary(r, &s)))

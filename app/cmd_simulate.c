@@ -93,6 +93,10 @@ static dm_status pattern_segments3d(const dm_actuator *a, const dm_meshopts *mo,
   return st;
 }
 
+/* files a run lists: per reported voltage (at most DM_LIST_MAX) a profile, a
+ * strain or height-map table, a VTU, and in 3D two PNGs */
+enum { NWRITTEN = 5 * DM_LIST_MAX };
+
 typedef struct {
   dm_sim sim;
   dm_cone cone;
@@ -108,7 +112,7 @@ typedef struct {
   int sn;
   double *sr, *se, sv;  /* strains at the last reported voltage */
   double *smap, sw, sh; /* strain maps of the cross-section then (3 planes) */
-  char written[64][128];
+  char written[NWRITTEN][128];
   int nwritten;
   int quiet; /* path mode prints its own progress line */
   /* path.csv rows (every accepted state and critical point) */
@@ -149,7 +153,7 @@ static dm_status write_table(run_ctx *r, const char *prefix, double volts, const
     fprintf(o.f, "\n");
   }
   st = dm_outfile_commit(&o);
-  if (!st && r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+  if (!st && r->nwritten < NWRITTEN) snprintf(r->written[r->nwritten++], 128, "%s", name);
   return st;
 }
 
@@ -194,7 +198,7 @@ static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const Pet
         if (!isnan(g.z[j * g.nx + i]))
           fprintf(o.f, "%.6f,%.6f,%.6f\n", g.x0 + i * g.h, g.y0 + j * g.h, g.z[j * g.nx + i]);
     st = dm_outfile_commit(&o);
-    if (!st && r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+    if (!st && r->nwritten < NWRITTEN) snprintf(r->written[r->nwritten++], 128, "%s", name);
   }
   if (!st && r->out.plots) {
     const size_t N = (size_t)g.nx * g.ny;
@@ -327,7 +331,7 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
       const dm_status pst =
           dm_pvd_write(r->out.output_dir, "solution.pvd", r->nvtu, r->vtuv, files);
       PetscCheck(!pst, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
-      if (r->nwritten < 64) snprintf(r->written[r->nwritten++], 128, "%s", name);
+      if (r->nwritten < NWRITTEN) snprintf(r->written[r->nwritten++], 128, "%s", name);
     }
   }
   if (xyz) PetscCall(PetscFree(xyz));
@@ -714,7 +718,7 @@ static int run_simulate(int npos, char **pos)
       static const char *const more[] = {"apex.csv",      "solution.pvd", "path.csv",
                                          "apex.png",      "profiles.png", "strains.png",
                                          "strain_map.png"};
-      const char *files[64 + 7];
+      const char *files[NWRITTEN + 7];
       int nf = 0;
       for (int k = 0; k < r->nwritten; k++) files[nf++] = r->written[k];
       for (int k = 0; k < (r->out.plots ? 7 : 3); k++)

@@ -45,19 +45,29 @@ typedef struct {
   double *v, *z, *pr, *pz; /* apex curve (kV, mm), profile at the sweep voltage (mm) */
 } sw_run;
 
-/* split "a, b,c" into trimmed words */
+/* split "a, b,c" into trimmed words; -1 (message set) for more than max
+ * words or a word of 64 characters or more: never cut silently */
 static int split(const char *s, char out[][64], int max)
 {
   int n = 0;
   const char *p = s;
-  while (*p && n < max) {
+  while (*p) {
     while (*p == ' ' || *p == ',') p++;
     if (!*p) break;
     size_t k = 0;
     while (p[k] && p[k] != ',') k++;
     size_t e = k;
     while (e > 0 && p[e - 1] == ' ') e--;
-    snprintf(out[n++], 64, "%.*s", (int)(e < 63 ? e : 63), p);
+    if (n == max) {
+      dm_error_set(DM_ERR_INPUT, "option -sweep_values: at most %d values", max);
+      return -1;
+    }
+    if (e > 63) {
+      dm_error_set(DM_ERR_INPUT, "option -sweep_values: value '%.40s...' longer than 63 characters",
+                   p);
+      return -1;
+    }
+    snprintf(out[n++], 64, "%.*s", (int)e, p);
     p += k;
   }
   return n;
@@ -93,7 +103,8 @@ static int run_sweep(int npos, char **pos)
   const dm_command *run = !strcmp(o.command, "cone") ? &dm_cmd_cone : &dm_cmd_simulate;
   const char *name = o.option[0] == '-' ? o.option + 1 : o.option;
   char vals[MAXV][64];
-  const int nv = st ? 0 : split(o.values, vals, MAXV);
+  int nv = st ? 0 : split(o.values, vals, MAXV);
+  if (nv < 0) st = DM_ERR_INPUT, nv = 0;
   if (!st && !*name)
     st = dm_error_set(DM_ERR_INPUT, "option -sweep_option: which option to sweep (e.g. "
                                     "-sweep_option rings_count)");
@@ -129,14 +140,24 @@ static int run_sweep(int npos, char **pos)
   int code = 0, stopped = 0;
   char key[DM_STR_MAX + 2];
   snprintf(key, sizeof key, "-%.*s", DM_STR_MAX - 1, name);
-  for (int k = 0; k < nv && !code; k++) {
+  /* one sub-folder per value, named after it; two values that would share
+   * one (the folder name keeps [A-Za-z0-9.-] and 63 characters) are refused */
+  for (int k = 0; k < nv; k++) {
     sw_run *w = &r[k];
     snprintf(w->value, sizeof w->value, "%.63s", vals[k]);
-    /* one sub-folder per value, named after it */
     int u = snprintf(w->dir, sizeof w->dir, "%.40s_", name);
     for (const char *p = vals[k]; *p && u < (int)sizeof w->dir - 1; p++)
       w->dir[u++] = isalnum((unsigned char)*p) || *p == '.' || *p == '-' ? *p : '_';
     w->dir[u] = '\0';
+    for (int j = 0; j < k && !code; j++)
+      if (!strcmp(r[j].dir, w->dir))
+        code = dm_cli_fail(cmd, dm_error_set(DM_ERR_INPUT,
+                                             "option -sweep_values: '%s' and '%s' would share the "
+                                             "sub-folder %s",
+                                             r[j].value, w->value, w->dir));
+  }
+  for (int k = 0; k < nv && !code; k++) {
+    sw_run *w = &r[k];
     char sub[PATH_MAX];
     if ((st = dm_output_path(sub, sizeof sub, out.output_dir, w->dir))) {
       code = dm_cli_fail(cmd, st);

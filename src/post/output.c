@@ -117,7 +117,9 @@ static struct {
   char final[PATH_MAX];   /* resolved PARENT/BASE */
   char staging[PATH_MAX]; /* where the run writes */
   char lock[PATH_MAX];
-  char created[16][PATH_MAX]; /* parents this run created (removed again if it fails) */
+  /* the parents this run created, removed again if it fails: every folder
+   * from created (the first one) down to the deepest, leaf (any depth) */
+  char created[PATH_MAX], leaf[PATH_MAX];
   int ncreated;
 } run = {.lockfd = -1};
 
@@ -171,14 +173,24 @@ static int foreign_entry(const char *dir, char *bad, size_t nbad)
   DIR *d = opendir(dir);
   if (!d) return 0;
   /* what the previous run says it wrote (summary.txt, [run] files:) */
-  char listed[8192] = "", sp[PATH_MAX];
+  char *listed = NULL, sp[PATH_MAX];
   FILE *sf = pjoin(sp, sizeof sp, dir, "summary.txt") ? NULL : fopen(sp, "r");
   if (sf) {
-    char line[8192];
-    while (fgets(line, sizeof line, sf))
-      if (!strncmp(line, "files:", 6)) snprintf(listed, sizeof listed, "%s ", line + 6);
+    /* whole lines, however long the list (getline; summary.txt is small) */
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    while ((len = getline(&line, &cap, sf)) > 0)
+      if (!strncmp(line, "files:", 6)) {
+        free(listed);
+        listed = malloc((size_t)len + 2);
+        if (listed) {
+          snprintf(listed, (size_t)len + 2, "%s ", line + 6);
+          listed[strcspn(listed, "\n")] = ' ';
+        }
+      }
+    free(line);
     fclose(sf);
-    listed[strcspn(listed, "\n")] = ' ';
   }
   struct dirent *e;
   int found = 0;
@@ -190,7 +202,7 @@ static int foreign_entry(const char *dir, char *bad, size_t nbad)
     /* hidden: only the temporaries of an older demorph's interrupted run */
     char word[NAME_MAX + 3];
     snprintf(word, sizeof word, " %s ", e->d_name);
-    const int was_listed = listed[0] && strstr(listed, word);
+    const int was_listed = listed && strstr(listed, word);
     if (S_ISDIR(sb.st_mode) || (e->d_name[0] != '.' && !is_output_name(e->d_name) && !was_listed) ||
         (e->d_name[0] == '.' && !strstr(e->d_name, ".tmp"))) {
       snprintf(bad, nbad, "%s", e->d_name);
@@ -198,7 +210,28 @@ static int foreign_entry(const char *dir, char *bad, size_t nbad)
     }
   }
   closedir(d);
+  free(listed);
   return found;
+}
+
+/* rmdir of the parents this run created, deepest first (async-signal-safe:
+ * rmdir and plain loops only) */
+static void remove_created(void)
+{
+  if (!run.ncreated) return;
+  char p[PATH_MAX];
+  size_t n = 0, top = 0;
+  while (run.leaf[n] && n < sizeof p - 1) p[n] = run.leaf[n], n++;
+  p[n] = '\0';
+  while (run.created[top]) top++;
+  while (n >= top && n > 0) {
+    rmdir(p);
+    while (n > 0 && p[n - 1] != '/') n--; /* up one level */
+    while (n > 1 && p[n - 1] == '/') n--;
+    if (n < top) break;
+    p[n] = '\0';
+  }
+  run.ncreated = 0;
 }
 
 /* mkdir -p of dir, remembering what was created */
@@ -211,7 +244,8 @@ static dm_status make_parents(const char *dir)
     if (*p && *p != '/') continue;
     *p = '\0';
     if (!mkdir(buf, 0777)) {
-      if (run.ncreated < 16) snprintf(run.created[run.ncreated++], PATH_MAX, "%s", buf);
+      if (!run.ncreated++) snprintf(run.created, sizeof run.created, "%s", buf);
+      snprintf(run.leaf, sizeof run.leaf, "%s", buf);
     } else if (errno != EEXIST)
       return dm_error_set(DM_ERR_INPUT, "option -output_dir: cannot create '%s': %s", buf,
                           strerror(errno));
@@ -374,8 +408,7 @@ dm_status dm_run_open(const char *dir, char *staging, size_t n)
   if (staging) snprintf(staging, n, "%s", run.staging);
   return DM_OK;
 fail:
-  for (int i = run.ncreated - 1; i >= 0; i--) rmdir(run.created[i]);
-  run.ncreated = 0;
+  remove_created();
   return st;
 }
 
@@ -476,7 +509,7 @@ void dm_run_discard(void)
   if (run.owner) {
     remove_tree(run.staging, 0);
     release_lock();
-    for (int i = run.ncreated - 1; i >= 0; i--) rmdir(run.created[i]);
+    remove_created();
   }
   run.active = 0;
 }
@@ -489,7 +522,7 @@ static void on_signal(int sig)
     const int fd = open(run.staging, O_RDONLY | O_DIRECTORY);
     if (fd >= 0) {
       char buf[4096];
-      for (int pass = 0; pass < 64; pass++) {
+      for (;;) { /* until the folder is read through, however many files */
         const long n = syscall(SYS_getdents64, fd, buf, sizeof buf);
         if (n <= 0) break;
         for (long off = 0; off < n;) {
@@ -505,7 +538,7 @@ static void on_signal(int sig)
     }
     rmdir(run.staging);
     if (run.lockfd >= 0) unlink(run.lock);
-    for (int i = run.ncreated - 1; i >= 0; i--) rmdir(run.created[i]);
+    remove_created();
   }
   static const char msg[] = "demorph: interrupted; the output folder is left as it was\n";
   if (write(2, msg, sizeof msg - 1) < 0) {

@@ -378,21 +378,20 @@ static PetscErrorCode predict(path_ws *w, Vec u0, PetscReal l0, PetscReal h, Vec
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DemorphPathRun(SNES snes, Vec u, const dm_path *o, PetscReal from, PetscReal to,
-                              dm_setload_fn setload, dm_path_fn accept, void *ctx,
-                              PetscReal *reached, PetscBool *ok)
+/* The path itself; DemorphPathRun owns the work vectors (freed on an error too). */
+static PetscErrorCode path_body(path_ws *wp, Vec u0, Vec unew, Vec ucrit, SNES snes, Vec u,
+                                const dm_path *o, PetscReal from, PetscReal to,
+                                dm_setload_fn setload, dm_path_fn accept, void *ctx,
+                                PetscReal *reached, PetscBool *ok)
 {
-  path_ws w;
-  Vec u0, unew, ucrit;
+  path_ws w = *wp;
   PetscInt N, step = 0, maxit, maxf;
   PetscReal load = from, s = 0, ds = o->ds;
   const PetscBool charge = o->control == DM_PATH_CHARGE;
   const cmode mode = charge ? C_CHARGE : C_ARC;
 
   PetscFunctionBeginUser;
-  PetscCall(PetscMemzero(&w, sizeof w));
   w.snes = snes, w.setload = setload, w.ctx = ctx, w.o = o;
-  PetscCall(SNESSetUp(snes));
   PetscCall(SNESGetKSP(snes, &w.ksp));
   PetscCall(SNESGetJacobian(snes, &w.J, &w.P, NULL, NULL));
   PetscCall(SNESGetTolerances(snes, &w.atol, &w.rtol, &w.stol, &maxit, &maxf));
@@ -400,15 +399,6 @@ PetscErrorCode DemorphPathRun(SNES snes, Vec u, const dm_path *o, PetscReal from
   PetscCall(VecGetSize(u, &N));
   w.theta = 1.0 / (PetscReal)N;
   PetscCall(DemorphFreeDofsOutside(snes, o->mask_field, &w.nphi));
-  PetscCall(VecDuplicate(u, &w.R));
-  PetscCall(VecDuplicate(u, &w.Rl));
-  PetscCall(VecDuplicate(u, &w.w1));
-  PetscCall(VecDuplicate(u, &w.w2));
-  PetscCall(VecDuplicate(u, &w.du));
-  PetscCall(VecDuplicate(u, &w.tu));
-  PetscCall(VecDuplicate(u, &u0));
-  PetscCall(VecDuplicate(u, &unew));
-  PetscCall(VecDuplicate(u, &ucrit));
   *ok = PETSC_FALSE;
 
   /* the start must be an equilibrium: converge it at its load */
@@ -521,6 +511,33 @@ PetscErrorCode DemorphPathRun(SNES snes, Vec u, const dm_path *o, PetscReal from
   }
   PetscCall(setload(ctx, load));
   *reached = load;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphPathRun(SNES snes, Vec u, const dm_path *o, PetscReal from, PetscReal to,
+                              dm_setload_fn setload, dm_path_fn accept, void *ctx,
+                              PetscReal *reached, PetscBool *ok)
+{
+  path_ws w;
+  Vec u0, unew, ucrit;
+
+  PetscFunctionBeginUser;
+  *ok = PETSC_FALSE;
+  PetscCall(PetscMemzero(&w, sizeof w));
+  PetscCall(SNESSetUp(snes));
+  PetscCall(VecDuplicate(u, &w.R));
+  PetscCall(VecDuplicate(u, &w.Rl));
+  PetscCall(VecDuplicate(u, &w.w1));
+  PetscCall(VecDuplicate(u, &w.w2));
+  PetscCall(VecDuplicate(u, &w.du));
+  PetscCall(VecDuplicate(u, &w.tu));
+  PetscCall(VecDuplicate(u, &u0));
+  PetscCall(VecDuplicate(u, &unew));
+  PetscCall(VecDuplicate(u, &ucrit));
+  /* the path's error (a bad solver option at its first factorisation, say)
+   * is returned after the clean-up, not instead of it */
+  const PetscErrorCode ierr =
+      path_body(&w, u0, unew, ucrit, snes, u, o, from, to, setload, accept, ctx, reached, ok);
   PetscCall(VecDestroy(&w.R));
   PetscCall(VecDestroy(&w.Rl));
   PetscCall(VecDestroy(&w.w1));
@@ -530,5 +547,5 @@ PetscErrorCode DemorphPathRun(SNES snes, Vec u, const dm_path *o, PetscReal from
   PetscCall(VecDestroy(&u0));
   PetscCall(VecDestroy(&unew));
   PetscCall(VecDestroy(&ucrit));
-  PetscFunctionReturn(0);
+  PetscFunctionReturn(ierr);
 }

@@ -179,26 +179,23 @@ PetscErrorCode DemorphPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
-                                      PetscReal to, PetscInt nstops, const PetscReal *stops,
-                                      dm_setload_fn setload, dm_accept_fn accept, void *ctx,
-                                      PetscReal *reached, PetscBool *ok)
+/* The steps; DemorphContinuationRun owns the work vectors and puts the
+ * SNES callbacks back, on an error too. */
+static PetscErrorCode continuation_body(work_ctx *wcp, Vec ubak, Vec uprev, Vec dudl, SNES snes,
+                                        Vec u, const dm_continuation *c, PetscReal from,
+                                        PetscReal to, PetscInt nstops, const PetscReal *stops,
+                                        dm_setload_fn setload, dm_accept_fn accept, void *ctx,
+                                        PetscReal *reached, PetscBool *ok)
 {
-  Vec ubak, uprev, dudl = NULL;
   PetscReal load = from, h = c->step, prev_load = from, rlnorm = 0;
   PetscBool have_prev = PETSC_FALSE, have_tangent = PETSC_FALSE;
   PetscInt next = 0;
-  work_ctx wc;
+  work_ctx *const wc = wcp; /* the callbacks' context */
   KSP ksp;
 
   PetscFunctionBeginUser;
-  PetscCall(VecDuplicate(u, &ubak));
-  PetscCall(VecDuplicate(u, &uprev));
-  PetscCall(PetscMemzero(&wc, sizeof wc));
-  PetscCall(SNESSetUp(snes));
   PetscCall(SNESGetKSP(snes, &ksp));
-  PetscCall(SNESGetJacobian(snes, NULL, NULL, &wc.jac, &wc.jctx));
-  wc.rate = c->reuse_rate, wc.active = PETSC_TRUE, wc.stats = c->stats;
+  wc->rate = c->reuse_rate, wc->active = PETSC_TRUE, wc->stats = c->stats;
   {
     /* a stale Jacobian's direction is no descent direction a backtracking
      * line search can rely on: modified Newton only with plain steps */
@@ -206,11 +203,10 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
     PetscBool basic;
     PetscCall(SNESGetLineSearch(snes, &ls));
     PetscCall(PetscObjectTypeCompare((PetscObject)ls, SNESLINESEARCHBASIC, &basic));
-    if (!basic) wc.rate = 0;
+    if (!basic) wc->rate = 0;
   }
-  PetscCall(SNESSetJacobian(snes, NULL, NULL, counted_j, &wc));
-  PetscCall(SNESSetConvergenceTest(snes, reuse_test, &wc, NULL));
-  if (c->predictor == DM_PREDICT_TANGENT) PetscCall(VecDuplicate(u, &dudl));
+  PetscCall(SNESSetJacobian(snes, NULL, NULL, counted_j, wc));
+  PetscCall(SNESSetConvergenceTest(snes, reuse_test, wc, NULL));
   *ok = PETSC_TRUE;
   while (next < nstops && stops[next] <= from) next++;
   while (load < to - 1e-12 * PetscMax(1.0, PetscAbsReal(to))) {
@@ -220,7 +216,7 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
     PetscCall(VecCopy(u, ubak));
     /* secant predictor from the last two converged states: Newton then
      * starts on the branch instead of at the previous load */
-    wc.fref = have_tangent ? rlnorm * PetscAbsReal(trial - load) : 0;
+    wc->fref = have_tangent ? rlnorm * PetscAbsReal(trial - load) : 0;
     if (have_tangent) {
       /* tangent predictor: du/dload from K du/dload = -dR/dload */
       PetscCall(VecAXPY(u, trial - load, dudl));
@@ -241,7 +237,7 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
       load = trial;
       while (next < nstops && stops[next] <= load * (1 + 1e-12)) next++; /* duplicates too */
       if (c->stats) c->stats->steps++;
-      if (dudl && wc.factored) {
+      if (dudl && wc->factored) {
         /* with the last factorisation (this solve's, at most one iterate
          * old): one solve and two residuals, no factorisation */
         KSPConvergedReason kr;
@@ -256,7 +252,7 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
       if (its <= c->easy_its) h = PetscMin(h * c->growth, c->step);
     } else {
       PetscCall(VecCopy(ubak, u));
-      wc.factored = PETSC_FALSE; /* J of a rejected iterate: not reused */
+      wc->factored = PETSC_FALSE; /* J of a rejected iterate: not reused */
       if (c->stats) c->stats->rejected++;
       h *= c->cut;
       if (h < c->min_step) {
@@ -267,10 +263,10 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
         if (c->damping) {
           const PetscReal target = PetscMin(load + PetscMax(c->min_step, 0.25 * c->step), to);
           PetscCall(setload(ctx, target));
-          wc.active = PETSC_FALSE;
+          wc->active = PETSC_FALSE;
           PetscCall(
               DemorphPseudoTransientSolve(snes, u, c->mask_field, c->max_pseudo, &passed, &np));
-          wc.active = PETSC_TRUE;
+          wc->active = PETSC_TRUE;
           if (passed) {
             PetscCall(PetscInfo(snes, "passed %g by %d pseudo-transient steps\n", (double)target,
                                 (int)np));
@@ -293,11 +289,34 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
   }
   PetscCall(setload(ctx, load));
   *reached = load;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
+                                      PetscReal to, PetscInt nstops, const PetscReal *stops,
+                                      dm_setload_fn setload, dm_accept_fn accept, void *ctx,
+                                      PetscReal *reached, PetscBool *ok)
+{
+  Vec ubak, uprev, dudl = NULL;
+  work_ctx wc;
+
+  PetscFunctionBeginUser;
+  *ok = PETSC_FALSE;
+  PetscCall(PetscMemzero(&wc, sizeof wc));
+  PetscCall(SNESSetUp(snes));
+  PetscCall(SNESGetJacobian(snes, NULL, NULL, &wc.jac, &wc.jctx));
+  PetscCall(VecDuplicate(u, &ubak));
+  PetscCall(VecDuplicate(u, &uprev));
+  if (c->predictor == DM_PREDICT_TANGENT) PetscCall(VecDuplicate(u, &dudl));
+  /* an error (a bad solver option at the first factorisation, say) is
+   * returned after the clean-up, not instead of it */
+  const PetscErrorCode ierr = continuation_body(&wc, ubak, uprev, dudl, snes, u, c, from, to,
+                                                nstops, stops, setload, accept, ctx, reached, ok);
   PetscCall(SNESSetJacobian(snes, NULL, NULL, wc.jac, wc.jctx));
   PetscCall(SNESSetConvergenceTest(snes, SNESConvergedDefault, NULL, NULL));
   PetscCall(SNESSetLagJacobian(snes, 1));
   PetscCall(VecDestroy(&dudl));
   PetscCall(VecDestroy(&ubak));
   PetscCall(VecDestroy(&uprev));
-  PetscFunctionReturn(0);
+  PetscFunctionReturn(ierr);
 }

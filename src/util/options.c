@@ -228,12 +228,12 @@ const char *dm_options_unused(void)
 /* PETSc options of the solver family (what `simulate` passes to SNES/KSP/PC). */
 static int petsc_prefix(const char *name)
 {
-  static const char *pre[] = {"snes_",   "ksp_",        "pc_",      "mat_",    "log",
-                              "info",    "malloc",      "vec_",     "dm_",     "petsc",
-                              "ts_",     "options_",    "viewer",   "draw",    "mpi",
-                              "history", "help",        "on_error", "fp_trap", "check_pointer",
-                              "sub_",    "fieldsplit_", "mg_",      "memory",  "tao_",
-                              "contact_"}; /* the plate solver of forcemap (-contact_snes_...) */
+  static const char
+      *pre[] = {"snes_",   "ksp_",          "pc_",  "mat_",        "log",  "info",
+                "malloc",  "vec_",          "dm_",  "petsc",       "ts_",  "options_",
+                "viewer",  "draw",          "mpi",  "history",     "help", "on_error",
+                "fp_trap", "check_pointer", "sub_", "fieldsplit_", "mg_",  "memory",
+                "tao_",    "contact_"}; /* the plate solver of forcemap (-contact_snes_...) */
   for (size_t i = 0; i < sizeof pre / sizeof pre[0]; i++)
     if (!strncmp(name, pre[i], strlen(pre[i]))) return 1;
   return 0;
@@ -277,8 +277,10 @@ dm_status dm_options_check_unused_ex(int skip_petsc)
                                names[i]);
       continue;
     }
+    /* a name of thousands of characters is garbage: its start names it */
     if (used < sizeof msg)
-      used += (size_t)snprintf(msg + used, sizeof msg - used, "%s-%s", bad ? ", " : "", names[i]);
+      used += (size_t)snprintf(msg + used, sizeof msg - used, "%s-%.60s%s", bad ? ", " : "",
+                               names[i], strlen(names[i]) > 60 ? "..." : "");
     bad++;
   }
   const PetscInt nleft = bad;
