@@ -165,7 +165,7 @@ dm_status dm_cone_apex_many(const dm_cone *c, int n, const double *v, double *ap
    * the scale l - 1 and the apex goes as sqrt(l - 1), and at lt, next to the
    * limit point or the stiffening lock */
   for (int k = 0; k < NT && !st; k++) {
-    double a0, b0, a1, b1;
+    double a0 = 0, b0 = 0, a1 = 0, b1 = 0;
     const double u = sin(0.5 * M_PI * k / (NT - 1));
     L[k] = k == NT - 1 ? lt : 1.0 + (lt - 1.0) * u * u;
     st = dm_homog_incompressible(c->model, &c->p, DM_HOMOG_PURESHEAR, L[k], 0, &a0, &b0);

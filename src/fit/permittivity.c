@@ -88,20 +88,27 @@ dm_status dm_fit_cone_apex(const dm_actuator *a, dm_fit_param what, int n, const
   u.what = what, u.n = n, u.v = v, u.apex = apex;
   u.eps_r = a->elastomer.permittivity, u.mu = a->elastomer.shear_modulus;
   u.bounded = strcmp(u.c.model->name, "gent") != 0;
-  double vmax = 0;
-  int nuse = 0;
+  double vmax = 0, v1 = -1;
+  int nuse = 0, nvolt = 0; /* nvolt: distinct voltages, counted to 2 */
   for (int i = 0; i < n; i++) {
     if (!(v[i] >= 0) || !isfinite(apex[i]))
       return dm_error_set(DM_ERR_INPUT, "data point %d: voltage must be >= 0 (got %g V)", i + 1,
                           v[i]);
     vmax = fmax(vmax, v[i]);
-    if (v[i] > 0 && apex[i] > 0) nuse++;
+    if (v[i] > 0 && apex[i] > 0) nuse++, nvolt += v[i] != v1 && nvolt < 2, v1 = v[i];
   }
   out->npts = n;
   if (nuse < 2)
     return dm_error_set(DM_ERR_INPUT,
                         "%d data point%s with voltage > 0 and apex > 0; the fit needs at least 2",
                         nuse, nuse == 1 ? "" : "s");
+  /* one voltage, however often measured, fits any one parameter exactly:
+   * no standard error */
+  if (nvolt < 2)
+    return dm_error_set(DM_ERR_INPUT,
+                        "all %d data points with voltage > 0 and apex > 0 are at %g V; the fit "
+                        "needs at least 2 distinct voltages",
+                        nuse, v1);
   /* starting value: invert each point (Omega is quadratic in the field),
    * the median over at most ~4096 of them */
   double *est = malloc(sizeof(double) * (size_t)nuse);
@@ -202,19 +209,26 @@ dm_status dm_fit_voltage_scale(int nc, const double *vc, const double *zc, int n
     if (!(vc[k] > vc[k - 1]))
       return dm_error_set(DM_ERR_INPUT, "the computed curve's voltages must increase (point %d)",
                           k + 1);
-  double vmax = 0, zmax = 0;
-  int nuse = 0;
+  double vmax = 0, zmax = 0, v1 = -1;
+  int nuse = 0, nvolt = 0; /* nvolt: distinct voltages, counted to 2 */
   for (int i = 0; i < n; i++) {
     if (!(v[i] >= 0) || !isfinite(apex[i]))
       return dm_error_set(DM_ERR_INPUT, "data point %d: voltage must be >= 0 (got %g V)", i + 1,
                           v[i]);
     vmax = fmax(vmax, v[i]), zmax = fmax(zmax, fabs(apex[i]));
-    if (v[i] > 0 && apex[i] > 0) nuse++;
+    if (v[i] > 0 && apex[i] > 0) nuse++, nvolt += v[i] != v1 && nvolt < 2, v1 = v[i];
   }
   if (nuse < 2)
     return dm_error_set(DM_ERR_INPUT,
                         "%d data point%s with voltage > 0 and apex > 0; the fit needs at least 2",
                         nuse, nuse == 1 ? "" : "s");
+  /* one voltage, however often measured, fits any one parameter exactly:
+   * no standard error */
+  if (nvolt < 2)
+    return dm_error_set(DM_ERR_INPUT,
+                        "all %d data points with voltage > 0 and apex > 0 are at %g V; the fit "
+                        "needs at least 2 distinct voltages",
+                        nuse, v1);
   sfit u = {0};
   u.vc = vc, u.zc = zc, u.vtop = vc[nc - 1], u.smax = vc[nc - 1] / vmax;
   u.n = n, u.v = v, u.apex = apex;

@@ -221,7 +221,7 @@ static void remove_created(void)
   if (!run.ncreated) return;
   char p[PATH_MAX];
   size_t n = 0, top = 0;
-  while (run.leaf[n] && n < sizeof p - 1) p[n] = run.leaf[n], n++;
+  while (n < sizeof p - 1 && run.leaf[n]) p[n] = run.leaf[n], n++;
   p[n] = '\0';
   while (run.created[top]) top++;
   while (n >= top && n > 0) {
@@ -320,6 +320,9 @@ dm_status dm_run_open(const char *dir, char *staging, size_t n)
   while (len > 1 && tmp[len - 1] == '/') tmp[--len] = '\0';
   struct stat sb;
   const int exists = !stat(tmp, &sb);
+  if (!exists && !lstat(tmp, &sb))
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -output_dir: '%s' is a symbolic link to a missing folder", dir);
   if (exists && !S_ISDIR(sb.st_mode))
     return dm_error_set(DM_ERR_INPUT, "option -output_dir: '%s' exists and is not a directory",
                         dir);

@@ -120,6 +120,12 @@ static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
                             o->name, t, o->unit ? o->unit : "-");
       l->n++;
     }
+    /* "1,,2" or ",,,": a value left out is a typo, not a shorter list */
+    int commas = 0;
+    for (const char *c = s; *c; c++) commas += *c == ',';
+    if (commas && l->n != commas + 1)
+      return dm_error_set(DM_ERR_INPUT, "option -%s: '%.60s' has an empty entry between commas",
+                          o->name, s);
   } break;
   }
   return DM_OK;

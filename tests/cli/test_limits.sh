@@ -32,6 +32,16 @@ dup=$(sed -n 's/^files: //p' fm/summary.txt | tr ' ' '\n' | sort | uniq -d)
 # a previous run's long file list is read whole: the folder is accepted again
 "$BIN" cone $Q -voltage_report "$(seq -s, 40 40 2560)" -output_dir r64 > r64b.log 2>&1 && pass || fail "re-run into a 64-profile folder: $(tail -1 r64b.log)"
 
+# --- campaign finds: an empty list entry, a dangling symbolic link as the
+# output folder (was exit 1 after the whole run), one voltage measured often
+# (was a fit with a zero standard error)
+expect_reject 2 "has an empty entry between commas" cone $Q -voltage_report "1000,,2000"
+ln -s "$WORK/missing" dangling
+"$BIN" cone $Q -output_dir dangling > dl.log 2>&1
+[ $? -eq 2 ] && grep -q "symbolic link to a missing folder" dl.log && [ ! -e missing ] && pass || fail "dangling -output_dir: $(cat dl.log)"
+printf 'voltage_V,apex_mm\n1000,1\n1000,1\n1000,1\n' > same.csv
+expect_reject 2 "needs at least 2 distinct voltages" fit-permittivity "$WORK/same.csv"
+
 # --- sweep: more values than it runs, values longer than a folder name, two
 # values that would share a sub-folder: refused before any run
 expect_reject 2 "sweep_values: at most 32 values" sweep $Q -sweep_command cone -sweep_option rings_count -sweep_values "$(seq -s, 1 40)"
