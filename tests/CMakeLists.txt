@@ -2,6 +2,9 @@
 set(DEMORPH_TEST_ENV
   "OMPI_ALLOW_RUN_AS_ROOT=1" "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
   "OMPI_MCA_rmaps_base_oversubscribe=1"
+  # a singleton MPI_Init without the orted daemon it would spawn: each CLI
+  # call starts 3x faster (6 s against 18-21 s under ASan on the loaded box)
+  "OMPI_MCA_ess_singleton_isolated=1"
   "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0"
   "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0:fast_unwind_on_malloc=0")
 
