@@ -8,6 +8,8 @@ d="$WORK/one"
 [ "$(head -1 "$d/forcemap.csv")" = "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,newton_iterations,free_apex_mm,cone_force_N" ] && pass || fail "forcemap.csv header"
 [ "$(wc -l < "$d/forcemap.csv")" -eq 7 ] && pass || fail "forcemap.csv rows"
 [ "$(grep -c '^V = ' "$d.log")" -eq 2 ] && pass || fail "one progress line per voltage"
+# numbers as written, without the dot PETSc's printf appends to %g ("1500. V")
+grep -q "voltages to 1500 V x 3 plate positions to 2.5 mm" "$d.log" && ! grep -q "[0-9]\. " "$d.log" && pass || fail "stray dots: $(head -1 "$d.log")"
 awk -F, 'NR > 1 && ($5 != 1 || $3 < 0) {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "unconverged or negative forces"
 # 0 V: flat sheet, no contact anywhere on this grid
 awk -F, 'NR > 1 && $1 == 0 && $3 != 0 {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "force at 0 V"
@@ -21,6 +23,10 @@ awk -v a="$f240" -v b="$f245" 'BEGIN {exit !(a > b && b > 0 && a < 0.02)}' && pa
 # the closed form on the same grid, >= 0
 awk -F, 'NR > 1 && $9 < 0 {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "closed-form force < 0"
 grep -q "^status: complete" "$d/summary.txt" && grep -q "^max_force_N:" "$d/summary.txt" && grep -q "^wall_time_s:" "$d/summary.txt" && pass || fail "summary"
+expect_summary "$d" forcemap forcemap.png
+# the summary's maximum is forcemap.csv's
+fmax=$(awk -F, 'NR > 1 && $3 > m {m = $3} END {print m}' "$d/forcemap.csv")
+expect_close summary_max_force "$(awk '/^max_force_N:/ {print $2}' "$d/summary.txt")" "$fmax" "$(awk -v m="$fmax" 'BEGIN {print 1e-5 * m}')"
 [ -s "$d/forcemap.png" ] && [ -s "$d/force_curves.png" ] && pass || fail "figures"
 [ -z "$(ls -A "$d" | grep '^\.')" ] && pass || fail "temporary files left"
 # bad input: exit 2, nothing written
