@@ -251,29 +251,32 @@ static PetscErrorCode curvature(SNES snes, KSP ksp, Vec u, PetscReal load, Vec t
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
-                                      PetscReal to, PetscInt nstops, const PetscReal *stops,
-                                      dm_setload_fn setload, dm_accept_fn accept, void *ctx,
-                                      PetscReal *reached, PetscBool *ok)
+/* The work vectors of one continuation run (NULL when the predictor does
+ * not need them) */
+typedef struct {
+  Vec ubak, uprev, dudl, d2u, dudl_prev;
+} cont_work;
+
+/* The steps; DemorphContinuationRun owns the work vectors and puts the
+ * SNES callbacks back, on an error too. */
+static PetscErrorCode continuation_body(work_ctx *wc, const cont_work *w, SNES snes, Vec u,
+                                        const dm_continuation *c, PetscReal from, PetscReal to,
+                                        PetscInt nstops, const PetscReal *stops,
+                                        dm_setload_fn setload, dm_accept_fn accept, void *ctx,
+                                        PetscReal *reached, PetscBool *ok)
 {
-  Vec ubak, uprev, dudl = NULL, d2u = NULL, dudl_prev = NULL;
+  Vec ubak = w->ubak, uprev = w->uprev, dudl = w->dudl, d2u = w->d2u, dudl_prev = w->dudl_prev;
   PetscReal load = from, h = c->step, prev_load = from, rlnorm = 0;
   PetscBool have_prev = PETSC_FALSE, have_tangent = PETSC_FALSE, have_curv = PETSC_FALSE;
   const PetscBool tangent =
       c->predictor == DM_PREDICT_TANGENT || c->predictor == DM_PREDICT_QUADRATIC;
   const PetscBool quadratic = c->predictor == DM_PREDICT_QUADRATIC;
   PetscInt next = 0;
-  work_ctx wc;
   KSP ksp;
 
   PetscFunctionBeginUser;
-  PetscCall(VecDuplicate(u, &ubak));
-  PetscCall(VecDuplicate(u, &uprev));
-  PetscCall(PetscMemzero(&wc, sizeof wc));
-  PetscCall(SNESSetUp(snes));
   PetscCall(SNESGetKSP(snes, &ksp));
-  PetscCall(SNESGetJacobian(snes, NULL, NULL, &wc.jac, &wc.jctx));
-  wc.rate = c->reuse_rate, wc.active = PETSC_TRUE, wc.stats = c->stats;
+  wc->rate = c->reuse_rate, wc->active = PETSC_TRUE, wc->stats = c->stats;
   {
     /* a stale Jacobian's direction is no descent direction a backtracking
      * line search can rely on: modified Newton only with plain steps */
@@ -281,15 +284,10 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
     PetscBool basic;
     PetscCall(SNESGetLineSearch(snes, &ls));
     PetscCall(PetscObjectTypeCompare((PetscObject)ls, SNESLINESEARCHBASIC, &basic));
-    if (!basic) wc.rate = 0;
+    if (!basic) wc->rate = 0;
   }
-  PetscCall(SNESSetJacobian(snes, NULL, NULL, counted_j, &wc));
-  PetscCall(SNESSetConvergenceTest(snes, reuse_test, &wc, NULL));
-  if (tangent) PetscCall(VecDuplicate(u, &dudl));
-  if (quadratic) {
-    PetscCall(VecDuplicate(u, &d2u));
-    PetscCall(VecDuplicate(u, &dudl_prev));
-  }
+  PetscCall(SNESSetJacobian(snes, NULL, NULL, counted_j, wc));
+  PetscCall(SNESSetConvergenceTest(snes, reuse_test, wc, NULL));
   if (tangent && c->start_factored) {
     /* the start's tangent and curvature with its factorisation (from rest
      * the tangent is zero and the curvature is the whole predictor) */
@@ -307,7 +305,7 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
     PetscCall(VecCopy(u, ubak));
     /* secant predictor from the last two converged states: Newton then
      * starts on the branch instead of at the previous load */
-    wc.fref = have_tangent ? rlnorm * PetscAbsReal(trial - load) : 0;
+    wc->fref = have_tangent ? rlnorm * PetscAbsReal(trial - load) : 0;
     if (have_tangent) {
       /* tangent predictor: du/dload from K du/dload = -dR/dload */
       PetscCall(VecAXPY(u, trial - load, dudl));
@@ -331,7 +329,7 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
       load = trial;
       while (next < nstops && stops[next] <= load * (1 + 1e-12)) next++; /* duplicates too */
       if (c->stats) c->stats->steps++;
-      if (dudl && wc.factored) {
+      if (dudl && wc->factored) {
         /* with the last factorisation (this solve's; after chord steps a few
          * iterates old): one solve and two residuals, no factorisation */
         const PetscBool had = have_tangent;
@@ -348,7 +346,7 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
       if (its <= c->easy_its) h = PetscMin(h * c->growth, c->step);
     } else {
       PetscCall(VecCopy(ubak, u));
-      wc.factored = PETSC_FALSE; /* J of a rejected iterate: not reused */
+      wc->factored = PETSC_FALSE; /* J of a rejected iterate: not reused */
       if (c->stats) c->stats->rejected++;
       h *= c->cut;
       if (h < c->min_step) {
@@ -359,10 +357,10 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
         if (c->damping) {
           const PetscReal target = PetscMin(load + PetscMax(c->min_step, 0.25 * c->step), to);
           PetscCall(setload(ctx, target));
-          wc.active = PETSC_FALSE;
+          wc->active = PETSC_FALSE;
           PetscCall(
               DemorphPseudoTransientSolve(snes, u, c->mask_field, c->max_pseudo, &passed, &np));
-          wc.active = PETSC_TRUE;
+          wc->active = PETSC_TRUE;
           if (passed) {
             PetscCall(PetscInfo(snes, "passed %g by %d pseudo-transient steps\n", (double)target,
                                 (int)np));
@@ -385,13 +383,42 @@ PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c
   }
   PetscCall(setload(ctx, load));
   *reached = load;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphContinuationRun(SNES snes, Vec u, const dm_continuation *c, PetscReal from,
+                                      PetscReal to, PetscInt nstops, const PetscReal *stops,
+                                      dm_setload_fn setload, dm_accept_fn accept, void *ctx,
+                                      PetscReal *reached, PetscBool *ok)
+{
+  cont_work w = {NULL, NULL, NULL, NULL, NULL};
+  work_ctx wc;
+  const PetscBool tangent =
+      c->predictor == DM_PREDICT_TANGENT || c->predictor == DM_PREDICT_QUADRATIC;
+
+  PetscFunctionBeginUser;
+  *ok = PETSC_FALSE;
+  PetscCall(PetscMemzero(&wc, sizeof wc));
+  PetscCall(SNESSetUp(snes));
+  PetscCall(SNESGetJacobian(snes, NULL, NULL, &wc.jac, &wc.jctx));
+  PetscCall(VecDuplicate(u, &w.ubak));
+  PetscCall(VecDuplicate(u, &w.uprev));
+  if (tangent) PetscCall(VecDuplicate(u, &w.dudl));
+  if (c->predictor == DM_PREDICT_QUADRATIC) {
+    PetscCall(VecDuplicate(u, &w.d2u));
+    PetscCall(VecDuplicate(u, &w.dudl_prev));
+  }
+  /* an error (a bad solver option at the first factorisation, say) is
+   * returned after the clean-up, not instead of it */
+  const PetscErrorCode ierr = continuation_body(&wc, &w, snes, u, c, from, to, nstops, stops,
+                                                setload, accept, ctx, reached, ok);
   PetscCall(SNESSetJacobian(snes, NULL, NULL, wc.jac, wc.jctx));
   PetscCall(SNESSetConvergenceTest(snes, SNESConvergedDefault, NULL, NULL));
   PetscCall(SNESSetLagJacobian(snes, 1));
-  PetscCall(VecDestroy(&dudl));
-  PetscCall(VecDestroy(&d2u));
-  PetscCall(VecDestroy(&dudl_prev));
-  PetscCall(VecDestroy(&ubak));
-  PetscCall(VecDestroy(&uprev));
-  PetscFunctionReturn(0);
+  PetscCall(VecDestroy(&w.dudl));
+  PetscCall(VecDestroy(&w.d2u));
+  PetscCall(VecDestroy(&w.dudl_prev));
+  PetscCall(VecDestroy(&w.ubak));
+  PetscCall(VecDestroy(&w.uprev));
+  PetscFunctionReturn(ierr);
 }

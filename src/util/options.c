@@ -120,6 +120,12 @@ static dm_status parse_value(const dm_optspec *o, const char *s, void *obj)
                             o->name, t, o->unit ? o->unit : "-");
       l->n++;
     }
+    /* "1,,2" or ",,,": a value left out is a typo, not a shorter list */
+    int commas = 0;
+    for (const char *c = s; *c; c++) commas += *c == ',';
+    if (commas && l->n != commas + 1)
+      return dm_error_set(DM_ERR_INPUT, "option -%s: '%.60s' has an empty entry between commas",
+                          o->name, s);
   } break;
   }
   return DM_OK;
@@ -228,12 +234,12 @@ const char *dm_options_unused(void)
 /* PETSc options of the solver family (what `simulate` passes to SNES/KSP/PC). */
 static int petsc_prefix(const char *name)
 {
-  static const char *pre[] = {"snes_",   "ksp_",        "pc_",      "mat_",    "log",
-                              "info",    "malloc",      "vec_",     "dm_",     "petsc",
-                              "ts_",     "options_",    "viewer",   "draw",    "mpi",
-                              "history", "help",        "on_error", "fp_trap", "check_pointer",
-                              "sub_",    "fieldsplit_", "mg_",      "memory",  "tao_",
-                              "contact_"}; /* the plate solver of forcemap (-contact_snes_...) */
+  static const char
+      *pre[] = {"snes_",   "ksp_",          "pc_",  "mat_",        "log",  "info",
+                "malloc",  "vec_",          "dm_",  "petsc",       "ts_",  "options_",
+                "viewer",  "draw",          "mpi",  "history",     "help", "on_error",
+                "fp_trap", "check_pointer", "sub_", "fieldsplit_", "mg_",  "memory",
+                "tao_",    "contact_"}; /* the plate solver of forcemap (-contact_snes_...) */
   for (size_t i = 0; i < sizeof pre / sizeof pre[0]; i++)
     if (!strncmp(name, pre[i], strlen(pre[i]))) return 1;
   return 0;
@@ -277,8 +283,10 @@ dm_status dm_options_check_unused_ex(int skip_petsc)
                                names[i]);
       continue;
     }
+    /* a name of thousands of characters is garbage: its start names it */
     if (used < sizeof msg)
-      used += (size_t)snprintf(msg + used, sizeof msg - used, "%s-%s", bad ? ", " : "", names[i]);
+      used += (size_t)snprintf(msg + used, sizeof msg - used, "%s-%.60s%s", bad ? ", " : "",
+                               names[i], strlen(names[i]) > 60 ? "..." : "");
     bad++;
   }
   const PetscInt nleft = bad;
