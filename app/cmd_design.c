@@ -5,9 +5,11 @@
 #include "demorph/design.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
+#include "demorph/summary.h"
 
 #include <math.h>
 #include <petscsys.h>
+#include <petsctao.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -65,6 +67,11 @@ typedef struct {
   stage_t st[NSTAGE];
   double *pr[3], *pz[3]; /* FE profiles (mm): closed form, refined/final */
   int pn[3];
+  /* the best FE-evaluated design so far: what a stopped run writes */
+  dm_design best;
+  double best_rms;
+  int have_best;
+  char stop[512]; /* why the run stopped (exit 3); empty: complete */
 } run_t;
 
 static void tally(run_t *r, const dm_design_fe *fe)
@@ -105,28 +112,47 @@ static int design_params(const dm_design *d, int *chan, double *p)
   return d->nz;
 }
 
-/* Set up the FE problem of design d and solve it by a ramp from zero, or
- * from the state of `from` (same mesh) when given. */
-static PetscErrorCode fe_of_design(const dm_actuator *base, const dm_meshopts *mo,
-                                   const dm_target *t, const dm_design *d, dm_design_fe *from,
-                                   run_t *r, dm_design_fe *fe, PetscBool *ok)
+/* Set up the FE problem of design d (its solver reads its options here). */
+static PetscErrorCode fe_setup(const dm_actuator *base, const dm_meshopts *mo, const dm_target *t,
+                               const dm_design *d, const run_t *r, dm_design_fe *fe)
 {
   dm_actuator *a = malloc(sizeof *a);
   int chan[DM_LIST_MAX];
   double p[DM_LIST_MAX];
   PetscFunctionBeginUser;
+  PetscCheck(a, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
   *a = *base;
-  PetscCheck(!dm_design_apply(d, a), PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s", dm_error_message());
+  if (dm_design_apply(d, a)) {
+    free(a);
+    SETERRQ(PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s", dm_error_message());
+  }
   const int np = design_params(d, chan, p);
-  const int a_steps = a->voltage_steps;
-  PetscCall(DemorphDesignFECreate(a, mo, t, np, chan, a_steps, fe));
+  const PetscErrorCode ierr = DemorphDesignFECreate(a, mo, t, np, chan, a->voltage_steps, fe);
   free(a);
+  PetscCall(ierr);
   fe->progress = 1, fe->t0 = r->t0;
+  PetscFunctionReturn(0);
+}
+
+/* Solve the FE problem of design d: a ramp from zero, or Newton from the
+ * state of `from` (same mesh) when given. */
+static PetscErrorCode fe_solve(const dm_design *d, dm_design_fe *from, dm_design_fe *fe,
+                               PetscBool *ok)
+{
+  int chan[DM_LIST_MAX];
+  double p[DM_LIST_MAX];
+  PetscFunctionBeginUser;
+  const int np = design_params(d, chan, p);
   if (from) {
-    /* same mesh and fields: the local vectors share their layout */
+    /* same mesh and fields: the local vectors share their layout (the
+     * electrodes, and with them the constrained dofs, may differ) */
     Vec l0, l1;
+    PetscInt n0, n1;
     PetscCall(DMGetLocalVector(from->sim.dm, &l0));
     PetscCall(DMGetLocalVector(fe->sim.dm, &l1));
+    PetscCall(VecGetLocalSize(l0, &n0));
+    PetscCall(VecGetLocalSize(l1, &n1));
+    PetscCheck(n0 == n1, PETSC_COMM_SELF, PETSC_ERR_PLIB, "designs on different meshes");
     PetscCall(VecSet(l0, 0.0));
     PetscCall(DMGlobalToLocal(from->sim.dm, from->sim.u, INSERT_VALUES, l0));
     PetscCall(VecCopy(l0, l1));
@@ -135,10 +161,32 @@ static PetscErrorCode fe_of_design(const dm_actuator *base, const dm_meshopts *m
     PetscCall(DMRestoreLocalVector(fe->sim.dm, &l1));
     fe->sigma = from->sigma;
     /* should Newton fail from there, a coarser ramp (it cuts back itself) */
-    fe->steps = a_steps > 24 ? a_steps / 3 : 8;
+    fe->steps = fe->steps > 24 ? fe->steps / 3 : 8;
     for (int j = 0; j < np; j++) fe->p[j] = p[j];
   }
   PetscCall(DemorphDesignFESolve(fe, p, ok));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode fe_of_design(const dm_actuator *base, const dm_meshopts *mo,
+                                   const dm_target *t, const dm_design *d, dm_design_fe *from,
+                                   const run_t *r, dm_design_fe *fe, PetscBool *ok)
+{
+  PetscFunctionBeginUser;
+  PetscCall(fe_setup(base, mo, t, d, r, fe));
+  PetscCall(fe_solve(d, from, fe, ok));
+  PetscFunctionReturn(0);
+}
+
+/* d, FE-evaluated with RMS error rms (fe's state), is the best so far? Keep
+ * it and its profile. */
+static PetscErrorCode consider(run_t *r, const dm_design *d, dm_design_fe *fe)
+{
+  PetscFunctionBeginUser;
+  if (!r->have_best || fe->rms < r->best_rms) {
+    r->best = *d, r->best_rms = fe->rms, r->have_best = 1;
+    PetscCall(keep_profile(r, 1, fe));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -179,18 +227,29 @@ static void write_group(FILE *f, const dm_optgroup *g, const void *obj)
   }
 }
 
+/* zone voltage of a design as design.csv states it */
+static double zone_volts(const dm_design *d, int i)
+{
+  return d->vars == DM_DESIGN_LAYERS ? (d->layers[i] ? d->voltage : 0.0) : d->volts[i];
+}
+
+/* Rank 0: the files of design fin (the final one, or on a stopped run the
+ * best so far, flagged in summary.txt and design.yaml). */
 static dm_status write_outputs(run_t *r, const dm_actuator *a, const dm_meshopts *mo,
                                const dm_target *t, const dm_design *cf, const dm_design *fin,
                                const design_opts *o, const double *cfr, const double *cfz)
 {
   dm_outfile f;
   const char *dir = r->out.output_dir;
+  const int stopped = r->stop[0] != 0, fe_profile = r->pn[1] > 0;
   dm_status st = dm_outfile_open(&f, dir, "design.yaml", 1);
   if (st) return st;
   fprintf(f.f,
-          "# demorph %s design (%s, %d zones): the complete actuator of the final design.\n"
+          "# demorph %s design (%s, %d zones): the complete actuator of the %s design.\n"
           "# Reproduce it with: demorph simulate -options_file design.yaml\n",
-          DEMORPH_VERSION, o->vars, fin->nz);
+          DEMORPH_VERSION, o->vars, fin->nz, stopped ? "best" : "final");
+  if (stopped)
+    fprintf(f.f, "# STOPPED: the best design so far, not the refined one: %s\n", r->stop);
   write_group(f.f, &dm_actuator_options, a);
   write_group(f.f, &dm_voltage_options, a);
   write_group(f.f, &dm_mesh_options, mo);
@@ -198,50 +257,54 @@ static dm_status write_outputs(run_t *r, const dm_actuator *a, const dm_meshopts
 
   if ((st = dm_outfile_open(&f, dir, "design.csv", 1))) return st;
   fprintf(f.f, "zone,r_inner_mm,r_outer_mm,active_layers,voltage_V\n");
-  for (int i = 0; i < fin->nz; i++) {
-    const double v =
-        fin->vars == DM_DESIGN_LAYERS ? (fin->layers[i] ? fin->voltage : 0.0) : fin->volts[i];
+  for (int i = 0; i < fin->nz; i++)
     fprintf(f.f, "%d,%.6f,%.6f,%d,%.6f\n", i + 1, 1e3 * fin->edge[i], 1e3 * fin->edge[i + 1],
-            fin->layers[i], v);
+            fin->layers[i], zone_volts(fin, i));
+  if ((st = dm_outfile_commit(&f))) return st;
+
+  if (fe_profile) {
+    if ((st = dm_outfile_open(&f, dir, "design_profile.csv", 1))) return st;
+    fprintf(f.f, "r_mm,z_mm,target_z_mm\n");
+    for (int i = 0; i < r->pn[1]; i++)
+      fprintf(f.f, "%.8g,%.8g,%.8g\n", r->pr[1][i], r->pz[1][i],
+              1e3 * dm_target_eval(t, 1e-3 * r->pr[1][i], NULL));
+    if ((st = dm_outfile_commit(&f))) return st;
   }
-  if ((st = dm_outfile_commit(&f))) return st;
 
-  if ((st = dm_outfile_open(&f, dir, "design_profile.csv", 1))) return st;
-  fprintf(f.f, "r_mm,z_mm,target_z_mm\n");
-  for (int i = 0; i < r->pn[1]; i++)
-    fprintf(f.f, "%.8g,%.8g,%.8g\n", r->pr[1][i], r->pz[1][i],
-            1e3 * dm_target_eval(t, 1e-3 * r->pr[1][i], NULL));
-  if ((st = dm_outfile_commit(&f))) return st;
-
-  if ((st = dm_outfile_open(&f, dir, "summary.txt", 1))) return st;
+  dm_summary sm;
   const double H = t->height;
-  fprintf(f.f, "demorph %s design (inverse design, axisymmetric FE)\nstatus: complete\n",
-          DEMORPH_VERSION);
-  fprintf(f.f, "target: %s\ntarget_height_mm: %.6f\ndesign_variables: %s\nzones: %d\n",
+  if ((st = dm_summary_begin(&sm, dir, "design", "inverse design, axisymmetric FE"))) return st;
+  fprintf(sm.f, "target: %s\ntarget_height_mm: %.6f\ndesign_variables: %s\nzones: %d\n",
           *o->profile ? o->profile : o->shape, 1e3 * H, o->vars, fin->nz);
-  fprintf(f.f, "design_voltage_V: %g\napplied_voltage_V: %.6f\n", o->voltage, fin->voltage);
-  dm_actuator_print(f.f, a);
-  fprintf(f.f, "\n[stages] stage rms_mm rms_pct_of_height max_mm max_pct_of_height\n");
+  fprintf(sm.f, "design_voltage_V: %g\n", o->voltage);
+  dm_actuator_print(sm.f, a);
+  dm_summary_section(&sm, "result");
+  fprintf(sm.f, "applied_voltage_V: %.6f\n", fin->voltage);
+  fprintf(sm.f, "# stages: stage rms_mm rms_pct_of_height max_mm max_pct_of_height\n");
+  static const char *const key[NSTAGE] = {"closed_form", "fe_of_closed_form", "fe_refined",
+                                          "fe_final"};
   for (int k = 0; k < NSTAGE; k++)
     if (r->st[k].done)
-      fprintf(f.f, "%s %.6f %.4f %.6f %.4f\n", r->st[k].name, 1e3 * r->st[k].rms,
-              100 * r->st[k].rms / H, 1e3 * r->st[k].maxerr, 100 * r->st[k].maxerr / H);
-  fprintf(f.f, "\n[zones] zone r_inner_mm r_outer_mm closed_form_layers closed_form_voltage_V "
-               "final_layers final_voltage_V\n");
+      fprintf(sm.f, "%s %.6f %.4f %.6f %.4f\n", key[k], 1e3 * r->st[k].rms, 100 * r->st[k].rms / H,
+              1e3 * r->st[k].maxerr, 100 * r->st[k].maxerr / H);
+  fprintf(sm.f, "# zones: zone r_inner_mm r_outer_mm closed_form_layers closed_form_voltage_V "
+                "final_layers final_voltage_V\n");
   for (int i = 0; i < fin->nz; i++)
-    fprintf(f.f, "%d %.4f %.4f %d %.3f %d %.3f\n", i + 1, 1e3 * fin->edge[i],
-            1e3 * fin->edge[i + 1], cf->layers[i],
-            cf->vars == DM_DESIGN_LAYERS ? (cf->layers[i] ? cf->voltage : 0) : cf->volts[i],
-            fin->layers[i],
-            fin->vars == DM_DESIGN_LAYERS ? (fin->layers[i] ? fin->voltage : 0) : fin->volts[i]);
-  fprintf(f.f, "\nfe_solves: %d\nnewton_iterations: %d\nadjoint_gradients: %d\n", r->nsolves,
+    fprintf(sm.f, "zone%d %.4f %.4f %d %.3f %d %.3f\n", i + 1, 1e3 * fin->edge[i],
+            1e3 * fin->edge[i + 1], cf->layers[i], zone_volts(cf, i), fin->layers[i],
+            zone_volts(fin, i));
+  fprintf(sm.f, "fe_solves: %d\nnewton_iterations: %d\nadjoint_gradients: %d\n", r->nsolves,
           r->nnewton, r->ngrad);
-  if (r->nevals) fprintf(f.f, "time_per_objective_and_gradient_s: %.3f\n", r->t_eval / r->nevals);
-  fprintf(f.f, "wall_time_s: %.2f\ncpu_time_s: %.2f\n", dm_cli_wtime() - r->t0,
-          (double)clock() / CLOCKS_PER_SEC);
-  fprintf(f.f, "files: design.yaml design.csv design_profile.csv summary.txt%s\n",
-          r->out.plots ? " design_profile.png electrodes.png" : "");
-  if ((st = dm_outfile_commit(&f))) return st;
+  if (r->nevals) fprintf(sm.f, "time_per_objective_and_gradient_s: %.3f\n", r->t_eval / r->nevals);
+  fprintf(sm.f, "cpu_time_s: %.2f\n", (double)clock() / CLOCKS_PER_SEC);
+  if (stopped && !fe_profile)
+    fprintf(sm.f, "note: no FE state: design.csv holds the closed-form design, not FE-verified\n");
+  const char *files[6];
+  int nf = 0;
+  files[nf++] = "design.yaml", files[nf++] = "design.csv";
+  if (fe_profile) files[nf++] = "design_profile.csv";
+  if (r->out.plots) files[nf++] = "design_profile.png", files[nf++] = "electrodes.png";
+  if ((st = dm_summary_end(&sm, nf, files, stopped, r->stop, dm_cli_wtime() - r->t0))) return st;
   if (!r->out.plots) return DM_OK;
 
   /* profiles */
@@ -257,17 +320,27 @@ static dm_status write_outputs(run_t *r, const dm_actuator *a, const dm_meshopts
       {NCF, tr, tz, "target", 0, DM_LINE_SOLID},
       {NCF, cr, cz, "closed-form design", 3, DM_LINE_DASHED},
       {r->pn[0], r->pr[0], r->pz[0], "FE of the closed-form design", 1, DM_LINE_SOLID},
-      {r->pn[1], r->pr[1], r->pz[1], "FE of the refined design", 2, DM_LINE_SOLID},
+      {r->pn[1], r->pr[1], r->pz[1],
+       stopped ? "FE of the best design so far" : "FE of the refined design", 2, DM_LINE_SOLID},
       {1, &hx, &hy, NULL, 0, DM_LINE_SOLID}};
+  int ns = 0;
+  dm_series shown[5];
+  for (int k = 0; k < 5; k++)
+    if (s[k].n > 0) shown[ns++] = s[k];
   char title[DM_STR_MAX + 64];
-  snprintf(title, sizeof title, "Inverse design (%s, %d zones)", o->vars, fin->nz);
+  snprintf(title, sizeof title, "Inverse design (%s, %d zones)%s", o->vars, fin->nz,
+           stopped ? ", stopped" : "");
   if ((st = dm_plot_xy(dir, "design_profile.png", title, "r (mm)", "height above the rim (mm)",
-                       DM_LEGEND_TOP_RIGHT, 5, s)))
+                       DM_LEGEND_TOP_RIGHT, ns, shown)))
     return st;
   /* electrodes: one segment per electrode at its interface */
   const int ne = a->n_electrodes;
   dm_series *es = calloc((size_t)ne + 3, sizeof *es);
   double *xy = malloc(sizeof(double) * 4 * ((size_t)ne + 3));
+  if (!es || !xy) {
+    free(es), free(xy);
+    return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  }
   int gl = 0, hl = 0;
   for (int k = 0; k < ne; k++) {
     const dm_electrode *e = &a->electrodes[k];
@@ -294,6 +367,218 @@ static dm_status write_outputs(run_t *r, const dm_actuator *a, const dm_meshopts
   return st;
 }
 
+/* an error before any output: rank 0 says it, every rank exits alike */
+static int fail_quiet(const char *cmd, dm_status st)
+{
+  if (!dm_cli_rank()) return dm_cli_fail(cmd, st);
+  return st == DM_ERR_INPUT ? 2 : st == DM_ERR_SOLVE ? 3 : 1;
+}
+
+/* A stage could not finish: the run goes on to write the best design so far
+ * and ends with exit 3. */
+static void stop_at(run_t *r, const char *fmt, const char *what)
+{
+  if (!r->stop[0]) snprintf(r->stop, sizeof r->stop, fmt, what);
+}
+
+/* TAO stopped without converging: its reason, for the stop message */
+static const char *tao_why(const dm_design_fe *fe)
+{
+  static char why[96];
+  snprintf(why, sizeof why, "the optimiser stopped (TAO %s)",
+           TaoConvergedReasons ? TaoConvergedReasons[fe->tao_reason] : "failure");
+  return why;
+}
+
+/* Stage 3 for -design_variables voltages: TAO over the zone voltages from
+ * the state of stage 2. fin gets the design of the state TAO leaves. */
+static PetscErrorCode refine_voltages(run_t *r, const design_opts *o, dm_design_fe *fe,
+                                      dm_design *fin)
+{
+  double lo[DM_LIST_MAX], hi[DM_LIST_MAX], p[DM_LIST_MAX], J;
+  int chan[DM_LIST_MAX];
+  PetscBool ok;
+  PetscFunctionBeginUser;
+  const int np = design_params(fin, chan, p);
+  for (int j = 0; j < np; j++) lo[j] = 0, hi[j] = o->voltage;
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                        "stage 3: FE refinement of %d zone voltages (TAO BLMVM, adjoint "
+                        "gradients)\n",
+                        np));
+  const double te = MPI_Wtime();
+  const int g0 = fe->ngrad;
+  PetscCall(DemorphDesignFEOptimise(fe, p, lo, hi, o->max_it, &ok));
+  r->nevals += fe->ngrad - g0, r->t_eval += MPI_Wtime() - te;
+  /* the design of the state held (TAO's best point when it was re-solved) */
+  for (int j = 0; j < np; j++) fin->volts[j] = fe->p[j];
+  PetscCall(DemorphDesignFEObjective(fe, &J, NULL));
+  PetscCall(consider(r, fin, fe));
+  report(r, 2, fe->rms, fe->maxerr, fe->t->height);
+  if (!ok) stop_at(r, "stage 3: %s; the best design evaluated is written", tao_why(fe));
+  PetscFunctionReturn(0);
+}
+
+/* Stage 3 for -design_variables layers: the relaxed problem (all layers, a
+ * voltage per zone), rounded to layers, a +-1 layer search, then the
+ * applied voltage. fe holds the state of stage 2 and is destroyed. */
+static PetscErrorCode refine_layers(run_t *r, const dm_actuator *a, const dm_meshopts *mo,
+                                    const dm_target *t, const design_opts *o, const dm_design *cf,
+                                    dm_design_fe *fe, dm_design *fin)
+{
+  const double H = t->height;
+  const int nmax = a->active_layers;
+  double lo[DM_LIST_MAX], hi[DM_LIST_MAX], p[DM_LIST_MAX], J;
+  int chan[DM_LIST_MAX];
+  dm_design_fe fe2;
+  PetscBool ok;
+  PetscFunctionBeginUser;
+  dm_design rel = *cf;
+  rel.vars = DM_DESIGN_VOLTAGES;
+  for (int i = 0; i < rel.nz; i++) rel.layers[i] = nmax;
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                        "stage 3a: relaxed refinement (all %d layers, a voltage per zone)\n",
+                        nmax));
+  PetscCall(fe_of_design(a, mo, t, &rel, fe, r, &fe2, &ok));
+  tally(r, fe);
+  PetscCall(DemorphDesignFEDestroy(fe));
+  if (!ok) {
+    tally(r, &fe2);
+    PetscCall(DemorphDesignFEDestroy(&fe2));
+    stop_at(r, "stage 3a: %s; the FE-verified closed-form design is written",
+            "no FE equilibrium for the relaxed design (every layer active)");
+    PetscFunctionReturn(0);
+  }
+  const int np = design_params(&rel, chan, p);
+  for (int j = 0; j < np; j++) lo[j] = 0, hi[j] = o->voltage;
+  const int g0 = fe2.ngrad;
+  const double ta = MPI_Wtime();
+  PetscCall(DemorphDesignFEOptimise(&fe2, p, lo, hi, o->max_it, &ok));
+  r->nevals += fe2.ngrad - g0, r->t_eval += MPI_Wtime() - ta;
+  /* the relaxed optimum's voltages, as layers: n_i ~ n (V_i / V)^2 (also
+   * from TAO's best point when it did not converge: a start for the search) */
+  for (int i = 0; i < rel.nz; i++) {
+    const long n = lround(nmax * pow(fe2.p[i] / o->voltage, 2));
+    fin->layers[i] = (int)(n < 0 ? 0 : n > nmax ? nmax : n);
+  }
+  PetscCall(DemorphDesignFEObjective(&fe2, &J, NULL));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "  relaxed optimum: RMS %.4f mm (%.2f %%)%s\n",
+                        1e3 * fe2.rms, 100 * fe2.rms / H, ok ? "" : " (optimiser stopped)"));
+  if (!ok)
+    stop_at(r, "stage 3a (relaxed voltages): %s; the best layers evaluated are written",
+            tao_why(&fe2));
+  /* the rounded layers, then +-1 per zone while it helps */
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "stage 3b: integer layers, +-1 local search\n"));
+  PetscCall(fe_of_design(a, mo, t, fin, &fe2, r, fe, &ok));
+  tally(r, &fe2);
+  PetscCall(DemorphDesignFEDestroy(&fe2));
+  if (!ok) {
+    tally(r, fe);
+    PetscCall(DemorphDesignFEDestroy(fe));
+    stop_at(r, "stage 3b: %s; the FE-verified closed-form design is written",
+            "no FE equilibrium for the rounded layers");
+    PetscFunctionReturn(0);
+  }
+  PetscCall(DemorphDesignFEObjective(fe, &J, NULL));
+  double best = fe->rms;
+  PetscCall(consider(r, fin, fe));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "  rounded layers: RMS %.4f mm  %.1f s\n", 1e3 * best,
+                        dm_cli_wtime() - r->t0));
+  for (int pass = 0; pass < o->passes; pass++) {
+    int improved = 0;
+    /* each zone in turn, its first change that helps kept */
+    for (int i = 0; i < fin->nz; i++)
+      for (int dn = -1, kept = 0; dn <= 1 && !kept; dn += 2) {
+        dm_design c = *fin;
+        c.layers[i] += dn;
+        if (c.layers[i] < 0 || c.layers[i] > nmax) continue;
+        PetscBool cok;
+        PetscCall(fe_of_design(a, mo, t, &c, fe, r, &fe2, &cok));
+        if (cok) PetscCall(DemorphDesignFEObjective(&fe2, &J, NULL));
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                              "  zone %d: %d -> %d layers: RMS %.4f mm%s  %.1f s\n", i + 1,
+                              fin->layers[i], c.layers[i], cok ? 1e3 * fe2.rms : NAN,
+                              cok && fe2.rms < best ? " (kept)" : "", dm_cli_wtime() - r->t0));
+        if (cok && fe2.rms < best) {
+          best = fe2.rms, *fin = c, improved = kept = 1;
+          PetscCall(consider(r, fin, &fe2));
+          tally(r, fe);
+          PetscCall(DemorphDesignFEDestroy(fe));
+          *fe = fe2;
+        } else {
+          tally(r, &fe2);
+          PetscCall(DemorphDesignFEDestroy(&fe2));
+        }
+      }
+    if (!improved) break;
+  }
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "stage 3c: applied voltage for these layers\n"));
+  const double tc = MPI_Wtime();
+  const int g1 = fe->ngrad;
+  p[0] = fin->voltage, lo[0] = 0.5 * o->voltage, hi[0] = o->voltage;
+  PetscCall(DemorphDesignFEOptimise(fe, p, lo, hi, o->max_it, &ok));
+  r->nevals += fe->ngrad - g1, r->t_eval += MPI_Wtime() - tc;
+  fin->voltage = fe->p[0];
+  PetscCall(DemorphDesignFEObjective(fe, &J, NULL));
+  PetscCall(consider(r, fin, fe));
+  report(r, 2, fe->rms, fe->maxerr, H);
+  if (!ok)
+    stop_at(r, "stage 3c (applied voltage): %s; the best design evaluated is written", tao_why(fe));
+  tally(r, fe);
+  PetscCall(DemorphDesignFEDestroy(fe));
+  PetscFunctionReturn(0);
+}
+
+/* Stages 2-4 from the stage-2 problem fe (set up, not solved). On return
+ * r->best holds the design to write (the final one, or the best so far
+ * with r->stop saying why the run stopped). */
+static PetscErrorCode design_fe_stages(run_t *r, const dm_actuator *a, const dm_meshopts *mo,
+                                       const dm_target *t, const design_opts *o,
+                                       const dm_design *cf, dm_design_fe *fe)
+{
+  const double H = t->height;
+  PetscBool ok;
+  double J;
+  dm_design fin = *cf;
+  PetscFunctionBeginUser;
+  /* 2: FE of the closed-form design */
+  PetscCall(
+      PetscPrintf(PETSC_COMM_WORLD, "stage 2: FE of the closed-form design (ramp from 0 V)\n"));
+  PetscCall(fe_solve(cf, NULL, fe, &ok));
+  if (!ok) {
+    tally(r, fe);
+    PetscCall(DemorphDesignFEDestroy(fe));
+    r->best = *cf;
+    stop_at(r, "stage 2: %s; the closed-form design is written, not FE-verified",
+            "no FE equilibrium for the closed-form design (the ramp from 0 V failed)");
+    PetscFunctionReturn(0);
+  }
+  PetscCall(DemorphDesignFEObjective(fe, &J, NULL));
+  report(r, 1, fe->rms, fe->maxerr, H);
+  PetscCall(keep_profile(r, 0, fe));
+  PetscCall(consider(r, cf, fe));
+  /* 3: refinement */
+  if (cf->vars == DM_DESIGN_VOLTAGES) {
+    PetscCall(refine_voltages(r, o, fe, &fin));
+    tally(r, fe);
+    PetscCall(DemorphDesignFEDestroy(fe));
+  } else
+    PetscCall(refine_layers(r, a, mo, t, o, cf, fe, &fin));
+  /* 4: the design to write, from scratch, as `demorph simulate` runs it */
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "stage 4: final FE verification (ramp from 0 V)\n"));
+  dm_design_fe fv;
+  PetscCall(fe_of_design(a, mo, t, &r->best, NULL, r, &fv, &ok));
+  if (ok) {
+    PetscCall(DemorphDesignFEObjective(&fv, &J, NULL));
+    report(r, 3, fv.rms, fv.maxerr, H);
+    PetscCall(keep_profile(r, 1, &fv));
+  } else
+    stop_at(r, "stage 4: %s; the design is written with the FE state the refinement reached",
+            "no FE equilibrium for the final design from 0 V (the ramp failed)");
+  tally(r, &fv);
+  PetscCall(DemorphDesignFEDestroy(&fv));
+  PetscFunctionReturn(0);
+}
+
 static int run_design(int npos, char **pos)
 {
   const char *cmd = "design";
@@ -302,9 +587,12 @@ static int run_design(int npos, char **pos)
   dm_meshopts mo = {0};
   design_opts o;
   dm_target t = {0};
-  dm_design cf, fin;
+  dm_design cf;
   dm_status st;
-  if (!a || !r) return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
+  if (!a || !r) {
+    free(a), free(r);
+    return fail_quiet(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
+  }
   memset(&o, 0, sizeof o), memset(&cf, 0, sizeof cf);
   r->t0 = dm_cli_wtime();
   r->st[0].name = "1 closed-form", r->st[1].name = "2 FE of closed-form";
@@ -346,17 +634,38 @@ static int run_design(int npos, char **pos)
                   1e3 * tp);
     st = dm_design_closed_form(a, &t, o.voltage, &cf);
   }
-  if (!st) st = dm_options_check_unused_ex(1);
-  if (!st && (st = dm_output_mkdir(r->out.output_dir))) {
+  /* the solver and the optimiser read their options now: a bad value or a
+   * misspelt name is an input error before the first solve */
+  dm_design_fe fe;
+  int have_fe = 0;
+  if (!st) {
+    PetscErrorCode ierr = fe_setup(a, &mo, &t, &cf, r, &fe);
+    have_fe = !ierr;
+    if (!ierr) {
+      Tao probe;
+      ierr = TaoCreate(PETSC_COMM_WORLD, &probe);
+      if (!ierr) ierr = TaoSetType(probe, TAOBLMVM);
+      if (!ierr) ierr = TaoSetFromOptions(probe);
+      TaoDestroy(&probe);
+    }
+    if (ierr) st = dm_cli_petsc_status(ierr, "setting up the FE problem and the optimiser");
   }
+  if (!st) st = dm_options_check_unused_ex(DM_CHECK_SKIP_PETSC_LAZY);
+  if (!st && !dm_cli_rank()) st = dm_output_mkdir(r->out.output_dir);
   if (st) {
+    if (have_fe) DemorphDesignFEDestroy(&fe);
     dm_target_free(&t);
     free(a), free(r);
-    return dm_cli_fail(cmd, st);
+    return fail_quiet(cmd, st);
   }
   const double H = t.height;
-  PetscPrintf(PETSC_COMM_WORLD, "design: %s, %d zones, target height %.4f mm, %g V\n", o.vars,
-              cf.nz, 1e3 * H, o.voltage);
+  {
+    /* formatted here: PETSc's printf appends a dot to integral %g values */
+    char line[DM_STR_MAX + 160];
+    snprintf(line, sizeof line, "design: %s, %d zones, target height %.4f mm, %g V\n", o.vars,
+             cf.nz, 1e3 * H, o.voltage);
+    PetscPrintf(PETSC_COMM_WORLD, "%s", line);
+  }
   for (int i = 0; i < cf.nz; i++)
     PetscPrintf(PETSC_COMM_WORLD,
                 "  zone %d  %.3f..%.3f mm  slope %.4f  stretch %.4f  layers %d  voltage %.1f V\n",
@@ -366,163 +675,34 @@ static int run_design(int npos, char **pos)
   const double e1 = stage_err_closed_form(a, &cf, &t, cfr, cfz, &me);
   report(r, 0, e1, me, H);
 
-  /* 2: FE of the closed-form design */
-  dm_design_fe fe, fe2;
-  PetscBool ok;
-  PetscErrorCode ierr = 0;
   int code = 0;
-  double J;
-  fin = cf;
-  PetscPrintf(PETSC_COMM_WORLD, "stage 2: FE of the closed-form design (ramp from 0 V)\n");
-  ierr = fe_of_design(a, &mo, &t, &cf, NULL, r, &fe, &ok);
-  if (ierr || !ok) {
-    code = ierr ? dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "PETSc error %d", (int)ierr))
-                : dm_cli_fail(cmd, dm_error_set(DM_ERR_SOLVE,
-                                                "no FE equilibrium for the closed-form design"));
-    goto done;
-  }
-  DemorphDesignFEObjective(&fe, &J, NULL);
-  report(r, 1, fe.rms, fe.maxerr, H);
-  keep_profile(r, 0, &fe);
-
-  /* 3: refinement */
-  {
-    double lo[DM_LIST_MAX], hi[DM_LIST_MAX], p[DM_LIST_MAX];
-    int chan[DM_LIST_MAX];
-    const double te = MPI_Wtime();
-    if (cf.vars == DM_DESIGN_VOLTAGES) {
-      const int np = design_params(&cf, chan, p);
-      for (int j = 0; j < np; j++) lo[j] = 0, hi[j] = o.voltage;
-      PetscPrintf(PETSC_COMM_WORLD,
-                  "stage 3: FE refinement of %d zone voltages (TAO BLMVM, "
-                  "adjoint gradients)\n",
-                  np);
-      const int g0 = fe.ngrad;
-      ierr = DemorphDesignFEOptimise(&fe, p, lo, hi, o.max_it, &ok);
-      r->nevals += fe.ngrad - g0, r->t_eval += MPI_Wtime() - te;
-      for (int j = 0; j < np; j++) fin.volts[j] = p[j];
-      if (!ierr) ierr = DemorphDesignFEObjective(&fe, &J, NULL);
-      report(r, 2, fe.rms, fe.maxerr, H);
-      tally(r, &fe);
-      DemorphDesignFEDestroy(&fe);
-    } else {
-      /* relaxed: every layer active, a voltage per zone; n_i ~ n (V_i / V)^2 */
-      dm_design rel = cf;
-      rel.vars = DM_DESIGN_VOLTAGES;
-      const int nmax = a->active_layers;
-      for (int i = 0; i < rel.nz; i++) rel.layers[i] = nmax;
-      PetscPrintf(PETSC_COMM_WORLD,
-                  "stage 3a: relaxed refinement (all %d layers, a voltage per "
-                  "zone)\n",
-                  nmax);
-      ierr = fe_of_design(a, &mo, &t, &rel, &fe, r, &fe2, &ok);
-      if (!ierr && ok) {
-        const int np = design_params(&rel, chan, p);
-        for (int j = 0; j < np; j++) lo[j] = 0, hi[j] = o.voltage;
-        const int g0 = fe2.ngrad;
-        const double ta = MPI_Wtime();
-        ierr = DemorphDesignFEOptimise(&fe2, p, lo, hi, o.max_it, &ok);
-        r->nevals += fe2.ngrad - g0, r->t_eval += MPI_Wtime() - ta;
-        for (int i = 0; i < rel.nz; i++) {
-          const long n = lround(nmax * pow(p[i] / o.voltage, 2));
-          fin.layers[i] = (int)(n < 0 ? 0 : n > nmax ? nmax : n);
-        }
-        if (!ierr) ierr = DemorphDesignFEObjective(&fe2, &J, NULL);
-        PetscPrintf(PETSC_COMM_WORLD, "  relaxed optimum: RMS %.4f mm (%.2f %%)\n", 1e3 * fe2.rms,
-                    100 * fe2.rms / H);
+  const PetscErrorCode ierr = design_fe_stages(r, a, &mo, &t, &o, &cf, &fe);
+  if (ierr)
+    code = fail_quiet(cmd, dm_cli_petsc_status(ierr, "during the design"));
+  else {
+    st = DM_OK;
+    if (!dm_cli_rank()) {
+      dm_actuator *af = malloc(sizeof *af);
+      if (!af)
+        st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
+      else {
+        *af = *a;
+        st = dm_design_apply(&r->best, af);
+        if (!st) st = write_outputs(r, af, &mo, &t, &cf, &r->best, &o, cfr, cfz);
+        free(af);
       }
-      tally(r, &fe);
-      DemorphDesignFEDestroy(&fe);
-      if (ierr || !ok) {
-        code = dm_cli_fail(cmd, dm_error_set(DM_ERR_SOLVE, "relaxed refinement failed"));
-        tally(r, &fe2);
-        DemorphDesignFEDestroy(&fe2);
-        goto done;
-      }
-      /* the rounded layers, then +-1 per zone while it helps */
-      PetscPrintf(PETSC_COMM_WORLD, "stage 3b: integer layers, +-1 local search\n");
-      ierr = fe_of_design(a, &mo, &t, &fin, &fe2, r, &fe, &ok);
-      double best = INFINITY;
-      if (!ierr && ok) {
-        DemorphDesignFEObjective(&fe, &J, NULL);
-        best = fe.rms;
-        PetscPrintf(PETSC_COMM_WORLD, "  rounded layers: RMS %.4f mm  %.1f s\n", 1e3 * best,
-                    dm_cli_wtime() - r->t0);
-      }
-      tally(r, &fe2);
-      DemorphDesignFEDestroy(&fe2);
-      for (int pass = 0; !ierr && ok && pass < o.passes; pass++) {
-        int improved = 0;
-        for (int i = 0; i < fin.nz && !ierr; i++)
-          for (int dn = -1; dn <= 1 && !ierr; dn += 2) {
-            dm_design c = fin;
-            c.layers[i] += dn;
-            if (c.layers[i] < 0 || c.layers[i] > nmax) continue;
-            PetscBool cok;
-            ierr = fe_of_design(a, &mo, &t, &c, &fe, r, &fe2, &cok);
-            if (ierr) break;
-            if (cok) DemorphDesignFEObjective(&fe2, &J, NULL);
-            PetscPrintf(PETSC_COMM_WORLD, "  zone %d: %d -> %d layers: RMS %.4f mm%s  %.1f s\n",
-                        i + 1, fin.layers[i], c.layers[i], cok ? 1e3 * fe2.rms : NAN,
-                        cok && fe2.rms < best ? " (kept)" : "", dm_cli_wtime() - r->t0);
-            if (cok && fe2.rms < best) {
-              best = fe2.rms, fin = c, improved = 1;
-              tally(r, &fe);
-              DemorphDesignFEDestroy(&fe);
-              fe = fe2;
-              break;
-            }
-            tally(r, &fe2);
-            DemorphDesignFEDestroy(&fe2);
-          }
-        if (!improved) break;
-      }
-      if (!ierr && ok) {
-        PetscPrintf(PETSC_COMM_WORLD, "stage 3c: applied voltage for these layers\n");
-        const double tc = MPI_Wtime();
-        const int g0 = fe.ngrad;
-        p[0] = fin.voltage, lo[0] = 0.5 * o.voltage, hi[0] = o.voltage;
-        ierr = DemorphDesignFEOptimise(&fe, p, lo, hi, o.max_it, &ok);
-        r->nevals += fe.ngrad - g0, r->t_eval += MPI_Wtime() - tc;
-        fin.voltage = p[0];
-        if (!ierr) ierr = DemorphDesignFEObjective(&fe, &J, NULL);
-        report(r, 2, fe.rms, fe.maxerr, H);
-      }
-      tally(r, &fe);
-      DemorphDesignFEDestroy(&fe);
     }
-    if (ierr || !ok) {
-      code = dm_cli_fail(cmd, dm_error_set(ierr ? DM_ERR_SYSTEM : DM_ERR_SOLVE,
-                                           "FE refinement failed (%s)",
-                                           ierr ? "PETSc error" : "no equilibrium"));
-      goto done;
-    }
-  }
-  /* 4: the final design from scratch, as `demorph simulate` runs it */
-  PetscPrintf(PETSC_COMM_WORLD, "stage 4: final FE verification (ramp from 0 V)\n");
-  ierr = fe_of_design(a, &mo, &t, &fin, NULL, r, &fe, &ok);
-  if (ierr || !ok) {
-    code = dm_cli_fail(cmd, dm_error_set(DM_ERR_SOLVE, "no FE equilibrium for the final design"));
-    if (!ierr) DemorphDesignFEDestroy(&fe);
-    goto done;
-  }
-  DemorphDesignFEObjective(&fe, &J, NULL);
-  report(r, 3, fe.rms, fe.maxerr, H);
-  keep_profile(r, 1, &fe);
-  tally(r, &fe);
-  {
-    dm_actuator *af = malloc(sizeof *af);
-    *af = *a;
-    dm_design_apply(&fin, af);
-    DemorphDesignFEDestroy(&fe);
-    if ((st = write_outputs(r, af, &mo, &t, &cf, &fin, &o, cfr, cfz)))
-      code = dm_cli_fail(cmd, st);
-    else
+    /* rank 0's outcome decides every rank's exit code */
+    int stw = (int)st;
+    MPI_Bcast(&stw, 1, MPI_INT, 0, PETSC_COMM_WORLD);
+    if (stw)
+      code = fail_quiet(cmd, (dm_status)stw);
+    else if (r->stop[0])
+      code = fail_quiet(cmd, dm_error_set(DM_ERR_SOLVE, "%s", r->stop));
+    else if (!dm_cli_rank())
       printf("results in %s/ (design.yaml, design.csv, design_profile.csv, summary.txt%s)\n",
              r->out.output_dir, r->out.plots ? ", design_profile.png, electrodes.png" : "");
-    free(af);
   }
-done:
   if (dm_options_check_unused())
     PetscPrintf(PETSC_COMM_WORLD, "demorph design: warning: %s\n", dm_error_message());
   for (int k = 0; k < 3; k++) free(r->pr[k]), free(r->pz[k]);

@@ -96,15 +96,19 @@ typedef struct {
   double pscale;          /* parameters seen by TAO: p / pscale */
   double sigma;           /* +1 or -1: the FE height in the direction the sheet bends */
   double p[DM_LIST_MAX];  /* parameters of the solution held in sim.u */
-  int nv, *voff;          /* top vertices: local offsets of (u_r, u_z) */
+  int nv, *voff;          /* owned top vertices: local offsets of (u_r, u_z) */
+  int own_last;           /* index of the rim's top vertex if this rank owns it, else -1 */
   double *R, *Z, *w;      /* their reference positions (m) and trapezoid weights */
   int nsolves, nnewton;   /* FE solves (Newton runs) and Newton iterations */
   int ngrad;              /* adjoint gradients */
   double t_grad, t_solve; /* wall time in gradients and solves, s */
   double rms, maxerr;     /* of the last evaluation, m */
-  int progress;           /* progress lines */
-  double t0;              /* wall clock start */
-  int steps;              /* voltage steps of a ramp from zero */
+  /* the best evaluation of the last optimisation: J, RMS and max (m), p */
+  double best_J, best_rms, best_max, best_p[DM_LIST_MAX];
+  int tao_reason; /* TaoConvergedReason of the last optimisation */
+  int progress;   /* progress lines */
+  double t0;      /* wall clock start */
+  int steps;      /* voltage steps of a ramp from zero */
   Vec lam, rhs, r1, r2;
 } dm_design_fe;
 
@@ -120,7 +124,10 @@ PetscErrorCode DemorphDesignFESolve(dm_design_fe *fe, const double *p, PetscBool
 /* Objective of the state held, J = (RMS / H)^2, and, if grad != NULL, its
  * gradient in p (1/V) by the adjoint. Sets fe->rms and fe->maxerr. */
 PetscErrorCode DemorphDesignFEObjective(dm_design_fe *fe, double *J, double *grad);
-/* Minimise J over p in [lo, hi] from p0 with TAO BLMVM; p0 gets the optimum. */
+/* Minimise J over p in [lo, hi] from p0 with TAO BLMVM (on the mesh's
+ * communicator, the parameters on rank 0); p0 gets the best point
+ * evaluated (also when *ok = false: TAO failed or the state there could not
+ * be re-solved), the FE state is left there. */
 PetscErrorCode DemorphDesignFEOptimise(dm_design_fe *fe, double *p0, const double *lo,
                                        const double *hi, int max_it, PetscBool *ok);
 /* FE top surface of the state held, heights in the bending direction:

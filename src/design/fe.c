@@ -1,6 +1,7 @@
 /* FE objective of the inverse design, its adjoint gradient and the TAO
- * refinement, on the axisymmetric coupled solver (simulate.h). Serial: the
- * top-surface objective reads the vertices of one process. */
+ * refinement, on the axisymmetric coupled solver (simulate.h). On any
+ * number of ranks: each sums the top-face vertices it owns, the sums are
+ * reduced, and TAO's few parameters live on rank 0. */
 #include "demorph/design.h"
 #include "demorph/solve.h"
 
@@ -10,34 +11,43 @@
 #include <stdlib.h>
 #include <string.h>
 
+static int cmp_d(const void *a, const void *b)
+{
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* rows of (R, Z, offset): by R */
 static int cmp_row(const void *a, const void *b)
 {
-  const double x = ((const double *)a)[0], y = ((const double *)b)[0];
-  return (x > y) - (x < y);
+  return cmp_d(a, b);
 }
 
 PetscErrorCode DemorphDesignFECreate(const dm_actuator *a, const dm_meshopts *mo,
                                      const dm_target *t, int np, const int *chan, int steps,
                                      dm_design_fe *fe)
 {
+  MPI_Comm comm = PETSC_COMM_WORLD;
   PetscMPIInt size;
   PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-  PetscCheck(size == 1, PETSC_COMM_WORLD, PETSC_ERR_SUP, "the design runs on one process");
+  PetscCallMPI(MPI_Comm_size(comm, &size));
   PetscCall(PetscMemzero(fe, sizeof *fe));
-  PetscCall(DemorphSimCreate(PETSC_COMM_WORLD, a, mo, &fe->sim));
+  PetscCall(DemorphSimCreate(comm, a, mo, &fe->sim));
   fe->t = t, fe->np = np, fe->sigma = 0, fe->steps = steps > 0 ? steps : 30;
   fe->pscale = a->voltage_max > 0 ? a->voltage_max : 1.0;
+  fe->best_J = PETSC_INFINITY;
   for (int j = 0; j < np; j++) fe->chan[j] = chan[j];
-  /* the top-face vertices, by reference radius, with their u offsets */
+  /* the top-face vertices this rank owns, by reference radius, with their
+   * local u offsets: every vertex counts once over the ranks */
   DM dm = fe->sim.dm, cdm;
   DMLabel top;
-  PetscSection ls, cs;
+  PetscSection ls, gs, cs;
   Vec coords;
   const PetscScalar *X;
   PetscInt vs, ve, n = 0;
   PetscCall(DMGetLabel(dm, "top", &top));
   PetscCall(DMGetLocalSection(dm, &ls));
+  PetscCall(DMGetGlobalSection(dm, &gs));
   PetscCall(DMGetCoordinateDM(dm, &cdm));
   PetscCall(DMGetLocalSection(cdm, &cs));
   PetscCall(DMGetCoordinatesLocal(dm, &coords));
@@ -46,9 +56,11 @@ PetscErrorCode DemorphDesignFECreate(const dm_actuator *a, const dm_meshopts *mo
   PetscCall(PetscMalloc1(3 * (ve - vs) + 3, &rows));
   PetscCall(VecGetArrayRead(coords, &X));
   for (PetscInt v = vs; v < ve; v++) {
-    PetscInt val, off, xo;
+    PetscInt val, off, xo, goff;
     PetscCall(DMLabelGetValue(top, v, &val));
     if (val != 1) continue;
+    PetscCall(PetscSectionGetOffset(gs, v, &goff));
+    if (goff < 0) continue; /* a ghost: another rank owns it */
     PetscCall(PetscSectionGetFieldOffset(ls, v, 0, &off));
     PetscCall(PetscSectionGetOffset(cs, v, &xo));
     rows[3 * n] = X[xo], rows[3 * n + 1] = X[xo + 1], rows[3 * n + 2] = (double)off;
@@ -56,16 +68,39 @@ PetscErrorCode DemorphDesignFECreate(const dm_actuator *a, const dm_meshopts *mo
   }
   PetscCall(VecRestoreArrayRead(coords, &X));
   qsort(rows, (size_t)n, 3 * sizeof(double), cmp_row);
+  /* every rank's reference radii: the trapezoid weights need the neighbours
+   * along the whole top face, and the rim vertex its owner */
+  PetscMPIInt nloc = (PetscMPIInt)n, *cnt, *dsp;
+  PetscCall(PetscMalloc2(size, &cnt, size + 1, &dsp));
+  PetscCallMPI(MPI_Allgather(&nloc, 1, MPI_INT, cnt, 1, MPI_INT, comm));
+  dsp[0] = 0;
+  for (PetscMPIInt k = 0; k < size; k++) dsp[k + 1] = dsp[k] + cnt[k];
+  const PetscInt nall = dsp[size];
+  double *mine, *all;
+  PetscCall(PetscMalloc2(n + 1, &mine, nall + 1, &all));
+  for (PetscInt i = 0; i < n; i++) mine[i] = rows[3 * i];
+  PetscCallMPI(MPI_Allgatherv(mine, nloc, MPI_DOUBLE, all, cnt, dsp, MPI_DOUBLE, comm));
+  qsort(all, (size_t)nall, sizeof(double), cmp_d);
   PetscCall(PetscMalloc4(n + 1, &fe->voff, n + 1, &fe->R, n + 1, &fe->Z, n + 1, &fe->w));
   const double L = fe->sim.L;
+  fe->own_last = -1;
   for (PetscInt i = 0; i < n; i++) {
-    if (fe->nv && rows[3 * i] * L - fe->R[fe->nv - 1] < 1e-12 * L) continue;
-    fe->R[fe->nv] = rows[3 * i] * L, fe->Z[fe->nv] = rows[3 * i + 1] * L;
-    fe->voff[fe->nv++] = (int)rows[3 * i + 2];
+    const double *k = bsearch(&rows[3 * i], all, (size_t)nall, sizeof(double), cmp_d);
+    PetscCheck(k, comm, PETSC_ERR_PLIB, "top vertex lost in the gather");
+    const PetscInt g = k - all;
+    /* a vertex at the radius of its predecessor (none on a conforming
+     * section) would count twice: no weight */
+    const int dup = g && all[g] - all[g - 1] < 1e-12;
+    fe->R[i] = rows[3 * i] * L, fe->Z[i] = rows[3 * i + 1] * L;
+    fe->voff[i] = (int)rows[3 * i + 2];
+    fe->w[i] =
+        dup ? 0.0 : 0.5 * L * ((g + 1 < nall ? all[g + 1] : all[g]) - (g ? all[g - 1] : all[g]));
+    if (g == nall - 1) fe->own_last = (int)i;
   }
+  fe->nv = (int)n;
+  PetscCall(PetscFree2(mine, all));
+  PetscCall(PetscFree2(cnt, dsp));
   PetscCall(PetscFree(rows));
-  for (int i = 0; i < fe->nv; i++)
-    fe->w[i] = 0.5 * ((i + 1 < fe->nv ? fe->R[i + 1] : fe->R[i]) - (i ? fe->R[i - 1] : fe->R[i]));
   PetscCall(VecDuplicate(fe->sim.u, &fe->lam));
   PetscCall(VecDuplicate(fe->sim.u, &fe->rhs));
   PetscCall(VecDuplicate(fe->sim.u, &fe->r1));
@@ -174,11 +209,12 @@ PetscErrorCode DemorphDesignFESolve(dm_design_fe *fe, const double *p, PetscBool
 PetscErrorCode DemorphDesignFEObjective(dm_design_fe *fe, double *J, double *grad)
 {
   DM dm = fe->sim.dm;
+  MPI_Comm comm = PetscObjectComm((PetscObject)dm);
   Vec loc, gl;
   const PetscScalar *U;
   PetscScalar *G;
   const double L = fe->sim.L, H = fe->t->height, s = fe->sigma ? fe->sigma : 1.0;
-  const int nv = fe->nv, last = nv - 1;
+  const int nv = fe->nv, last = fe->own_last;
   PetscFunctionBeginUser;
   const double t0 = MPI_Wtime();
   /* constrained displacements are zero (axis, supports): the zeroed local
@@ -187,37 +223,45 @@ PetscErrorCode DemorphDesignFEObjective(dm_design_fe *fe, double *J, double *gra
   PetscCall(VecSet(loc, 0.0));
   PetscCall(DMGlobalToLocal(dm, fe->sim.u, INSERT_VALUES, loc));
   PetscCall(VecGetArrayRead(loc, &U));
-  double W = 0, sum = 0, emax = 0;
   double *e, *dt;
-  PetscCall(PetscMalloc2(nv, &e, nv, &dt));
-  const double zN = fe->Z[last] + L * U[fe->voff[last] + 1];
+  PetscCall(PetscMalloc2(nv + 1, &e, nv + 1, &dt));
+  /* the rim's height, from the rank that owns the rim vertex */
+  double zN = last >= 0 ? fe->Z[last] + L * U[fe->voff[last] + 1] : 0.0;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &zN, 1, MPI_DOUBLE, MPI_SUM, comm));
+  double sums[3] = {0, 0, 0}, emax = 0; /* weight, weighted e^2, weighted e */
   for (int i = 0; i < nv; i++) {
     const double r = fe->R[i] + L * U[fe->voff[i]], z = fe->Z[i] + L * U[fe->voff[i] + 1];
     e[i] = s * (z - zN) - dm_target_eval(fe->t, r, &dt[i]);
-    W += fe->w[i], sum += fe->w[i] * e[i] * e[i], emax = fmax(emax, fabs(e[i]));
+    sums[0] += fe->w[i], sums[1] += fe->w[i] * e[i] * e[i], sums[2] += fe->w[i] * e[i];
+    emax = fmax(emax, fabs(e[i]));
   }
   PetscCall(VecRestoreArrayRead(loc, &U));
-  fe->rms = sqrt(sum / W), fe->maxerr = emax;
-  *J = sum / (W * H * H);
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sums, 3, MPI_DOUBLE, MPI_SUM, comm));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &emax, 1, MPI_DOUBLE, MPI_MAX, comm));
+  const double W = sums[0];
+  fe->rms = sqrt(sums[1] / W), fe->maxerr = emax;
+  *J = sums[1] / (W * H * H);
   if (!grad) {
     PetscCall(PetscFree2(e, dt));
     PetscCall(DMRestoreLocalVector(dm, &loc));
     PetscFunctionReturn(0);
   }
-  /* dJ/du at the top vertices (nondimensional u) */
+  /* dJ/du at the owned top vertices (nondimensional u); the rim height
+   * enters every error, so its owner takes the sum of those terms */
   PetscCall(VecSet(loc, 0.0));
   PetscCall(VecGetArray(loc, &G));
   const double c = 2.0 * L / (W * H * H);
   for (int i = 0; i < nv; i++) {
     G[fe->voff[i]] += -c * fe->w[i] * e[i] * dt[i];
     G[fe->voff[i] + 1] += c * s * fe->w[i] * e[i];
-    G[fe->voff[last] + 1] -= c * s * fe->w[i] * e[i];
   }
+  if (last >= 0) G[fe->voff[last] + 1] -= c * s * sums[2];
   PetscCall(VecRestoreArray(loc, &G));
   PetscCall(PetscFree2(e, dt));
   gl = fe->rhs;
   PetscCall(VecSet(gl, 0.0));
-  PetscCall(DMLocalToGlobal(dm, loc, INSERT_VALUES, gl));
+  /* ghost entries are zero: adding leaves each owned entry as it is */
+  PetscCall(DMLocalToGlobal(dm, loc, ADD_VALUES, gl));
   PetscCall(DMRestoreLocalVector(dm, &loc));
   /* adjoint: K lambda = dJ/du with the tangent at the solution (symmetric,
    * so K^T = K: the same factorisation serves) */
@@ -252,29 +296,48 @@ typedef struct {
   int evals;
 } tao_ctx;
 
+/* TAO's parameters live on rank 0 (a vector of np entries there, none
+ * elsewhere); every rank solves with the broadcast values */
+static PetscErrorCode params_from(dm_design_fe *fe, Vec x, double *p)
+{
+  const PetscScalar *X;
+  PetscInt n;
+  PetscFunctionBeginUser;
+  PetscCall(VecGetLocalSize(x, &n));
+  PetscCall(VecGetArrayRead(x, &X));
+  for (PetscInt j = 0; j < n; j++) p[j] = X[j] * fe->pscale;
+  PetscCall(VecRestoreArrayRead(x, &X));
+  PetscCallMPI(MPI_Bcast(p, fe->np, MPI_DOUBLE, 0, PetscObjectComm((PetscObject)x)));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode tao_fg(Tao tao, Vec x, PetscReal *f, Vec g, void *ctx)
 {
   tao_ctx *tc = ctx;
   dm_design_fe *fe = tc->fe;
-  const PetscScalar *X;
   PetscScalar *Gv;
+  PetscInt n;
   double p[DM_LIST_MAX], grad[DM_LIST_MAX], J;
   PetscBool ok;
   PetscFunctionBeginUser;
-  PetscCall(VecGetArrayRead(x, &X));
-  for (int j = 0; j < fe->np; j++) p[j] = X[j] * fe->pscale;
-  PetscCall(VecRestoreArrayRead(x, &X));
+  PetscCall(params_from(fe, x, p));
   PetscCall(DemorphDesignFESolve(fe, p, &ok));
-  PetscCall(VecGetArray(g, &Gv));
   if (!ok) {
     /* no equilibrium there: a large value makes the line search step back */
     *f = 1e6;
-    for (int j = 0; j < fe->np; j++) Gv[j] = 0;
+    for (int j = 0; j < fe->np; j++) grad[j] = 0;
   } else {
     PetscCall(DemorphDesignFEObjective(fe, &J, grad));
     *f = J;
-    for (int j = 0; j < fe->np; j++) Gv[j] = grad[j] * fe->pscale;
+    if (J < fe->best_J) {
+      /* the best FE-evaluated design so far: what a stopped run reports */
+      fe->best_J = J, fe->best_rms = fe->rms, fe->best_max = fe->maxerr;
+      for (int j = 0; j < fe->np; j++) fe->best_p[j] = p[j];
+    }
   }
+  PetscCall(VecGetLocalSize(g, &n));
+  PetscCall(VecGetArray(g, &Gv));
+  for (PetscInt j = 0; j < n; j++) Gv[j] = grad[j] * fe->pscale;
   PetscCall(VecRestoreArray(g, &Gv));
   tc->evals++;
   if (fe->progress)
@@ -288,26 +351,38 @@ static PetscErrorCode tao_fg(Tao tao, Vec x, PetscReal *f, Vec g, void *ctx)
 PetscErrorCode DemorphDesignFEOptimise(dm_design_fe *fe, double *p0, const double *lo,
                                        const double *hi, int max_it, PetscBool *ok)
 {
+  MPI_Comm comm = PetscObjectComm((PetscObject)fe->sim.dm);
+  PetscMPIInt rank;
   Tao tao;
   Vec x, xl, xu;
   PetscScalar *X, *XL, *XU;
   tao_ctx tc = {fe, 0};
   TaoConvergedReason reason;
   PetscFunctionBeginUser;
-  PetscCall(VecCreateSeq(PETSC_COMM_SELF, fe->np, &x));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  const PetscInt nl = rank ? 0 : fe->np;
+  PetscCall(VecCreateMPI(comm, nl, fe->np, &x));
   PetscCall(VecDuplicate(x, &xl));
   PetscCall(VecDuplicate(x, &xu));
   PetscCall(VecGetArray(x, &X));
   PetscCall(VecGetArray(xl, &XL));
   PetscCall(VecGetArray(xu, &XU));
-  for (int j = 0; j < fe->np; j++) {
+  for (PetscInt j = 0; j < nl; j++) {
     XL[j] = lo[j] / fe->pscale, XU[j] = hi[j] / fe->pscale;
     X[j] = PetscMin(PetscMax(p0[j] / fe->pscale, XL[j]), XU[j]);
   }
   PetscCall(VecRestoreArray(x, &X));
   PetscCall(VecRestoreArray(xl, &XL));
   PetscCall(VecRestoreArray(xu, &XU));
-  PetscCall(TaoCreate(PETSC_COMM_SELF, &tao));
+  /* the state held is the start: it counts as the best so far */
+  fe->best_J = PETSC_INFINITY;
+  if (fe->sigma != 0) {
+    double J;
+    PetscCall(DemorphDesignFEObjective(fe, &J, NULL));
+    fe->best_J = J, fe->best_rms = fe->rms, fe->best_max = fe->maxerr;
+    for (int j = 0; j < fe->np; j++) fe->best_p[j] = fe->p[j];
+  }
+  PetscCall(TaoCreate(comm, &tao));
   PetscCall(TaoSetType(tao, TAOBLMVM));
   PetscCall(TaoSetSolution(tao, x));
   PetscCall(TaoSetVariableBounds(tao, xl, xu));
@@ -320,12 +395,14 @@ PetscErrorCode DemorphDesignFEOptimise(dm_design_fe *fe, double *p0, const doubl
   PetscCall(TaoSetFromOptions(tao));
   PetscCall(TaoSolve(tao));
   PetscCall(TaoGetConvergedReason(tao, &reason));
+  fe->tao_reason = (int)reason;
   *ok = reason > 0 || reason == TAO_DIVERGED_MAXITS || reason == TAO_DIVERGED_LS_FAILURE;
-  /* the best point TAO holds; the FE state goes back there */
-  PetscCall(VecGetArray(x, &X));
+  /* the best point evaluated (TAO's own, unless its line search ended on a
+   * worse one); the FE state goes back there */
   double p[DM_LIST_MAX];
-  for (int j = 0; j < fe->np; j++) p[j] = X[j] * fe->pscale;
-  PetscCall(VecRestoreArray(x, &X));
+  PetscCall(params_from(fe, x, p));
+  if (fe->best_J < PETSC_INFINITY)
+    for (int j = 0; j < fe->np; j++) p[j] = fe->best_p[j];
   PetscBool sok;
   PetscCall(DemorphDesignFESolve(fe, p, &sok));
   if (sok)

@@ -15,12 +15,35 @@ done
 [ "$(head -1 "$WORK/d/design.csv")" = "zone,r_inner_mm,r_outer_mm,active_layers,voltage_V" ] && pass || fail "design.csv header"
 [ "$(wc -l < "$WORK/d/design.csv")" -eq 4 ] && pass || fail "design.csv rows"
 grep -q "refine eval .* s$" "$WORK/d.log" && pass || fail "progress lines with elapsed time"
-rms() { awk -v s="$1" '$1 == s { print $(NF - 3) }' "$WORK/d/summary.txt"; }
-r2=$(rms 2); r3=$(rms 3); r4=$(rms 4)
+expect_summary "$WORK/d" design design.csv
+grep -q "^status: complete" "$WORK/d/summary.txt" && pass || fail "summary status"
+# RMS error in % of the height after a stage
+rms() { awk -v s="$2" '$1 == s { print $3 }' "$1/summary.txt"; }
+r2=$(rms "$WORK/d" fe_of_closed_form); r3=$(rms "$WORK/d" fe_refined); r4=$(rms "$WORK/d" fe_final)
 awk -v a="$r2" -v b="$r3" 'BEGIN { exit !(b < 0.5 * a) }' && pass || fail "refinement gain: FE of closed form $r2 %, refined $r3 %"
 awk -v b="$r4" 'BEGIN { exit !(b < 4) }' && pass || fail "final RMS $r4 % of the height"
 expect_close final_equals_refined "$r4" "$r3" 0.01
 grep -q "^fe_solves: [1-9]" "$WORK/d/summary.txt" && pass || fail "fe_solves in summary"
+# two ranks: the same design (TAO's parameters on rank 0, the FE sums reduced)
+mpiexec -n 2 "$BIN" design -target_shape cap -target_height 3e-3 -design_zones 3 -design_max_it 5 $small \
+  -output_dir "$WORK/d2" > "$WORK/d2.log" 2>&1 || fail "design on 2 ranks exited $?: $(tail -3 "$WORK/d2.log")"
+for z in 1 2 3; do
+  v1=$(awk -F, -v z=$z '$1 == z { print $5 }' "$WORK/d/design.csv")
+  v2=$(awk -F, -v z=$z '$1 == z { print $5 }' "$WORK/d2/design.csv")
+  expect_close "two_ranks_zone_${z}_V" "$v2" "$v1" "$(awk -v w="$v1" 'BEGIN { print 1e-4 * w }')"
+done
+expect_close two_ranks_final_rms "$(rms "$WORK/d2" fe_final)" "$r4" 1e-3
+[ "$(grep -c 'refine eval' "$WORK/d2.log")" -eq "$(grep -c 'refine eval' "$WORK/d.log")" ] && pass || fail "2 ranks: other number of evaluations (or progress printed twice)"
+# the optimiser stopped (two evaluations allowed): exit 3, the best design
+# evaluated verified from 0 V and written, flagged
+"$BIN" design -target_shape cap -target_height 3e-3 -design_zones 3 $small -tao_max_funcs 2 \
+  -output_dir "$WORK/st" > "$WORK/st.log" 2>&1
+rc=$?
+[ "$rc" -eq 3 ] && pass || fail "stopped optimiser: exit $rc, want 3: $(tail -2 "$WORK/st.log")"
+grep -q "^stop_reason: stage 3: the optimiser stopped (TAO DIVERGED_MAXFCN)" "$WORK/st/summary.txt" && pass || fail "stop reason: $(grep stop_reason "$WORK/st/summary.txt")"
+s2=$(rms "$WORK/st" fe_of_closed_form); s4=$(rms "$WORK/st" fe_final)
+awk -v a="$s2" -v b="$s4" 'BEGIN { exit !(b <= a && b > 0) }' && pass || fail "best so far $s4 % not at most the closed form's FE $s2 %"
+[ -s "$WORK/st/design_profile.csv" ] && [ -s "$WORK/st/design_profile.png" ] && pass || fail "stopped run lacks the verified profile"
 # design.yaml as it is: simulate reproduces the final shape
 "$BIN" simulate -options_file "$WORK/d/design.yaml" -plots 0 -output_dir "$WORK/s" > "$WORK/s.log" 2>&1 || fail "simulate design.yaml: $(tail -3 "$WORK/s.log")"
 V=$(awk -F': ' '$1 == "voltage_max" { print $2 }' "$WORK/d/design.yaml")
@@ -51,7 +74,7 @@ awk -F, 'NR > 2 && $2 > prev + 0.01 { bad = 1 } NR > 1 { prev = $2 } END { exit 
 "$BIN" design -target_shape cap -target_height 3e-3 -design_zones 3 -design_variables layers -design_max_it 6 $coarse \
   -output_dir "$WORK/lay" > "$WORK/lay.log" 2>&1 || fail "layers design exited $?: $(tail -3 "$WORK/lay.log")"
 awk -F, 'NR > 1 && ($4 != int($4) || $4 < 0 || $4 > 10) { bad = 1 } END { exit bad }' "$WORK/lay/design.csv" && pass || fail "layers not integers 0..10"
-rms() { awk -v s="$1" '$1 == s { print $(NF - 3) }' "$WORK/lay/summary.txt"; }
-awk -v a="$(rms 2)" -v b="$(rms 4)" 'BEGIN { exit !(b < a) }' && pass || fail "layers: final $(rms 4) % not below FE of closed form $(rms 2) %"
+a2=$(rms "$WORK/lay" fe_of_closed_form); a4=$(rms "$WORK/lay" fe_final)
+awk -v a="$a2" -v b="$a4" 'BEGIN { exit !(b < a) }' && pass || fail "layers: final $a4 % not below FE of closed form $a2 %"
 grep -q "electrodes_zone_layers: \[" "$WORK/lay/design.yaml" && pass || fail "design.yaml lacks the zone layers"
 finish
