@@ -122,13 +122,12 @@ static PetscErrorCode fe_setup(const dm_actuator *base, const dm_meshopts *mo, c
   PetscFunctionBeginUser;
   PetscCheck(a, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
   *a = *base;
-  if (dm_design_apply(d, a)) {
-    free(a);
-    SETERRQ(PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s", dm_error_message());
-  }
   const int np = design_params(d, chan, p);
-  const PetscErrorCode ierr = DemorphDesignFECreate(a, mo, t, np, chan, a->voltage_steps, fe);
+  const dm_status st = dm_design_apply(d, a);
+  const PetscErrorCode ierr =
+      st ? 0 : DemorphDesignFECreate(a, mo, t, np, chan, a->voltage_steps, fe);
   free(a);
+  PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_PLIB, "%s", dm_error_message());
   PetscCall(ierr);
   fe->progress = 1, fe->t0 = r->t0;
   PetscFunctionReturn(0);

@@ -46,8 +46,17 @@ set_tests_properties(cli_test_simulate3d PROPERTIES LABELS long)
 add_test(NAME design_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_design_checks.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(design_checks PROPERTIES LABELS long)
+# the adjoint gradient against FD on 2 ranks (owned-vertex sums, TAO on rank 0)
+add_test(NAME design_mpi COMMAND mpiexec -n 2 $<TARGET_FILE:test_design>)
+set_tests_properties(design_mpi PROPERTIES LABELS long)
+# paper-actuator targets (two-slope cone with layers, flat top with voltages)
+add_test(NAME design_targets COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_design_targets.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(design_targets PROPERTIES LABELS long)
 # several simulate runs each (about 40 s, minutes under ASan on a loaded box)
 set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
+# minutes of CPU: more time on a loaded machine
+set_tests_properties(design_targets PROPERTIES TIMEOUT 1800)

@@ -1,0 +1,28 @@
+# demorph design on the paper actuator (15 rings, default mesh, 3 kV, 8
+# zones): the two-slope cone with integer layers per zone and the flat top
+# with a voltage per zone, FE-verified against the acceptance bounds (RMS
+# error after refinement at most 4 % of the height with layers, 2 % with
+# voltages; the refinement at least halves the FE error of the closed-form
+# design) and pinned to the values of docs/validation.md. Minutes of CPU.
+source "$(dirname "$0")/../cli/lib.sh" "$@"
+rms() { awk -v s="$2" '$1 == s { print $3 }' "$1/summary.txt"; }
+# two-slope cone, layers
+"$BIN" design -target_profile "$SRC/examples/design_two_slope.csv" -design_zones 8 \
+  -design_variables layers -output_dir "$WORK/ts" > "$WORK/ts.log" 2>&1 ||
+  fail "two-slope layers exited $?: $(tail -3 "$WORK/ts.log")"
+f2=$(rms "$WORK/ts" fe_of_closed_form); f4=$(rms "$WORK/ts" fe_final)
+awk -v b="$f4" 'BEGIN { exit !(b > 0 && b <= 4) }' && pass || fail "two-slope layers: final RMS $f4 % > 4 %"
+awk -v a="$f2" -v b="$f4" 'BEGIN { exit !(b <= 0.5 * a) }' && pass || fail "two-slope layers: refinement $f2 -> $f4 % does not halve"
+expect_close two_slope_layers_final_pct "$f4" 1.8251 0.1
+expect_close two_slope_layers_fe_closed_form_pct "$f2" 8.2080 0.1
+# integer layers 0..10 per zone, the electrodes following them
+awk -F, 'NR > 1 && ($4 != int($4) || $4 < 0 || $4 > 10) { bad = 1 } END { exit bad || NR != 9 }' "$WORK/ts/design.csv" && pass || fail "two-slope layers: design.csv"
+grep -q "electrodes_zone_layers: \[" "$WORK/ts/design.yaml" && pass || fail "design.yaml lacks the zone layers"
+# flat top, voltages
+"$BIN" design -target_profile "$SRC/examples/design_flat_top.csv" -design_zones 8 -plots 0 \
+  -output_dir "$WORK/ft" > "$WORK/ft.log" 2>&1 || fail "flat-top voltages exited $?: $(tail -3 "$WORK/ft.log")"
+g2=$(rms "$WORK/ft" fe_of_closed_form); g4=$(rms "$WORK/ft" fe_final)
+awk -v b="$g4" 'BEGIN { exit !(b > 0 && b <= 2) }' && pass || fail "flat-top voltages: final RMS $g4 % > 2 %"
+awk -v a="$g2" -v b="$g4" 'BEGIN { exit !(b <= 0.5 * a) }' && pass || fail "flat-top voltages: refinement $g2 -> $g4 % does not halve"
+expect_close flat_top_voltages_final_pct "$g4" 1.52 0.1
+finish
