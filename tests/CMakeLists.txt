@@ -59,4 +59,4 @@ set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
 # minutes of CPU: more time on a loaded machine
-set_tests_properties(design_targets PROPERTIES TIMEOUT 1800)
+set_tests_properties(design_targets design_checks PROPERTIES TIMEOUT 1800)
