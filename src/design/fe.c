@@ -32,7 +32,14 @@ PetscErrorCode DemorphDesignFECreate(const dm_actuator *a, const dm_meshopts *mo
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_size(comm, &size));
   PetscCall(PetscMemzero(fe, sizeof *fe));
-  PetscCall(DemorphSimCreate(comm, a, mo, &fe->sim));
+  {
+    /* a bad solver option fails here: free what was built */
+    const PetscErrorCode ierr = DemorphSimCreate(comm, a, mo, &fe->sim);
+    if (ierr) {
+      (void)DemorphSimDestroy(&fe->sim);
+      PetscCall(ierr);
+    }
+  }
   fe->t = t, fe->np = np, fe->sigma = 0, fe->steps = steps > 0 ? steps : 30;
   fe->pscale = a->voltage_max > 0 ? a->voltage_max : 1.0;
   fe->best_J = PETSC_INFINITY;
