@@ -142,22 +142,30 @@ static PetscErrorCode fe_solve(const dm_design *d, dm_design_fe *from, dm_design
   double p[DM_LIST_MAX];
   PetscFunctionBeginUser;
   const int np = design_params(d, chan, p);
+  int same = 0;
   if (from) {
     /* same mesh and fields: the local vectors share their layout (the
-     * electrodes, and with them the constrained dofs, may differ) */
-    Vec l0, l1;
+     * electrodes, and with them the constrained dofs, may differ); checked
+     * on every rank, else the ramp from the flat sheet */
     PetscInt n0, n1;
+    Vec l0, l1;
     PetscCall(DMGetLocalVector(from->sim.dm, &l0));
     PetscCall(DMGetLocalVector(fe->sim.dm, &l1));
     PetscCall(VecGetLocalSize(l0, &n0));
     PetscCall(VecGetLocalSize(l1, &n1));
-    PetscCheck(n0 == n1, PETSC_COMM_SELF, PETSC_ERR_PLIB, "designs on different meshes");
-    PetscCall(VecSet(l0, 0.0));
-    PetscCall(DMGlobalToLocal(from->sim.dm, from->sim.u, INSERT_VALUES, l0));
-    PetscCall(VecCopy(l0, l1));
-    PetscCall(DMLocalToGlobal(fe->sim.dm, l1, INSERT_VALUES, fe->sim.u));
+    same = n0 == n1;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &same, 1, MPI_INT, MPI_LAND,
+                               PetscObjectComm((PetscObject)fe->sim.dm)));
+    if (same) {
+      PetscCall(VecSet(l0, 0.0));
+      PetscCall(DMGlobalToLocal(from->sim.dm, from->sim.u, INSERT_VALUES, l0));
+      PetscCall(VecCopy(l0, l1));
+      PetscCall(DMLocalToGlobal(fe->sim.dm, l1, INSERT_VALUES, fe->sim.u));
+    }
     PetscCall(DMRestoreLocalVector(from->sim.dm, &l0));
     PetscCall(DMRestoreLocalVector(fe->sim.dm, &l1));
+  }
+  if (from && same) {
     fe->sigma = from->sigma;
     /* should Newton fail from there, a coarser ramp (it cuts back itself) */
     fe->steps = fe->steps > 24 ? fe->steps / 3 : 8;
