@@ -666,13 +666,8 @@ static int run_design(int npos, char **pos)
     return fail_quiet(cmd, st);
   }
   const double H = t.height;
-  {
-    /* formatted here: PETSc's printf appends a dot to integral %g values */
-    char line[DM_STR_MAX + 160];
-    snprintf(line, sizeof line, "design: %s, %d zones, target height %.4f mm, %g V\n", o.vars,
-             cf.nz, 1e3 * H, o.voltage);
-    PetscPrintf(PETSC_COMM_WORLD, "%s", line);
-  }
+  PetscPrintf(PETSC_COMM_WORLD, "design: %s, %d zones, target height %.4f mm, %.6g V\n", o.vars,
+              cf.nz, 1e3 * H, o.voltage);
   for (int i = 0; i < cf.nz; i++)
     PetscPrintf(PETSC_COMM_WORLD,
                 "  zone %d  %.3f..%.3f mm  slope %.4f  stretch %.4f  layers %d  voltage %.1f V\n",

@@ -16,10 +16,12 @@ done
 [ "$(wc -l < "$WORK/d/design.csv")" -eq 4 ] && pass || fail "design.csv rows"
 grep -q "refine eval .* s$" "$WORK/d.log" && pass || fail "progress lines with elapsed time"
 expect_summary "$WORK/d" design design.csv
+expect_summary "$WORK/d" design design.yaml
 grep -q "^status: complete" "$WORK/d/summary.txt" && pass || fail "summary status"
 # RMS error in % of the height after a stage
 rms() { awk -v s="$2" '$1 == s { print $3 }' "$1/summary.txt"; }
 r2=$(rms "$WORK/d" fe_of_closed_form); r3=$(rms "$WORK/d" fe_refined); r4=$(rms "$WORK/d" fe_final)
+grep -q "^design: .* 3000 V$" "$WORK/d.log" && pass || fail "design line: $(grep '^design:' "$WORK/d.log")"
 awk -v a="$r2" -v b="$r3" 'BEGIN { exit !(b < 0.5 * a) }' && pass || fail "refinement gain: FE of closed form $r2 %, refined $r3 %"
 awk -v b="$r4" 'BEGIN { exit !(b < 4) }' && pass || fail "final RMS $r4 % of the height"
 expect_close final_equals_refined "$r4" "$r3" 0.01
