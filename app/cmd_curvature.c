@@ -226,49 +226,6 @@ static dm_status load_grid(const char *path, double h, dm_grid *g, char *kind, s
   return st;
 }
 
-static int cmp_d(const void *a, const void *b)
-{
-  const double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-/* Quantile q of the finite values of v (NaN if none). */
-static double quantile(size_t n, const double *v, double q, int absolute)
-{
-  double *s = malloc(sizeof(double) * (n + 1));
-  size_t m = 0;
-  for (size_t k = 0; s && k < n; k++)
-    if (isfinite(v[k])) s[m++] = absolute ? fabs(v[k]) : v[k];
-  double r = NAN;
-  if (s && m) {
-    qsort(s, m, sizeof(double), cmp_d);
-    r = s[(size_t)(q * (double)(m - 1))];
-  }
-  free(s);
-  return r;
-}
-
-/* The next of 1, 2, 2.5, 5 x 10^k at or above a: with the 20 colour steps
- * of a map the bar's labels then fall on round values. */
-static double nice_up(double a)
-{
-  const double e = pow(10, floor(log10(a))), m = a / e;
-  return e * (m <= 1 ? 1 : m <= 2 ? 2 : m <= 2.5 ? 2.5 : m <= 5 ? 5 : 10);
-}
-
-/* A colour range that few nodes cannot set: the 1st..99th percentile, made
- * symmetric about 0 (and round) for signed fields (curvatures, residuals). */
-static dm_mapopts robust_range(size_t n, const double *v, int symmetric, int contours)
-{
-  dm_mapopts o = {NAN, NAN, contours, 1};
-  if (symmetric) {
-    const double a = quantile(n, v, 0.99, 1);
-    if (a > 0 && isfinite(a)) o.zmin = -nice_up(a), o.zmax = nice_up(a);
-  } else
-    o.zmin = quantile(n, v, 0.01, 0), o.zmax = quantile(n, v, 0.99, 0);
-  return o;
-}
-
 /* Transpose a grid array to the x-major order of dm_plot_map and plot it. */
 static dm_status map_png(const char *dir, const char *name, const char *title, const char *zlabel,
                          const dm_grid *g, const double *v, const dm_mapopts *o)
@@ -599,28 +556,25 @@ static int run_curvature(int npos, char **pos)
     } else if (!code)
       code = dm_cli_fail(cmd, st);
     if (!code && out.plots) {
-      const dm_mapopts hz = {NAN, NAN, 1, 1}, kz = robust_range(N, K, 1, 0),
-                       mz = robust_range(N, H, 1, 0), rz = robust_range(N, res, 1, 0);
+      const dm_mapopts hz = {NAN, NAN, 1, 1}, kz = dm_map_robust_range(N, K, 1, 0),
+                       mz = dm_map_robust_range(N, H, 1, 0), rz = dm_map_robust_range(N, res, 1, 0);
       /* both principal maps on one scale, so that they compare */
-      dm_mapopts pz = robust_range(N, k1, 1, 0);
-      const dm_mapopts p2 = robust_range(N, k2, 1, 0);
+      dm_mapopts pz = dm_map_robust_range(N, k1, 1, 0);
+      const dm_mapopts p2 = dm_map_robust_range(N, k2, 1, 0);
       pz.zmin = fmin(pz.zmin, p2.zmin), pz.zmax = fmax(pz.zmax, p2.zmax);
       if ((st = map_png(out.output_dir, "height.png", "Height (levelled) with contours", "z (mm)",
                         &g, g.z, &hz)) ||
-          (st = map_png(out.output_dir, "gaussian_curvature.png",
-                        "Gaussian curvature (colours clipped at the 99th percentile of |K|)",
+          (st = map_png(out.output_dir, "gaussian_curvature.png", "Gaussian curvature",
                         "K (1/mm#u2#d)", &g, K, &kz)) ||
-          (st = map_png(out.output_dir, "mean_curvature.png",
-                        "Mean curvature (a dome has H < 0; clipped at the 99th percentile)",
+          (st = map_png(out.output_dir, "mean_curvature.png", "Mean curvature (a dome has H < 0)",
                         "H (1/mm)", &g, H, &mz)) ||
           (st = map_png(out.output_dir, "principal_curvature_k1.png",
                         "Principal curvature k1 (the larger)", "k1 (1/mm)", &g, k1, &pz)) ||
           (st = map_png(out.output_dir, "principal_curvature_k2.png",
                         "Principal curvature k2 (the smaller)", "k2 (1/mm)", &g, k2, &pz)) ||
-          (cone_values && (st = map_png(out.output_dir, "cone_residual.png",
-                                        "Distance from the fitted cone (clipped at the 99th "
-                                        "percentile)",
-                                        "residual (mm)", &raw, res, &rz))))
+          (cone_values &&
+           (st = map_png(out.output_dir, "cone_residual.png", "Distance from the fitted cone",
+                         "residual (mm)", &raw, res, &rz))))
         code = dm_cli_fail(cmd, st);
     }
     if (!code) {

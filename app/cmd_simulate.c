@@ -157,12 +157,6 @@ enum { MAP_NX = 620, MAP_NY = 48 }; /* strain map samples: radial, through the s
 
 enum { HMAP_STEP_UM = 250 }; /* height-map grid spacing */
 
-static int cmp_abs(const void *a, const void *b)
-{
-  const double x = fabs(*(const double *)a), y = fabs(*(const double *)b);
-  return (x > y) - (x < y);
-}
-
 /* 3D at a reported voltage (rank 0): heightmap_<V>V.csv (x_mm,y_mm,z_mm on a
  * regular grid of the deformed top surface, z positive in the direction the
  * sheet bends), and with plots the height map with contours and its
@@ -198,27 +192,17 @@ static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const Pet
   }
   if (!st && r->out.plots) {
     const size_t N = (size_t)g.nx * g.ny;
-    double *K = malloc(sizeof(double) * N), *t = malloc(sizeof(double) * N),
-           *srt = malloc(sizeof(double) * N);
+    double *K = malloc(sizeof(double) * N), *t = malloc(sizeof(double) * N);
     dm_curvature_out co = {0};
     co.K = K;
-    if (!K || !t || !srt)
+    if (!K || !t)
       st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
     else
       st = dm_curvature(&g, 1.5, &co);
-    /* K colour range: symmetric, the 98th percentile of |K| (the apex
-     * concentrates curvature: its few nodes would wash out the rest) */
-    size_t ns = 0;
-    for (size_t k = 0; !st && k < N; k++)
-      if (!isnan(K[k])) srt[ns++] = K[k];
-    double kr = 1e-9;
-    if (ns) {
-      qsort(srt, ns, sizeof(double), cmp_abs);
-      kr = fmax(fabs(srt[(size_t)(0.98 * (ns - 1))]), 1e-9);
-    }
     const double xmin = g.x0, xmax = g.x0 + (g.nx - 1) * g.h, ymin = g.y0,
                  ymax = g.y0 + (g.ny - 1) * g.h;
-    const dm_mapopts hz = {NAN, NAN, 1, 1}, kz = {-kr, kr, 0, 1};
+    /* K colour range symmetric and robust: the apex concentrates curvature */
+    const dm_mapopts hz = {NAN, NAN, 1, 1}, kz = st ? hz : dm_map_robust_range(N, K, 1, 0);
     char title[96], png[128];
     for (int pass = 0; !st && pass < 2; pass++) {
       const double *src = pass ? K : g.z;
@@ -228,10 +212,10 @@ static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const Pet
                1e-3 * volts);
       snprintf(png, sizeof png, pass ? "curvature_%gV.png" : "heightmap_%gV.png", volts);
       st = dm_plot_map(r->out.output_dir, png, title, "x (mm)", "y (mm)",
-                       pass ? "K (1/mm2)" : "z (mm)", g.nx, g.ny, xmin, xmax, ymin, ymax, t,
+                       pass ? "K (1/mm#u2#d)" : "z (mm)", g.nx, g.ny, xmin, xmax, ymin, ymax, t,
                        pass ? &kz : &hz);
     }
-    free(K), free(t), free(srt);
+    free(K), free(t);
   }
   dm_grid_free(&g);
   return st;
@@ -455,7 +439,11 @@ static int run_simulate(int npos, char **pos)
   }
   /* solver objects read their -snes_/-ksp_/-pc_ options now: a bad value or
    * a misspelt name is an input error before the first solve */
-  PetscErrorCode ierr0 = DemorphSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim);
+  /* 3D: the pattern read above (file, toolpath or rings), not the rings */
+  PetscErrorCode ierr0 =
+      mo.dimension == 3 ? DemorphSimCreateSegments(PETSC_COMM_WORLD, a, &mo, nseg, seg, &r->sim)
+                        : DemorphSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim);
+  free(seg);
   if (ierr0) {
     DemorphSimDestroy(&r->sim);
     free(r), free(a);

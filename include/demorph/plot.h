@@ -4,6 +4,8 @@
 
 #include "demorph/error.h"
 
+#include <stddef.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -28,6 +30,15 @@ typedef struct {
   int contour_lines; /* draw the level boundaries as contour lines */
   int equal_aspect;  /* same scale on both axes (maps of a surface) */
 } dm_mapopts;
+
+/* A colour range a few nodes cannot set (a cone's apex, where the
+ * curvature is concentrated, an electrode edge): for a signed field
+ * (curvatures, residuals) symmetric about 0 at the 95th percentile of |v|
+ * (at least 1e-3 of the largest |v|, so that a field zero but for a spike
+ * shows the spike rather than round-off), rounded up to 1, 2, 2.5 or 5 x
+ * 10^k; otherwise the 1st..99th percentiles. A map drawn with a range its
+ * data exceed says so on the colour bar (end caps, "clipped"). */
+dm_mapopts dm_map_robust_range(size_t n, const double *v, int symmetric, int contours);
 
 /* Filled-contour map of z[i*ny + j] over x_i (nx, xmin..xmax) and y_j
  * (ny, ymin..ymax), with a colour bar labelled zlabel. NaN cells are left

@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <plplot.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -174,6 +175,41 @@ static PLINT defined_cell(PLFLT x, PLFLT y)
   return !isnan(defgrid.a[i][j]);
 }
 
+static int cmp_double(const void *x, const void *y)
+{
+  const double a = *(const double *)x, b = *(const double *)y;
+  return (a > b) - (a < b);
+}
+
+/* The next of 1, 2, 2.5, 5 x 10^k at or above a: with the 20 colour steps
+ * of a map the bar's labels then fall on round values. */
+static double nice_up(double a)
+{
+  const double e = pow(10, floor(log10(a))), m = a / e;
+  return e * (m <= 1 ? 1 : m <= 2 ? 2 : m <= 2.5 ? 2.5 : m <= 5 ? 5 : 10);
+}
+
+dm_mapopts dm_map_robust_range(size_t n, const double *v, int symmetric, int contours)
+{
+  dm_mapopts o = {NAN, NAN, contours, 1};
+  double *s = malloc(sizeof(double) * (n + 1));
+  size_t m = 0;
+  for (size_t k = 0; s && k < n; k++)
+    if (isfinite(v[k])) s[m++] = symmetric ? fabs(v[k]) : v[k];
+  if (m > 1) {
+    qsort(s, m, sizeof(double), cmp_double);
+    if (symmetric) {
+      /* 95 %: a cone's apex spreads over the curvature window (a plus of
+       * a few % of the nodes, from the separable filter) */
+      const double a = fmax(s[(size_t)(0.95 * (double)(m - 1))], 1e-3 * s[m - 1]);
+      if (a > 0) o.zmin = -nice_up(a), o.zmax = nice_up(a);
+    } else
+      o.zmin = s[(size_t)(0.01 * (double)(m - 1))], o.zmax = s[(size_t)(0.99 * (double)(m - 1))];
+  }
+  free(s);
+  return o;
+}
+
 /* One filled-contour panel with its colour bar in the viewport
  * (vx0..vx1, vy0..vy1) of the current page. */
 static void map_panel(const double *z, int nx, int ny, double xmin, double xmax, double ymin,
@@ -195,7 +231,10 @@ static void map_panel(const double *z, int nx, int ny, double xmin, double xmax,
   int anynan = 0;
   for (int i = 0; i < mx; i++)
     for (int j = 0; j < my; j++) anynan |= isnan(a[i][j]);
+  const double dmin = zmin, dmax = zmax;
   if (opts && opts->zmin < opts->zmax) zmin = opts->zmin, zmax = opts->zmax;
+  /* data beyond the range take the end colours: the bar says so */
+  const int clip_lo = dmin<zmin - 1e-9 * (zmax - zmin), clip_hi = dmax> zmax + 1e-9 * (zmax - zmin);
   if (!isfinite(zmin) || !isfinite(zmax)) zmin = 0, zmax = 1;
   if (!(zmax > zmin)) zmax = zmin + 1;
   /* clamp into the colour range so out-of-range cells take the end colours */
@@ -248,7 +287,9 @@ static void map_panel(const double *z, int nx, int ny, double xmin, double xmax,
   plmtex("t", 0.9, 0.5, 0.5, title);
   PLFLT cw, ch;
   PLINT lopt[1] = {PL_COLORBAR_LABEL_RIGHT}, nval[1] = {nlev}, sub[1] = {0};
-  const char *labels[1] = {zlabel}, *axis[1] = {"bcvtm"};
+  char zl[160];
+  snprintf(zl, sizeof zl, "%s%s", zlabel, clip_lo || clip_hi ? ", clipped" : "");
+  const char *labels[1] = {zl}, *axis[1] = {"bcvtm"};
   /* colour-bar ticks: a round step giving 3..5 labels on a short bar, up
    * to 10 on a tall one */
   const double want = vp[3] - vp[2] > 0.5 ? 8.0 : 3.0;
@@ -262,16 +303,11 @@ static void map_panel(const double *z, int nx, int ny, double xmin, double xmax,
   const PLFLT *vals[1] = {clev};
   /* the bar's own axis with PLplot's round ticks (a label per level
    * crowds the bar and shows the levels' round-off) */
-  const PLINT bopt = PL_COLORBAR_SHADE;
-  plcolorbar(&cw, &ch, bopt, PL_POSITION_RIGHT, 0.03, 0.0, 0.04, 0.8, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1,
+  const PLINT bopt = PL_COLORBAR_SHADE | (clip_lo ? PL_COLORBAR_CAP_LOW : 0) |
+                     (clip_hi ? PL_COLORBAR_CAP_HIGH : 0);
+  plcolorbar(&cw, &ch, bopt, PL_POSITION_RIGHT, 0.03, 0.0, 0.04, 0.8, 0, 1, 1, 0.0, 1.0, 0, 0.0, 1,
              lopt, labels, 1, axis, ticks, sub, nval, vals);
   plFree2dGrid(a, mx, my);
-}
-
-static int cmp_double(const void *x, const void *y)
-{
-  const double a = *(const double *)x, b = *(const double *)y;
-  return (a > b) - (a < b);
 }
 
 dm_status dm_plot_map(const char *dir, const char *name, const char *title, const char *xlabel,
@@ -300,24 +336,17 @@ dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *co
   /* room under each panel for its tick labels and above it for its title;
    * the last one's x label inside the page */
   const double top = 0.93, bottom = 0.13, gap = 0.1, h = (top - bottom - gap * (np - 1)) / np;
-  double *sorted = malloc(sizeof(double) * ((size_t)nx * ny + 1));
   for (int k = 0; k < np; k++) {
     const double vp[4] = {0.12, 0.82, top - k * (h + gap) - h, top - k * (h + gap)};
     /* without a given range: the 1 %..99 % quantiles, so a few singular
      * points (corners, electrode edges) do not flatten the picture */
     dm_mapopts po = opts ? *opts : (dm_mapopts){NAN, NAN, 0, 0};
-    if (sorted && !(po.zmin < po.zmax)) {
-      size_t n = 0;
-      for (size_t i = 0; i < (size_t)nx * ny; i++)
-        if (isfinite(z[k][i])) sorted[n++] = z[k][i];
-      if (n > 1) {
-        qsort(sorted, n, sizeof(double), cmp_double);
-        po.zmin = sorted[(size_t)(0.01 * (n - 1))], po.zmax = sorted[(size_t)(0.99 * (n - 1))];
-      }
+    if (!(po.zmin < po.zmax)) {
+      const dm_mapopts q = dm_map_robust_range((size_t)nx * ny, z[k], 0, 0);
+      po.zmin = q.zmin, po.zmax = q.zmax;
     }
     map_panel(z[k], nx, ny, xmin, xmax, ymin, ymax, &po, vp, titles[k], k == np - 1 ? xlabel : "",
               ylabel, zlabels[k]);
   }
-  free(sorted);
   return plot_end(&o);
 }

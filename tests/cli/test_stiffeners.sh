@@ -40,6 +40,19 @@ printf 'curves:\n  - {type: circle,\n    center: [0, 0]] radius: 1}\n' > "$WORK/
 expect_reject 2 "syntax.yaml:3:.*malformed YAML" simulate -stiffeners_file "$WORK/syntax.yaml"
 printf 'G21\nG1 X1 Y1 E1\nG1 X2 Y2 W3 E2\n' > "$WORK/word.gcode"
 expect_reject 2 "word.gcode:3: unknown axis word 'W'" simulate -stiffeners_gcode "$WORK/word.gcode"
+# a centreline beyond the electrode edge (15 mm) though inside the disk
+printf 'curves:\n  - {type: circle, center: [0, 0], radius: 5e-3}\n  - {type: circle, center: [0.5e-3, 0], radius: 14.8e-3}\n' > "$WORK/electrode.yaml"
+expect_reject 2 "electrode.yaml:3: .*outside the electrode" simulate -dimension 3 -stiffeners_file "$WORK/electrode.yaml"
+# a symmetry the pattern does not have: the oblique rings mirror about
+# y = 0 only (a G-code toolpath too: the check is on the curves)
+expect_reject 2 "symmetry quarter: the stiffener pattern of .*oblique.yaml is not mirror-symmetric about x = 0 and y = 0" \
+  simulate -dimension 3 -symmetry quarter -stiffeners_file "$SRC/examples/oblique.yaml"
+printf 'G21\nG90\nM82\nG0 X1 Y1\nG1 X5 Y1 E1\n' > "$WORK/off.gcode"
+expect_reject 2 "symmetry half: the stiffener pattern of .*off.gcode is not mirror-symmetric about y = 0" \
+  simulate -dimension 3 -symmetry half -stiffeners_gcode "$WORK/off.gcode" -gcode_scale 1e-3
+# a malformed G-code number, named by file and line
+printf 'G21\nG90\nG1 X1 Y1 E1\nG1 X1.2.3 Y2 E2\n' > "$WORK/num.gcode"
+expect_reject 2 "num.gcode:4:" simulate -dimension 3 -stiffeners_gcode "$WORK/num.gcode" -gcode_scale 1e-3
 expect_reject 2 "give one pattern" simulate -stiffeners_file "$WORK/rings.yaml" -stiffeners_gcode "$WORK/arc.gcode"
 # the options are listed in -help
 "$BIN" simulate -help 2>&1 | grep -q -- "-stiffeners_gcode" && pass || fail "-help lacks -stiffeners_gcode"
