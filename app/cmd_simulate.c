@@ -77,10 +77,13 @@ static dm_status pattern_axisym(dm_actuator *a)
 /* 3D: the pattern (file, toolpath or rings) as segments of at most h, after
  * checking the mirror symmetry the run asks for. Caller frees *seg. */
 static dm_status pattern_segments3d(const dm_actuator *a, const dm_meshopts *mo, int *nseg,
-                                    dm_segment **seg)
+                                    dm_segment **seg, char *name, size_t len)
 {
   dm_pattern p;
   dm_status st = dm_pattern_from_options(a, &p);
+  /* the pattern file's name, for the figures' titles */
+  const char *base = st ? NULL : strrchr(p.source, '/');
+  snprintf(name, len, "%s", st ? "" : base ? base + 1 : p.source);
   const int q = dm_meshopts_quadrants(mo);
   if (!st && q < 4 && !dm_pattern_is_symmetric(&p, q == 1 ? 2 : 1, 1e-6 * a->radius))
     st = dm_error_set(DM_ERR_INPUT,
@@ -110,7 +113,8 @@ typedef struct {
   double *smap, sw, sh; /* strain maps of the cross-section then (3 planes) */
   char written[64][128];
   int nwritten;
-  int quiet; /* path mode prints its own progress line */
+  char pattern[256]; /* 3D: the stiffener file's name ("" for the rings) */
+  int quiet;        /* path mode prints its own progress line */
   /* path.csv rows (every accepted state and critical point) */
   int np, pcap;
   struct path_row {
@@ -203,13 +207,13 @@ static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const Pet
                  ymax = g.y0 + (g.ny - 1) * g.h;
     /* K colour range symmetric and robust: the apex concentrates curvature */
     const dm_mapopts hz = {NAN, NAN, 1, 1}, kz = st ? hz : dm_map_robust_range(N, K, 1, 0);
-    char title[96], png[128];
+    char title[320], png[128];
     for (int pass = 0; !st && pass < 2; pass++) {
       const double *src = pass ? K : g.z;
       for (int i = 0; i < g.nx; i++)
         for (int j = 0; j < g.ny; j++) t[i * g.ny + j] = src[j * g.nx + i];
-      snprintf(title, sizeof title, pass ? "Gaussian curvature, %g kV" : "Height, %g kV",
-               1e-3 * volts);
+      snprintf(title, sizeof title, "%s, %g kV%s%s", pass ? "Gaussian curvature" : "Height",
+               1e-3 * volts, r->pattern[0] ? ", " : "", r->pattern);
       snprintf(png, sizeof png, pass ? "curvature_%gV.png" : "heightmap_%gV.png", volts);
       st = dm_plot_map(r->out.output_dir, png, title, "x (mm)", "y (mm)",
                        pass ? "K (1/mm#u2#d)" : "z (mm)", g.nx, g.ny, xmin, xmax, ymin, ymax, t,
@@ -409,8 +413,9 @@ static int run_simulate(int npos, char **pos)
     st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
   else if (!(st = dm_actuator_from_options(a)) &&
            !(st = dm_options_read(&dm_model3d_options, &mo)) && !(st = dm_meshopts_check3d(&mo)) &&
-           !(st =
-                 mo.dimension == 3 ? pattern_segments3d(a, &mo, &nseg, &seg) : pattern_axisym(a)) &&
+           !(st = mo.dimension == 3
+                      ? pattern_segments3d(a, &mo, &nseg, &seg, r->pattern, sizeof r->pattern)
+                      : pattern_axisym(a)) &&
            !(st = dm_options_read(&dm_mesh_options, &mo)) && !(st = dm_meshopts_check(&mo)) &&
            !(st = dm_options_read(&sim_options, &so)) && !(st = dm_cli_read_output(cmd, &r->out)))
     st = dm_cone_init(&r->cone, a);

@@ -9,16 +9,20 @@
 # do not crowd: 0.59 mm between neighbours at r = 2 mm).
 #
 # What it should do: the opposite of the rings. Ribs do not stretch, so the
-# sheet cannot grow radially but grows around: every circle of radius r
-# becomes longer than 2 pi r (by the hoop stretch, about 5 % at 3 kV). A
-# surface with more circumference than a plane at every distance from its
-# centre is an excess cone: negative Gaussian curvature away from the
-# centre, relieved by waving out of plane. For a small angular excess the
-# cheapest wave is the two-fold saddle (two crests, two troughs, height ~
-# cos 2 theta around a circle), which the 16-fold rib pattern allows; so
-# expect a saddle-like anticone, K < 0 between r = 3 and 12 mm, and no rise of
-# the centre as a cone would. Symmetric about y = 0 and x = 0 (-symmetry
-# quarter).
+# sheet cannot grow radially along them but grows around: every circle of
+# radius r would become longer than 2 pi r (by the hoop stretch, about 5 % at
+# 3 kV). A surface with more circumference than a plane at every distance
+# from its centre has negative Gaussian curvature, relieved by waving out of
+# plane. The ribs are the stiff lines, so the excess length is in the webs
+# between neighbouring ribs: each web bows out between its two ribs, all the
+# same way (the ribs on the top face make the sheet a bilayer), so expect one
+# wave per web, 16 crests around a circle midway between the ribs, with the
+# ribs in the troughs, and K < 0 between r = 3 and 12 mm. (A two-fold saddle,
+# cos 2 theta, also fits the pattern; the voltage continuation follows the
+# 16-fold branch it starts on.) The radial bending of the bilayer along the
+# ribs lifts the whole sheet into a low dome (2.3 mm at 2.5 kV) with the
+# waves on it. Symmetric about y = 0 and x = 0 (-symmetry quarter).
+# Computed at 2.5 kV: docs/validation.md ("Fig. 6 designs").
 width: 200e-6
 height: 50e-6
 profile: segment

@@ -39,6 +39,10 @@ set_tests_properties(reliability_fe PROPERTIES LABELS long)
 add_test(NAME fe_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_fe_checks.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(fe_checks PROPERTIES LABELS long)
+# the paper's Fig. 6 designs in 3D, coarse (about a minute of CPU)
+add_test(NAME fig6_designs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_fig6.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(fig6_designs PROPERTIES LABELS long)
 
 set_tests_properties(fem_locking PROPERTIES LABELS long)
 # 3D runs (a coarse quarter disk, twice on 2 ranks): minutes on a loaded box
@@ -51,3 +55,5 @@ set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
+# a minute of CPU, but several minutes of wall time on a loaded 2-core box
+set_tests_properties(fig6_designs PROPERTIES TIMEOUT 1800)
