@@ -114,7 +114,7 @@ typedef struct {
   char written[64][128];
   int nwritten;
   char pattern[256]; /* 3D: the stiffener file's name ("" for the rings) */
-  int quiet;        /* path mode prints its own progress line */
+  int quiet;         /* path mode prints its own progress line */
   /* path.csv rows (every accepted state and critical point) */
   int np, pcap;
   struct path_row {
