@@ -20,7 +20,7 @@
 # ribs in the troughs, and K < 0 between r = 3 and 12 mm. (A two-fold saddle,
 # cos 2 theta, also fits the pattern; the voltage continuation follows the
 # 16-fold branch it starts on.) The radial bending of the bilayer along the
-# ribs lifts the whole sheet into a low dome (2.3 mm at 2.5 kV) with the
+# ribs lifts the whole sheet into a low dome (2.4 mm at 2.5 kV) with the
 # waves on it. Symmetric about y = 0 and x = 0 (-symmetry quarter).
 # Computed at 2.5 kV: docs/validation.md ("Fig. 6 designs").
 width: 200e-6

@@ -20,6 +20,9 @@
 # d = 4 lambda^2 mm: an oblique cone whose apex is off the centre towards +x
 # (the side of dense rings) by a little more than 4 mm. The pattern is
 # mirror-symmetric about y = 0 (-symmetry half), not about x = 0.
+# Computed at 2.5 kV (docs/validation.md, "Fig. 6 designs"): the apex is
+# off the centre towards +x by 2.6-2.8 mm, about 60 % of that ideal value
+# (the sheet rounds the tip), at the predicted height (5.64 vs 5.60 mm).
 width: 200e-6
 height: 50e-6
 profile: segment

@@ -19,7 +19,8 @@
 # centres (r ~ 6.5 mm at 45 + 90 k degrees), each a few tenths of the height a
 # 4 mm cone would reach (~ 4 mm sqrt(lambda^2 - 1), 1.3 mm for a 5 % radial
 # stretch), the open side of each set lower. Symmetric about y = 0 and x = 0
-# (-symmetry quarter).
+# (-symmetry quarter). Computed at 2.5 kV (docs/validation.md): four lobes,
+# 2.5 mm high at r = 7.2 mm, 0.6 mm above the saddles between them.
 width: 200e-6
 height: 50e-6
 profile: segment

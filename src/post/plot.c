@@ -181,12 +181,15 @@ static int cmp_double(const void *x, const void *y)
   return (a > b) - (a < b);
 }
 
-/* The next of 1, 2, 2.5, 5 x 10^k at or above a: with the 20 colour steps
- * of a map the bar's labels then fall on round values. */
+/* The next of 1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 8 x 10^k at or above a: a
+ * round end for the colour bar that wastes at most a quarter of it. */
 static double nice_up(double a)
 {
-  const double e = pow(10, floor(log10(a))), m = a / e;
-  return e * (m <= 1 ? 1 : m <= 2 ? 2 : m <= 2.5 ? 2.5 : m <= 5 ? 5 : 10);
+  static const double m[] = {1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 8, 10};
+  const double e = pow(10, floor(log10(a)));
+  int k = 0;
+  while (k < 10 && a > m[k] * e * (1 + 1e-12)) k++;
+  return m[k] * e;
 }
 
 dm_mapopts dm_map_robust_range(size_t n, const double *v, int symmetric, int contours)
@@ -294,9 +297,11 @@ static void map_panel(const double *z, int nx, int ny, double xmin, double xmax,
    * to 10 on a tall one */
   const double want = vp[3] - vp[2] > 0.5 ? 8.0 : 3.0;
   double tick = pow(10.0, floor(log10((zmax - zmin) / want)));
-  for (int k = 0; k < 5; k++)
-    if ((zmax - zmin) / (tick * mult[k]) <= want + 1) {
-      tick *= mult[k];
+  /* no 2.5: PLplot would print 0.25 steps with one decimal (0.3, -0.2) */
+  static const double tmult[] = {1, 2, 5, 10};
+  for (int k = 0; k < 4; k++)
+    if ((zmax - zmin) / (tick * tmult[k]) <= want + 1) {
+      tick *= tmult[k];
       break;
     }
   PLFLT ticks[1] = {tick};
