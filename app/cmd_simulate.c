@@ -650,6 +650,8 @@ static int run_simulate(int npos, char **pos)
     if (!st && !(st = dm_summary_begin(&sm, r->out.output_dir, "simulate", what))) {
       dm_actuator_print(sm.f, a);
       fprintf(sm.f, "support: %s\nassembly: fused element loop, Q2/Q2\n", r->sim.mesh.support);
+      if (r->sim.dim == 3 && r->pattern[0])
+        fprintf(sm.f, "stiffener_pattern: %s (instead of the rings above)\n", r->pattern);
       if (r->sim.dim == 3)
         fprintf(sm.f, "symmetry: %s\nhexahedra: %d\nstiffener_pieces: %d\n", r->sim.mesh.symmetry,
                 (int)r->sim.ncells, (int)r->sim.nlines);

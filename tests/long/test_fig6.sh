@@ -26,6 +26,7 @@ circle() { awk -F, -v cx="${1% *}" -v cy="${1#* }" -v r="$2" -v prom="$3" -f "$C
 # 4 lambda^2 = 4.6 mm and the height 5.60 mm: docs/validation.md), on y = 0
 run oblique half
 hm="$WORK/oblique/heightmap_2500V.csv"
+grep -q "^stiffener_pattern: oblique.yaml" "$WORK/oblique/summary.txt" && pass || fail "summary does not name the pattern"
 c=$(centre "$hm")
 top=$(awk -F, 'NR > 1 && (NR == 2 || $3 > z) {z = $3; x = $1; y = $2} END {print x, y, z}' "$hm")
 set -- $top
