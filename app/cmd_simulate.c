@@ -80,10 +80,13 @@ static dm_status pattern_axisym(dm_actuator *a)
 /* 3D: the pattern (file, toolpath or rings) as segments of at most h, after
  * checking the mirror symmetry the run asks for. Caller frees *seg. */
 static dm_status pattern_segments3d(const dm_actuator *a, const dm_meshopts *mo, int *nseg,
-                                    dm_segment **seg)
+                                    dm_segment **seg, char *name, size_t len)
 {
   dm_pattern p;
   dm_status st = dm_pattern_from_options(a, &p);
+  /* the pattern file's name, for the figures' titles */
+  const char *base = st ? NULL : strrchr(p.source, '/');
+  snprintf(name, len, "%s", st ? "" : base ? base + 1 : p.source);
   const int q = dm_meshopts_quadrants(mo);
   if (!st && q < 4 && !dm_pattern_is_symmetric(&p, q == 1 ? 2 : 1, 1e-6 * a->radius))
     st = dm_error_set(DM_ERR_INPUT,
@@ -117,7 +120,8 @@ typedef struct {
   double *smap, sw, sh; /* strain maps of the cross-section then (3 planes) */
   char written[NWRITTEN][128];
   int nwritten;
-  int quiet; /* path mode prints its own progress line */
+  char pattern[256]; /* 3D: the stiffener file's name ("" for the rings) */
+  int quiet;         /* path mode prints its own progress line */
   /* path.csv rows (every accepted state and critical point) */
   int np, pcap;
   struct path_row {
@@ -206,12 +210,6 @@ static dm_status write_section(run_ctx *r, double volts, const PetscReal *maps, 
 
 enum { HMAP_STEP_UM = 250 }; /* height-map grid spacing */
 
-static int cmp_abs(const void *a, const void *b)
-{
-  const double x = fabs(*(const double *)a), y = fabs(*(const double *)b);
-  return (x > y) - (x < y);
-}
-
 /* 3D at a reported voltage (rank 0): heightmap_<V>V.csv (x_mm,y_mm,z_mm on a
  * regular grid of the deformed top surface, z positive in the direction the
  * sheet bends), and with plots the height map with contours and its
@@ -247,40 +245,30 @@ static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const Pet
   }
   if (!st && r->out.plots) {
     const size_t N = (size_t)g.nx * g.ny;
-    double *K = malloc(sizeof(double) * N), *t = malloc(sizeof(double) * N),
-           *srt = malloc(sizeof(double) * N);
+    double *K = malloc(sizeof(double) * N), *t = malloc(sizeof(double) * N);
     dm_curvature_out co = {0};
     co.K = K;
-    if (!K || !t || !srt)
+    if (!K || !t)
       st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
     else
       st = dm_curvature(&g, 1.5, &co);
-    /* K colour range: symmetric, the 98th percentile of |K| (the apex
-     * concentrates curvature: its few nodes would wash out the rest) */
-    size_t ns = 0;
-    for (size_t k = 0; !st && k < N; k++)
-      if (!isnan(K[k])) srt[ns++] = K[k];
-    double kr = 1e-9;
-    if (ns) {
-      qsort(srt, ns, sizeof(double), cmp_abs);
-      kr = fmax(fabs(srt[(size_t)(0.98 * (ns - 1))]), 1e-9);
-    }
     const double xmin = g.x0, xmax = g.x0 + (g.nx - 1) * g.h, ymin = g.y0,
                  ymax = g.y0 + (g.ny - 1) * g.h;
-    const dm_mapopts hz = {NAN, NAN, 1, 1}, kz = {-kr, kr, 0, 1};
-    char title[96], png[128];
+    /* K colour range symmetric and robust: the apex concentrates curvature */
+    const dm_mapopts hz = {NAN, NAN, 1, 1}, kz = st ? hz : dm_map_robust_range(N, K, 1, 0);
+    char title[320], png[128];
     for (int pass = 0; !st && pass < 2; pass++) {
       const double *src = pass ? K : g.z;
       for (int i = 0; i < g.nx; i++)
         for (int j = 0; j < g.ny; j++) t[i * g.ny + j] = src[j * g.nx + i];
-      snprintf(title, sizeof title, pass ? "Gaussian curvature, %g kV" : "Height, %g kV",
-               1e-3 * volts);
+      snprintf(title, sizeof title, "%s, %g kV%s%s", pass ? "Gaussian curvature" : "Height",
+               1e-3 * volts, r->pattern[0] ? ", " : "", r->pattern);
       snprintf(png, sizeof png, pass ? "curvature_%gV.png" : "heightmap_%gV.png", volts);
       st = dm_plot_map(r->out.output_dir, png, title, "x (mm)", "y (mm)",
-                       pass ? "K (1/mm2)" : "z (mm)", g.nx, g.ny, xmin, xmax, ymin, ymax, t,
+                       pass ? "K (1/mm#u2#d)" : "z (mm)", g.nx, g.ny, xmin, xmax, ymin, ymax, t,
                        pass ? &kz : &hz);
     }
-    free(K), free(t), free(srt);
+    free(K), free(t);
   }
   dm_grid_free(&g);
   return st;
@@ -475,8 +463,9 @@ static int run_simulate(int npos, char **pos)
     st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
   else if (!(st = dm_actuator_from_options(a)) &&
            !(st = dm_options_read(&dm_model3d_options, &mo)) && !(st = dm_meshopts_check3d(&mo)) &&
-           !(st =
-                 mo.dimension == 3 ? pattern_segments3d(a, &mo, &nseg, &seg) : pattern_axisym(a)) &&
+           !(st = mo.dimension == 3
+                      ? pattern_segments3d(a, &mo, &nseg, &seg, r->pattern, sizeof r->pattern)
+                      : pattern_axisym(a)) &&
            !(st = dm_options_read(&dm_mesh_options, &mo)) && !(st = dm_meshopts_check(&mo)) &&
            !(st = dm_options_read(&sim_options, &so)) && !(st = dm_cli_read_output(cmd, &r->out)))
     st = dm_cone_init(&r->cone, a);
@@ -505,7 +494,11 @@ static int run_simulate(int npos, char **pos)
   }
   /* solver objects read their -snes_/-ksp_/-pc_ options now: a bad value or
    * a misspelt name is an input error before the first solve */
-  PetscErrorCode ierr0 = DemorphSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim);
+  /* 3D: the pattern read above (file, toolpath or rings), not the rings */
+  PetscErrorCode ierr0 =
+      mo.dimension == 3 ? DemorphSimCreateSegments(PETSC_COMM_WORLD, a, &mo, nseg, seg, &r->sim)
+                        : DemorphSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim);
+  free(seg);
   if (ierr0) {
     DemorphSimDestroy(&r->sim);
     free(r), free(a);
@@ -709,6 +702,8 @@ static int run_simulate(int npos, char **pos)
     if (!st && !(st = dm_summary_begin(&sm, r->out.output_dir, "simulate", what))) {
       dm_actuator_print(sm.f, a);
       fprintf(sm.f, "support: %s\nassembly: fused element loop, Q2/Q2\n", r->sim.mesh.support);
+      if (r->sim.dim == 3 && r->pattern[0])
+        fprintf(sm.f, "stiffener_pattern: %s (instead of the rings above)\n", r->pattern);
       if (r->sim.dim == 3)
         fprintf(sm.f, "symmetry: %s\nhexahedra: %d\nstiffener_pieces: %d\n", r->sim.mesh.symmetry,
                 (int)r->sim.ncells, (int)r->sim.nlines);

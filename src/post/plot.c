@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <plplot.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -183,6 +184,44 @@ static PLINT defined_cell(PLFLT x, PLFLT y)
   return !isnan(defgrid.a[i][j]);
 }
 
+static int cmp_double(const void *x, const void *y)
+{
+  const double a = *(const double *)x, b = *(const double *)y;
+  return (a > b) - (a < b);
+}
+
+/* The next of 1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 8 x 10^k at or above a: a
+ * round end for the colour bar that wastes at most a quarter of it. */
+static double nice_up(double a)
+{
+  static const double m[] = {1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 8, 10};
+  const double e = pow(10, floor(log10(a)));
+  int k = 0;
+  while (k < 10 && a > m[k] * e * (1 + 1e-12)) k++;
+  return m[k] * e;
+}
+
+dm_mapopts dm_map_robust_range(size_t n, const double *v, int symmetric, int contours)
+{
+  dm_mapopts o = {NAN, NAN, contours, 1};
+  double *s = malloc(sizeof(double) * (n + 1));
+  size_t m = 0;
+  for (size_t k = 0; s && k < n; k++)
+    if (isfinite(v[k])) s[m++] = symmetric ? fabs(v[k]) : v[k];
+  if (m > 1) {
+    qsort(s, m, sizeof(double), cmp_double);
+    if (symmetric) {
+      /* 95 %: a cone's apex spreads over the curvature window (a plus of
+       * a few % of the nodes, from the separable filter) */
+      const double a = fmax(s[(size_t)(0.95 * (double)(m - 1))], 1e-3 * s[m - 1]);
+      if (a > 0) o.zmin = -nice_up(a), o.zmax = nice_up(a);
+    } else
+      o.zmin = s[(size_t)(0.01 * (double)(m - 1))], o.zmax = s[(size_t)(0.99 * (double)(m - 1))];
+  }
+  free(s);
+  return o;
+}
+
 /* One filled-contour panel with its colour bar in the viewport
  * (vx0..vx1, vy0..vy1) of the current page. xc, yc (NULL: the regular grid
  * xmin..xmax, ymin..ymax) are the world coordinates of each grid point,
@@ -213,7 +252,11 @@ static void map_panel(const double *z, const double *xc, const double *yc, int n
   int anynan = 0;
   for (int i = 0; i < mx; i++)
     for (int j = 0; j < my; j++) anynan |= isnan(a[i][j]);
+  const double dmin = zmin, dmax = zmax;
   if (opts && opts->zmin < opts->zmax) zmin = opts->zmin, zmax = opts->zmax;
+  /* data beyond the range take the end colours: the bar says so */
+  const double ctol = 1e-9 * (zmax - zmin);
+  const int clip_lo = (dmin < zmin - ctol), clip_hi = (dmax > zmax + ctol);
   if (!isfinite(zmin) || !isfinite(zmax)) zmin = 0, zmax = 1;
   if (!(zmax > zmin)) zmax = zmin + 1;
   /* clamp into the colour range so out-of-range cells take the end colours */
@@ -274,31 +317,30 @@ static void map_panel(const double *z, const double *xc, const double *yc, int n
   plmtex("t", 0.9, 0.5, 0.5, title);
   PLFLT cw, ch;
   PLINT lopt[1] = {PL_COLORBAR_LABEL_RIGHT}, nval[1] = {nlev}, sub[1] = {0};
-  const char *labels[1] = {zlabel}, *axis[1] = {"bcvtm"};
+  char zl[160];
+  snprintf(zl, sizeof zl, "%s%s", zlabel, clip_lo || clip_hi ? ", clipped" : "");
+  const char *labels[1] = {zl}, *axis[1] = {"bcvtm"};
   /* colour-bar ticks: a round step giving 3..5 labels on a short bar, up
    * to 10 on a tall one */
   const double want = vp[3] - vp[2] > 0.5 ? 8.0 : 3.0;
   double tick = pow(10.0, floor(log10((zmax - zmin) / want)));
-  for (int k = 0; k < 5; k++)
-    if ((zmax - zmin) / (tick * mult[k]) <= want + 1) {
-      tick *= mult[k];
+  /* no 2.5: PLplot would print 0.25 steps with one decimal (0.3, -0.2) */
+  static const double tmult[] = {1, 2, 5, 10};
+  for (int k = 0; k < 4; k++)
+    if ((zmax - zmin) / (tick * tmult[k]) <= want + 1) {
+      tick *= tmult[k];
       break;
     }
   PLFLT ticks[1] = {tick};
   const PLFLT *vals[1] = {clev};
   /* the bar's own axis with PLplot's round ticks (a label per level
    * crowds the bar and shows the levels' round-off) */
-  const PLINT bopt = PL_COLORBAR_SHADE;
-  plcolorbar(&cw, &ch, bopt, PL_POSITION_RIGHT, 0.03, 0.0, 0.04, 0.8, 0, 1, 1, 0.0, 0.0, 0, 0.0, 1,
+  const PLINT bopt = PL_COLORBAR_SHADE | (clip_lo ? PL_COLORBAR_CAP_LOW : 0) |
+                     (clip_hi ? PL_COLORBAR_CAP_HIGH : 0);
+  plcolorbar(&cw, &ch, bopt, PL_POSITION_RIGHT, 0.03, 0.0, 0.04, 0.8, 0, 1, 1, 0.0, 1.0, 0, 0.0, 1,
              lopt, labels, 1, axis, ticks, sub, nval, vals);
   plFree2dGrid(a, mx, my);
   if (xc) plFree2dGrid(xg, mx, my), plFree2dGrid(yg, mx, my);
-}
-
-static int cmp_double(const void *x, const void *y)
-{
-  const double a = *(const double *)x, b = *(const double *)y;
-  return (a > b) - (a < b);
 }
 
 dm_status dm_plot_map(const char *dir, const char *name, const char *title, const char *xlabel,
@@ -315,20 +357,15 @@ dm_status dm_plot_map(const char *dir, const char *name, const char *title, cons
   return plot_end(&o);
 }
 
-/* Without a given range: the 1 %..99 % quantiles of z's n finite values,
- * so a few singular points (corners, electrode and ring edges) do not
- * flatten the picture. sorted holds n values of scratch. */
-static dm_mapopts robust_range(const dm_mapopts *opts, const double *z, size_t n, double *sorted)
+/* Without a given range: the 1 %..99 % quantiles of z's n finite values
+ * (dm_map_robust_range), so a few singular points (corners, electrode and
+ * ring edges) do not flatten the picture. */
+static dm_mapopts robust_range(const dm_mapopts *opts, const double *z, size_t n)
 {
   dm_mapopts po = opts ? *opts : (dm_mapopts){NAN, NAN, 0, 0};
-  if (sorted && !(po.zmin < po.zmax)) {
-    size_t m = 0;
-    for (size_t i = 0; i < n; i++)
-      if (isfinite(z[i])) sorted[m++] = z[i];
-    if (m > 1) {
-      qsort(sorted, m, sizeof(double), cmp_double);
-      po.zmin = sorted[(size_t)(0.01 * (m - 1))], po.zmax = sorted[(size_t)(0.99 * (m - 1))];
-    }
+  if (!(po.zmin < po.zmax)) {
+    const dm_mapopts q = dm_map_robust_range(n, z, 0, 0);
+    po.zmin = q.zmin, po.zmax = q.zmax;
   }
   return po;
 }
@@ -347,15 +384,13 @@ dm_status dm_plot_maps(const char *dir, const char *name, int np, const char *co
   dm_status st = plot_begin_h(&o, dir, name, H);
   if (st) return st;
   pladv(0);
-  double *sorted = malloc(sizeof(double) * ((size_t)nx * ny + 1));
   for (int k = 0; k < np; k++) {
     const double t = tpx + k * (hpx + gpx);
     const double vp[4] = {0.12, 0.82, 1 - (t + hpx) / H, 1 - t / H};
-    const dm_mapopts po = robust_range(opts, z[k], (size_t)nx * ny, sorted);
+    const dm_mapopts po = robust_range(opts, z[k], (size_t)nx * ny);
     map_panel(z[k], NULL, NULL, nx, ny, xmin, xmax, ymin, ymax, &po, vp, titles[k],
               k == np - 1 ? xlabel : "", ylabel, zlabels[k]);
   }
-  free(sorted);
   return plot_end(&o);
 }
 
@@ -387,16 +422,14 @@ dm_status dm_plot_sections(const char *dir, const char *name, int np, const char
   dm_status st = plot_begin_h(&o, dir, name, H);
   if (st) return st;
   pladv(0);
-  double *sorted = malloc(sizeof(double) * (n + 1));
   const dm_mapopts eq = {opts ? opts->zmin : NAN, opts ? opts->zmax : NAN,
                          opts ? opts->contour_lines : 0, 1};
   for (int k = 0; k < np; k++) {
     const double t = tpx + k * (hpx + gpx);
     const double vp[4] = {vx0, vx1, 1 - (t + hpx) / H, 1 - t / H};
-    const dm_mapopts po = robust_range(&eq, z[k], n, sorted);
+    const dm_mapopts po = robust_range(&eq, z[k], n);
     map_panel(z[k], x, y, nx, ny, xmin, xmax, ymin, ymax, &po, vp, titles[k],
               k == np - 1 ? xlabel : "", ylabel, zlabels[k]);
   }
-  free(sorted);
   return plot_end(&o);
 }
