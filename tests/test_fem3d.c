@@ -1,7 +1,8 @@
 /* The 3D fused element loop (prescribed field and coupled potential,
  * embedded lines): a homogeneous equibiaxial film against the closed form
  * of the same kernels, the Jacobian against central differences of the
- * residual, and a locking check (Q2 against Q1 on a thin bent bilayer). */
+ * residual, a locking check (Q2 against Q1 on a thin bent bilayer), and
+ * the layer-by-layer quadrature of a cell the field's jump crosses. */
 #include "demorph/fem.h"
 #include "fem_testing.h"
 #include "testing.h"
@@ -141,7 +142,7 @@ static PetscErrorCode film(PetscBool coupled, const dm_model *m, const dm_params
     PetscCall(bc(dm, "z1", 1, 0, NULL, volt, &vv));
   }
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0};
+  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0, 0, NULL};
   PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
   PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-13, 1e-14, 30, &snes, &u));
   PetscCall(SNESSolve(snes, NULL, u));
@@ -181,7 +182,7 @@ static PetscErrorCode jacobian_check(PetscBool coupled, double *err)
     PetscCall(bc(dm, "z1", 1, 0, NULL, volt, &vtop));
   }
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  const dm_fe_fused_opts o = {field, &f, NULL, 1, &line, 0.9};
+  const dm_fe_fused_opts o = {field, &f, NULL, 1, &line, 0.9, 0, NULL};
   PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
   PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 10, &snes, &u));
   PetscCall(VecDuplicate(u, &v));
@@ -241,13 +242,87 @@ static PetscErrorCode strip(PetscInt order, PetscInt nx, PetscInt nz, double *ti
   PetscCall(DemorphFESetUp(dm, DM_FE_3D, order, PETSC_FALSE, m, &p));
   PetscCall(bc(dm, "x0", 0, 0, NULL, zero, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0};
+  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0, 0, NULL};
   PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
   PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 30, &snes, &u));
   PetscCall(SNESSolve(snes, NULL, u));
   const PetscReal end[3] = {20, 0, 0};
   PetscCall(vertex_u3(dm, u, end, 2, tip));
   PetscCall(VecDestroy(&u));
+  PetscCall(SNESDestroy(&snes));
+  PetscCall(DMDestroy(&dm));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode affine_u(PetscInt dim, PetscReal t, const PetscReal X[], PetscInt nc,
+                               PetscScalar *u, void *ctx)
+{
+  const PetscReal *F = ctx;
+  for (PetscInt i = 0; i < 3; i++) {
+    u[i] = -X[i];
+    for (PetscInt j = 0; j < 3; j++) u[i] += F[3 * i + j] * X[j];
+  }
+  return 0;
+}
+
+static PetscErrorCode coord_comp(PetscInt dim, PetscReal t, const PetscReal X[], PetscInt nc,
+                                 PetscScalar *u, void *ctx)
+{
+  const PetscInt d = *(const PetscInt *)ctx;
+  u[0] = u[1] = u[2] = 0, u[d] = X[d];
+  return 0;
+}
+
+/* Layer-by-layer quadrature: one Q2 cell 2 x 2 x 4 spanning an active
+ * layer (z < 3, field g) and a passive one (z > 3), under an affine
+ * deformation F. Since sum_a X_a N_a = X, sum_a X_a R_a,x = int P_xx dV, the
+ * closed form 4 (3 P_xx(F, g) + P_xx(F, 0)) (and the same for zz): exact
+ * when the cell is integrated on each layer, not with one Gauss rule across
+ * the field's jump. err[d]: relative errors of the xx and zz sums. */
+static PetscErrorCode layered_film(PetscInt nsplit, double err[2])
+{
+  DM dm;
+  SNES snes;
+  Vec u, r, xd;
+  const dm_model *m = dm_model_find("neohookean");
+  const dm_params p = {1.0, 100.0, 0, 0, 1.0};
+  const PetscReal up[3] = {2, 2, 4}, zs[1] = {3.0};
+  const PetscReal F[9] = {1.08, 0.03, 0.0, -0.02, 1.05, 0.0, 0.0, 0.0, 0.86};
+  fld f = {0.6, 3.0};
+  PetscFunctionBeginUser;
+  PetscCall(box(1, 1, 1, up, &dm));
+  PetscCall(DemorphFESetUp(dm, DM_FE_3D, 2, PETSC_FALSE, m, &p));
+  PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
+  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0, nsplit, zs};
+  PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
+  PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 1, &snes, &u));
+  PetscCall(VecDuplicate(u, &r));
+  PetscCall(VecDuplicate(u, &xd));
+  {
+    PetscErrorCode (*fn[1])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *,
+                            void *) = {affine_u};
+    void *ctx[1] = {(void *)F};
+    PetscCall(DMProjectFunction(dm, 0.0, fn, ctx, INSERT_ALL_VALUES, u));
+  }
+  PetscCall(SNESComputeFunction(snes, u, r));
+  const PetscReal G0[3] = {0, 0, 0}, G1[3] = {0, 0, f.g};
+  dm_eval3 e0, e1;
+  CHECK(!dm_model_eval3(m, &p, F, G0, DM_EVAL_STRESS, &e0));
+  CHECK(!dm_model_eval3(m, &p, F, G1, DM_EVAL_STRESS, &e1));
+  for (int k = 0; k < 2; k++) {
+    const PetscInt d = 2 * k;
+    PetscErrorCode (*fn[1])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *,
+                            void *) = {coord_comp};
+    void *ctx[1] = {(void *)&d};
+    PetscScalar sum;
+    PetscCall(DMProjectFunction(dm, 0.0, fn, ctx, INSERT_ALL_VALUES, xd));
+    PetscCall(VecDot(xd, r, &sum));
+    const double exact = 4 * (3 * e1.P[4 * d] + e0.P[4 * d]);
+    err[k] = fabs(sum - exact) / fabs(exact);
+  }
+  PetscCall(VecDestroy(&u));
+  PetscCall(VecDestroy(&r));
+  PetscCall(VecDestroy(&xd));
   PetscCall(SNESDestroy(&snes));
   PetscCall(DMDestroy(&dm));
   PetscFunctionReturn(0);
@@ -291,6 +366,16 @@ int main(int argc, char **argv)
     CHECK(fabs(q2f) > 0.4);
     CHECK_REL(q2, q2f, 0.03);
     CHECK(fabs(q1) < 0.5 * fabs(q2f)); /* Q1 locks */
+  }
+  {
+    double es[2], en[2];
+    PetscCall(layered_film(1, es));
+    PetscCall(layered_film(0, en));
+    printf("two-layer cell, int P_xx / P_zz vs closed form (relative): layer by layer %.3g %.3g, "
+           "one rule across the jump %.3g %.3g\n",
+           es[0], es[1], en[0], en[1]);
+    CHECK(es[0] < 1e-12 && es[1] < 1e-12);
+    CHECK(en[0] > 1e-3); /* the check can tell */
   }
   PetscCall(PetscFinalize());
   TEST_DONE();

@@ -73,6 +73,10 @@ typedef struct {
   PetscInt nlines;
   const dm_fe_line *lines;
   PetscReal locate_z;
+  /* heights (last coordinate) where the prescribed field jumps: a cell
+   * they cross is integrated layer by layer (its rule on each part) */
+  PetscInt nsplit;
+  const PetscReal *zsplit;
 } dm_fe_fused_opts;
 
 /* The local cells holding np points X (dim each): cell[i] (-1 where no

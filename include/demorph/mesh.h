@@ -26,6 +26,13 @@ typedef struct {
   char symmetry[DM_STR_MAX];       /* none | half | quarter (3D) */
   double inplane_size, edge_size;  /* 3D in-plane element sizes, m */
   int stack_elements;              /* 3D prescribed: elements through the active layers */
+  /* 3D prescribed: conforming (element faces on the passive/active
+   * interfaces) | layered (stack_elements through the whole stack, cells
+   * the field jumps cross integrated layer by layer) */
+  char stack_layout[DM_STR_MAX];
+  /* linear solver of each Newton step: direct (MUMPS) | iterative (GMRES
+   * with GAMG on the displacement's rigid-body modes) */
+  char solver[DM_STR_MAX];
 } dm_meshopts;
 
 /* Largest mesh built: past these the options are refused (an input error

@@ -33,12 +33,15 @@ typedef struct {
 
 typedef struct {
   PetscInt cs, ce, nq, nb, ndof;
-  int axi, dim, nk, phi;   /* phi: the potential is an unknown */
-  PetscReal *w;            /* [cell][q] quadrature weight x |det J| x (R or 1) */
-  PetscReal *R;            /* [cell][q] radius of the point (axisymmetric) */
-  PetscReal *N;            /* [q][b] basis values (reference, the same in every cell) */
-  PetscReal *dN;           /* [cell][q][b][dim] physical basis gradients */
-  PetscReal *Gp;           /* [cell][q][dim] prescribed referential field per unit load (no phi) */
+  int axi, dim, nk, phi; /* phi: the potential is an unknown */
+  /* quadrature points of cell c: qoff[c] .. qoff[c+1]) (nq each, more in a
+   * cell that a jump of the prescribed field crosses: layer by layer) */
+  PetscInt *qoff;
+  PetscReal *w;            /* [point] quadrature weight x |det J| x (R or 1) */
+  PetscReal *R;            /* [point] radius of the point (axisymmetric) */
+  PetscReal *N;            /* [point][b] basis values */
+  PetscReal *dN;           /* [point][b][dim] physical basis gradients */
+  PetscReal *Gp;           /* [point][dim] prescribed referential field per unit load (no phi) */
   const PetscReal *gscale; /* the load the prescribed field is scaled by (NULL: 1) */
   PetscInt *mat;           /* [cell] index into models/params */
   PetscInt *lidx;          /* [cell][dof] offsets into the local vector */
@@ -73,6 +76,7 @@ static PetscErrorCode fused_destroy(void *p)
   fused_ctx *fc = p;
   PetscFunctionBeginUser;
   PetscCall(PetscFree5(fc->w, fc->R, fc->N, fc->dN, fc->mat));
+  PetscCall(PetscFree(fc->qoff));
   PetscCall(PetscFree(fc->Gp));
   PetscCall(PetscFree2(fc->lidx, fc->gidx));
   PetscCall(PetscFree(fc->con));
@@ -113,9 +117,9 @@ static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc,
   for (int s = 0; s < nk; s++)
     for (PetscInt b = 0; b < nb; b++) f[s][b] = 0.0;
   if (ke) memset(ke, 0, sizeof(PetscScalar) * nd * nd);
-  for (PetscInt q = 0; q < fc->nq; q++) {
-    const PetscReal *N = &fc->N[q * nb], *dN = &fc->dN[(ci * fc->nq + q) * nb * dim];
-    const PetscReal w = fc->w[ci * fc->nq + q], R = fc->R[ci * fc->nq + q];
+  for (PetscInt q = fc->qoff[ci]; q < fc->qoff[ci + 1]; q++) {
+    const PetscReal *N = &fc->N[q * nb], *dN = &fc->dN[q * nb * dim];
+    const PetscReal w = fc->w[q], R = fc->R[q];
     double ur = 0, du[3][3] = {{0}}, G[3] = {0, 0, 0};
     double g[3][NB_MAX], h[NB_MAX];
     for (PetscInt b = 0; b < nb; b++) {
@@ -128,8 +132,7 @@ static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc,
         for (int J = 0; J < dim; J++) G[J] += x[dim * nb + b] * g[J][b];
     }
     if (!phi)
-      for (int J = 0; J < dim; J++)
-        G[J] = (fc->gscale ? *fc->gscale : 1.0) * fc->Gp[(ci * fc->nq + q) * dim + J];
+      for (int J = 0; J < dim; J++) G[J] = (fc->gscale ? *fc->gscale : 1.0) * fc->Gp[q * dim + J];
     const unsigned flags = ke ? DM_EVAL_TANGENT : DM_EVAL_STRESS;
     double P[9], D[3], M[NM_MAX][NM_MAX];
     /* M = [[A, B], [B^T, -C]]: the enthalpy's Hessian in (F, G), D = -dOmega/dG */
@@ -629,6 +632,78 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
   PetscFunctionReturn(0);
 }
 
+/* Where the prescribed field jumps inside a cell (the heights o->zsplit of
+ * the last coordinate strictly between the cell's bottom and top): the
+ * reference axis that runs up the cell and the cuts in [-1, 1] (nsub + 1
+ * values), so that the cell is integrated layer by layer. Only cells with
+ * flat horizontal bottom and top faces (all vertices at two heights, the
+ * extruded mesh) are cut: there the height is affine in that axis alone.
+ * nsub = 1 otherwise or without o. */
+static PetscErrorCode cell_cuts(DM dm, PetscInt c, const dm_fe_fused_opts *o, PetscInt *nsub,
+                                PetscInt *axis, PetscReal cuts[])
+{
+  PetscInt dim, n;
+  PetscScalar *X = NULL;
+  DM cdm;
+  Vec coords;
+  PetscSection cs;
+  PetscFunctionBeginUser;
+  *nsub = 1, *axis = 0, cuts[0] = -1, cuts[1] = 1;
+  if (!o || o->nsplit <= 0) PetscFunctionReturn(0);
+  PetscCall(DMGetDimension(dm, &dim));
+  PetscCall(DMGetCoordinateDM(dm, &cdm));
+  PetscCall(DMGetCoordinatesLocal(dm, &coords));
+  PetscCall(DMGetLocalSection(cdm, &cs));
+  PetscCall(DMPlexVecGetClosure(cdm, cs, coords, c, &n, &X));
+  PetscReal lo = PETSC_MAX_REAL, hi = PETSC_MIN_REAL;
+  for (PetscInt i = dim - 1; i < n; i += dim)
+    lo = PetscMin(lo, PetscRealPart(X[i])), hi = PetscMax(hi, PetscRealPart(X[i]));
+  const PetscReal tol = 1e-9 * (hi - lo);
+  PetscBool flat = hi > lo;
+  for (PetscInt i = dim - 1; i < n && flat; i += dim)
+    flat = PetscAbsReal(PetscRealPart(X[i]) - lo) < tol ||
+           PetscAbsReal(PetscRealPart(X[i]) - hi) < tol;
+  PetscCall(DMPlexVecRestoreClosure(cdm, cs, coords, c, &n, &X));
+  PetscInt inside = 0;
+  for (PetscInt k = 0; k < o->nsplit; k++)
+    inside += o->zsplit[k] > lo + tol && o->zsplit[k] < hi - tol;
+  if (!flat || !inside) PetscFunctionReturn(0);
+  /* the axis: the column of the map's Jacobian at the centre with a height
+   * component (the others have none on such a cell) */
+  PetscReal ref[3] = {0, 0, 0}, w1 = 1, v[3], J[9], iJ[9], dJ;
+  PetscQuadrature q1;
+  PetscReal *qp, *qw;
+  PetscCall(PetscMalloc1(dim, &qp));
+  PetscCall(PetscMalloc1(1, &qw));
+  for (PetscInt i = 0; i < dim; i++) qp[i] = ref[i];
+  qw[0] = w1;
+  PetscCall(PetscQuadratureCreate(PETSC_COMM_SELF, &q1));
+  PetscCall(PetscQuadratureSetData(q1, dim, 1, 1, qp, qw));
+  PetscCall(DMPlexComputeCellGeometryFEM(dm, c, q1, v, J, iJ, &dJ));
+  PetscCall(PetscQuadratureDestroy(&q1));
+  PetscInt d = 0;
+  for (PetscInt j = 1; j < dim; j++)
+    if (PetscAbsReal(J[(dim - 1) * dim + j]) > PetscAbsReal(J[(dim - 1) * dim + d])) d = j;
+  const PetscReal dz = J[(dim - 1) * dim + d];
+  for (PetscInt j = 0; j < dim; j++)
+    if (j != d && PetscAbsReal(J[(dim - 1) * dim + j]) > 1e-9 * PetscAbsReal(dz))
+      PetscFunctionReturn(0);
+  PetscInt m = 1;
+  for (PetscInt k = 0; k < o->nsplit; k++)
+    if (o->zsplit[k] > lo + tol && o->zsplit[k] < hi - tol)
+      cuts[m++] = (o->zsplit[k] - v[dim - 1]) / dz;
+  cuts[m] = 1;
+  /* ascending (the axis may run downwards) */
+  for (PetscInt i = 1; i < m; i++)
+    for (PetscInt j = i + 1; j < m; j++)
+      if (cuts[j] < cuts[i]) {
+        const PetscReal t = cuts[i];
+        cuts[i] = cuts[j], cuts[j] = t;
+      }
+  *nsub = m, *axis = d;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphFESetFusedAssembly(DM dm)
 {
   return DemorphFESetFusedAssemblyEx(dm, NULL);
@@ -686,42 +761,93 @@ PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o)
   PetscCall(PetscDSGetConstants(ds, &nconst, &cst));
   fc->axi = dim == 2 && cst[C_AXI] != 0.0;
   const PetscInt ncell = fc->ce - fc->cs, nq = fc->nq, nb = fc->nb;
-  PetscCall(PetscMalloc5(ncell * nq, &fc->w, ncell * nq, &fc->R, nq * nb, &fc->N,
-                         ncell * nq * nb * dim, &fc->dN, ncell + 1, &fc->mat));
-  if (!fc->phi) PetscCall(PetscMalloc1(ncell * nq * dim, &fc->Gp));
+  const PetscInt nsmax = (!fc->phi && o->nsplit > 0 ? o->nsplit : 0) + 1;
+  /* per cell the reference axis along which it is cut and the cuts (nsub
+   * sub-intervals of [-1, 1]) */
+  PetscInt *nsub, *axis;
+  PetscReal *cuts;
+  PetscCall(PetscMalloc3(ncell + 1, &nsub, ncell + 1, &axis, ncell * (nsmax + 1) + 1, &cuts));
+  PetscCall(PetscMalloc1(ncell + 1, &fc->qoff));
+  fc->qoff[0] = 0;
+  for (PetscInt c = fc->cs; c < fc->ce; c++) {
+    const PetscInt ci = c - fc->cs;
+    PetscCall(
+        cell_cuts(dm, c, nsmax > 1 ? o : NULL, &nsub[ci], &axis[ci], &cuts[ci * (nsmax + 1)]));
+    fc->qoff[ci + 1] = fc->qoff[ci] + nsub[ci] * nq;
+  }
+  const PetscInt ntot = fc->qoff[ncell];
+  PetscCall(PetscMalloc5(ntot, &fc->w, ntot, &fc->R, ntot * nb, &fc->N, ntot * nb * dim, &fc->dN,
+                         ncell + 1, &fc->mat));
+  if (!fc->phi) PetscCall(PetscMalloc1(ntot * dim, &fc->Gp));
   if (!fc->phi) fc->gscale = o->field_scale;
   PetscCall(PetscFEGetCellTabulation(sfe, 1, &T));
-  for (PetscInt i = 0; i < nq * nb; i++) fc->N[i] = T->T[0][i];
   {
     PetscReal *v, *Jm, *iJ, *dJ;
-    const PetscInt d2 = dim * dim;
-    PetscCall(PetscMalloc4(nq * dim, &v, nq * d2, &Jm, nq * d2, &iJ, nq, &dJ));
+    const PetscReal *qp;
+    const PetscInt d2 = dim * dim, mq = nsmax * nq;
+    PetscCall(PetscQuadratureGetData(quad, NULL, NULL, NULL, &qp, NULL));
+    PetscCall(PetscMalloc4(mq * dim, &v, mq * d2, &Jm, mq * d2, &iJ, mq, &dJ));
     for (PetscInt c = fc->cs; c < fc->ce; c++) {
-      const PetscInt ci = c - fc->cs;
-      PetscCall(DMPlexComputeCellGeometryFEM(dm, c, quad, v, Jm, iJ, dJ));
-      for (PetscInt q = 0; q < nq; q++) {
+      const PetscInt ci = c - fc->cs, q0 = fc->qoff[ci], nqc = nsub[ci] * nq;
+      PetscTabulation Tc = T;
+      if (nsub[ci] == 1)
+        PetscCall(DMPlexComputeCellGeometryFEM(dm, c, quad, v, Jm, iJ, dJ));
+      else {
+        /* the cell's rule applied to each sub-box between the cuts */
+        PetscQuadrature cq;
+        PetscReal *pts, *wts;
+        const PetscReal *ct = &cuts[ci * (nsmax + 1)];
+        PetscCall(PetscMalloc1(nqc * dim, &pts));
+        PetscCall(PetscMalloc1(nqc, &wts));
+        for (PetscInt k = 0; k < nsub[ci]; k++)
+          for (PetscInt q = 0; q < nq; q++) {
+            const PetscInt j = k * nq + q;
+            for (PetscInt i = 0; i < dim; i++) pts[j * dim + i] = qp[q * dim + i];
+            pts[j * dim + axis[ci]] =
+                ct[k] + 0.5 * (qp[q * dim + axis[ci]] + 1) * (ct[k + 1] - ct[k]);
+            wts[j] = qw[q] * 0.5 * (ct[k + 1] - ct[k]);
+          }
+        PetscCall(PetscFECreateTabulation(sfe, 1, nqc, pts, 1, &Tc));
+        PetscCall(PetscQuadratureCreate(PETSC_COMM_SELF, &cq));
+        PetscCall(PetscQuadratureSetData(cq, dim, 1, nqc, pts, wts));
+        PetscCall(DMPlexComputeCellGeometryFEM(dm, c, cq, v, Jm, iJ, dJ));
+        PetscCall(PetscQuadratureDestroy(&cq));
+      }
+      for (PetscInt q = 0; q < nqc; q++) {
+        const PetscInt g = q0 + q;
         PetscCheck(dJ[q] > 0 && (!fc->axi || v[dim * q] > 0), comm, PETSC_ERR_ARG_WRONG,
                    "cell %d: inverted, or a quadrature point at R <= 0", (int)c);
-        fc->R[ci * nq + q] = v[dim * q];
-        fc->w[ci * nq + q] = qw[q] * dJ[q] * (fc->axi ? v[dim * q] : 1.0);
+        fc->R[g] = v[dim * q];
+        fc->w[g] =
+            (nsub[ci] == 1
+                 ? qw[q]
+                 : qw[q % nq] * 0.5 *
+                       (cuts[ci * (nsmax + 1) + q / nq + 1] - cuts[ci * (nsmax + 1) + q / nq])) *
+            dJ[q] * (fc->axi ? v[dim * q] : 1.0);
         for (PetscInt b = 0; b < nb; b++) {
-          const PetscReal *dr = &T->T[1][(q * nb + b) * dim];
+          const PetscReal *dr = &Tc->T[1][(q * nb + b) * dim];
+          fc->N[g * nb + b] = Tc->T[0][q * nb + b];
           /* dN/dX_i = dN/dxi_j dxi_j/dX_i */
           for (PetscInt i = 0; i < dim; i++) {
             PetscReal s = 0;
             for (PetscInt j = 0; j < dim; j++) s += dr[j] * iJ[q * d2 + j * dim + i];
-            fc->dN[((ci * nq + q) * nb + b) * dim + i] = s;
+            fc->dN[(g * nb + b) * dim + i] = s;
           }
         }
         if (!fc->phi) {
           PetscReal G[3] = {0, 0, 0};
           PetscCall(o->field(&v[dim * q], o->field_ctx, G));
-          for (PetscInt i = 0; i < dim; i++) fc->Gp[(ci * nq + q) * dim + i] = G[i];
+          for (PetscInt i = 0; i < dim; i++) fc->Gp[g * dim + i] = G[i];
         }
       }
+      if (Tc != T) PetscCall(PetscTabulationDestroy(&Tc));
     }
     PetscCall(PetscFree4(v, Jm, iJ, dJ));
+    PetscInt nsplit = 0;
+    for (PetscInt ci = 0; ci < ncell; ci++) nsplit += nsub[ci] > 1;
+    PetscCall(PetscInfo(dm, "%d of %d cells integrated layer by layer\n", (int)nsplit, (int)ncell));
   }
+  PetscCall(PetscFree3(nsub, axis, cuts));
   if (o && o->nlines) PetscCall(line_setup(dm, fc, sfe, o));
   PetscCall(PetscFEDestroy(&sfe));
   /* closure indices once: local offsets (constrained dofs come back as

@@ -32,7 +32,16 @@ static const dm_optspec model3d_specs[] = {
     {"mesh_edge_size", DM_OPT_REAL, OFF(edge_size), "0.25e-3", "m", NULL,
      "3D: radial element size at the electrode edge"},
     {"mesh_stack_elements", DM_OPT_INT, OFF(stack_elements), "2", "-", NULL,
-     "3D prescribed field: Q2 elements through the active layers (the passive ones get one each)"},
+     "3D prescribed field: Q2 elements through the active layers (the passive ones get one each); "
+     "with -mesh_stack_layout layered through the whole stack"},
+    {"mesh_stack_layout", DM_OPT_STRING, OFF(stack_layout), "conforming", "-", "conforming|layered",
+     "3D prescribed field: element faces on the passive/active interfaces (conforming), or "
+     "elements through the whole stack that the field jumps cross, integrated layer by layer "
+     "(layered: fewer nodes through the thickness)"},
+    {"solver", DM_OPT_STRING, OFF(solver), "direct", "-", "direct|iterative",
+     "linear solver of a Newton step: direct (MUMPS LDL^T) or iterative (GMRES with smoothed-"
+     "aggregation multigrid, GAMG, on the rigid-body modes of the displacement; a field split "
+     "with the coupled potential); -ksp_* / -pc_* options override either"},
 };
 const dm_optgroup dm_model3d_options = {"3D model", model3d_specs,
                                         sizeof model3d_specs / sizeof model3d_specs[0]};
@@ -52,6 +61,11 @@ dm_status dm_meshopts_check3d(const dm_meshopts *o)
     return dm_error_set(DM_ERR_INPUT,
                         "option -mesh_edge_size: must be > 0 m and <= -mesh_inplane_size (got %g)",
                         o->edge_size);
+  if (o->stack_layout[0] && strcmp(o->stack_layout, "conforming") &&
+      strcmp(o->stack_layout, "layered"))
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -mesh_stack_layout %s: allowed are conforming, layered",
+                        o->stack_layout);
   if (o->stack_elements < 1 || o->stack_elements > 16)
     return dm_error_set(DM_ERR_INPUT, "option -mesh_stack_elements: %d is outside 1..16",
                         o->stack_elements);
@@ -189,6 +203,9 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
   zl[nz++] = 0;
   if (!dm_meshopts_prescribed(o)) {
     for (int l = 1; l <= a->layers; l++) zl[nz++] = l * t;
+  } else if (!strcmp(o->stack_layout, "layered")) {
+    for (int e = 1; e <= o->stack_elements; e++)
+      zl[nz++] = (double)a->layers * e / o->stack_elements * t;
   } else {
     /* the active block between the first and last electrode, passive zones
      * one element each */

@@ -77,15 +77,102 @@ static PetscErrorCode prescribed_field(const PetscReal X[], void *ctx, PetscReal
   return 0;
 }
 
+/* The layer interfaces (nondimensional heights: the layer index) across
+ * which the size of the prescribed field changes at some radius: where the
+ * fused loop integrates a cell layer by layer. The field's sign alternates
+ * between active layers with no jump of the ideal dielectric's energy, which
+ * depends on G only through G (x) G. Radii sampled between the electrodes'
+ * edges, where the field is constant in r. */
+static PetscErrorCode field_jumps(const field_ctx *f, PetscReal z[], PetscInt *n)
+{
+  const dm_actuator *a = f->a;
+  double rb[2 * DM_MAX_LAYERS + 4];
+  int nr = 0;
+  PetscFunctionBeginUser;
+  rb[nr++] = 0, rb[nr++] = a->radius;
+  for (int k = 0; k < a->n_electrodes && nr + 2 <= (int)(sizeof rb / sizeof rb[0]); k++)
+    rb[nr++] = a->electrodes[k].r_inner, rb[nr++] = a->electrodes[k].r_outer;
+  *n = 0;
+  for (int l = 1; l < a->layers; l++) {
+    PetscBool jump = PETSC_FALSE;
+    for (int i = 0; i < nr && !jump; i++)
+      for (int j = 0; j < nr && !jump; j++) {
+        /* midpoints of every pair of breakpoints: covers each interval */
+        const double r = 0.5 * (rb[i] + rb[j]) / f->L;
+        if (r > a->radius / f->L) continue;
+        const PetscReal Xb[3] = {r, 0, l - 0.5}, Xt[3] = {r, 0, l + 0.5};
+        PetscReal Gb[3], Gt[3];
+        PetscCall(prescribed_field(Xb, (void *)f, Gb));
+        PetscCall(prescribed_field(Xt, (void *)f, Gt));
+        jump = PetscAbsReal(PetscAbsReal(Gb[2]) - PetscAbsReal(Gt[2])) > 1e-12;
+      }
+    if (jump) z[(*n)++] = l;
+  }
+  PetscFunctionReturn(0);
+}
+
+/* -solver iterative: GMRES preconditioned by smoothed-aggregation AMG
+ * (GAMG) that knows the displacement's rigid-body modes (its near-null
+ * space: the thin sheet's soft bending modes are close to them, and without
+ * them aggregation coarsens those modes badly). With the coupled potential
+ * the saddle point is split by fields: an upper Schur factorisation, GAMG on
+ * the displacement block and on the potential's Schur complement (the
+ * potential's own block as its preconditioner). The Krylov tolerance is
+ * below the Newton tolerances, so Newton still converges quadratically up
+ * to the floor. */
+static PetscErrorCode sim_iterative(dm_sim *s)
+{
+  PetscObject ufe;
+  MatNullSpace nns;
+  PetscInt nf;
+  DM sub;
+  PetscFunctionBeginUser;
+  PetscCall(DemorphOptionsSetDefault("-ksp_type", "gmres"));
+  PetscCall(DemorphOptionsSetDefault("-ksp_gmres_restart", "200"));
+  PetscCall(DemorphOptionsSetDefault("-ksp_rtol", "1e-10"));
+  PetscCall(DemorphOptionsSetDefault("-ksp_atol", "1e-14"));
+  PetscCall(DemorphOptionsSetDefault("-ksp_max_it", "1000"));
+  PetscCall(DMGetNumFields(s->dm, &nf));
+  if (nf == 1) {
+    PetscBool set;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-pc_type", &set));
+    PetscCall(DemorphOptionsSetDefault("-pc_type", "gamg"));
+    /* the aggregates and prolongators of the first Newton step serve the
+     * later ones (only the Galerkin products are redone) */
+    if (!set) PetscCall(DemorphOptionsSetDefault("-pc_gamg_reuse_interpolation", "true"));
+  } else {
+    PetscCall(DemorphOptionsSetDefault("-pc_type", "fieldsplit"));
+    PetscCall(DemorphOptionsSetDefault("-pc_fieldsplit_type", "schur"));
+    PetscCall(DemorphOptionsSetDefault("-pc_fieldsplit_schur_factorization_type", "upper"));
+    PetscCall(DemorphOptionsSetDefault("-pc_fieldsplit_schur_precondition", "selfp"));
+    PetscCall(DemorphOptionsSetDefault("-fieldsplit_0_ksp_type", "preonly"));
+    PetscCall(DemorphOptionsSetDefault("-fieldsplit_0_pc_type", "gamg"));
+    PetscCall(DemorphOptionsSetDefault("-fieldsplit_1_ksp_type", "preonly"));
+    PetscCall(DemorphOptionsSetDefault("-fieldsplit_1_pc_type", "gamg"));
+  }
+  const PetscInt f0 = 0;
+  PetscCall(DMCreateSubDM(s->dm, 1, &f0, NULL, &sub));
+  PetscCall(DMPlexCreateRigidBody(sub, 0, &nns));
+  PetscCall(DMGetField(s->dm, 0, NULL, &ufe));
+  PetscCall(PetscObjectCompose(ufe, "nearnullspace", (PetscObject)nns));
+  PetscCall(MatNullSpaceDestroy(&nns));
+  PetscCall(DMDestroy(&sub));
+  PetscFunctionReturn(0);
+}
+
 /* Solver defaults and the SNES, shared by 2D and 3D */
 static PetscErrorCode sim_solver(MPI_Comm comm, dm_sim *s)
 {
   PetscFunctionBeginUser;
   PetscCall(DemorphOptionsSetDefault("-snes_linesearch_type", "basic"));
-  PetscCall(DemorphOptionsSetDefault("-ksp_type", "preonly"));
-  PetscCall(DemorphOptionsSetDefault("-pc_type",
-                                     "cholesky")); /* LDL^T: half the flops, and the inertia */
-  PetscCall(DemorphOptionsSetDefault("-pc_factor_mat_solver_type", "mumps"));
+  if (!strcmp(s->mesh.solver, "iterative"))
+    PetscCall(sim_iterative(s));
+  else {
+    PetscCall(DemorphOptionsSetDefault("-ksp_type", "preonly"));
+    PetscCall(DemorphOptionsSetDefault("-pc_type",
+                                       "cholesky")); /* LDL^T: half the flops, and the inertia */
+    PetscCall(DemorphOptionsSetDefault("-pc_factor_mat_solver_type", "mumps"));
+  }
   PetscCall(DemorphOptionsSetDefault("-snes_atol", "1e-9"));
   PetscCall(DemorphOptionsSetDefault("-snes_rtol", "1e-9"));
   PetscCall(DemorphOptionsSetDefault("-snes_stol", "1e-12"));
@@ -201,7 +288,7 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
     field_ctx *fc;
     PetscCall(PetscNew(&fc));
     fc->a = &s->act, fc->L = s->L, fc->imp = mo->imperfection / s->L, fc->dim = 2;
-    const dm_fe_fused_opts fo = {prescribed_field, fc, &s->vhat, 0, NULL, 0};
+    const dm_fe_fused_opts fo = {prescribed_field, fc, &s->vhat, 0, NULL, 0, 0, NULL};
     PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
     PetscCall(PetscFree(fc));
   }
@@ -299,7 +386,11 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
   dm_fe_line *lines = NULL;
   PetscCall(segments_to_lines(s, nseg, seg, &s->nlines, &lines));
   field_ctx fc = {&s->act, s->L, 0, 3};
-  const dm_fe_fused_opts fo = {prescribed_field, &fc, &s->vhat, s->nlines, lines, a->layers - 0.25};
+  PetscReal zsplit[DM_MAX_LAYERS + 1];
+  PetscInt nsplit = 0;
+  PetscCall(field_jumps(&fc, zsplit, &nsplit));
+  const dm_fe_fused_opts fo = {prescribed_field, &fc,    &s->vhat, s->nlines, lines,
+                               a->layers - 0.25, nsplit, zsplit};
   PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
   PetscCall(PetscFree(lines));
   PetscCall(sim_solver(comm, s));
