@@ -61,11 +61,6 @@ dm_status dm_meshopts_check3d(const dm_meshopts *o)
     return dm_error_set(DM_ERR_INPUT,
                         "option -mesh_edge_size: must be > 0 m and <= -mesh_inplane_size (got %g)",
                         o->edge_size);
-  if (o->stack_layout[0] && strcmp(o->stack_layout, "conforming") &&
-      strcmp(o->stack_layout, "layered"))
-    return dm_error_set(DM_ERR_INPUT,
-                        "option -mesh_stack_layout %s: allowed are conforming, layered",
-                        o->stack_layout);
   if (o->stack_elements < 1 || o->stack_elements > 16)
     return dm_error_set(DM_ERR_INPUT, "option -mesh_stack_elements: %d is outside 1..16",
                         o->stack_elements);
@@ -204,8 +199,14 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
   if (!dm_meshopts_prescribed(o)) {
     for (int l = 1; l <= a->layers; l++) zl[nz++] = l * t;
   } else if (!strcmp(o->stack_layout, "layered")) {
-    for (int e = 1; e <= o->stack_elements; e++)
-      zl[nz++] = (double)a->layers * e / o->stack_elements * t;
+    /* the top passive zone keeps its own element: the embedded stiffeners
+     * take F from the top cell's polynomial continued above the face, which
+     * must not straddle the field's jump (the strain has a kink there) */
+    int hi = 0;
+    for (int k = 0; k < a->n_electrodes; k++) hi = PetscMax(hi, a->electrodes[k].interface);
+    if (hi <= 0 || hi > a->layers) hi = a->layers;
+    for (int e = 1; e <= o->stack_elements; e++) zl[nz++] = (double)hi * e / o->stack_elements * t;
+    if (hi < a->layers) zl[nz++] = a->layers * t;
   } else {
     /* the active block between the first and last electrode, passive zones
      * one element each */

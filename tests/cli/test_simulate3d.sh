@@ -27,6 +27,11 @@ awk -F, 'NR > 1 {if ($1 < xmin) xmin = $1; if ($2 < ymin) ymin = $2; if ($3 > zm
 grep -q 'file="solution_1000V.vtu"' "$WORK/q/solution.pvd" && grep -q 'timestep="1000"' "$WORK/q/solution.pvd" && pass || fail "pvd series"
 grep -aq "displacement_m" "$WORK/q/solution_1000V.vtu" && pass || fail "3D VTU"
 grep -q "^symmetry: quarter" "$WORK/q/summary.txt" && pass || fail "summary symmetry"
+# layered stack (one element through the bottom passive layer and the active
+# block, integrated layer by layer; the top passive layer its own): the apex
+# of the conforming mesh (measured 1.2250 vs 1.2258 mm)
+"$BIN" simulate $args -dimension 3 -symmetry quarter -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_layout layered -mesh_stack_elements 1 -output_dir "$WORK/ql" > "$WORK/ql.log" 2>&1 || fail "layered exited $?: $(tail -3 "$WORK/ql.log")"
+expect_close apex_layered_vs_conforming "$(apex "$WORK/ql")" "$aq" "$(awk -v a="$aq" 'BEGIN {print 0.003 * a}')"
 # two ranks: the same apex to 1e-6 relative
 mpiexec -n 2 "$BIN" simulate $a3 -output_dir "$WORK/q2" > "$WORK/q2.log" 2>&1 || fail "mpiexec -n 2: $(tail -3 "$WORK/q2.log")"
 expect_close apex_3d_2ranks "$(apex "$WORK/q2")" "$aq" "$(awk -v a="$aq" 'BEGIN {print 1e-6 * a}')"
@@ -37,4 +42,6 @@ expect_reject 2 "not one of auto|coupled|prescribed" simulate -electrostatics fu
 expect_reject 2 "not one of none|half|quarter" simulate -dimension 3 -symmetry eighth
 expect_reject 2 "mesh_stack_elements" simulate -dimension 3 -mesh_stack_elements 0
 expect_reject 2 "mesh_edge_size" simulate -dimension 3 -mesh_edge_size 2e-3 -mesh_inplane_size 1e-3
+expect_reject 2 "not one of conforming|layered" simulate -dimension 3 -mesh_stack_layout bogus
+expect_reject 2 "not one of direct|iterative" simulate -solver bogus
 finish
