@@ -761,7 +761,7 @@ PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o)
   PetscCall(PetscDSGetConstants(ds, &nconst, &cst));
   fc->axi = dim == 2 && cst[C_AXI] != 0.0;
   const PetscInt ncell = fc->ce - fc->cs, nq = fc->nq, nb = fc->nb;
-  const PetscInt nsmax = (!fc->phi && o->nsplit > 0 ? o->nsplit : 0) + 1;
+  const PetscInt nsmax = (o && !fc->phi && o->nsplit > 0 ? o->nsplit : 0) + 1;
   /* per cell the reference axis along which it is cut and the cuts (nsub
    * sub-intervals of [-1, 1]) */
   PetscInt *nsub, *axis;
