@@ -32,7 +32,16 @@ static const dm_optspec model3d_specs[] = {
     {"mesh_edge_size", DM_OPT_REAL, OFF(edge_size), "0.25e-3", "m", NULL,
      "3D: radial element size at the electrode edge"},
     {"mesh_stack_elements", DM_OPT_INT, OFF(stack_elements), "2", "-", NULL,
-     "3D prescribed field: Q2 elements through the active layers (the passive ones get one each)"},
+     "3D prescribed field: Q2 elements through the active layers (the passive ones get one each); "
+     "with -mesh_stack_layout layered through the whole stack"},
+    {"mesh_stack_layout", DM_OPT_STRING, OFF(stack_layout), "conforming", "-", "conforming|layered",
+     "3D prescribed field: element faces on the passive/active interfaces (conforming), or "
+     "elements through the whole stack that the field jumps cross, integrated layer by layer "
+     "(layered: fewer nodes through the thickness)"},
+    {"solver", DM_OPT_STRING, OFF(solver), "direct", "-", "direct|iterative",
+     "linear solver of a Newton step: direct (MUMPS LDL^T) or iterative (GMRES with smoothed-"
+     "aggregation multigrid, GAMG, on the rigid-body modes of the displacement; a field split "
+     "with the coupled potential); -ksp_* / -pc_* options override either"},
 };
 const dm_optgroup dm_model3d_options = {"3D model", model3d_specs,
                                         sizeof model3d_specs / sizeof model3d_specs[0]};
@@ -189,6 +198,15 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
   zl[nz++] = 0;
   if (!dm_meshopts_prescribed(o)) {
     for (int l = 1; l <= a->layers; l++) zl[nz++] = l * t;
+  } else if (!strcmp(o->stack_layout, "layered")) {
+    /* the top passive zone keeps its own element: the embedded stiffeners
+     * take F from the top cell's polynomial continued above the face, which
+     * must not straddle the field's jump (the strain has a kink there) */
+    int hi = 0;
+    for (int k = 0; k < a->n_electrodes; k++) hi = PetscMax(hi, a->electrodes[k].interface);
+    if (hi <= 0 || hi > a->layers) hi = a->layers;
+    for (int e = 1; e <= o->stack_elements; e++) zl[nz++] = (double)hi * e / o->stack_elements * t;
+    if (hi < a->layers) zl[nz++] = a->layers * t;
   } else {
     /* the active block between the first and last electrode, passive zones
      * one element each */
