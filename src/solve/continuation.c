@@ -125,17 +125,77 @@ static PetscErrorCode damped_j(SNES snes, Vec x, Mat J, Mat P, void *ctx)
   PetscFunctionReturn(0);
 }
 
+/* The damped solves; DemorphPseudoTransientSolve owns the vectors and puts
+ * the SNES callbacks back, on an error too. */
+static PetscErrorCode pseudo_body(SNES snes, Vec u, damp_ctx *dc, Mat J, Mat P, PetscInt mask_field,
+                                  PetscInt max_steps, PetscBool *ok, PetscInt *pseudo_steps)
+{
+  DM dm;
+  PetscSection gs;
+  PetscInt pStart, pEnd, rStart;
+  PetscScalar *m;
+  SNESConvergedReason reason;
+
+  PetscFunctionBeginUser;
+  /* d = |diag J(u)| on the damped field's dofs, 0 elsewhere */
+  PetscCall(dc->jac(snes, u, J, P, dc->jctx));
+  PetscCall(MatGetDiagonal(P, dc->d));
+  PetscCall(VecAbs(dc->d));
+  PetscCall(SNESGetDM(snes, &dm));
+  PetscCall(DMGetGlobalSection(dm, &gs));
+  PetscCall(PetscSectionGetChart(gs, &pStart, &pEnd));
+  PetscCall(VecGetOwnershipRange(dc->tmp, &rStart, NULL));
+  PetscCall(VecSet(dc->tmp, 0.0));
+  PetscCall(VecGetArray(dc->tmp, &m));
+  for (PetscInt p = pStart; p < pEnd; p++) {
+    PetscInt dof, off, cdof;
+    PetscCall(PetscSectionGetFieldDof(gs, p, mask_field, &dof));
+    PetscCall(PetscSectionGetFieldConstraintDof(gs, p, mask_field, &cdof));
+    PetscCall(PetscSectionGetFieldOffset(gs, p, mask_field, &off));
+    if (dof <= 0 || off < 0) continue; /* not owned */
+    for (PetscInt k = 0; k < dof - cdof; k++) m[off - rStart + k] = 1.0;
+  }
+  PetscCall(VecRestoreArray(dc->tmp, &m));
+  PetscCall(VecPointwiseMult(dc->d, dc->d, dc->tmp));
+  PetscCall(SNESSetFunction(snes, NULL, damped_f, dc));
+  PetscCall(SNESSetJacobian(snes, NULL, NULL, damped_j, dc));
+  dc->alpha = 1.0;
+  PetscInt fails = 0;
+  /* bounded: at most max_steps damped solves, 6 failures in a row; alpha
+   * shrinks to 1e-6 in 20 successes when there is no equilibrium to find */
+  for (PetscInt it = 0; it < max_steps && dc->alpha > 1e-6 && fails < 6; it++) {
+    PetscCall(VecCopy(u, dc->uref));
+    PetscCall(SNESSolve(snes, NULL, u));
+    PetscCall(SNESGetConvergedReason(snes, &reason));
+    PetscCall(PetscInfo(snes, "pseudo-step %d: alpha %g, %s\n", (int)it, (double)dc->alpha,
+                        reason > 0 ? "converged" : "failed"));
+    if (reason > 0) {
+      dc->alpha *= 0.5, fails = 0;
+      (*pseudo_steps)++;
+    } else {
+      PetscCall(VecCopy(dc->uref, u));
+      dc->alpha *= 4.0, fails++;
+    }
+  }
+  PetscCall(SNESSetFunction(snes, NULL, dc->f, dc->fctx));
+  PetscCall(SNESSetJacobian(snes, NULL, NULL, dc->jac, dc->jctx));
+  /* the undamped problem decides */
+  PetscCall(VecCopy(u, dc->uref));
+  PetscCall(SNESSolve(snes, NULL, u));
+  PetscCall(SNESGetConvergedReason(snes, &reason));
+  if (reason > 0)
+    *ok = PETSC_TRUE;
+  else
+    PetscCall(VecCopy(dc->uref, u));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field,
                                            PetscInt max_steps, PetscBool *ok,
                                            PetscInt *pseudo_steps)
 {
   damp_ctx dc;
-  DM dm;
-  PetscSection gs;
   Mat J, P;
-  PetscInt pStart, pEnd, rStart;
-  PetscScalar *m;
-  SNESConvergedReason reason;
 
   PetscFunctionBeginUser;
   *ok = PETSC_FALSE;
@@ -146,60 +206,15 @@ PetscErrorCode DemorphPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field
   PetscCall(VecDuplicate(u, &dc.uref));
   PetscCall(VecDuplicate(u, &dc.d));
   PetscCall(VecDuplicate(u, &dc.tmp));
-  /* d = |diag J(u)| on the damped field's dofs, 0 elsewhere */
-  PetscCall(dc.jac(snes, u, J, P, dc.jctx));
-  PetscCall(MatGetDiagonal(P, dc.d));
-  PetscCall(VecAbs(dc.d));
-  PetscCall(SNESGetDM(snes, &dm));
-  PetscCall(DMGetGlobalSection(dm, &gs));
-  PetscCall(PetscSectionGetChart(gs, &pStart, &pEnd));
-  PetscCall(VecGetOwnershipRange(dc.tmp, &rStart, NULL));
-  PetscCall(VecSet(dc.tmp, 0.0));
-  PetscCall(VecGetArray(dc.tmp, &m));
-  for (PetscInt p = pStart; p < pEnd; p++) {
-    PetscInt dof, off, cdof;
-    PetscCall(PetscSectionGetFieldDof(gs, p, mask_field, &dof));
-    PetscCall(PetscSectionGetFieldConstraintDof(gs, p, mask_field, &cdof));
-    PetscCall(PetscSectionGetFieldOffset(gs, p, mask_field, &off));
-    if (dof <= 0 || off < 0) continue; /* not owned */
-    for (PetscInt k = 0; k < dof - cdof; k++) m[off - rStart + k] = 1.0;
-  }
-  PetscCall(VecRestoreArray(dc.tmp, &m));
-  PetscCall(VecPointwiseMult(dc.d, dc.d, dc.tmp));
-  PetscCall(SNESSetFunction(snes, NULL, damped_f, &dc));
-  PetscCall(SNESSetJacobian(snes, NULL, NULL, damped_j, &dc));
-  dc.alpha = 1.0;
-  PetscInt fails = 0;
-  /* bounded: at most max_steps damped solves, 6 failures in a row; alpha
-   * shrinks to 1e-6 in 20 successes when there is no equilibrium to find */
-  for (PetscInt it = 0; it < max_steps && dc.alpha > 1e-6 && fails < 6; it++) {
-    PetscCall(VecCopy(u, dc.uref));
-    PetscCall(SNESSolve(snes, NULL, u));
-    PetscCall(SNESGetConvergedReason(snes, &reason));
-    PetscCall(PetscInfo(snes, "pseudo-step %d: alpha %g, %s\n", (int)it, (double)dc.alpha,
-                        reason > 0 ? "converged" : "failed"));
-    if (reason > 0) {
-      dc.alpha *= 0.5, fails = 0;
-      (*pseudo_steps)++;
-    } else {
-      PetscCall(VecCopy(dc.uref, u));
-      dc.alpha *= 4.0, fails++;
-    }
-  }
+  /* an error inside is returned after the clean-up, not instead of it */
+  const PetscErrorCode ierr =
+      pseudo_body(snes, u, &dc, J, P, mask_field, max_steps, ok, pseudo_steps);
   PetscCall(SNESSetFunction(snes, NULL, dc.f, dc.fctx));
   PetscCall(SNESSetJacobian(snes, NULL, NULL, dc.jac, dc.jctx));
-  /* the undamped problem decides */
-  PetscCall(VecCopy(u, dc.uref));
-  PetscCall(SNESSolve(snes, NULL, u));
-  PetscCall(SNESGetConvergedReason(snes, &reason));
-  if (reason > 0)
-    *ok = PETSC_TRUE;
-  else
-    PetscCall(VecCopy(dc.uref, u));
   PetscCall(VecDestroy(&dc.uref));
   PetscCall(VecDestroy(&dc.d));
   PetscCall(VecDestroy(&dc.tmp));
-  PetscFunctionReturn(0);
+  PetscFunctionReturn(ierr);
 }
 
 /* du/dload at a converged state from the KSP's factorisation of J there:
