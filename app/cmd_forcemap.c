@@ -53,9 +53,9 @@ typedef struct {
   dm_outopts out;
   dm_actuator *a;
   dm_cone cone;
-  int nv, nd, nvdone; /* grid; voltages computed */
-  double *v, *d, *apex;
-  fm_point *pt; /* [i * nd + j] */
+  int nv, nd, nvdone;            /* grid; voltages computed */
+  double *v, *d, *apex, *lowest; /* lowest: lowest plate position converged per voltage */
+  fm_point *pt;                  /* [i * nd + j] */
   double t0, t_contact, jmin;
   int solves, iterations;
   char stop[512];
@@ -122,21 +122,34 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
   } else
     Pi0 = 0;
   r->apex[i] = apex;
+  r->lowest[i] = apex;
+  PetscBool failed = PETSC_FALSE;
   for (int j = r->nd - 1; j >= 0; j--) {
     fm_point *q = &r->pt[(size_t)i * r->nd + j];
     q->F = 0, q->r = 0, q->Pi = Pi0, q->conv = 1, q->its = 0;
     if (!*plate || r->d[j] >= apex) continue; /* the plate does not touch */
     (*ncontact)++;
-    PetscBool ok;
-    PetscInt its;
+    PetscBool ok = PETSC_FALSE;
+    PetscInt its = 0;
     const double t = dm_cli_wtime();
-    PetscCall(DemorphSimPlateLower(s, *plate, u, r->d[j], &ok, &its));
+    /* past a position the cutbacks could not reach, the lower ones start
+     * from the same last converged state and fail the same way: flagged
+     * without the cost of the cutbacks again */
+    if (!failed) PetscCall(DemorphSimPlateLower(s, *plate, u, r->d[j], &ok, &its));
     r->t_contact += dm_cli_wtime() - t;
     q->its = (int)its;
     if (!ok) {
+      if (!failed)
+        PetscPrintf(PETSC_COMM_WORLD,
+                    "  plate %6.3f mm: not reached (last converged %6.3f mm); lower positions "
+                    "flagged  %.1f s\n",
+                    1e3 * r->d[j], 1e3 * (*plate)->h * s->L, dm_cli_wtime() - r->t0);
+      failed = PETSC_TRUE;
+      r->lowest[i] = (*plate)->h * s->L;
       q->conv = 0, q->F = q->r = q->Pi = NAN;
       continue;
     }
+    r->lowest[i] = r->d[j];
     PetscReal F, rad, Pi, jm;
     PetscInt na;
     PetscCall(DemorphSimPlateForce(s, *plate, u, &F, &rad, &na));
@@ -145,6 +158,10 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
     r->jmin = fmin(r->jmin, jm);
     q->F = F, q->r = rad, q->Pi = Pi;
     (*nconv)++;
+    PetscPrintf(PETSC_COMM_WORLD,
+                "  plate %6.3f mm: F %.5f N, contact radius %6.3f mm (%d nodes), %d Newton  %.1f "
+                "s\n",
+                1e3 * r->d[j], F, 1e3 * rad, (int)na, (int)its, dm_cli_wtime() - r->t0);
   }
   PetscFunctionReturn(0);
 }
@@ -262,11 +279,12 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
   fprintf(o.f, "min_det_F_vertex_geometry: %.4f\n", r->jmin);
   fprintf(o.f, "contact_solves: %d\ncontact_newton_iterations: %d\n", r->solves, r->iterations);
   fprintf(o.f, "contact_time_s: %.2f\nwall_time_s: %.2f\n", r->t_contact, dm_cli_wtime() - r->t0);
-  fprintf(o.f, "\n[per voltage] voltage_V free_apex_mm max_force_N at_mm\n");
+  fprintf(o.f, "\n[per voltage] voltage_V free_apex_mm max_force_N at_mm lowest_converged_mm\n");
   for (int i = 0; i < r->nvdone; i++) {
     double f, d;
     fe_max(r, i, &f, &d);
-    fprintf(o.f, "%g %.6f %.6g %g\n", r->v[i], 1e3 * r->apex[i], f, 1e3 * d);
+    fprintf(o.f, "%g %.6f %.6g %g %.6f\n", r->v[i], 1e3 * r->apex[i], f, 1e3 * d,
+            1e3 * fmax(r->lowest[i], r->o.dmin));
   }
   fprintf(o.f, "\n[files]\nforcemap.csv\n%ssummary.txt\n",
           r->out.plots && r->nvdone > 1 ? "forcemap.png\nforce_curves.png\n" : "");
@@ -275,7 +293,7 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
 
 static void free_run(fm_run *r)
 {
-  free(r->v), free(r->d), free(r->apex), free(r->pt), free(r->a), free(r);
+  free(r->v), free(r->d), free(r->apex), free(r->lowest), free(r->pt), free(r->a), free(r);
 }
 
 static int run_forcemap(int npos, char **pos)
@@ -304,9 +322,10 @@ static int run_forcemap(int npos, char **pos)
   r->nv = r->o.vsteps + 1, r->nd = r->o.dsteps + 1;
   r->v = malloc(sizeof(double) * r->nv), r->d = malloc(sizeof(double) * r->nd);
   r->apex = calloc((size_t)r->nv, sizeof(double));
+  r->lowest = calloc((size_t)r->nv, sizeof(double));
   r->pt = calloc((size_t)r->nv * r->nd, sizeof(fm_point));
   double *cf = malloc(sizeof(double) * (size_t)r->nv * r->nd);
-  if (!r->v || !r->d || !r->apex || !r->pt || !cf) {
+  if (!r->v || !r->d || !r->apex || !r->lowest || !r->pt || !cf) {
     free(cf), free_run(r);
     return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
   }
@@ -364,10 +383,13 @@ static int run_forcemap(int npos, char **pos)
     if ((ierr = press(r, &s, &plate, &plate_store, u, i, &nconv, &ncontact))) break;
     /* the plate solver leaves the voltage untouched; the free state goes on */
     r->nvdone = i + 1;
-    if (ncontact && !nconv) {
+    /* every position counts: a map with holes is not a complete map */
+    if (nconv < ncontact) {
       failed_voltages++;
       if (!r->stop[0])
-        snprintf(r->stop, sizeof r->stop, "no converged plate position at %g V", r->v[i]);
+        snprintf(r->stop, sizeof r->stop,
+                 "%d of %d plate positions not converged at %g V (lowest converged %.4g mm)",
+                 ncontact - nconv, ncontact, r->v[i], 1e3 * fmax(r->lowest[i], r->o.dmin));
     }
     double fm, dm;
     fe_max(r, i, &fm, &dm);

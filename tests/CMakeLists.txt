@@ -15,6 +15,8 @@ foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook
   add_test(NAME ${t} COMMAND test_${t})
 endforeach()
 
+# the plate contact with the reduced-space active-set solver too
+add_test(NAME contact_rsls COMMAND test_contact -contact_snes_type vinewtonrsls)
 # seeded mutation fuzzing of the CSV, options-file/YAML and option readers
 add_executable(test_fuzz_readers test_fuzz_readers.c ${CMAKE_SOURCE_DIR}/app/cli.c)
 target_link_libraries(test_fuzz_readers PRIVATE demorph PkgConfig::YAML)

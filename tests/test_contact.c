@@ -6,7 +6,9 @@
  *   force is under 1 % of that at mid-height), F >= 0, the contact radius
  *   grows as the plate lowers, no cell inverts;
  * - the face and bounds: the contact nodes lie on the face the sheet bends
- *   to, every active node sits exactly on the plate. */
+ *   to, every active node sits on the plate.
+ * Run with the default semismooth solver and (test contact_rsls) with
+ * -contact_snes_type vinewtonrsls: both give the same forces. */
 #include "demorph/contact.h"
 #include "testing.h"
 
@@ -107,7 +109,10 @@ int main(int argc, char **argv)
       worst = PetscMax(worst, -z - h[5] / s.L); /* penetration below the plate */
     }
     PetscCall(VecRestoreArrayRead(s.u, &U));
-    CHECK_CLOSE(worst, 0.0, 1e-9);
+    /* the semismooth solve puts the active nodes on the plate to its
+     * tolerance (1e-6 layer thicknesses = 61 pm), the reduced-space one
+     * exactly */
+    CHECK_CLOSE(worst, 0.0, 1e-6);
   }
   PetscCall(DemorphSimPlateDestroy(&p));
   PetscCall(DemorphSimDestroy(&s));

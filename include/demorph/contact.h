@@ -8,7 +8,8 @@
  *     sign (Z + u_z - z_rim) <= h,
  * exact at the vertices, at the Q2 mid-side nodes a discrete approximation
  * that converges with the mesh. The bounds act on the nodal z displacement
- * through PETSc's reduced-space active-set Newton (SNESVINEWTONRSLS); every
+ * through PETSc's semismooth Newton (SNESVINEWTONSSLS; -contact_snes_type
+ * vinewtonrsls: the reduced-space active-set one); every
  * other unknown is unbounded. The force on the plate is the sum of the
  * constraint reactions (the residual at the active nodes), the contact
  * radius the outermost active node (deformed). h = 0 presses the sheet flat.
@@ -27,7 +28,7 @@ extern "C" {
 #endif
 
 typedef struct {
-  SNES snes;       /* SNESVINEWTONRSLS on the simulation's DM, prefix contact_ */
+  SNES snes;       /* SNESVI (semismooth) on the simulation's DM, prefix contact_ */
   Vec lo, hi;      /* variable bounds */
   Vec uprev, ubak; /* previous converged plate state (secant predictor), backup */
   Vec w, fw;       /* trial state and its residual (domain-safe steps) */

@@ -1,5 +1,5 @@
 /* Rigid flat plate on the sheet: bounds on the nodal z displacement of the
- * contact face, SNESVINEWTONRSLS, reactions, descent with predictor and
+ * contact face, SNESVI (semismooth by default), reactions, descent with predictor and
  * cutback. Written on the DM's labels and the z component only, so the
  * axisymmetric and the 3D problems share it. */
 #include "demorph/contact.h"
@@ -227,13 +227,20 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
   PetscCall(DemorphOptionsSetDefault("-contact_snes_atol", "1e-4"));
   PetscCall(DemorphOptionsSetDefault("-contact_snes_rtol", "1e-9"));
   PetscCall(DemorphOptionsSetDefault("-contact_snes_stol", "1e-12"));
-  /* a contact step converges in 4..7 iterations or not at all (the active
-   * set cycles): fail early and cut the plate step */
-  PetscCall(DemorphOptionsSetDefault("-contact_snes_max_it", "12"));
+  /* a contact step converges in 4..15 iterations or not at all (the
+   * active set cycles): fail early and cut the plate step */
+  PetscCall(DemorphOptionsSetDefault("-contact_snes_max_it", "20"));
   PetscCall(SNESCreate(comm, &p->snes));
   PetscCall(SNESSetOptionsPrefix(p->snes, "contact_"));
   PetscCall(SNESSetDM(p->snes, dm));
-  PetscCall(SNESSetType(p->snes, SNESVINEWTONRSLS));
+  /* semismooth Newton on the Fischer-Burmeister function of (gap,
+   * reaction): its Newton matrix is the full Jacobian scaled and shifted on
+   * the diagonal, one nonzero pattern for every active set, so MUMPS
+   * analyses it once and then only refactors numerically. The reduced-space
+   * method (-contact_snes_type vinewtonrsls) extracts the inactive
+   * submatrix afresh at every iteration and MUMPS re-analyses each one:
+   * twice the time per iteration on these meshes (docs/performance.md). */
+  PetscCall(SNESSetType(p->snes, SNESVINEWTONSSLS));
   PetscCall(SNESSetFromOptions(p->snes));
   PetscCall(VecDuplicate(p->lo, &p->w));
   PetscCall(VecDuplicate(p->lo, &p->fw));
@@ -421,7 +428,8 @@ PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, 
       PetscCall(VecCopy(p->ubak, p->uprev));
       p->hprev = h0, p->have_prev = PETSC_TRUE;
       *its += it;
-      if (it <= 5) step = PetscMin(1.5 * step, p->max_step);
+      /* easy step: lengthen the next one again after cutbacks */
+      if (it <= 8) step = PetscMin(2.0 * step, p->max_step);
     } else {
       PetscCall(VecCopy(p->ubak, u));
       PetscCall(DemorphSimSetPlate(s, p, h0 * s->L));
@@ -458,11 +466,15 @@ PetscErrorCode DemorphSimPlateForce(dm_sim *s, dm_plate *p, Vec u, PetscReal *fo
   PetscCall(VecGetArrayRead(loc, &L));
   for (PetscInt k = 0; k < p->n; k++) {
     const PetscReal b = node_bound(p, k, p->h), ui = PetscRealPart(U[p->gz[k]]);
-    /* active: on the plate (to round-off of the projection) */
-    if (PetscAbsReal(ui - b) > 1e-9 * PetscMax(1.0, PetscAbsReal(b))) continue;
-    /* the reaction: the residual there, positive when it pushes the sheet
-     * back towards the flat position */
-    f += -p->sign * PetscRealPart(Fa[p->gz[k]]);
+    /* gap to the plate (>= 0 when feasible) and the reaction (the residual
+     * there, positive when it pushes the sheet back towards the flat
+     * position): at a solution one of them vanishes. Active: the gap is the
+     * smaller, the same test the semismooth function min(gap, reaction) ~
+     * FB(gap, reaction) = 0 makes (the reduced-space method puts the active
+     * nodes exactly on the plate, the semismooth one within its tolerance) */
+    const PetscReal gap = p->sign * (b - ui), lam = -p->sign * PetscRealPart(Fa[p->gz[k]]);
+    if (!(gap <= lam)) continue;
+    f += lam;
     /* deformed distance from the axis */
     PetscReal r2 = 0;
     for (PetscInt d = 0; d < p->dim - 1; d++)
