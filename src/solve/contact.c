@@ -91,13 +91,19 @@ static PetscErrorCode safe_step(SNESLineSearch ls, Vec X, Vec Y, PetscBool *chan
   dm_plate *p = ctx;
   SNES snes;
   PetscReal lam = 1.0, nrm = NAN;
+  PetscBool rs;
   PetscFunctionBeginUser;
   *changed = PETSC_FALSE;
   PetscCall(SNESLineSearchGetSNES(ls, &snes));
+  /* the reduced-space method evaluates the trial state projected onto the
+   * bounds, the semismooth one as it is */
+  PetscCall(PetscObjectTypeCompare((PetscObject)snes, SNESVINEWTONRSLS, &rs));
   for (int k = 0; k < 12; k++) {
     PetscCall(VecWAXPY(p->w, -lam, Y, X));
-    PetscCall(VecPointwiseMax(p->w, p->w, p->lo));
-    PetscCall(VecPointwiseMin(p->w, p->w, p->hi));
+    if (rs) {
+      PetscCall(VecPointwiseMax(p->w, p->w, p->lo));
+      PetscCall(VecPointwiseMin(p->w, p->w, p->hi));
+    }
     PetscCall(SNESComputeFunction(snes, p->w, p->fw));
     PetscCall(VecNorm(p->fw, NORM_2, &nrm));
     if (!PetscIsInfOrNanReal(nrm)) break;
