@@ -51,5 +51,10 @@ set_tests_properties(design_checks PROPERTIES LABELS long)
 # several simulate runs each (about 40 s, minutes under ASan on a loaded box)
 set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 
+# the plate past the first contact on a coarse actuator (minutes)
+add_test(NAME forcemap_map COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_map.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(forcemap_map PROPERTIES LABELS long)
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
+set_tests_properties(forcemap_map PROPERTIES TIMEOUT 1800)
