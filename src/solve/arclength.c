@@ -261,6 +261,7 @@ static PetscErrorCode corrector(path_ws *w, Vec u, PetscReal *load, cmode mode, 
                                 PetscReal l0, PetscReal target, PetscInt *its, PetscBool *conv)
 {
   PetscReal fnorm0 = 0, fprev = 0, dnorm = PETSC_MAX_REAL;
+  PetscBool chord = PETSC_FALSE;
   PetscInt k;
   PetscFunctionBeginUser;
   *conv = PETSC_FALSE;
@@ -305,9 +306,13 @@ static PetscErrorCode corrector(path_ws *w, Vec u, PetscReal *load, cmode mode, 
       break;
     }
     if (k == w->o->max_its) break;
-    /* modified Newton: keep the factorisation while the residual falls fast */
-    const PetscBool reuse =
-        w->have_factor && w->o->reuse_rate > 0 && (k == 0 || fnorm <= w->o->reuse_rate * fprev);
+    /* modified Newton as in the voltage continuation: from the third
+     * iterate on, keep the factorisation after a Newton step that cut the
+     * residual to reuse_rate of the one before, and while chord steps cut
+     * it 4x */
+    const PetscBool reuse = w->have_factor && w->o->reuse_rate > 0 && k >= 2 &&
+                            fnorm <= (chord ? 0.25 : w->o->reuse_rate) * fprev;
+    chord = reuse;
     if (!reuse) PetscCall(factorise(w, u, *load));
     fprev = fnorm;
     PetscCall(KSPSolve(w->ksp, w->R, w->w1));
@@ -418,7 +423,7 @@ PetscErrorCode DemorphPathRun(SNES snes, Vec u, const dm_path *o, PetscReal from
     PetscCall(VecCopy(u, u0));
     PetscCall(corrector(&w, u, &load, C_LOAD, u0, from, from, &its, &conv));
     PetscCheck(conv, PetscObjectComm((PetscObject)snes), PETSC_ERR_NOT_CONVERGED,
-               "the start of the path is not an equilibrium at load %g", (double)from);
+               "the start of the path is not an equilibrium at load %.6g", (double)from);
   }
   PetscCall(refresh(&w, u, load));
   if (!charge) PetscCall(arc_tangent(&w, PETSC_TRUE));
