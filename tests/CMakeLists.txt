@@ -18,6 +18,8 @@ foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook
   add_test(NAME ${t} COMMAND test_${t})
 endforeach()
 
+# the plate contact with the reduced-space active-set solver too
+add_test(NAME contact_rsls COMMAND test_contact -contact_snes_type vinewtonrsls)
 # seeded mutation fuzzing of the CSV, options-file/YAML and option readers
 add_executable(test_fuzz_readers test_fuzz_readers.c ${CMAKE_SOURCE_DIR}/app/cli.c)
 target_link_libraries(test_fuzz_readers PRIVATE demorph PkgConfig::YAML)
@@ -63,9 +65,14 @@ set_tests_properties(design_targets PROPERTIES LABELS long)
 # several simulate runs each (about 40 s, minutes under ASan on a loaded box)
 set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 
+# the plate past the first contact on a coarse actuator (minutes)
+add_test(NAME forcemap_map COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_map.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(forcemap_map PROPERTIES LABELS long)
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
 # minutes of CPU: more time on a loaded machine
 set_tests_properties(design_targets design_checks PROPERTIES TIMEOUT 1800)
 # a minute of CPU, but several minutes of wall time on a loaded 2-core box
 set_tests_properties(fig6_designs PROPERTIES TIMEOUT 1800)
+set_tests_properties(forcemap_map PROPERTIES TIMEOUT 1800)
