@@ -71,6 +71,38 @@ double dm_cli_wtime(void)
   return MPI_Wtime();
 }
 
+/* name with "_<number>V." (the voltage part of a per-voltage file) as "_*V." */
+static void results_pattern(const char *name, char *out, size_t n)
+{
+  const char *u = strrchr(name, '_'), *v = u ? strstr(u, "V.") : NULL;
+  int num = u && v && v > u + 1;
+  for (const char *c = u ? u + 1 : NULL; num && c < v; c++)
+    num = (*c >= '0' && *c <= '9') || *c == '.' || *c == '-' || *c == '+' || *c == 'e';
+  if (num)
+    snprintf(out, n, "%.*s_*%s", (int)(u - name), name, v);
+  else
+    snprintf(out, n, "%s", name);
+}
+
+void dm_cli_print_results(const char *dir, int nf, const char *const *files)
+{
+  char(*seen)[128] = nf > 0 ? calloc((size_t)nf, sizeof *seen) : NULL;
+  int ns = 0;
+  printf("results in %s/ (", dir);
+  for (int k = 0; k < nf && seen; k++) {
+    char pat[128];
+    results_pattern(files[k], pat, sizeof pat);
+    if (!strcmp(pat, "summary.txt")) continue;
+    int dup = 0;
+    for (int j = 0; j < ns && !dup; j++) dup = !strcmp(seen[j], pat);
+    if (dup) continue;
+    snprintf(seen[ns++], sizeof *seen, "%s", pat);
+    printf("%s, ", pat);
+  }
+  printf("summary.txt)\n");
+  free(seen);
+}
+
 int dm_cli_is_yaml_name(const char *path)
 {
   const size_t len = strlen(path);

@@ -48,6 +48,10 @@ dm_status dm_cli_petsc_status(int ierr, const char *when);
  * output folder (its contents are replaced at the end of the run). */
 void dm_cli_set_inputs(int n, const char *const *in, int nfiles, const char *const *files);
 double dm_cli_wtime(void);
+/* "results in DIR/ (...)" on stdout from the list of files written, one
+ * entry per kind: a per-voltage name (profile_1000V.csv) shows as
+ * profile_*V.csv; summary.txt last. */
+void dm_cli_print_results(const char *dir, int nf, const char *const *files);
 
 extern const dm_command dm_cmd_cone;
 extern const dm_command dm_cmd_fit_material;

@@ -647,9 +647,7 @@ static int run_curvature(int npos, char **pos)
       if (cone_ok) printf("; cone: 2 pi (1 - sin alpha) = %.5f", tau * (1 - sin(cf.half_angle)));
       printf("\nheight extrema: %d maxima, %d minima; along the disk's edge %d lobes, %d troughs\n",
              nmax, nmin, nlobe, ntrough);
-      printf("results in %s/ (", out.output_dir);
-      for (int k = 0; k < nf; k++) printf("%s, ", files[k]);
-      printf("summary.txt)\n");
+      dm_cli_print_results(out.output_dir, nf, (const char *const *)files);
     }
   }
   free(buf), free(raw.z);

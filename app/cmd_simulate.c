@@ -696,6 +696,8 @@ static int run_simulate(int npos, char **pos)
     }
     /* summary.txt last: it lists every file of the run */
     dm_summary sm;
+    const char *files[NWRITTEN + 7];
+    int nf = 0;
     char what[128];
     snprintf(what, sizeof what, "%s FE, Q2 displacement%s", r->sim.dim == 3 ? "3D" : "axisymmetric",
              r->sim.prescribed ? ", prescribed ideal-electrode field" : " and potential");
@@ -761,8 +763,6 @@ static int run_simulate(int npos, char **pos)
       static const char *const more[] = {"apex.csv",      "solution.pvd", "path.csv",
                                          "apex.png",      "profiles.png", "strains.png",
                                          "strain_map.png"};
-      const char *files[NWRITTEN + 7];
-      int nf = 0;
       for (int k = 0; k < r->nwritten; k++) files[nf++] = r->written[k];
       for (int k = 0; k < (r->out.plots ? 7 : 3); k++)
         if (k != 1 || r->nvtu) files[nf++] = more[k];
@@ -782,10 +782,7 @@ static int run_simulate(int npos, char **pos)
     if (st)
       code = dm_cli_fail(cmd, st);
     else
-      printf("results in %s/ (apex.csv, path.csv, profile_*V.csv, strains_*V.csv, solution_*V.vtu, "
-             "solution.pvd, summary.txt%s)\n",
-             r->out.output_dir,
-             r->out.plots ? ", apex.png, profiles.png, strains.png, strain_map.png" : "");
+      dm_cli_print_results(r->out.output_dir, nf, files);
   }
   if (!code && !ok && (arc || charge)) {
     dm_error_set(DM_ERR_SOLVE,
