@@ -47,16 +47,18 @@ static inline void equibiaxial_film(const dm_model *m, const dm_params *p, doubl
   *lam = l, *lam3 = l3;
 }
 
-/* Displacement component comp of the solution u at the vertex (x, y)
- * (boundary values included); NAN when no vertex is there. */
-static inline PetscErrorCode vertex_u(DM dm, Vec u, PetscReal x, PetscReal y, PetscInt comp,
-                                      double *val)
+/* Displacement component comp of the solution u at the vertex nearest to the
+ * point p (dim coordinates; boundary values included) and that vertex's
+ * distance from p. */
+static inline PetscErrorCode vertex_u_nearest(DM dm, Vec u, PetscInt dim, const PetscReal *p,
+                                              PetscInt comp, double *val, double *dist)
 {
   PetscSection sec, cs;
   DM cdm;
   Vec loc, X;
   const PetscScalar *U, *XX;
   PetscInt vs, ve;
+  double best = INFINITY;
   PetscFunctionBeginUser;
   PetscCall(DMGetLocalVector(dm, &loc));
   PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
@@ -71,14 +73,31 @@ static inline PetscErrorCode vertex_u(DM dm, Vec u, PetscReal x, PetscReal y, Pe
   *val = NAN;
   for (PetscInt v = vs; v < ve; v++) {
     PetscInt o, xo;
+    double d = 0;
     PetscCall(PetscSectionGetOffset(cs, v, &xo));
-    if (PetscAbsReal(XX[xo] - x) > 1e-9 || PetscAbsReal(XX[xo + 1] - y) > 1e-9) continue;
+    for (PetscInt k = 0; k < dim; k++) d += pow(XX[xo + k] - p[k], 2);
+    if (d >= best) continue;
+    best = d;
     PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &o));
     *val = U[o + comp];
   }
   PetscCall(VecRestoreArrayRead(X, &XX));
   PetscCall(VecRestoreArrayRead(loc, &U));
   PetscCall(DMRestoreLocalVector(dm, &loc));
+  *dist = sqrt(best);
+  PetscFunctionReturn(0);
+}
+
+/* Displacement component comp of the solution u at the vertex (x, y)
+ * (boundary values included); NAN when no vertex is there. */
+static inline PetscErrorCode vertex_u(DM dm, Vec u, PetscReal x, PetscReal y, PetscInt comp,
+                                      double *val)
+{
+  const PetscReal p[2] = {x, y};
+  double d = INFINITY;
+  PetscFunctionBeginUser;
+  PetscCall(vertex_u_nearest(dm, u, 2, p, comp, val, &d));
+  if (!(d <= 1e-9)) *val = NAN;
   PetscFunctionReturn(0);
 }
 

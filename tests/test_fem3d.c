@@ -50,35 +50,9 @@ static PetscErrorCode label_plane(DM dm, const char *name, int dir, PetscReal va
 /* component comp of u at the vertex nearest to (x, y, z) */
 static PetscErrorCode vertex_u3(DM dm, Vec u, const PetscReal p[3], PetscInt comp, double *val)
 {
-  PetscSection sec, cs;
-  DM cdm;
-  Vec loc, X;
-  const PetscScalar *U, *XX;
-  PetscInt vs, ve;
-  double best = 1e300;
+  double d = INFINITY;
   PetscFunctionBeginUser;
-  PetscCall(DMGetLocalVector(dm, &loc));
-  PetscCall(DMPlexInsertBoundaryValues(dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
-  PetscCall(DMGlobalToLocal(dm, u, INSERT_VALUES, loc));
-  PetscCall(DMGetLocalSection(dm, &sec));
-  PetscCall(DMGetCoordinateDM(dm, &cdm));
-  PetscCall(DMGetCoordinatesLocal(dm, &X));
-  PetscCall(DMGetLocalSection(cdm, &cs));
-  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
-  PetscCall(VecGetArrayRead(loc, &U));
-  PetscCall(VecGetArrayRead(X, &XX));
-  for (PetscInt v = vs; v < ve; v++) {
-    PetscInt o, xo;
-    PetscCall(PetscSectionGetOffset(cs, v, &xo));
-    const double d = pow(XX[xo] - p[0], 2) + pow(XX[xo + 1] - p[1], 2) + pow(XX[xo + 2] - p[2], 2);
-    if (d >= best) continue;
-    best = d;
-    PetscCall(PetscSectionGetFieldOffset(sec, v, 0, &o));
-    *val = U[o + comp];
-  }
-  PetscCall(VecRestoreArrayRead(X, &XX));
-  PetscCall(VecRestoreArrayRead(loc, &U));
-  PetscCall(DMRestoreLocalVector(dm, &loc));
+  PetscCall(vertex_u_nearest(dm, u, 3, p, comp, val, &d));
   PetscFunctionReturn(0);
 }
 
