@@ -228,62 +228,18 @@ static void g3_pp(JAC_ARGS, const PetscReal x[], PetscInt nc, const PetscScalar 
   for (int i = 0; i < 4; i++) g3[i] = -w * e.C[i];
 }
 
-PetscErrorCode DemorphFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_model *m,
-                                const dm_params *p)
+/* The fields (Q_order displacement, and the potential when asked) on dm,
+ * its DS and the constants every kernel reads (the model's registry index,
+ * its parameters, the axisymmetric flag). */
+static PetscErrorCode setup_fields(DM dm, dm_fe_kind kind, PetscInt order, PetscBool potential,
+                                   const dm_model *m, const dm_params *p, PetscDS *ds)
 {
   PetscFE fe[2];
-  PetscDS ds;
-  MPI_Comm comm;
-  PetscInt idx = -1;
-
-  PetscFunctionBeginUser;
-  for (size_t i = 0; i < dm_model_count(); i++)
-    if (dm_model_at(i) == m) idx = (PetscInt)i;
-  PetscCheck(idx >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "model not in the registry");
-  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
-  PetscCall(PetscFECreateLagrange(comm, 2, 2, PETSC_FALSE, order, PETSC_DETERMINE, &fe[0]));
-  PetscCall(PetscObjectSetName((PetscObject)fe[0], "displacement"));
-  PetscCall(PetscFECreateLagrange(comm, 2, 1, PETSC_FALSE, order, PETSC_DETERMINE, &fe[1]));
-  PetscCall(PetscFECopyQuadrature(fe[0], fe[1]));
-  PetscCall(PetscObjectSetName((PetscObject)fe[1], "potential"));
-  PetscCall(DMSetField(dm, 0, NULL, (PetscObject)fe[0]));
-  PetscCall(DMSetField(dm, 1, NULL, (PetscObject)fe[1]));
-  PetscCall(DMCreateDS(dm));
-  PetscCall(DMGetDS(dm, &ds));
-  PetscCall(PetscDSSetResidual(ds, 0, f0_u, f1_u));
-  PetscCall(PetscDSSetResidual(ds, 1, NULL, f1_phi));
-  PetscCall(PetscDSSetJacobian(ds, 0, 0, g0_uu, g1_uu, g2_uu, g3_uu));
-  PetscCall(PetscDSSetJacobian(ds, 0, 1, NULL, g1_up, NULL, g3_up));
-  PetscCall(PetscDSSetJacobian(ds, 1, 0, NULL, NULL, g2_pu, g3_pu));
-  PetscCall(PetscDSSetJacobian(ds, 1, 1, NULL, NULL, NULL, g3_pp));
-  PetscCall(PetscDSSetObjective(ds, 0, obj_omega));
-  const PetscScalar c[C_N] = {(PetscScalar)idx,
-                              p->mu,
-                              p->kappa,
-                              p->jlim,
-                              p->c2,
-                              p->eps,
-                              kind == DM_FE_AXISYMMETRIC ? 1.0 : 0.0};
-  PetscCall(PetscDSSetConstants(ds, C_N, (PetscScalar *)c));
-  PetscCall(PetscFEDestroy(&fe[0]));
-  PetscCall(PetscFEDestroy(&fe[1]));
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode DemorphFESetUp(DM dm, dm_fe_kind kind, PetscInt order, PetscBool potential,
-                              const dm_model *m, const dm_params *p)
-{
-  PetscFE fe[2];
-  PetscDS ds;
   MPI_Comm comm;
   PetscInt idx = -1;
   const PetscInt dim = kind == DM_FE_3D ? 3 : 2;
 
   PetscFunctionBeginUser;
-  if (kind != DM_FE_3D && potential) {
-    PetscCall(DemorphFESetUp2D(dm, kind, order, m, p));
-    PetscFunctionReturn(0);
-  }
   for (size_t i = 0; i < dm_model_count(); i++)
     if (dm_model_at(i) == m) idx = (PetscInt)i;
   PetscCheck(idx >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "model not in the registry");
@@ -299,8 +255,7 @@ PetscErrorCode DemorphFESetUp(DM dm, dm_fe_kind kind, PetscInt order, PetscBool 
     PetscCall(PetscFEDestroy(&fe[1]));
   }
   PetscCall(DMCreateDS(dm));
-  PetscCall(DMGetDS(dm, &ds));
-  /* no pointwise kernels: the fused loop is the only assembly of these forms */
+  PetscCall(DMGetDS(dm, ds));
   const PetscScalar c[C_N] = {(PetscScalar)idx,
                               p->mu,
                               p->kappa,
@@ -308,8 +263,40 @@ PetscErrorCode DemorphFESetUp(DM dm, dm_fe_kind kind, PetscInt order, PetscBool 
                               p->c2,
                               p->eps,
                               kind == DM_FE_AXISYMMETRIC ? 1.0 : 0.0};
-  PetscCall(PetscDSSetConstants(ds, C_N, (PetscScalar *)c));
+  PetscCall(PetscDSSetConstants(*ds, C_N, (PetscScalar *)c));
   PetscCall(PetscFEDestroy(&fe[0]));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphFESetUp2D(DM dm, dm_fe_kind kind, PetscInt order, const dm_model *m,
+                                const dm_params *p)
+{
+  PetscDS ds;
+
+  PetscFunctionBeginUser;
+  PetscCall(setup_fields(dm, kind, order, PETSC_TRUE, m, p, &ds));
+  PetscCall(PetscDSSetResidual(ds, 0, f0_u, f1_u));
+  PetscCall(PetscDSSetResidual(ds, 1, NULL, f1_phi));
+  PetscCall(PetscDSSetJacobian(ds, 0, 0, g0_uu, g1_uu, g2_uu, g3_uu));
+  PetscCall(PetscDSSetJacobian(ds, 0, 1, NULL, g1_up, NULL, g3_up));
+  PetscCall(PetscDSSetJacobian(ds, 1, 0, NULL, NULL, g2_pu, g3_pu));
+  PetscCall(PetscDSSetJacobian(ds, 1, 1, NULL, NULL, NULL, g3_pp));
+  PetscCall(PetscDSSetObjective(ds, 0, obj_omega));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphFESetUp(DM dm, dm_fe_kind kind, PetscInt order, PetscBool potential,
+                              const dm_model *m, const dm_params *p)
+{
+  PetscDS ds;
+
+  PetscFunctionBeginUser;
+  if (kind != DM_FE_3D && potential) {
+    PetscCall(DemorphFESetUp2D(dm, kind, order, m, p));
+    PetscFunctionReturn(0);
+  }
+  /* no pointwise kernels: the fused loop is the only assembly of these forms */
+  PetscCall(setup_fields(dm, kind, order, potential, m, p, &ds));
   PetscFunctionReturn(0);
 }
 
