@@ -274,7 +274,24 @@ static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const Pet
   return st;
 }
 
-static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
+/* -log_view stages of a run, so that its breakdown shows the serial parts
+ * (mesh, distribution, outputs) apart from the solve: registered once per
+ * process (a sweep runs several simulations) */
+enum { STAGE_SETUP, STAGE_SOLVE, STAGE_OUTPUT };
+static PetscLogStage stage_id(int which)
+{
+  static PetscLogStage id[3];
+  static int registered = 0;
+  if (!registered) {
+    PetscLogStageRegister("Demorph set-up", &id[STAGE_SETUP]);
+    PetscLogStageRegister("Demorph solve", &id[STAGE_SOLVE]);
+    PetscLogStageRegister("Demorph outputs", &id[STAGE_OUTPUT]);
+    registered = 1;
+  }
+  return id[which];
+}
+
+static PetscErrorCode accept_outputs(void *ctx, PetscReal v, PetscInt its, Vec u)
 {
   run_ctx *r = ctx;
   PetscInt n;
@@ -368,6 +385,17 @@ static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
   }
   if (xyz) PetscCall(PetscFree(xyz));
   if (!dm_cli_rank()) PetscCall(PetscFree2(rr, zz));
+  PetscFunctionReturn(0);
+}
+
+/* the outputs of a converged state, in their own -log_view stage */
+static PetscErrorCode accept(void *ctx, PetscReal v, PetscInt its, Vec u)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogStagePush(stage_id(STAGE_OUTPUT)));
+  const PetscErrorCode ierr = accept_outputs(ctx, v, its, u);
+  PetscCall(PetscLogStagePop());
+  PetscCall(ierr);
   PetscFunctionReturn(0);
 }
 
@@ -495,9 +523,11 @@ static int run_simulate(int npos, char **pos)
   /* solver objects read their -snes_/-ksp_/-pc_ options now: a bad value or
    * a misspelt name is an input error before the first solve */
   /* 3D: the pattern read above (file, toolpath or rings), not the rings */
+  PetscLogStagePush(stage_id(STAGE_SETUP));
   PetscErrorCode ierr0 =
       mo.dimension == 3 ? DemorphSimCreateSegments(PETSC_COMM_WORLD, a, &mo, nseg, seg, &r->sim)
                         : DemorphSimCreate(PETSC_COMM_WORLD, a, &mo, &r->sim);
+  PetscLogStagePop();
   free(seg);
   if (ierr0) {
     DemorphSimDestroy(&r->sim);
@@ -549,6 +579,7 @@ static int run_simulate(int npos, char **pos)
   PetscBool ok = PETSC_FALSE;
   PetscErrorCode ierr = 0;
   dm_path path;
+  PetscLogStagePush(stage_id(STAGE_SOLVE));
   if (arc || charge) {
     const double dl = a->voltage_max / a->voltage_steps / r->sim.V0;
     dm_path_defaults(&path, charge ? DM_PATH_CHARGE : DM_PATH_ARCLENGTH,
@@ -582,12 +613,14 @@ static int run_simulate(int npos, char **pos)
       ierr = DemorphContinuationRun(r->sim.snes, r->sim.u, &cont, 0.0, a->voltage_max, ns, stops,
                                     set_voltage, voltage_accept, r, &reached, &ok);
   }
+  PetscLogStagePop();
   free(stops);
   int code = 0;
   if (ierr) code = dm_cli_fail(cmd, dm_cli_petsc_status(ierr, "during the solve"));
   /* a path that used up its steps stopped where it was asked to */
   const int limited = (arc || charge) && !ok && stats.steps >= so.arc_max_steps;
   if (limited) ok = PETSC_TRUE;
+  PetscLogStagePush(stage_id(STAGE_OUTPUT));
   if (!code && !dm_cli_rank()) {
     dm_outfile o;
     if (!(st = dm_outfile_open(&o, r->out.output_dir, "path.csv", 1))) {
@@ -709,6 +742,9 @@ static int run_simulate(int npos, char **pos)
       if (r->sim.dim == 3)
         fprintf(sm.f, "symmetry: %s\nhexahedra: %d\nstiffener_pieces: %d\n", r->sim.mesh.symmetry,
                 (int)r->sim.ncells, (int)r->sim.nlines);
+      if (r->sim.dim == 3 && r->sim.prescribed)
+        fprintf(sm.f, "stack_layout: %s\nstack_elements: %d\n", r->sim.mesh.stack_layout,
+                r->sim.mesh.stack_elements);
       else
         fprintf(sm.f, "radial_cells: %d\n", (int)r->sim.ncells);
       fprintf(sm.f, "unknowns: %d\n", (int)r->sim.ndofs);
@@ -798,6 +834,7 @@ static int run_simulate(int npos, char **pos)
                  (double)reached, (double)reached);
     code = dm_cli_rank() ? 3 : dm_cli_fail(cmd, DM_ERR_SOLVE);
   }
+  PetscLogStagePop();
   /* solver options nobody read, now that the solver has run */
   if (dm_options_check_unused_ex(DM_CHECK_STRICT))
     PetscPrintf(PETSC_COMM_WORLD, "demorph simulate: warning: %s\n", dm_error_message());

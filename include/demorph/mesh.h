@@ -26,9 +26,10 @@ typedef struct {
   char symmetry[DM_STR_MAX];       /* none | half | quarter (3D) */
   double inplane_size, edge_size;  /* 3D in-plane element sizes, m */
   int stack_elements;              /* 3D prescribed: elements through the active layers */
-  /* 3D prescribed: conforming (element faces on the passive/active
-   * interfaces) | layered (stack_elements through the whole stack, cells
-   * the field jumps cross integrated layer by layer) */
+  /* 3D prescribed: layered (default: stack_elements through the bottom
+   * passive layer and the active block, cells the field jumps cross
+   * integrated layer by layer, the top passive layer its own element) |
+   * conforming (element faces on the passive/active interfaces) */
   char stack_layout[DM_STR_MAX];
   /* linear solver of each Newton step: direct (MUMPS) | iterative (GMRES
    * with GAMG on the displacement's rigid-body modes) */

@@ -937,5 +937,9 @@ PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o)
   PetscCall(DMSNESSetBoundaryLocal(dm, fused_boundary, fc));
   PetscCall(DMSNESSetFunctionLocal(dm, fused_residual, fc));
   PetscCall(DMSNESSetJacobianLocal(dm, fused_jacobian, fc));
+  /* the COO pattern (coo_setup) preallocates the matrix: DMPlex's own
+   * preallocation would be thrown away (DMPlexPrealloc: 2.4 s of a loaded
+   * run's set-up on the full disk, the same again on two ranks) */
+  PetscCall(DMSetMatrixPreallocateSkip(dm, PETSC_TRUE));
   PetscFunctionReturn(0);
 }

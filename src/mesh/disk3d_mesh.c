@@ -5,11 +5,13 @@
  * with a circle of nodes on every electrode edge (the prescribed field jumps
  * there) and the radial size graded down to -mesh_edge_size around it. The
  * stiffeners are embedded curve elements (fem.h), so the in-plane mesh need
- * not follow them: one mesh serves every pattern. Through the thickness the
- * element boundaries lie on the passive/active interfaces (prescribed
- * field) or on every layer interface (coupled: the electrodes are
- * boundaries of the potential). Built for a quarter (x, y >= 0), a half
- * (y >= 0) or the whole disk. */
+ * not follow them: one mesh serves every pattern. Through the thickness
+ * (prescribed field) elements span the bottom passive layer and the active
+ * block, the field's jumps integrated layer by layer, with the top passive
+ * layer its own element (layered, the default), or element boundaries lie on
+ * the passive/active interfaces (conforming); with the coupled potential on
+ * every layer interface (the electrodes are boundaries of the potential).
+ * Built for a quarter (x, y >= 0), a half (y >= 0) or the whole disk. */
 #include "demorph/mesh.h"
 #include "mesh_internal.h"
 
@@ -34,10 +36,11 @@ static const dm_optspec model3d_specs[] = {
     {"mesh_stack_elements", DM_OPT_INT, OFF(stack_elements), "2", "-", NULL,
      "3D prescribed field: Q2 elements through the active layers (the passive ones get one each); "
      "with -mesh_stack_layout layered through the whole stack"},
-    {"mesh_stack_layout", DM_OPT_STRING, OFF(stack_layout), "conforming", "-", "conforming|layered",
-     "3D prescribed field: element faces on the passive/active interfaces (conforming), or "
-     "elements through the whole stack that the field jumps cross, integrated layer by layer "
-     "(layered: fewer nodes through the thickness)"},
+    {"mesh_stack_layout", DM_OPT_STRING, OFF(stack_layout), "layered", "-", "conforming|layered",
+     "3D prescribed field: elements through the bottom passive layer and the active block that "
+     "the field jumps cross, integrated layer by layer, the top passive layer its own element "
+     "(layered: 7 instead of 9 node layers with 2 elements, the same apex to 0.2 %), or "
+     "element faces on both passive/active interfaces (conforming)"},
     {"solver", DM_OPT_STRING, OFF(solver), "direct", "-", "direct|iterative",
      "linear solver of a Newton step: direct (MUMPS LDL^T) or iterative (GMRES with smoothed-"
      "aggregation multigrid, GAMG, on the rigid-body modes of the displacement; a field split "

@@ -172,6 +172,16 @@ static PetscErrorCode sim_solver(MPI_Comm comm, dm_sim *s)
     PetscCall(DemorphOptionsSetDefault("-pc_type",
                                        "cholesky")); /* LDL^T: half the flops, and the inertia */
     PetscCall(DemorphOptionsSetDefault("-pc_factor_mat_solver_type", "mumps"));
+    /* no ScaLAPACK on the root front: MUMPS leaves the root's negative
+     * pivots out of INFOG(12) when ScaLAPACK factors it (on 2 ranks a
+     * coupled 3D state's inertia came out 5154 instead of 5316, flagging a
+     * stable state unstable); the root is then a 1D-parallel front, no
+     * slower on 2 ranks (docs/performance.md). No effect on one rank. */
+    char pct[64] = "", st[64] = "";
+    PetscCall(PetscOptionsGetString(NULL, NULL, "-pc_type", pct, sizeof pct, NULL));
+    PetscCall(PetscOptionsGetString(NULL, NULL, "-pc_factor_mat_solver_type", st, sizeof st, NULL));
+    if ((!strcmp(pct, "cholesky") || !strcmp(pct, "lu")) && !strcmp(st, "mumps"))
+      PetscCall(DemorphOptionsSetDefault("-mat_mumps_icntl_13", "1"));
   }
   PetscCall(DemorphOptionsSetDefault("-snes_atol", "1e-9"));
   PetscCall(DemorphOptionsSetDefault("-snes_rtol", "1e-9"));

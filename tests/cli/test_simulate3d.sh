@@ -27,14 +27,27 @@ awk -F, 'NR > 1 {if ($1 < xmin) xmin = $1; if ($2 < ymin) ymin = $2; if ($3 > zm
 grep -q 'file="solution_1000V.vtu"' "$WORK/q/solution.pvd" && grep -q 'timestep="1000"' "$WORK/q/solution.pvd" && pass || fail "pvd series"
 grep -aq "displacement_m" "$WORK/q/solution_1000V.vtu" && pass || fail "3D VTU"
 grep -q "^symmetry: quarter" "$WORK/q/summary.txt" && pass || fail "summary symmetry"
-# layered stack (one element through the bottom passive layer and the active
-# block, integrated layer by layer; the top passive layer its own): the apex
-# of the conforming mesh (measured 1.2250 vs 1.2258 mm)
-"$BIN" simulate $args -dimension 3 -symmetry quarter -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_layout layered -mesh_stack_elements 1 -output_dir "$WORK/ql" > "$WORK/ql.log" 2>&1 || fail "layered exited $?: $(tail -3 "$WORK/ql.log")"
-expect_close apex_layered_vs_conforming "$(apex "$WORK/ql")" "$aq" "$(awk -v a="$aq" 'BEGIN {print 0.003 * a}')"
+# the default layered stack (one element through the bottom passive layer
+# and the active block, integrated layer by layer; the top passive layer its
+# own) against the conforming one (element faces on both passive/active
+# interfaces): the same apex (measured 1.2250 vs 1.2258 mm)
+grep -q "^stack_layout: layered$" "$WORK/q/summary.txt" && pass || fail "default stack: $(grep '^stack_layout:' "$WORK/q/summary.txt")"
+"$BIN" simulate $a3 -mesh_stack_layout conforming -output_dir "$WORK/qc3" > "$WORK/qc3.log" 2>&1 || fail "conforming exited $?: $(tail -3 "$WORK/qc3.log")"
+expect_close apex_layered_vs_conforming "$aq" "$(apex "$WORK/qc3")" "$(awk -v a="$aq" 'BEGIN {print 0.003 * a}')"
 # two ranks: the same apex to 1e-6 relative
 mpiexec -n 2 "$BIN" simulate $a3 -output_dir "$WORK/q2" > "$WORK/q2.log" 2>&1 || fail "mpiexec -n 2: $(tail -3 "$WORK/q2.log")"
 expect_close apex_3d_2ranks "$(apex "$WORK/q2")" "$aq" "$(awk -v a="$aq" 'BEGIN {print 1e-6 * a}')"
+# two ranks, coupled potential (indefinite: one negative eigenvalue per free
+# potential dof): the same inertia as one rank, so the state is stable. With
+# ScaLAPACK on MUMPS's root front (icntl_13 0) the root's negative pivots
+# were missing (5154 of 5316) and the state was flagged unstable.
+cp="-rings_count 3 -voltage_max 250 -voltage_steps 1 -voltage_report 250 -plots 0 -dimension 3 -symmetry quarter -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -electrostatics coupled"
+"$BIN" simulate $cp -output_dir "$WORK/c1" > "$WORK/c1.log" 2>&1 || fail "coupled 3D exited $?: $(tail -3 "$WORK/c1.log")"
+mpiexec -n 2 "$BIN" simulate $cp -output_dir "$WORK/c2" > "$WORK/c2.log" 2>&1 || fail "coupled 3D, 2 ranks: $(tail -3 "$WORK/c2.log")"
+neg1=$(tail -1 "$WORK/c1/path.csv" | cut -d, -f4,7)
+neg2=$(tail -1 "$WORK/c2/path.csv" | cut -d, -f4,7)
+[ "${neg1%,*}" = 1 ] && [ "${neg1#*,}" -gt 1000 ] && pass || fail "coupled 3D, 1 rank: stable,negative = $neg1"
+[ "$neg2" = "$neg1" ] && pass || fail "coupled 3D inertia on 2 ranks: stable,negative = $neg2, 1 rank $neg1"
 # bad input
 expect_reject 2 "option -dimension" simulate -dimension 4
 expect_reject 2 "option -symmetry quarter: only with -dimension 3" simulate -symmetry quarter
