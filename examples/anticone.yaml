@@ -8,21 +8,21 @@
 # r = 14.5 mm (inside the 15 mm electrode; the 2 mm hub stays free so the ribs
 # do not crowd: 0.59 mm between neighbours at r = 2 mm).
 #
-# What it should do: the opposite of the rings. Ribs do not stretch, so the
-# sheet cannot grow radially along them but grows around: every circle of
-# radius r would become longer than 2 pi r (by the hoop stretch, about 5 % at
-# 3 kV). A surface with more circumference than a plane at every distance
-# from its centre has negative Gaussian curvature, relieved by waving out of
-# plane. The ribs are the stiff lines, so the excess length is in the webs
-# between neighbouring ribs: each web bows out between its two ribs, all the
-# same way (the ribs on the top face make the sheet a bilayer), so expect one
-# wave per web, 16 crests around a circle midway between the ribs, with the
-# ribs in the troughs, and K < 0 between r = 3 and 12 mm. (A two-fold saddle,
-# cos 2 theta, also fits the pattern; the voltage continuation follows the
-# 16-fold branch it starts on.) The radial bending of the bilayer along the
-# ribs lifts the whole sheet into a low dome (2.4 mm at 2.5 kV) with the
-# waves on it. Symmetric about y = 0 and x = 0 (-symmetry quarter).
-# Computed at 2.5 kV: docs/validation.md ("Fig. 6 designs").
+# What it was meant to do: the opposite of the rings. Ribs do not stretch,
+# so the sheet cannot grow radially along them but grows around: every
+# circle of radius r would become longer than 2 pi r (by the hoop stretch,
+# about 9 % at 2.5 kV). A surface with more circumference than a plane at
+# every distance from its centre has negative total curvature: the paper's
+# saddle-like anticone.
+# What the model does at 2.5 kV (docs/validation.md, "Fig. 6 designs"): a
+# wavy dome, 2.5 mm high, total curvature +0.74 (an anticone: -0.59). The
+# ribs hold only the top face; the sheet below them grows radially and curls
+# along each rib like a bilayer, which an open rib does not resist. The webs
+# between neighbouring ribs bow out all the same way: one wave per web, 16
+# crests midway between the ribs (0.06 mm crest to trough at r = 10 mm),
+# K < 0 along the ribs and > 0 in the webs near the rim (median K over
+# 3 < r < 12 mm slightly negative). Denser ribs (examples/anticone_dense.yaml)
+# give a smoother dome. Symmetric about y = 0 and x = 0 (-symmetry quarter).
 width: 200e-6
 height: 50e-6
 profile: segment

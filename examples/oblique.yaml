@@ -12,17 +12,22 @@
 # -x side 19/14 mm; the innermost ring sits 4 mm off the centre at +x.
 #
 # What it should do: the rings do not stretch, so, as with concentric rings,
-# the elastomer between them expands across them and the sheet rises into a
-# cone; but the rings now shrink to a point at x = +4 mm, not at the centre.
-# With the rim a circle of radius 15 mm and the reference distances from that
-# point to the rim 19 mm (-x) and 11 mm (+x) stretched alike by the radial
-# stretch lambda, the apex lies above x = d with 60 d = lambda^2 (19^2 - 11^2),
-# d = 4 lambda^2 mm: an oblique cone whose apex is off the centre towards +x
-# (the side of dense rings) by a little more than 4 mm. The pattern is
-# mirror-symmetric about y = 0 (-symmetry half), not about x = 0.
-# Computed at 2.5 kV (docs/validation.md, "Fig. 6 designs"): the apex is
-# off the centre towards +x by 2.6-2.8 mm, about 60 % of that ideal value
-# (the sheet rounds the tip), at the predicted height (5.64 vs 5.60 mm).
+# the elastomer between them expands across them (by the pure-shear stretch
+# lambda) and the sheet rises into a cone; but the gaps are narrower on +x
+# (11/14 mm) than on -x (19/14 mm). To first order in that difference each
+# gap fixes only a sum: ring k's centre c_k (from the rim ring's) and the
+# tilt a_k of its plane (half the height difference of its -x and +x sides)
+# obey c_k + sqrt(lambda^2 - 1) a_k = lambda^2 c0_k, c0_k = 4 (1 - k/14) mm.
+# With horizontal rings (a = 0) that is the oblique circular cone whose apex
+# lies over x = 4 lambda^2 mm (4.6 mm at 2.5 kV) at height
+# sqrt(241 lambda^2 - 225 - 16 lambda^4) mm (5.6 mm); tilting the rings
+# (-x side higher) moves the highest point back towards the centre. The
+# pattern is mirror-symmetric about y = 0 (-symmetry half), not about x = 0.
+# Computed at 2.5 kV (docs/validation.md, "Fig. 6 designs"): the relation
+# holds to 1 % on rings 3-13 on every mesh and voltage tried; the centres
+# carry 86-95 % of it and the tilt the rest, so the innermost ring's centre
+# is at 4.09 mm (4.28 mm for horizontal rings) and the highest point, on
+# its -x side, at 2.6-2.8 mm; height 5.64 mm.
 width: 200e-6
 height: 50e-6
 profile: segment
