@@ -218,7 +218,7 @@ static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const Pet
                                  double sign)
 {
   dm_grid g = {0};
-  double *x = malloc(sizeof(double) * 3 * (n + 1));
+  double *x = calloc((size_t)(3 * (n + 1)), sizeof(double));
   if (!x) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
   double *y = x + n, *z = y + n;
   for (PetscInt i = 0; i < n; i++)
