@@ -309,6 +309,28 @@ static void test_examples(const dm_actuator *a)
     }
     dm_pattern_free(&p);
   }
+  /* the dense anticone: a hub ring and 64 ribs, 16 of them ending on the
+   * ring (a junction the overlap check allows), 0.59 mm apart at least */
+  char path[600];
+  dm_pattern p;
+  example_path(path, sizeof path, "anticone_dense.yaml");
+  dm_status st = dm_pattern_read_yaml(path, a, &p);
+  if (!st) st = dm_pattern_check(&p, a);
+  CHECK(st == DM_OK);
+  if (st) {
+    fprintf(stderr, "  anticone_dense.yaml: %s\n", dm_error_message());
+    return;
+  }
+  int lines = 0;
+  double len = 0;
+  for (int k = 0; k < p.n; k++)
+    if (p.curves[k].type == DM_CURVE_LINE)
+      lines++, len += hypot(p.curves[k].pts[2] - p.curves[k].pts[0],
+                            p.curves[k].pts[3] - p.curves[k].pts[1]);
+  CHECK(p.n == 65 && lines == 64 && p.curves[0].type == DM_CURVE_CIRCLE);
+  CHECK_REL(len, 16 * (13e-3 + 11.5e-3 + 2 * 8.5e-3), 1e-8);
+  CHECK(dm_pattern_check_symmetry(&p, "quarter", 1e-9) == DM_OK);
+  dm_pattern_free(&p);
 }
 
 static void test_symmetry(const dm_actuator *a)
