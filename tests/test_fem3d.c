@@ -116,7 +116,7 @@ static PetscErrorCode film(PetscBool coupled, const dm_model *m, const dm_params
     PetscCall(bc(dm, "z1", 1, 0, NULL, volt, &vv));
   }
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0, 0, NULL};
+  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0, 0, NULL, 0};
   PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
   PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-13, 1e-14, 30, &snes, &u));
   PetscCall(SNESSolve(snes, NULL, u));
@@ -156,7 +156,7 @@ static PetscErrorCode jacobian_check(PetscBool coupled, double *err)
     PetscCall(bc(dm, "z1", 1, 0, NULL, volt, &vtop));
   }
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  const dm_fe_fused_opts o = {field, &f, NULL, 1, &line, 0.9, 0, NULL};
+  const dm_fe_fused_opts o = {field, &f, NULL, 1, &line, 0.9, 0, NULL, 0.1};
   PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
   PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 10, &snes, &u));
   PetscCall(VecDuplicate(u, &v));
@@ -202,7 +202,8 @@ static PetscErrorCode jacobian_check(PetscBool coupled, double *err)
 /* a thin bilayer strip (length 20, width 1, thickness 1; the lower half
  * active) clamped at x = 0 bends under the prescribed field: tip deflection
  * of order-k elements, nx x 1 x 2 cells */
-static PetscErrorCode strip(PetscInt order, PetscInt nx, PetscInt nz, double *tip)
+static PetscErrorCode strip_ex(PetscInt order, PetscInt nx, PetscInt nz, fld f, PetscInt nl,
+                               const dm_fe_line *ln, double tip[2])
 {
   DM dm;
   SNES snes;
@@ -210,21 +211,56 @@ static PetscErrorCode strip(PetscInt order, PetscInt nx, PetscInt nz, double *ti
   const dm_model *m = dm_model_find("neohookean");
   const dm_params p = {1.0, 100.0, 0, 0, 1.0};
   const PetscReal up[3] = {20, 1, 1};
-  fld f = {0.1, 0.5};
   PetscFunctionBeginUser;
   PetscCall(box(nx, 1, nz, up, &dm));
   PetscCall(DemorphFESetUp(dm, DM_FE_3D, order, PETSC_FALSE, m, &p));
   PetscCall(bc(dm, "x0", 0, 0, NULL, zero, NULL));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0, 0, NULL};
+  const dm_fe_fused_opts o = {field, &f, NULL, nl, ln, 0.75, 0, NULL, 0.25};
   PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
   PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 30, &snes, &u));
   PetscCall(SNESSolve(snes, NULL, u));
-  const PetscReal end[3] = {20, 0, 0};
-  PetscCall(vertex_u3(dm, u, end, 2, tip));
+  const PetscReal end[3] = {20, 0, 0}, endtop[3] = {20, 0, 1};
+  PetscCall(vertex_u3(dm, u, end, 2, &tip[0]));
+  PetscCall(vertex_u3(dm, u, endtop, 2, &tip[1]));
   PetscCall(VecDestroy(&u));
   PetscCall(SNESDestroy(&snes));
   PetscCall(DMDestroy(&dm));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode strip(PetscInt order, PetscInt nx, PetscInt nz, double *tip)
+{
+  const fld f = {0.1, 0.5};
+  double t[2];
+  PetscFunctionBeginUser;
+  PetscCall(strip_ex(order, nx, nz, f, 0, NULL, t));
+  *tip = t[0];
+  PetscFunctionReturn(0);
+}
+
+/* A uniformly active strip (field through the whole thickness) with a
+ * stiff line along it on the top face (z = 1.05), on the bottom face
+ * (z = -0.05) or on both: the mesh and the field are symmetric about
+ * z = 1/2, so the bottom line bends the strip as the top one mirrored, and
+ * a line on each face does not bend it (tip deflection of the mid-surface,
+ * the mean of the bottom and top corners). */
+static PetscErrorCode ribbed_strip(int face, double *tip)
+{
+  const dm_params ps = {30.0, 3000.0, 0, 0, 0};
+  const dm_model *nh = dm_model_find("neohookean");
+  const dm_fe_line top = {{0, 0.5, 1.05}, {20, 0.5, 1.05}, 0.01, nh, ps},
+                   bot = {{0, 0.5, -0.05}, {20, 0.5, -0.05}, 0.01, nh, ps};
+  const dm_fe_line both[2] = {top, bot};
+  const fld f = {0.1, 2.0};
+  double t[2];
+  PetscFunctionBeginUser;
+  PetscCall(strip_ex(2, 20, 2, f, face == 2 ? 2 : 1,
+                     face == 0   ? &top
+                     : face == 1 ? &bot
+                                 : both,
+                     t));
+  *tip = 0.5 * (t[0] + t[1]); /* the mid-surface: mirror-invariant */
   PetscFunctionReturn(0);
 }
 
@@ -267,7 +303,7 @@ static PetscErrorCode layered_film(PetscInt nsplit, double err[2])
   PetscCall(box(1, 1, 1, up, &dm));
   PetscCall(DemorphFESetUp(dm, DM_FE_3D, 2, PETSC_FALSE, m, &p));
   PetscCall(DMPlexSetSNESLocalFEM(dm, NULL, NULL, NULL));
-  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0, nsplit, zs};
+  const dm_fe_fused_opts o = {field, &f, NULL, 0, NULL, 0, nsplit, zs, 0};
   PetscCall(DemorphFESetFusedAssemblyEx(dm, &o));
   PetscCall(fe_test_snes(dm, PETSC_TRUE, 1e-10, 1e-10, 1, &snes, &u));
   PetscCall(VecDuplicate(u, &r));
@@ -340,6 +376,17 @@ int main(int argc, char **argv)
     CHECK(fabs(q2f) > 0.4);
     CHECK_REL(q2, q2f, 0.03);
     CHECK(fabs(q1) < 0.5 * fabs(q2f)); /* Q1 locks */
+  }
+  {
+    double t, b, tb;
+    PetscCall(ribbed_strip(0, &t));
+    PetscCall(ribbed_strip(1, &b));
+    PetscCall(ribbed_strip(2, &tb));
+    printf("strip with a line on the top face: tip %.6f, bottom face %.6f, both faces %.2e\n", t, b,
+           tb);
+    CHECK(fabs(t) > 0.02); /* 0.0287: without the line the strip stays straight */
+    CHECK_CLOSE(b, -t, 1e-6 * fabs(t));
+    CHECK(fabs(tb) < 1e-6 * fabs(t));
   }
   {
     double es[2], en[2];

@@ -169,6 +169,73 @@ static void test_segments(const dm_actuator *a)
   dm_pattern_free(&p);
 }
 
+/* face: top (default), bottom, both. A rib on the top face may cross one
+ * on the bottom face; a curve on both faces is one segment set per face;
+ * the axisymmetric solver takes top-face rings only. */
+static void test_faces(const dm_actuator *a)
+{
+  dm_pattern p;
+  const char *cross = "face: bottom\n"
+                      "curves:\n"
+                      "  - {type: line, from: [-5e-3, 0], to: [5e-3, 0], face: top}\n"
+                      "  - {type: line, from: [0, -5e-3], to: [0, 5e-3]}\n"
+                      "  - {type: circle, center: [0, 0], radius: 8e-3, face: both}\n";
+  const char *path = write_file("faces.yaml", cross);
+  CHECK(dm_pattern_read_yaml(path, a, &p) == DM_OK);
+  CHECK(p.n == 3);
+  if (p.n != 3) return;
+  CHECK(p.curves[0].face == DM_FACE_TOP && p.curves[1].face == DM_FACE_BOTTOM &&
+        p.curves[2].face == DM_FACE_BOTH);
+  CHECK(dm_pattern_check(&p, a) == DM_OK || (fprintf(stderr, "  %s\n", dm_error_message()), 0));
+  int n, ntop = 0, nbot = 0;
+  dm_segment *s;
+  CHECK(dm_pattern_segments(&p, 1e-3, &n, &s) == DM_OK);
+  /* lines 10 pieces each; the circle ceil(2 pi 8) = 52 chords on each face */
+  CHECK(n == 10 + 10 + 2 * 52);
+  for (int i = 0; i < n; i++) ntop += s[i].face == DM_FACE_TOP, nbot += s[i].face == DM_FACE_BOTTOM;
+  CHECK(ntop == 62 && nbot == 62);
+  free(s);
+  /* the mirror of a top rib on the bottom face is not the same stiffener */
+  CHECK(dm_pattern_is_symmetric(&p, 2, 1e-9));
+  dm_pattern_free(&p);
+  CHECK(dm_pattern_read_yaml(
+            write_file("faces6.yaml",
+                       "curves:\n"
+                       "  - {type: circle, center: [0, 0], radius: 5e-3}\n"
+                       "  - {type: circle, center: [0, 0], radius: 8e-3, face: both}\n"),
+            a, &p) == DM_OK);
+  dm_actuator ax = *a;
+  EXPECT_INPUT(dm_pattern_apply_axisym(&p, &ax), "faces6.yaml:3", "top face only");
+  dm_pattern_free(&p);
+  /* both lines on the same face cross: an overlap */
+  EXPECT_INPUT(yaml_status("faces2.yaml",
+                           "curves:\n"
+                           "  - {type: line, from: [-5e-3, 0], to: [5e-3, 0], face: bottom}\n"
+                           "  - {type: line, from: [0, -5e-3], to: [0, 5e-3], face: bottom}\n",
+                           a),
+               "faces2.yaml:2", "overlaps");
+  /* a curve on both faces meets one on either */
+  EXPECT_INPUT(yaml_status("faces3.yaml",
+                           "curves:\n"
+                           "  - {type: line, from: [-5e-3, 0], to: [5e-3, 0], face: both}\n"
+                           "  - {type: line, from: [0, -5e-3], to: [0, 5e-3], face: bottom}\n",
+                           a),
+               "faces3.yaml:2", "overlaps");
+  EXPECT_INPUT(
+      yaml_status("faces4.yaml",
+                  "curves:\n  - {type: circle, center: [0, 0], radius: 5e-3, face: side}\n", a),
+      "faces4.yaml:2", "face must be top, bottom or both, got side");
+  /* a symmetric pair that differs only in the face is not mirror-symmetric */
+  CHECK(dm_pattern_read_yaml(write_file("faces5.yaml",
+                                        "curves:\n"
+                                        "  - {type: line, from: [2e-3, 1e-3], to: [6e-3, 1e-3]}\n"
+                                        "  - {type: line, from: [2e-3, -1e-3], to: [6e-3, -1e-3],\n"
+                                        "     face: bottom}\n"),
+                             a, &p) == DM_OK);
+  CHECK(!dm_pattern_is_symmetric(&p, 1, 1e-9));
+  dm_pattern_free(&p);
+}
+
 static void test_clip(void)
 {
   dm_segment s[4];
@@ -789,6 +856,7 @@ int main(int argc, char **argv)
   dm_actuator_defaults(&a);
   test_sections();
   test_segments(&a);
+  test_faces(&a);
   test_clip();
   test_rings(&a);
   test_examples(&a);

@@ -77,6 +77,9 @@ typedef struct {
    * they cross is integrated layer by layer (its rule on each part) */
   PetscInt nsplit;
   const PetscReal *zsplit;
+  /* lines below the sheet (bottom-face stiffeners, last coordinate < 0)
+   * are located in the cells at this height instead of locate_z */
+  PetscReal locate_z_bottom;
 } dm_fe_fused_opts;
 
 /* The local cells holding np points X (dim each): cell[i] (-1 where no

@@ -19,6 +19,11 @@ extern "C" {
 #endif
 
 typedef enum { DM_CURVE_CIRCLE, DM_CURVE_ARC, DM_CURVE_LINE, DM_CURVE_POLYLINE } dm_curve_type;
+/* The face a stiffener is printed on: the top face (the default, where the
+ * -rings_* rings sit), the bottom face, or both (the same curve printed on
+ * each face, which holds the sheet's two faces alike and so does not bend
+ * it: an open rib on one face curls the sheet along itself). */
+typedef enum { DM_FACE_TOP, DM_FACE_BOTTOM, DM_FACE_BOTH } dm_face;
 
 typedef struct {
   dm_curve_type type;
@@ -31,7 +36,8 @@ typedef struct {
   double width, height; /* m */
   dm_profile profile;
   double shear_modulus; /* Pa (neo-Hookean stiffener material) */
-  int source_line;      /* line in the source file (0 = from options) */
+  dm_face face;
+  int source_line; /* line in the source file (0 = from options) */
 } dm_curve;
 
 typedef struct {
@@ -95,7 +101,9 @@ dm_status dm_pattern_check_symmetry(const dm_pattern *p, const char *symmetry, d
 typedef struct {
   double x0[2], x1[2]; /* end points, m */
   double area;         /* cross-section area, m^2 */
-  double centroid;     /* centroid height above the top face, m */
+  double
+      centroid; /* centroid distance from its face (above the top face, below the bottom one), m */
+  dm_face face; /* top or bottom (a curve on both faces gives a segment on each) */
   double shear_modulus;
   int curve;            /* index of the curve it belongs to */
   double width, height; /* cross-section, m */

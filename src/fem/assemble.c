@@ -543,10 +543,10 @@ PetscErrorCode DemorphFELocatePoints(DM dm, PetscInt np, const PetscReal X[], Pe
 }
 
 /* Line points of the embedded stiffeners: Gauss points along each line,
- * located in the cell below (at height locate_z), their basis derivatives
- * at the centroid itself (the cell's polynomials continued above its top
- * face: the field at the true centroid height, which makes the line a
- * bilayer partner of the sheet). */
+ * located in the cell below (at height locate_z; above for a bottom-face
+ * line, at locate_z_bottom), their basis derivatives at the centroid itself
+ * (the cell's polynomials continued beyond its face: the field at the true
+ * centroid height, which makes the line a bilayer partner of the sheet). */
 static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_fused_opts *o)
 {
   const PetscInt dim = fc->dim, nb = fc->nb, ncell = fc->ce - fc->cs, ng = 3;
@@ -569,7 +569,7 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
       const PetscReal t = 0.5 * (1 + gx[g]);
       for (int d = 0; d < 2; d++)
         X[(k * ng + g) * dim + d] = ln->x0[d] + t * (ln->x1[d] - ln->x0[d]);
-      X[(k * ng + g) * dim + 2] = o->locate_z;
+      X[(k * ng + g) * dim + 2] = ln->x0[2] < 0 ? o->locate_z_bottom : o->locate_z;
     }
   PetscCall(DemorphFELocatePoints(dm, np, X, cells, refs));
   PetscCall(PetscCalloc1(ncell + 1, &cnt));

@@ -269,7 +269,8 @@ dm_status dm_pattern_segments(const dm_pattern *p, double h, int *nseg, dm_segme
       return dm_error_prefix(st, "%s:%d: ", p->source[0] ? p->source : "-rings_* options",
                              c->source_line);
     }
-    const int m = chord_segments(&v);
+    /* a curve on both faces is one set of segments on each */
+    const int nf = c->face == DM_FACE_BOTH ? 2 : 1, m = nf * chord_segments(&v);
     if (total + m > MAX_SEGMENTS) {
       chorded_free(&v), free(out);
       return dm_error_set(DM_ERR_INPUT, "the pattern needs more than %d segments of %g m",
@@ -291,13 +292,15 @@ dm_status dm_pattern_segments(const dm_pattern *p, double h, int *nseg, dm_segme
     base.shear_modulus = c->shear_modulus;
     base.curve = k;
     base.width = c->width, base.height = c->height, base.profile = c->profile;
-    for (int i = 0; i < m; i++) {
-      dm_segment *s = &out[total++];
-      const int j = (i + 1) % v.n;
-      *s = base;
-      s->x0[0] = v.xy[2 * i], s->x0[1] = v.xy[2 * i + 1];
-      s->x1[0] = v.xy[2 * j], s->x1[1] = v.xy[2 * j + 1];
-    }
+    for (int f = 0; f < nf; f++)
+      for (int i = 0; i < m / nf; i++) {
+        dm_segment *s = &out[total++];
+        const int j = (i + 1) % v.n;
+        *s = base;
+        s->face = c->face == DM_FACE_BOTH ? (f ? DM_FACE_BOTTOM : DM_FACE_TOP) : c->face;
+        s->x0[0] = v.xy[2 * i], s->x0[1] = v.xy[2 * i + 1];
+        s->x1[0] = v.xy[2 * j], s->x1[1] = v.xy[2 * j + 1];
+      }
     chorded_free(&v);
   }
   *nseg = (int)total, *seg = out;
@@ -571,6 +574,10 @@ static dm_status check_overlaps(const dm_pattern *p, const dm_actuator *a)
       const chord *cj = &ch[j];
       if (cj->ymin > ci->ymax + wmax || cj->ymax < ci->ymin - wmax) continue;
       const dm_curve *A = &p->curves[ci->curve], *B = &p->curves[cj->curve];
+      /* a curve on the top face may cross one on the bottom face */
+      if ((A->face == DM_FACE_TOP && B->face == DM_FACE_BOTTOM) ||
+          (A->face == DM_FACE_BOTTOM && B->face == DM_FACE_TOP))
+        continue;
       const double d0 = 0.5 * (A->width + B->width);
       if (ci->curve == cj->curve) {
         /* neighbours along one curve touch by construction, and so do the
@@ -667,7 +674,8 @@ static double point_curve(const dm_curve *c, const double *x)
 static int same_section(const dm_curve *a, const dm_curve *b)
 {
   const double r = 1e-9;
-  return a->profile == b->profile && fabs(a->width - b->width) <= r * a->width &&
+  return a->profile == b->profile && a->face == b->face &&
+         fabs(a->width - b->width) <= r * a->width &&
          fabs(a->height - b->height) <= r * a->height &&
          fabs(a->shear_modulus - b->shear_modulus) <= r * a->shear_modulus;
 }
@@ -915,6 +923,11 @@ dm_status dm_pattern_apply_axisym(const dm_pattern *p, dm_actuator *a)
                           "on the axis; simulate this pattern with -dimension 3",
                           p->source, c->source_line, type_name(c->type),
                           c->type == DM_CURVE_CIRCLE ? " off the centre" : "");
+    if (c->face != DM_FACE_TOP)
+      return dm_error_set(DM_ERR_INPUT,
+                          "%s:%d: face %s: the axisymmetric solver has its rings on the top "
+                          "face only; use -dimension 3",
+                          p->source, c->source_line, c->face == DM_FACE_BOTH ? "both" : "bottom");
     if (c->shear_modulus != p->curves[0].shear_modulus)
       return dm_error_set(DM_ERR_INPUT,
                           "%s:%d: shear_modulus %g Pa differs from %g Pa (line %d): the "

@@ -109,6 +109,7 @@ enum {
   K_HEIGHT,
   K_PROFILE,
   K_SHEAR,
+  K_FACE,
   K_TYPE,
   K_CENTER,
   K_RADIUS,
@@ -121,9 +122,9 @@ enum {
   K_CURVES,
   K_N
 };
-static const char *key_names[K_N] = {"width",  "height", "profile",   "shear_modulus", "type",
-                                     "center", "radius", "start_deg", "end_deg",       "from",
-                                     "to",     "points", "closed",    "curves"};
+static const char *key_names[K_N] = {"width", "height", "profile", "shear_modulus", "face",
+                                     "type",  "center", "radius",  "start_deg",     "end_deg",
+                                     "from",  "to",     "points",  "closed",        "curves"};
 
 static int key_index(const char *s)
 {
@@ -133,7 +134,7 @@ static int key_index(const char *s)
 }
 
 #define BIT(k) (1u << (k))
-#define SECTION_KEYS (BIT(K_WIDTH) | BIT(K_HEIGHT) | BIT(K_PROFILE) | BIT(K_SHEAR))
+#define SECTION_KEYS (BIT(K_WIDTH) | BIT(K_HEIGHT) | BIT(K_PROFILE) | BIT(K_SHEAR) | BIT(K_FACE))
 
 static const char *curve_types[] = {"circle", "arc", "line", "polyline"};
 /* keys each curve type allows and needs (beyond type and the section) */
@@ -168,6 +169,13 @@ static dm_status section_value(const ydoc *y, int k, const yaml_node_t *v, dm_cu
     else
       return yerr(y, v, "profile must be segment or rectangle, got %s", s ? s : describe(v));
     return DM_OK;
+  }
+  case K_FACE: {
+    const char *s = scalar(v);
+    static const char *faces[] = {"top", "bottom", "both"};
+    for (int f = 0; s && f < 3; f++)
+      if (!strcmp(s, faces[f])) return c->face = (dm_face)f, DM_OK;
+    return yerr(y, v, "face must be top, bottom or both, got %s", s ? s : describe(v));
   }
   }
   return DM_OK;
@@ -253,7 +261,7 @@ static dm_status read_document(const ydoc *y, const dm_actuator *a, dm_pattern *
   if (root->type != YAML_MAPPING_NODE)
     return yerr(y, root,
                 "the top level must be a mapping (width, height, profile, "
-                "shear_modulus, curves), got %s",
+                "shear_modulus, face, curves), got %s",
                 describe(root));
   dm_curve defaults = dm_curve_default(a, DM_CURVE_CIRCLE, 0);
   const yaml_node_t *curves = NULL;
@@ -267,7 +275,7 @@ static dm_status read_document(const ydoc *y, const dm_actuator *a, dm_pattern *
     if (k < 0 || !((SECTION_KEYS | BIT(K_CURVES)) & BIT(k)))
       return yerr(y, kn,
                   "unknown top-level key '%s': allowed are width, height, profile, "
-                  "shear_modulus (defaults for every curve) and curves",
+                  "shear_modulus, face (defaults for every curve) and curves",
                   ks ? ks : describe(kn));
     if (seen & BIT(k)) return yerr(y, kn, "key '%s' given twice", ks);
     seen |= BIT(k);

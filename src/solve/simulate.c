@@ -288,7 +288,7 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
     field_ctx *fc;
     PetscCall(PetscNew(&fc));
     fc->a = &s->act, fc->L = s->L, fc->imp = mo->imperfection / s->L, fc->dim = 2;
-    const dm_fe_fused_opts fo = {prescribed_field, fc, &s->vhat, 0, NULL, 0, 0, NULL};
+    const dm_fe_fused_opts fo = {prescribed_field, fc, &s->vhat, 0, NULL, 0, 0, NULL, 0};
     PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
     PetscCall(PetscFree(fc));
   }
@@ -299,7 +299,8 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
 /* Stiffener segments as embedded lines of the (partial) disk: clipped to
  * the solved quadrants, a segment on a mirror plane carries half its area
  * (its image carries the other half). Lines at the centroid height above
- * the top face, nondimensional. */
+ * the top face (below the bottom face for a bottom-face stiffener),
+ * nondimensional. */
 static PetscErrorCode segments_to_lines(const dm_sim *s, int nseg, const dm_segment *seg,
                                         PetscInt *nl, dm_fe_line **lines)
 {
@@ -334,7 +335,8 @@ static PetscErrorCode segments_to_lines(const dm_sim *s, int nseg, const dm_segm
       ln->x0[d] = (p0[d] + t0 * (p1[d] - p0[d])) / L;
       ln->x1[d] = (p0[d] + t1 * (p1[d] - p0[d])) / L;
     }
-    ln->x0[2] = ln->x1[2] = ztop + seg[k].centroid / L;
+    ln->x0[2] = ln->x1[2] =
+        seg[k].face == DM_FACE_BOTTOM ? -seg[k].centroid / L : ztop + seg[k].centroid / L;
     ln->area = w * seg[k].area / (L * L);
     ln->model = dm_model_find("neohookean");
     ln->params =
@@ -390,7 +392,7 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
   PetscInt nsplit = 0;
   PetscCall(field_jumps(&fc, zsplit, &nsplit));
   const dm_fe_fused_opts fo = {prescribed_field, &fc,    &s->vhat, s->nlines, lines,
-                               a->layers - 0.25, nsplit, zsplit};
+                               a->layers - 0.25, nsplit, zsplit,   0.25};
   PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
   PetscCall(PetscFree(lines));
   PetscCall(sim_solver(comm, s));
