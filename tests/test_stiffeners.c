@@ -290,10 +290,12 @@ static void test_examples(const dm_actuator *a)
     const char *name;
     int n, type, half, quarter;
     double length; /* total centreline length, m */
-  } ex[3] = {{"oblique.yaml", 14, DM_CURVE_CIRCLE, 1, 0, 0},
+  } ex[4] = {{"oblique.yaml", 14, DM_CURVE_CIRCLE, 1, 0, 0},
              {"anticone.yaml", 16, DM_CURVE_LINE, 1, 1, 16 * 12.5e-3},
-             {"segments.yaml", 20, DM_CURVE_ARC, 1, 1, 0}};
-  for (int e = 0; e < 3; e++) {
+             {"segments.yaml", 20, DM_CURVE_ARC, 1, 1, 0},
+             /* the same ribs on both faces: twice the centreline */
+             {"anticone_both.yaml", 16, DM_CURVE_LINE, 1, 1, 2 * 16 * 12.5e-3}};
+  for (int e = 0; e < 4; e++) {
     char path[600];
     dm_pattern p;
     example_path(path, sizeof path, ex[e].name);
@@ -334,8 +336,8 @@ static void test_examples(const dm_actuator *a)
       }
       CHECK(n == want);
       CHECK_REL(len, wl, 1e-9);
-    } else if (e == 1) {
-      CHECK(n == 16 * 25);
+    } else if (e == 1 || e == 3) {
+      CHECK(n == (e == 3 ? 2 : 1) * 16 * 25);
       CHECK_REL(len, ex[e].length, 1e-8); /* 9 digits in the file */
     } else {
       /* arcs of 240 degrees, r = 0.8 k mm: max(ceil(4/3 pi r / h), 16) */
