@@ -41,7 +41,8 @@ static const dm_optspec model3d_specs[] = {
      "3D prescribed field: elements through the bottom passive layer and the active block that "
      "the field jumps cross, integrated layer by layer, the top passive layer its own element "
      "(layered: 7 instead of 9 node layers with 2 elements, the same apex to 0.2 %), or "
-     "element faces on both passive/active interfaces (conforming)"},
+     "element faces on both passive/active interfaces (conforming; the default with bottom-face "
+     "stiffeners, which layered puts in a cell across a field jump)"},
     {"solver", DM_OPT_STRING, OFF(solver), "direct", "-", "direct|iterative",
      "linear solver of a Newton step: direct (MUMPS LDL^T) or iterative (GMRES with smoothed-"
      "aggregation multigrid, GAMG, on the rigid-body modes of the displacement; a field split "

@@ -361,7 +361,17 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
   PetscFunctionBeginUser;
   PetscCheck(mo->dimension == 3, comm, PETSC_ERR_ARG_WRONG, "stiffener segments need 3D");
   PetscCall(sim_scales(a, mo, s));
-  PetscCall(DemorphMeshCreateDisk3D(comm, a, mo, s->L, &s->dm, &s->ncells));
+  /* the layered stack shares a cell between the bottom passive layer and the
+   * active block; lines below the bottom face take F from that cell, across
+   * the field's jump (a coarse bottom-ring case came out 1.4 % high), so
+   * with bottom-face stiffeners the default stack is the conforming one
+   * (an explicit -mesh_stack_layout is kept) */
+  PetscBool given, bottom = PETSC_FALSE;
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-mesh_stack_layout", &given));
+  for (int k = 0; k < nseg; k++) bottom = bottom || seg[k].face == DM_FACE_BOTTOM;
+  if (bottom && !given)
+    PetscCall(PetscStrncpy(s->mesh.stack_layout, "conforming", sizeof s->mesh.stack_layout));
+  PetscCall(DemorphMeshCreateDisk3D(comm, a, &s->mesh, s->L, &s->dm, &s->ncells));
   PetscCall(sim_distribute(s));
   const dm_params pe = dm_material_params(&a->elastomer);
   const dm_params p = {1.0, pe.kappa / pe.mu, pe.jlim, pe.c2 / pe.mu, 1.0};

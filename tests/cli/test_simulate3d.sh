@@ -34,6 +34,14 @@ grep -q "^symmetry: quarter" "$WORK/q/summary.txt" && pass || fail "summary symm
 grep -q "^stack_layout: layered$" "$WORK/q/summary.txt" && pass || fail "default stack: $(grep '^stack_layout:' "$WORK/q/summary.txt")"
 "$BIN" simulate $a3 -mesh_stack_layout conforming -output_dir "$WORK/qc3" > "$WORK/qc3.log" 2>&1 || fail "conforming exited $?: $(tail -3 "$WORK/qc3.log")"
 expect_close apex_layered_vs_conforming "$aq" "$(apex "$WORK/qc3")" "$(awk -v a="$aq" 'BEGIN {print 0.003 * a}')"
+# stiffeners on the bottom face: the default stack is then the conforming
+# one (the layered stack's bottom cell straddles the field jump there, and
+# the lines below it came out 1.4 % high: 1.1045 against 1.0892 mm)
+printf 'width: 200e-6\nheight: 50e-6\nprofile: segment\nface: bottom\ncurves:\n' > "$WORK/bottom.yaml"
+for r in 0.004 0.008 0.012; do echo "  - {type: circle, center: [0, 0], radius: $r}" >> "$WORK/bottom.yaml"; done
+"$BIN" simulate $a3 -stiffeners_file "$WORK/bottom.yaml" -output_dir "$WORK/bdefault" > "$WORK/bdefault.log" 2>&1 || fail "bottom-face rings exited $?: $(tail -3 "$WORK/bdefault.log")"
+grep -q "^stack_layout: conforming$" "$WORK/bdefault/summary.txt" && pass || fail "bottom-face rings: $(grep '^stack_layout:' "$WORK/bdefault/summary.txt")"
+expect_close apex_bottom_rings_mm "$(apex "$WORK/bdefault")" 1.0892 0.001
 # two ranks: the same apex to 1e-6 relative
 mpiexec -n 2 "$BIN" simulate $a3 -output_dir "$WORK/q2" > "$WORK/q2.log" 2>&1 || fail "mpiexec -n 2: $(tail -3 "$WORK/q2.log")"
 expect_close apex_3d_2ranks "$(apex "$WORK/q2")" "$aq" "$(awk -v a="$aq" 'BEGIN {print 1e-6 * a}')"
