@@ -1,7 +1,9 @@
 #include "cli.h"
 
 #include "demorph/csv.h"
+#include "demorph/mesh.h"
 #include "demorph/output.h"
+#include "demorph/stiffeners.h"
 
 #include <ctype.h>
 #include <limits.h>
@@ -288,4 +290,33 @@ int dm_cli_check_options_file(const char *path, char *msg, size_t nmsg)
   }
   free(buf);
   return bad;
+}
+
+dm_status dm_cli_pattern_axisym(dm_actuator *a)
+{
+  dm_pattern p;
+  dm_status st = dm_pattern_from_options(a, &p);
+  if (!st) st = dm_pattern_apply_axisym(&p, a);
+  dm_pattern_free(&p);
+  return st;
+}
+
+dm_status dm_cli_pattern_segments3d(const dm_actuator *a, const dm_meshopts *mo, int *nseg,
+                                    dm_segment **seg, char *name, size_t len)
+{
+  dm_pattern p;
+  dm_status st = dm_pattern_from_options(a, &p);
+  /* the pattern file's name, for the figures' titles */
+  const char *base = st ? NULL : strrchr(p.source, '/');
+  snprintf(name, len, "%s", st ? "" : base ? base + 1 : p.source);
+  const int q = dm_meshopts_quadrants(mo);
+  if (!st && q < 4 && !dm_pattern_is_symmetric(&p, q == 1 ? 2 : 1, 1e-6 * a->radius))
+    st = dm_error_set(DM_ERR_INPUT,
+                      "option -symmetry %s: the stiffener pattern%s%s is not mirror-symmetric "
+                      "about %s (use -symmetry none)",
+                      mo->symmetry, p.source[0] ? " of " : "", p.source,
+                      q == 1 ? "x = 0 and y = 0" : "y = 0");
+  if (!st) st = dm_pattern_segments(&p, 0.25 * mo->inplane_size, nseg, seg);
+  dm_pattern_free(&p);
+  return st;
 }

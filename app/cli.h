@@ -3,7 +3,9 @@
 #define DEMORPH_APP_CLI_H
 
 #include "demorph/error.h"
+#include "demorph/mesh.h"
 #include "demorph/options.h"
+#include "demorph/stiffeners.h"
 
 #include <stdio.h>
 
@@ -52,6 +54,15 @@ double dm_cli_wtime(void);
  * entry per kind: a per-voltage name (profile_1000V.csv) shows as
  * profile_*V.csv; summary.txt last. */
 void dm_cli_print_results(const char *dir, int nf, const char *const *files);
+
+/* The stiffener pattern a run was given (-stiffeners_file, -stiffeners_gcode
+ * or the -rings_* options). Axisymmetric: as concentric rings into a (a
+ * pattern that is not concentric rings is an input error). 3D: as segments
+ * (caller frees *seg), after checking the mirror symmetry -symmetry asks
+ * for; name gets the pattern file's base name ("" for the rings). */
+dm_status dm_cli_pattern_axisym(dm_actuator *a);
+dm_status dm_cli_pattern_segments3d(const dm_actuator *a, const dm_meshopts *mo, int *nseg,
+                                    dm_segment **seg, char *name, size_t len);
 
 extern const dm_command dm_cmd_cone;
 extern const dm_command dm_cmd_fit_material;

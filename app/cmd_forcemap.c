@@ -39,12 +39,17 @@ static const dm_optspec fm_specs[] = {
 };
 static const dm_optgroup fm_options = {"FE force map", fm_specs,
                                        sizeof fm_specs / sizeof fm_specs[0]};
-static const dm_optgroup *const fm_groups[] = {&dm_actuator_options, &dm_mesh_options, &fm_options,
-                                               &dm_output_options, NULL};
+static const dm_optgroup *const fm_groups[] = {&dm_actuator_options,
+                                               &dm_stiffener_options,
+                                               &dm_mesh_options,
+                                               &dm_model3d_options,
+                                               &fm_options,
+                                               &dm_output_options,
+                                               NULL};
 
-/* one grid point */
+/* one grid point; (cx, cy): centre of pressure (3D) */
 typedef struct {
-  double F, r, Pi, cone;
+  double F, r, Pi, cone, cx, cy;
   int conv, its;
 } fm_point;
 
@@ -59,6 +64,7 @@ typedef struct {
   double t0, t_contact, jmin;
   int solves, iterations;
   char stop[512];
+  char pattern[256]; /* 3D: the stiffener file's name ("" for the rings) */
 } fm_run;
 
 static PetscErrorCode set_voltage(void *ctx, PetscReal v)
@@ -126,7 +132,7 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
   PetscBool failed = PETSC_FALSE;
   for (int j = r->nd - 1; j >= 0; j--) {
     fm_point *q = &r->pt[(size_t)i * r->nd + j];
-    q->F = 0, q->r = 0, q->Pi = Pi0, q->conv = 1, q->its = 0;
+    q->F = 0, q->r = 0, q->Pi = Pi0, q->conv = 1, q->its = 0, q->cx = q->cy = 0;
     if (!*plate || r->d[j] >= apex) continue; /* the plate does not touch */
     (*ncontact)++;
     PetscBool ok = PETSC_FALSE;
@@ -146,7 +152,7 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
                     1e3 * r->d[j], 1e3 * (*plate)->h * s->L, dm_cli_wtime() - r->t0);
       failed = PETSC_TRUE;
       r->lowest[i] = (*plate)->h * s->L;
-      q->conv = 0, q->F = q->r = q->Pi = NAN;
+      q->conv = 0, q->F = q->r = q->Pi = q->cx = q->cy = NAN;
       continue;
     }
     r->lowest[i] = r->d[j];
@@ -157,6 +163,7 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
     PetscCall(DemorphSimMinDetF(s, u, &jm));
     r->jmin = fmin(r->jmin, jm);
     q->F = F, q->r = rad, q->Pi = Pi;
+    q->cx = (*plate)->centre[0], q->cy = (*plate)->centre[1];
     (*nconv)++;
     PetscPrintf(PETSC_COMM_WORLD,
                 "  plate %6.3f mm: F %.5f N, contact radius %6.3f mm (%d nodes), %d Newton  %.1f "
@@ -172,12 +179,13 @@ static dm_status write_csv(const fm_run *r)
   dm_status st = dm_outfile_open(&o, r->out.output_dir, "forcemap.csv", 1);
   if (st) return st;
   fprintf(o.f, "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,"
-               "newton_iterations,free_apex_mm,cone_force_N\n");
+               "newton_iterations,free_apex_mm,cone_force_N,contact_x_mm,contact_y_mm\n");
   for (int i = 0; i < r->nvdone; i++)
     for (int j = 0; j < r->nd; j++) {
       const fm_point *q = &r->pt[(size_t)i * r->nd + j];
-      fprintf(o.f, "%.10g,%.10g,%.10g,%.10g,%d,%.12g,%d,%.10g,%.10g\n", r->v[i], 1e3 * r->d[j],
-              q->F, 1e3 * q->r, q->conv, q->Pi, q->its, 1e3 * r->apex[i], q->cone);
+      fprintf(o.f, "%.10g,%.10g,%.10g,%.10g,%d,%.12g,%d,%.10g,%.10g,%.10g,%.10g\n", r->v[i],
+              1e3 * r->d[j], q->F, 1e3 * q->r, q->conv, q->Pi, q->its, 1e3 * r->apex[i], q->cone,
+              1e3 * q->cx + 0.0, 1e3 * q->cy + 0.0);
     }
   return dm_outfile_commit(&o);
 }
@@ -191,7 +199,14 @@ static void fe_max(const fm_run *r, int vi, double *fmax, double *dmax)
   }
 }
 
-static dm_status write_plots(const fm_run *r)
+/* "axisymmetric" or "3D quarter/half/whole disk" */
+static const char *model_name(const dm_sim *s)
+{
+  if (s->dim != 3) return "axisymmetric";
+  return s->quadrants == 1 ? "3D quarter" : s->quadrants == 2 ? "3D half" : "3D whole disk";
+}
+
+static dm_status write_plots(const fm_run *r, const dm_sim *s)
 {
   const int nv = r->nvdone, nd = r->nd;
   if (nv < 2) return DM_OK;
@@ -208,8 +223,9 @@ static dm_status write_plots(const fm_run *r)
       if (isfinite(q->F)) zmax = fmax(zmax, q->F);
       zmax = fmax(zmax, q->cone);
     }
-  const char *titles[2] = {"Plate force, FE (axisymmetric, frictionless contact)",
-                           "Plate force, closed-form cone"};
+  char t0[128];
+  snprintf(t0, sizeof t0, "Plate force, FE (%s, frictionless contact)", model_name(s));
+  const char *titles[2] = {t0, "Plate force, closed-form cone"};
   const char *zl[2] = {"force (N)", "force (N)"};
   const double *z[2] = {fe, cf};
   const dm_mapopts mo = {0.0, zmax > 0 ? zmax : 1.0, 0, 0};
@@ -251,12 +267,25 @@ static dm_status write_plots(const fm_run *r)
 static dm_status write_summary(const fm_run *r, const dm_sim *s)
 {
   dm_summary sm;
-  dm_status st = dm_summary_begin(&sm, r->out.output_dir, "forcemap",
-                                  "axisymmetric FE, rigid frictionless plate, SNESVI");
+  char what[128];
+  snprintf(what, sizeof what, "%s FE, rigid frictionless plate, SNESVI", model_name(s));
+  dm_status st = dm_summary_begin(&sm, r->out.output_dir, "forcemap", what);
   if (st) return st;
   FILE *f = sm.f;
   dm_actuator_print(f, r->a);
-  fprintf(f, "radial_cells: %d\nunknowns: %d\n", (int)s->ncells, (int)s->ndofs);
+  if (s->dim == 3) {
+    fprintf(f, "dimension: 3\nsymmetry: %s\nhexahedra: %d\nunknowns: %d\n", s->mesh.symmetry,
+            (int)s->ncells, (int)s->ndofs);
+    /* forces and energies are the whole plate's: the modelled part's times
+     * its mirror images */
+    fprintf(f, "symmetry_factor: %d\n", 4 / s->quadrants);
+    if (r->pattern[0])
+      fprintf(f,
+              "stiffener_pattern: %s (instead of the rings above; the closed form is the "
+              "rings')\n",
+              r->pattern);
+  } else
+    fprintf(f, "radial_cells: %d\nunknowns: %d\n", (int)s->ncells, (int)s->ndofs);
   fprintf(f, "grid: %d voltages 0..%g V, %d plate positions 0..%g mm\n", r->nv, r->o.vmax, r->nd,
           1e3 * r->o.dmax);
   dm_summary_section(&sm, "result");
@@ -299,6 +328,8 @@ static int run_forcemap(int npos, char **pos)
   fm_run *r = calloc(1, sizeof *r);
   dm_meshopts mo = {0};
   dm_status st;
+  int nseg = 0;
+  dm_segment *seg = NULL;
   if (!r || !(r->a = calloc(1, sizeof *r->a))) {
     free(r);
     return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
@@ -308,11 +339,18 @@ static int run_forcemap(int npos, char **pos)
   if (npos)
     st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
   else if (!(st = dm_actuator_from_options(r->a)) &&
+           !(st = dm_options_read(&dm_model3d_options, &mo)) && !(st = dm_meshopts_check3d(&mo)) &&
            !(st = dm_options_read(&dm_mesh_options, &mo)) && !(st = dm_meshopts_check(&mo)) &&
+           !(st = dm_meshopts_check_dimension(&mo)) &&
+           /* the pattern: 3D as segments, axisymmetric as concentric rings */
+           !(st = mo.dimension == 3 ? dm_cli_pattern_segments3d(r->a, &mo, &nseg, &seg, r->pattern,
+                                                                sizeof r->pattern)
+                                    : dm_cli_pattern_axisym(r->a)) &&
            !(st = dm_options_read(&fm_options, &r->o)) &&
            !(st = dm_cli_read_output(cmd, &r->out)) && !(st = dm_cone_init(&r->cone, r->a)))
     st = check_opts(&r->o, r->a, &r->cone);
   if (st) {
+    free(seg);
     free_run(r);
     return dm_cli_fail(cmd, st);
   }
@@ -323,23 +361,29 @@ static int run_forcemap(int npos, char **pos)
   r->pt = calloc((size_t)r->nv * r->nd, sizeof(fm_point));
   double *cf = malloc(sizeof(double) * (size_t)r->nv * r->nd);
   if (!r->v || !r->d || !r->apex || !r->lowest || !r->pt || !cf) {
-    free(cf), free_run(r);
+    free(cf), free(seg), free_run(r);
     return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
   }
   for (int i = 0; i < r->nv; i++) r->v[i] = r->o.vmax * i / r->o.vsteps;
   for (int j = 0; j < r->nd; j++) r->d[j] = r->o.dmin + (r->o.dmax - r->o.dmin) * j / r->o.dsteps;
   /* closed form on the same grid; the plate only pushes (F >= 0) */
   if ((st = dm_cone_forcemap(&r->cone, r->nv, r->v, r->nd, r->d, cf))) {
-    free(cf), free_run(r);
+    free(cf), free(seg), free_run(r);
     return dm_cli_fail(cmd, st);
   }
   for (size_t k = 0; k < (size_t)r->nv * r->nd; k++) r->pt[k].cone = fmax(cf[k], 0.0);
   free(cf);
 
   dm_sim s;
-  const PetscErrorCode ierr0 = DemorphSimCreate(PETSC_COMM_WORLD, r->a, &mo, &s);
+  memset(&s, 0, sizeof s);
+  /* 3D: the pattern read above (file, toolpath or rings) */
+  const PetscErrorCode ierr0 =
+      mo.dimension == 3 ? DemorphSimCreateSegments(PETSC_COMM_WORLD, r->a, &mo, nseg, seg, &s)
+                        : DemorphSimCreate(PETSC_COMM_WORLD, r->a, &mo, &s);
+  free(seg);
   if (ierr0) {
     /* a mesh the options cannot build, a bad solver option: input errors */
+    DemorphSimDestroy(&s);
     free_run(r);
     return dm_cli_fail(cmd, dm_cli_petsc_status(ierr0, "setting up the FE problem"));
   }
@@ -350,9 +394,10 @@ static int run_forcemap(int npos, char **pos)
     return dm_cli_fail(cmd, st);
   }
   PetscPrintf(PETSC_COMM_WORLD,
-              "forcemap: %d radial cells, %d unknowns; %d voltages to %.6g V x %d plate positions "
+              "forcemap: %d %s, %d unknowns; %d voltages to %.6g V x %d plate positions "
               "to %.6g mm\n",
-              (int)s.ncells, (int)s.ndofs, r->nv, r->o.vmax, r->nd, 1e3 * r->o.dmax);
+              (int)s.ncells, s.dim == 3 ? "hexahedra" : "radial cells", (int)s.ndofs, r->nv,
+              r->o.vmax, r->nd, 1e3 * r->o.dmax);
   dm_continuation cont;
   dm_continuation_defaults(&cont, r->o.vmax / r->o.vsteps);
   cont.min_step = r->o.min_step;
@@ -401,7 +446,7 @@ static int run_forcemap(int npos, char **pos)
   int code = 0;
   if (ierr) code = dm_cli_fail(cmd, dm_cli_petsc_status(ierr, "during the solve"));
   if (!code && !dm_cli_rank()) {
-    if ((st = write_csv(r)) || (r->out.plots && (st = write_plots(r))) ||
+    if ((st = write_csv(r)) || (r->out.plots && (st = write_plots(r, &s))) ||
         (st = write_summary(r, &s)))
       code = dm_cli_fail(cmd, st);
     else

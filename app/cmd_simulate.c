@@ -67,38 +67,6 @@ static const dm_optgroup *const sim_groups[] = {
     &dm_mesh_options,     &dm_model3d_options,   &sim_options,
     &dm_compare_options,  &dm_output_options,    NULL};
 
-/* The axisymmetric run takes a pattern file only as concentric rings. */
-static dm_status pattern_axisym(dm_actuator *a)
-{
-  dm_pattern p;
-  dm_status st = dm_pattern_from_options(a, &p);
-  if (!st) st = dm_pattern_apply_axisym(&p, a);
-  dm_pattern_free(&p);
-  return st;
-}
-
-/* 3D: the pattern (file, toolpath or rings) as segments of at most h, after
- * checking the mirror symmetry the run asks for. Caller frees *seg. */
-static dm_status pattern_segments3d(const dm_actuator *a, const dm_meshopts *mo, int *nseg,
-                                    dm_segment **seg, char *name, size_t len)
-{
-  dm_pattern p;
-  dm_status st = dm_pattern_from_options(a, &p);
-  /* the pattern file's name, for the figures' titles */
-  const char *base = st ? NULL : strrchr(p.source, '/');
-  snprintf(name, len, "%s", st ? "" : base ? base + 1 : p.source);
-  const int q = dm_meshopts_quadrants(mo);
-  if (!st && q < 4 && !dm_pattern_is_symmetric(&p, q == 1 ? 2 : 1, 1e-6 * a->radius))
-    st = dm_error_set(DM_ERR_INPUT,
-                      "option -symmetry %s: the stiffener pattern%s%s is not mirror-symmetric "
-                      "about %s (use -symmetry none)",
-                      mo->symmetry, p.source[0] ? " of " : "", p.source,
-                      q == 1 ? "x = 0 and y = 0" : "y = 0");
-  if (!st) st = dm_pattern_segments(&p, 0.25 * mo->inplane_size, nseg, seg);
-  dm_pattern_free(&p);
-  return st;
-}
-
 /* files a run lists: per reported voltage (at most DM_LIST_MAX) a profile, a
  * strain or height-map table, a VTU, and in 3D two PNGs */
 enum { NWRITTEN = 5 * DM_LIST_MAX };
@@ -463,9 +431,9 @@ static int run_simulate(int npos, char **pos)
     st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
   else if (!(st = dm_actuator_from_options(a)) &&
            !(st = dm_options_read(&dm_model3d_options, &mo)) && !(st = dm_meshopts_check3d(&mo)) &&
-           !(st = mo.dimension == 3
-                      ? pattern_segments3d(a, &mo, &nseg, &seg, r->pattern, sizeof r->pattern)
-                      : pattern_axisym(a)) &&
+           !(st = mo.dimension == 3 ? dm_cli_pattern_segments3d(a, &mo, &nseg, &seg, r->pattern,
+                                                                sizeof r->pattern)
+                                    : dm_cli_pattern_axisym(a)) &&
            !(st = dm_options_read(&dm_mesh_options, &mo)) && !(st = dm_meshopts_check(&mo)) &&
            !(st = dm_options_read(&sim_options, &so)) && !(st = dm_cli_read_output(cmd, &r->out)))
     st = dm_cone_init(&r->cone, a);

@@ -8,7 +8,15 @@
  * - the face and bounds: the contact nodes lie on the face the sheet bends
  *   to, every active node sits on the plate.
  * Run with the default semismooth solver and (test contact_rsls) with
- * -contact_snes_type vinewtonrsls: both give the same forces. */
+ * -contact_snes_type vinewtonrsls: both give the same forces.
+ *
+ * With -dimension 3 (test contact3d: a coarse 3D quarter disk, the rings
+ * embedded) the same contact code on the hexahedral mesh, against the
+ * axisymmetric model with the same prescribed field at the same voltage:
+ * forces at equal indentations (apex - plate) within 7 % near the first
+ * contact and 3 % deeper, so the quarter's reactions times 4 are the
+ * plate's force; F = -dPi/dh in 3D within 2 %; F = 0 at the free apex; no node
+ * below the plate. */
 #include "demorph/contact.h"
 #include "testing.h"
 
@@ -34,6 +42,111 @@ static PetscErrorCode at(dm_sim *s, dm_plate *p, PetscReal h, PetscReal *F, Pets
   PetscFunctionReturn(0);
 }
 
+/* largest penetration of the contact face below the plate at h (m), in
+ * layer thicknesses (nondimensional) */
+static PetscErrorCode penetration(dm_sim *s, dm_plate *p, PetscReal h, PetscReal *worst)
+{
+  const PetscScalar *U;
+  PetscReal w = 0;
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(s->u, &U));
+  for (PetscInt k = 0; k < p->n; k++) {
+    const PetscReal z = p->Z[k] + PetscRealPart(U[p->gz[k]]) - p->z0;
+    w = PetscMax(w, p->sign * z - h / s->L); /* sign z <= h on the plate's side */
+  }
+  PetscCall(VecRestoreArrayRead(s->u, &U));
+  PetscCallMPI(
+      MPI_Allreduce(MPI_IN_PLACE, &w, 1, MPIU_REAL, MPI_MAX, PetscObjectComm((PetscObject)s->dm)));
+  *worst = w;
+  PetscFunctionReturn(0);
+}
+
+/* the free state at V and the plate touching it */
+static PetscErrorCode free_state(const dm_actuator *a, const dm_meshopts *mo, PetscReal V,
+                                 dm_sim *s, dm_plate *p, PetscReal *apex)
+{
+  dm_continuation c;
+  PetscBool ok;
+  PetscReal reached;
+  PetscInt side;
+  PetscFunctionBeginUser;
+  PetscCall(DemorphSimCreate(PETSC_COMM_WORLD, a, mo, s));
+  dm_continuation_defaults(&c, 500);
+  PetscCall(DemorphContinuationRun(s->snes, s->u, &c, 0, V, 0, NULL, setv, NULL, s, &reached, &ok));
+  CHECK(ok);
+  PetscCall(DemorphSimBendSign(s, &side));
+  CHECK(side == -1); /* the sheet bends away from the rings: the bottom face touches */
+  PetscCall(DemorphSimPlateCreate(s, side, 0.5e-3, p));
+  PetscCall(DemorphSimPlateStart(s, p, s->u, apex));
+  PetscFunctionReturn(0);
+}
+
+/* 3D quarter (mo) against the axisymmetric model, same prescribed field */
+static PetscErrorCode test3d(const dm_actuator *a, const dm_meshopts *mo, PetscReal V)
+{
+  dm_meshopts m2 = *mo;
+  dm_sim s2, s3;
+  dm_plate p2, p3;
+  PetscReal apex2, apex3, Pi0;
+  PetscBool ok;
+  PetscFunctionBeginUser;
+  m2.dimension = 2;
+  snprintf(m2.electrostatics, sizeof m2.electrostatics, "prescribed");
+  snprintf(m2.symmetry, sizeof m2.symmetry, "none");
+  PetscCall(free_state(a, &m2, V, &s2, &p2, &apex2));
+  PetscCall(free_state(a, mo, V, &s3, &p3, &apex3));
+  PetscCall(DemorphSimPlateEnergy(&s3, &p3, s3.u, &Pi0));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "free apex: 3D %.4f mm, 2D %.4f mm (%+.2f %%)\n",
+                        1e3 * apex3, 1e3 * apex2, 100 * (apex3 / apex2 - 1)));
+  CHECK_REL(apex3, apex2, 0.02);
+  CHECK(p3.quadrants == 1);
+  /* indentations below the free apex: at it, near the first contact (with
+   * the energy check's pair around 0.03 mm), deeper */
+  enum { NP = 7 };
+  const PetscReal dh = 0.002e-3,
+                  d[NP] = {0, 0.01e-3, 0.03e-3 - dh, 0.03e-3, 0.03e-3 + dh, 0.1e-3, 0.25e-3};
+  PetscReal F2[NP], F3[NP], r2[NP], r3[NP], Pi2[NP], Pi3[NP];
+  for (int k = 0; k < NP; k++) {
+    PetscReal worst;
+    PetscCall(at(&s2, &p2, apex2 - d[k], &F2[k], &r2[k], &Pi2[k], &ok));
+    CHECK(ok);
+    PetscCall(at(&s3, &p3, apex3 - d[k], &F3[k], &r3[k], &Pi3[k], &ok));
+    CHECK(ok);
+    CHECK(F3[k] >= 0);
+    /* the symmetric quarter's contact is centred on the axis */
+    CHECK(p3.centre[0] == 0 && p3.centre[1] == 0);
+    PetscCall(penetration(&s3, &p3, apex3 - d[k], &worst));
+    CHECK_CLOSE(worst, 0.0, 1e-6);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "indentation %.3f mm: F 3D %.6f N, 2D %.6f N (%+.2f %%), contact radius "
+                          "3D %.3f mm, 2D %.3f mm\n",
+                          1e3 * d[k], (double)F3[k], (double)F2[k],
+                          F2[k] > 0 ? 100 * (F3[k] / F2[k] - 1) : 0.0, 1e3 * r3[k], 1e3 * r2[k]));
+  }
+  /* F = 0 at the free apex */
+  CHECK(F3[0] <= 1e-3 * F3[NP - 1]);
+  /* the quarter's reactions times 4 against the axisymmetric 2 pi: within
+   * 3 % once the contact spreads over several nodes; while it is a point
+   * load on one or two nodes the two meshes (4 mm hexahedra against 1 mm
+   * quads at the axis) resolve it differently (measured -5.6 % at 0.03 mm) */
+  for (int k = 1; k < NP; k++) CHECK_REL(F3[k], F2[k], d[k] < 0.1e-3 ? 0.07 : 0.03);
+  CHECK(F3[NP - 1] > F3[3] && F3[3] > F3[1]);
+  /* F = -dPi/dh in 3D (Pi of the whole disk: the quarter's times 4) */
+  const PetscReal fd = -(Pi3[2] - Pi3[4]) / (2 * dh);
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                        "3D energy check at %.3f mm: -dPi/dh = %.6g N, F = %.6g N\n", 1e3 * d[3],
+                        (double)fd, (double)F3[3]));
+  CHECK_REL(fd, F3[3], 0.02);
+  CHECK(Pi3[3] > Pi0);
+  /* the whole-disk enthalpies of the two models agree */
+  CHECK_REL(Pi3[3], Pi2[3], 0.02);
+  PetscCall(DemorphSimPlateDestroy(&p2));
+  PetscCall(DemorphSimPlateDestroy(&p3));
+  PetscCall(DemorphSimDestroy(&s2));
+  PetscCall(DemorphSimDestroy(&s3));
+  PetscFunctionReturn(0);
+}
+
 int main(int argc, char **argv)
 {
   dm_actuator a;
@@ -47,7 +160,14 @@ int main(int argc, char **argv)
   PetscCall(PetscInitialize(&argc, &argv, NULL, NULL));
   PetscCall(PetscOptionsSetValue(NULL, "-mesh_radial_size", "1e-3"));
   PetscCall(PetscOptionsSetValue(NULL, "-rings_count", "5"));
-  if (dm_actuator_from_options(&a) || dm_options_read(&dm_mesh_options, &mo)) return 2;
+  if (dm_actuator_from_options(&a) || dm_options_read(&dm_mesh_options, &mo) ||
+      dm_options_read(&dm_model3d_options, &mo) || dm_meshopts_check3d(&mo))
+    return 2;
+  if (mo.dimension == 3) {
+    PetscCall(test3d(&a, &mo, V));
+    PetscCall(PetscFinalize());
+    TEST_DONE();
+  }
   PetscCall(DemorphSimCreate(PETSC_COMM_WORLD, &a, &mo, &s));
   dm_continuation c;
   dm_continuation_defaults(&c, 500);
@@ -99,19 +219,12 @@ int main(int argc, char **argv)
   /* the plate's energy is above the free one */
   CHECK(Pi[2] > Pi0);
 
-  /* every active node sits on the plate, none below it */
+  /* every active node sits on the plate, none below it: the semismooth
+   * solve puts the active nodes on the plate to its tolerance (1e-6 layer
+   * thicknesses = 61 pm), the reduced-space one exactly */
   {
-    const PetscScalar *U;
-    PetscReal worst = 0;
-    PetscCall(VecGetArrayRead(s.u, &U));
-    for (PetscInt k = 0; k < p.n; k++) {
-      const PetscReal z = p.Z[k] + PetscRealPart(U[p.gz[k]]) - p.z0;
-      worst = PetscMax(worst, -z - h[5] / s.L); /* penetration below the plate */
-    }
-    PetscCall(VecRestoreArrayRead(s.u, &U));
-    /* the semismooth solve puts the active nodes on the plate to its
-     * tolerance (1e-6 layer thicknesses = 61 pm), the reduced-space one
-     * exactly */
+    PetscReal worst;
+    PetscCall(penetration(&s, &p, h[5], &worst));
     CHECK_CLOSE(worst, 0.0, 1e-6);
   }
   PetscCall(DemorphSimPlateDestroy(&p));

@@ -12,12 +12,17 @@
  * vinewtonrsls: the reduced-space active-set one); every
  * other unknown is unbounded. The force on the plate is the sum of the
  * constraint reactions (the residual at the active nodes), the contact
- * radius the outermost active node (deformed). h = 0 presses the sheet flat.
+ * radius the largest distance of an active node (deformed) from the centre
+ * of pressure: the outermost active radius when the contact is centred on
+ * the axis (always in 2D and with -symmetry quarter), the reach of the patch
+ * around its centre when a pattern moves it off the axis. h = 0 presses the
+ * sheet flat.
  *
- * Faces come from the mesh labels: "top" = 1 (vertices of the top face) and
- * "bc" = 2 (the bottom face); a mid-side node belongs to the face when all
- * the vertices of its edge (face) do. The 2D (r, z) mesh is axisymmetric:
- * forces and energies carry its 2 pi. */
+ * Faces come from the mesh labels: "top" = 1 and "bottom" = 1 (the vertices
+ * of the two faces); a mid-side node belongs to the face when all the
+ * vertices of its edge (face) do. The 2D (r, z) mesh is axisymmetric:
+ * forces and energies carry its 2 pi. A 3D half or quarter model carries
+ * the factor 2 or 4 of its mirror images. */
 #ifndef DEMORPH_CONTACT_H
 #define DEMORPH_CONTACT_H
 
@@ -34,16 +39,17 @@ typedef struct {
   Vec w, fw;       /* trial state and its residual (domain-safe steps) */
   Mat J;           /* tangent predictor: Jacobian and its LU */
   KSP ksp;
-  PetscInt sign;   /* side the sheet bends to */
-  PetscInt dim;    /* coordinate dimension; z is component dim - 1 */
-  PetscInt n;      /* contact nodes with an owned, unconstrained z dof */
-  PetscInt *gz;    /* their z dofs (index into the owned part of a global vector) */
-  PetscInt *loff;  /* field-0 offset of the node in the local vector */
-  PetscReal *Z;    /* reference z of the node (nondimensional) */
-  PetscReal *Xp;   /* reference in-plane coordinates (dim - 1 per node, stride 2) */
-  PetscReal z0;    /* reference z of the contact face at the rim */
-  PetscReal h;     /* plate height of the state last accepted (nondimensional) */
-  PetscReal hprev; /* plate height of uprev */
+  PetscInt sign;      /* side the sheet bends to */
+  PetscInt dim;       /* coordinate dimension; z is component dim - 1 */
+  PetscInt quadrants; /* 3D: quarters of the disk meshed (1, 2, 4); 0 in 2D */
+  PetscInt n;         /* contact nodes with an owned, unconstrained z dof */
+  PetscInt *gz;       /* their z dofs (index into the owned part of a global vector) */
+  PetscInt *loff;     /* field-0 offset of the node in the local vector */
+  PetscReal *Z;       /* reference z of the node (nondimensional) */
+  PetscReal *Xp;      /* reference in-plane coordinates (dim - 1 per node, stride 2) */
+  PetscReal z0;       /* reference z of the contact face at the rim */
+  PetscReal h;        /* plate height of the state last accepted (nondimensional) */
+  PetscReal hprev;    /* plate height of uprev */
   PetscBool have_prev;
   PetscReal max_step, min_step; /* plate steps (nondimensional) */
   PetscInt max_pseudo;          /* damped solves when the step fell below min_step */
@@ -51,6 +57,8 @@ typedef struct {
   PetscReal energy_scale;       /* J per unit nondimensional enthalpy */
   PetscInt solves, iterations;  /* contact SNES solves and their Newton iterations */
   PetscLogEvent ev;             /* DemorphContact: time in contact solves */
+  PetscReal centre[2];          /* centre of pressure (m, deformed x, y) of the last
+                                   DemorphSimPlateForce; (0, 0) in 2D */
 } dm_plate;
 
 /* Set up the plate on s (sign: side the sheet bends to, +1 or -1). The

@@ -90,9 +90,11 @@ PetscErrorCode DemorphFELocatePoints(DM dm, PetscInt np, const PetscReal X[], Pe
 PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o);
 
 /* Integral of the electric enthalpy Omega over the domain for the global
- * solution U (nondimensional; per unit 2 pi in the axisymmetric case), from
- * the PetscDS objective kernel: the potential energy whose derivative in a
- * prescribed displacement is the reaction (the plate's energy check). */
+ * solution U (nondimensional; per unit 2 pi in the axisymmetric case; in 3D
+ * over the meshed part only, embedded lines included), on the points of the
+ * fused loop when the DM has one, else from the PetscDS objective kernel:
+ * the potential energy whose derivative in a prescribed displacement is the
+ * reaction (the plate's energy check). */
 PetscErrorCode DemorphFEEnergy(DM dm, Vec U, PetscReal *energy);
 
 /* Output fields of a local solution (with boundary values), in SI, on one DM

@@ -44,6 +44,9 @@ extern const dm_optgroup dm_mesh_options;
 dm_status dm_meshopts_check(const dm_meshopts *o);
 extern const dm_optgroup dm_model3d_options;
 dm_status dm_meshopts_check3d(const dm_meshopts *o);
+/* With -dimension 3: DM_ERR_INPUT naming the first option of the
+ * axisymmetric mesh (dm_mesh_options but -support) the user gave. */
+dm_status dm_meshopts_check_dimension(const dm_meshopts *o);
 /* 1 quarter, 2 half, 4 whole disk */
 int dm_meshopts_quadrants(const dm_meshopts *o);
 /* 1 when the electric field is prescribed (ideal electrodes, no potential) */
@@ -55,6 +58,7 @@ int dm_meshopts_prescribed(const dm_meshopts *o);
  *        4 outer edge R = radius,
  *        100 + k: electrode k of a->electrodes (its interface, r <= r_outer)
  *   "top" (vertices): 1 on the sheet's top face (the profile)
+ *   "bottom" (vertices): 1 on the bottom face (the plate's contact face)
  * Coordinates are divided by length (nondimensional). *nr_out: radial
  * cells; the sheet top vertices are found by the "top" label. */
 PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *o,
@@ -65,7 +69,8 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
  *   "bc": 1 plane x = 0 (quarter), 2 plane y = 0 (half, quarter),
  *         3 bottom rim edge, 4 outer edge, 5 bottom centre vertex,
  *         6 bottom rim vertex on +x, 100 + k electrode k (coupled meshes)
- *   "top" (vertices): 1 on the top face;  "material" (cells): 0
+ *   "top" (vertices): 1 on the top face;  "bottom" (vertices): 1 on the
+ *   bottom face;  "material" (cells): 0
  * Coordinates are divided by length. *ncells: hexahedra. */
 PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, const dm_meshopts *o,
                                        double length, DM *dm, PetscInt *ncells);

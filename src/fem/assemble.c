@@ -69,6 +69,10 @@ typedef struct {
    * through a map built once per matrix (MatSetValues searched every row) */
   PetscScalar *kvals;
   PetscObjectId coo_id[2];
+  /* set while DemorphFEFusedEnergy evaluates: the elements add their
+   * enthalpy here (the same points and weights as the residual, so that
+   * the residual is exactly this energy's gradient) */
+  PetscReal *wsum;
 } fused_ctx;
 
 static PetscErrorCode fused_destroy(void *p)
@@ -133,7 +137,8 @@ static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc,
     }
     if (!phi)
       for (int J = 0; J < dim; J++) G[J] = (fc->gscale ? *fc->gscale : 1.0) * fc->Gp[q * dim + J];
-    const unsigned flags = ke ? DM_EVAL_TANGENT : DM_EVAL_STRESS;
+    const unsigned flags =
+        (ke ? DM_EVAL_TANGENT : DM_EVAL_STRESS) | (fc->wsum ? DM_EVAL_ENERGY : 0u);
     double P[9], D[3], M[NM_MAX][NM_MAX];
     /* M = [[A, B], [B^T, -C]]: the enthalpy's Hessian in (F, G), D = -dOmega/dG */
 #define HESSIAN(e, nG)                                                                             \
@@ -156,12 +161,14 @@ static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc,
                            fc->axi ? 1 + ur / R : 1.0};
       dm_evalax e;
       if (dm_model_eval_axisym(m, p, F, G, flags, &e)) return 1;
+      if (fc->wsum) *fc->wsum += w * e.W;
       HESSIAN(e, 2);
     } else {
       const double F[9] = {1 + du[0][0], du[0][1], du[0][2], du[1][0],    1 + du[1][1],
                            du[1][2],     du[2][0], du[2][1], 1 + du[2][2]};
       dm_eval3 e;
       if (dm_model_eval3(m, p, F, G, flags, &e)) return 1;
+      if (fc->wsum) *fc->wsum += w * e.W;
       HESSIAN(e, 3);
     }
 #undef HESSIAN
@@ -220,6 +227,13 @@ static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc,
     if (!(l > 0) ||
         dm_homog_incompressible(ln->model, &ln->params, DM_HOMOG_UNIAXIAL, l, 0, &s, &ds))
       return 1;
+    if (fc->wsum) {
+      /* w(l) on the uniaxial incompressible path (J = 1: no penalty) */
+      const double r = 1 / sqrt(l), Fu[9] = {l, 0, 0, 0, r, 0, 0, 0, r}, G0[3] = {0, 0, 0};
+      dm_eval3 eu;
+      if (dm_model_eval3(ln->model, &ln->params, Fu, G0, DM_EVAL_ENERGY, &eu)) return 1;
+      *fc->wsum += lp->w * eu.W;
+    }
     for (int i = 0; i < dim; i++)
       for (PetscInt b = 0; b < nb; b++) f[i][b] += lp->w * s * av[i] / l * gt[b];
     if (!ke) continue;
@@ -417,6 +431,42 @@ static PetscErrorCode fused_residual(DM dm, Vec locX, Vec locF, void *ctx)
   /* outside the model's domain (inverted element, Gent lock): a NaN makes
    * SNES report a domain error and the continuation cuts the step back */
   if (bad) PetscCall(VecSet(locF, NAN));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphFEFusedEnergy(DM dm, Vec U, PetscBool *has, PetscReal *energy)
+{
+  PetscContainer ct;
+  fused_ctx *fc;
+  Vec loc;
+  const PetscScalar *X;
+  PetscScalar x[4 * NB_MAX], fe[4 * NB_MAX];
+  PetscReal W = 0;
+  int bad = 0;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectQuery((PetscObject)dm, "demorph_fused", (PetscObject *)&ct));
+  *has = ct ? PETSC_TRUE : PETSC_FALSE;
+  if (!ct) PetscFunctionReturn(0);
+  PetscCall(PetscContainerGetPointer(ct, (void **)&fc));
+  const PetscInt nd = fc->ndof;
+  PetscCall(DMGetLocalVector(dm, &loc));
+  PetscCall(VecZeroEntries(loc));
+  PetscCall(DMGlobalToLocal(dm, U, INSERT_VALUES, loc));
+  PetscCall(fused_boundary(dm, loc, fc));
+  PetscCall(VecGetArrayRead(loc, &X));
+  fc->wsum = &W;
+  for (PetscInt c = fc->cs; c < fc->ce && !bad; c++) {
+    const PetscInt *li = &fc->lidx[(c - fc->cs) * nd];
+    for (PetscInt i = 0; i < nd; i++) x[i] = X[li[i]];
+    bad = element(fc, c, x, fe, NULL);
+  }
+  fc->wsum = NULL;
+  PetscCall(VecRestoreArrayRead(loc, &X));
+  PetscCall(DMRestoreLocalVector(dm, &loc));
+  if (bad) W = NAN;
+  PetscCallMPI(
+      MPI_Allreduce(MPI_IN_PLACE, &W, 1, MPIU_REAL, MPI_SUM, PetscObjectComm((PetscObject)dm)));
+  *energy = W;
   PetscFunctionReturn(0);
 }
 

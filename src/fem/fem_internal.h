@@ -6,6 +6,7 @@
 
 #include "demorph/model.h"
 
+#include <petscdm.h>
 #include <petscsys.h>
 
 /* material: model index in the registry, parameters; then the kind flag
@@ -22,5 +23,10 @@ static inline const dm_model *dm_fe_model(const PetscScalar *c)
 {
   return dm_model_at((size_t)c[C_MODEL]);
 }
+
+/* The enthalpy of U (global vector) integrated by the fused loop of dm,
+ * when it has one (*has; otherwise energy is untouched): every cell, the
+ * embedded lines included. Collective. */
+PetscErrorCode DemorphFEFusedEnergy(DM dm, Vec U, PetscBool *has, PetscReal *energy);
 
 #endif

@@ -466,7 +466,12 @@ PetscErrorCode DemorphFEOutputFields(DM dm, Vec localU, double length, double st
 PetscErrorCode DemorphFEEnergy(DM dm, Vec U, PetscReal *energy)
 {
   PetscScalar in[2] = {0, 0};
+  PetscBool fused;
   PetscFunctionBeginUser;
+  /* the fused loop's own points when it assembles (3D, prescribed field,
+   * embedded lines: forms the PetscDS objective does not know) */
+  PetscCall(DemorphFEFusedEnergy(dm, U, &fused, energy));
+  if (fused) PetscFunctionReturn(0);
   /* DMPlexComputeIntegralFEM inserts the essential boundary values itself */
   PetscCall(DMPlexComputeIntegralFEM(dm, U, in, NULL));
   *energy = PetscRealPart(in[0]);

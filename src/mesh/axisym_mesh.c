@@ -274,13 +274,15 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
   PetscCall(DMPlexCreateFromCellListPetsc(comm, 2, rank ? 0 : ncell, rank ? 0 : nv, 4, PETSC_TRUE,
                                           cells, 2, xy, dm));
   /* labels from geometry (vertex numbering is kept: cell c's point is c) */
-  DMLabel lmat, lbc, ltop;
+  DMLabel lmat, lbc, ltop, lbot;
   PetscCall(DMCreateLabel(*dm, "material"));
   PetscCall(DMCreateLabel(*dm, "bc"));
   PetscCall(DMCreateLabel(*dm, "top"));
+  PetscCall(DMCreateLabel(*dm, "bottom"));
   PetscCall(DMGetLabel(*dm, "material", &lmat));
   PetscCall(DMGetLabel(*dm, "bc", &lbc));
   PetscCall(DMGetLabel(*dm, "top", &ltop));
+  PetscCall(DMGetLabel(*dm, "bottom", &lbot));
   PetscInt cs, ce, es, ee, vs, ve;
   PetscCall(DMPlexGetHeightStratum(*dm, 0, &cs, &ce));
   PetscCall(DMPlexGetDepthStratum(*dm, 1, &es, &ee));
@@ -324,6 +326,7 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
     PetscCall(PetscSectionGetOffset(cs_, v, &off));
     const double r = X[off], z = X[off + 1] - o->imperfection / length * (1 - pow(X[off] / Rn, 2));
     if (fabs(z - zt) < tol) PetscCall(DMLabelSetValue(ltop, v, 1));
+    if (fabs(z) < tol) PetscCall(DMLabelSetValue(lbot, v, 1));
     if (fabs(z) < tol && fabs(r - Rn) < tol) PetscCall(DMLabelSetValue(lbc, v, 3));
   }
   PetscCall(VecRestoreArrayRead(coords, &X));

@@ -67,6 +67,22 @@ dm_status dm_meshopts_check3d(const dm_meshopts *o)
   return DM_OK;
 }
 
+dm_status dm_meshopts_check_dimension(const dm_meshopts *o)
+{
+  /* the axisymmetric mesh's options: a 3D run would silently ignore them */
+  static const char *const only2d[] = {"mesh_radial_size",          "mesh_grading",
+                                       "mesh_layer_elements",       "mesh_ring_elements",
+                                       "mesh_ring_height_elements", "imperfection"};
+  if (o->dimension != 3) return DM_OK;
+  for (size_t k = 0; k < sizeof only2d / sizeof only2d[0]; k++)
+    if (dm_options_given(only2d[k]))
+      return dm_error_set(DM_ERR_INPUT,
+                          "option -%s: only with -dimension 2 (the axisymmetric mesh); the 3D "
+                          "mesh takes -mesh_inplane_size, -mesh_edge_size, -mesh_stack_elements",
+                          only2d[k]);
+  return DM_OK;
+}
+
 int dm_meshopts_quadrants(const dm_meshopts *o)
 {
   return !strcmp(o->symmetry, "quarter") ? 1 : !strcmp(o->symmetry, "half") ? 2 : 4;
@@ -244,12 +260,14 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
   free(rr), free(qx), free(qc), free(all), free(map), free(xy2), free(xyz), free(cells);
   /* labels from geometry, on every point whose closure vertices all satisfy
    * the condition (faces, edges, vertices: the Q2 nodes on them) */
-  DMLabel lbc, ltop, lmat;
+  DMLabel lbc, ltop, lbot, lmat;
   PetscCall(DMCreateLabel(*dm, "bc"));
   PetscCall(DMCreateLabel(*dm, "top"));
+  PetscCall(DMCreateLabel(*dm, "bottom"));
   PetscCall(DMCreateLabel(*dm, "material"));
   PetscCall(DMGetLabel(*dm, "bc", &lbc));
   PetscCall(DMGetLabel(*dm, "top", &ltop));
+  PetscCall(DMGetLabel(*dm, "bottom", &lbot));
   PetscCall(DMGetLabel(*dm, "material", &lmat));
   Vec coords;
   PetscSection csec;
@@ -295,6 +313,11 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
     if (rimb) PetscCall(DMLabelSetValue(lbc, p, 3));
     if (rim) PetscCall(DMLabelSetValue(lbc, p, 4));
     if (top && p >= vs && p < ve) PetscCall(DMLabelSetValue(ltop, p, 1));
+    if (p >= vs && p < ve) {
+      PetscInt off;
+      PetscCall(PetscSectionGetOffset(csec, p, &off));
+      if (fabs(X[off + 2]) < tol) PetscCall(DMLabelSetValue(lbot, p, 1));
+    }
     if (p >= vs && p < ve && onx && ony) {
       PetscInt off;
       PetscCall(PetscSectionGetOffset(csec, p, &off));

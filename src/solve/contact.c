@@ -1,7 +1,8 @@
 /* Rigid flat plate on the sheet: bounds on the nodal z displacement of the
  * contact face, SNESVI (semismooth by default), reactions, descent with predictor and
  * cutback. Written on the DM's labels and the z component only, so the
- * axisymmetric and the 3D problems share it. */
+ * axisymmetric and the 3D problems (whole disk or a symmetric part) share
+ * it. */
 #include "demorph/contact.h"
 
 #include "demorph/fem.h"
@@ -134,8 +135,12 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
   p->sign = sign;
   PetscCall(DMGetCoordinateDim(dm, &p->dim));
   const PetscInt dim = p->dim;
-  /* axisymmetric (r, z): the residual is per unit 2 pi */
-  const PetscReal geo = dim == 2 ? 2 * PETSC_PI : 1.0;
+  /* axisymmetric (r, z): the residual is per unit 2 pi; 3D: per meshed part
+   * of the disk, whose mirror images carry the same reactions (a node on a
+   * mirror plane gets half its reaction from each side, so the sum over the
+   * part times the number of parts is the whole plate's force) */
+  p->quadrants = dim == 2 ? 0 : s->quadrants;
+  const PetscReal geo = dim == 2 ? 2 * PETSC_PI : 4.0 / s->quadrants;
   p->force_scale = geo * s->S * s->L * s->L;
   p->energy_scale = p->force_scale * s->L;
   p->max_step = max_step / s->L;
@@ -147,7 +152,7 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
   PetscCall(PetscSectionGetChart(ls, &ps, &pe));
   PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
   PetscCall(PetscCalloc1(pe - ps + 1, &inface));
-  PetscCall(face_points(dm, sign > 0 ? "top" : "bc", sign > 0 ? 1 : 2, ps, pe, inface));
+  PetscCall(face_points(dm, sign > 0 ? "top" : "bottom", 1, ps, pe, inface));
   PetscCall(DMGetCoordinateDM(dm, &cdm));
   PetscCall(DMGetCoordinatesLocal(dm, &coords));
   PetscCall(DMGetLocalSection(cdm, &csec));
@@ -457,8 +462,9 @@ PetscErrorCode DemorphSimPlateForce(dm_sim *s, dm_plate *p, Vec u, PetscReal *fo
 {
   Vec F, loc;
   const PetscScalar *Fa, *U, *L;
-  PetscReal f = 0, r = 0, bnd[2];
+  PetscReal f = 0, r = 0, sum[4] = {0, 0, 0, 0};
   PetscInt na = 0;
+  PetscReal *xa;
   MPI_Comm comm;
   PetscFunctionBeginUser;
   PetscCall(PetscObjectGetComm((PetscObject)s->dm, &comm));
@@ -470,6 +476,8 @@ PetscErrorCode DemorphSimPlateForce(dm_sim *s, dm_plate *p, Vec u, PetscReal *fo
   PetscCall(VecGetArrayRead(F, &Fa));
   PetscCall(VecGetArrayRead(u, &U));
   PetscCall(VecGetArrayRead(loc, &L));
+  /* deformed in-plane position of the active nodes (NAN: inactive) */
+  PetscCall(PetscMalloc1(2 * p->n + 2, &xa));
   for (PetscInt k = 0; k < p->n; k++) {
     const PetscReal b = node_bound(p, k, p->h), ui = PetscRealPart(U[p->gz[k]]);
     /* gap to the plate (>= 0 when feasible) and the reaction (the residual
@@ -479,13 +487,14 @@ PetscErrorCode DemorphSimPlateForce(dm_sim *s, dm_plate *p, Vec u, PetscReal *fo
      * FB(gap, reaction) = 0 makes (the reduced-space method puts the active
      * nodes exactly on the plate, the semismooth one within its tolerance) */
     const PetscReal gap = p->sign * (b - ui), lam = -p->sign * PetscRealPart(Fa[p->gz[k]]);
+    xa[2 * k] = xa[2 * k + 1] = NAN;
     if (!(gap <= lam)) continue;
-    f += lam;
-    /* deformed distance from the axis */
-    PetscReal r2 = 0;
+    /* deformed in-plane position (2D: the distance from the axis) */
     for (PetscInt d = 0; d < p->dim - 1; d++)
-      r2 += PetscSqr(p->Xp[2 * k + d] + PetscRealPart(L[p->loff[k] + d]));
-    r = PetscMax(r, PetscSqrtReal(r2));
+      xa[2 * k + d] = p->Xp[2 * k + d] + PetscRealPart(L[p->loff[k] + d]);
+    if (p->dim == 2) xa[2 * k + 1] = 0;
+    f += lam;
+    sum[0] += lam, sum[1] += lam * xa[2 * k], sum[2] += lam * xa[2 * k + 1], sum[3] += 1;
     na++;
   }
   PetscCall(VecRestoreArrayRead(loc, &L));
@@ -493,12 +502,25 @@ PetscErrorCode DemorphSimPlateForce(dm_sim *s, dm_plate *p, Vec u, PetscReal *fo
   PetscCall(VecRestoreArrayRead(F, &Fa));
   PetscCall(DMRestoreLocalVector(s->dm, &loc));
   PetscCall(VecDestroy(&F));
-  bnd[0] = f, bnd[1] = (PetscReal)na;
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, bnd, 2, MPIU_REAL, MPI_SUM, comm));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sum, 4, MPIU_REAL, MPI_SUM, comm));
+  /* the centre of pressure (where the resultant acts), on the mirror planes
+   * of a symmetric model and on the axis in 2D; the contact radius is the
+   * largest distance of an active node from it: for a contact centred on
+   * the axis the outermost active radius, for an off-centre one (a pattern
+   * that tilts the cone) the reach of the contact patch around its centre.
+   * The mirror images of a node are as far from it as the node. */
+  const PetscBool mx = p->dim == 2 || p->quadrants == 1, my = p->dim == 2 || p->quadrants <= 2;
+  const PetscReal xc = mx || !(sum[0] > 0) ? 0 : sum[1] / sum[0],
+                  yc = my || !(sum[0] > 0) ? 0 : sum[2] / sum[0];
+  for (PetscInt k = 0; k < p->n; k++)
+    if (!PetscIsNanReal(xa[2 * k]))
+      r = PetscMax(r, PetscSqrtReal(PetscSqr(xa[2 * k] - xc) + PetscSqr(xa[2 * k + 1] - yc)));
+  PetscCall(PetscFree(xa));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &r, 1, MPIU_REAL, MPI_MAX, comm));
-  *force = bnd[0] * p->force_scale;
+  *force = sum[0] * p->force_scale;
   *radius = r * s->L;
-  if (nactive) *nactive = (PetscInt)bnd[1];
+  p->centre[0] = xc * s->L, p->centre[1] = yc * s->L;
+  if (nactive) *nactive = (PetscInt)sum[3];
   PetscFunctionReturn(0);
 }
 

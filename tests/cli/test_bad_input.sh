@@ -23,6 +23,11 @@ expect_reject 2 "voltage_report" cone -voltage_report 3500
 expect_reject 2 "forcemap_displacement_steps" cone -forcemap_displacement_steps 0
 expect_reject 2 "forcemap_displacement_max" cone -elastomer_model gent -forcemap_displacement_max 0.2
 expect_reject 2 "unknown option -actuatr_radius" cone -actuatr_radius 1
+# forcemap in 3D: the axisymmetric mesh's options, a pattern the symmetry breaks
+expect_reject 2 "option -mesh_radial_size: only with -dimension 2" forcemap -dimension 3 -mesh_radial_size 1e-3
+expect_reject 2 "option -imperfection: only with -dimension 2" forcemap -dimension 3 -symmetry quarter -imperfection 1e-5
+expect_reject 2 "not mirror-symmetric" forcemap -dimension 3 -symmetry quarter -stiffeners_file "$SRC/examples/oblique.yaml"
+expect_reject 2 "option -symmetry quarter: only with -dimension 3" forcemap -symmetry quarter
 expect_reject 2 "unexpected argument" cone stray.csv
 expect_reject 2 "cannot read" cone -options_file "$WORK/none.yaml"
 printf 'actuator:\n  radius: [1,\n  - bad: : :\n' > "$WORK/bad.yaml"
