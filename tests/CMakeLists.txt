@@ -21,8 +21,10 @@ endforeach()
 # the plate contact with the reduced-space active-set solver too
 add_test(NAME contact_rsls COMMAND test_contact -contact_snes_type vinewtonrsls)
 # the same contact code on a coarse 3D quarter disk against the axisymmetric model
+# (15 s of CPU, 96 s under ASan: label long)
 add_test(NAME contact3d COMMAND test_contact -dimension 3 -symmetry quarter
   -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_elements 1)
+set_tests_properties(contact3d PROPERTIES LABELS long)
 # seeded mutation fuzzing of the CSV, options-file/YAML and option readers
 add_executable(test_fuzz_readers test_fuzz_readers.c ${CMAKE_SOURCE_DIR}/app/cli.c)
 target_link_libraries(test_fuzz_readers PRIVATE demorph PkgConfig::YAML)
