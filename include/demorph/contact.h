@@ -27,10 +27,14 @@
 extern "C" {
 #endif
 
+/* predictor of a plate sub-step (-contact_predictor) */
+typedef enum { DM_PLATE_PREDICT_SECANT, DM_PLATE_PREDICT_TANGENT, DM_PLATE_PREDICT_NONE } dm_plate_predictor;
+
 typedef struct {
   SNES snes;       /* SNESVI (semismooth) on the simulation's DM, prefix contact_ */
   Vec lo, hi;      /* variable bounds */
   Vec uprev, ubak; /* previous converged plate state (secant predictor), backup */
+  Vec ubak2;       /* state before a predictor that may be rejected */
   Vec w, fw;       /* trial state and its residual (domain-safe steps) */
   Mat J;           /* tangent predictor: Jacobian and its LU */
   KSP ksp;
@@ -46,6 +50,9 @@ typedef struct {
   PetscReal hprev; /* plate height of uprev */
   PetscBool have_prev;
   PetscReal max_step, min_step; /* plate steps (nondimensional) */
+  PetscReal step;               /* current sub-step, kept between plate positions */
+  PetscInt target_its;          /* Newton iterations a sub-step aims at (-contact_target_iterations) */
+  dm_plate_predictor predictor; /* -contact_predictor secant|tangent|none */
   PetscInt max_pseudo;          /* damped solves when the step fell below min_step */
   PetscReal force_scale;        /* N per unit nondimensional reaction */
   PetscReal energy_scale;       /* J per unit nondimensional enthalpy */
@@ -67,10 +74,12 @@ PetscErrorCode DemorphSimPlateApex(dm_sim *s, dm_plate *p, Vec u, PetscReal *ape
 /* Start a descent from the free state u: the plate touches it (h = its
  * apex); the predictor history is cleared. */
 PetscErrorCode DemorphSimPlateStart(dm_sim *s, dm_plate *p, Vec u, PetscReal *apex);
-/* Lower the plate from the state u (converged at p->h) to h (m): steps of at
- * most max_step, each started from a predictor (after a free state the
+/* Lower the plate from the state u (converged at p->h) to h (m): sub-steps
+ * of at most max_step, each started from a predictor (after a free state the
  * tangent: one Newton step with the pressed nodes prescribed on the plate;
- * then a secant in h), halved on a failed solve down to min_step, then
+ * then by default the secant in h through the last two converged states),
+ * the sub-step adapted to the Newton iterations of the last one (kept from
+ * one call to the next), halved on a failed solve down to min_step, then
  * pseudo-transient damping. Only undamped converged solutions are
  * accepted. *ok: reached h (u is that state); otherwise u is the last
  * converged state, at p->h. *its: Newton iterations of the accepted steps. */

@@ -141,6 +141,19 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
   p->max_step = max_step / s->L;
   p->min_step = p->max_step / 64;
   p->max_pseudo = 40;
+  p->step = p->max_step;
+  {
+    static const char *const pred[] = {"secant", "tangent", "none", "dm_plate_predictor",
+                                       "DM_PLATE_PREDICT_", NULL};
+    PetscEnum e = (PetscEnum)DM_PLATE_PREDICT_SECANT;
+    PetscInt t = 6;
+    PetscCall(PetscOptionsGetEnum(NULL, NULL, "-contact_predictor", pred, &e, NULL));
+    PetscCall(PetscOptionsGetInt(NULL, NULL, "-contact_target_iterations", &t, NULL));
+    PetscCheck(t >= 1 && t <= 100, comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "option -contact_target_iterations: %d is outside 1..100", (int)t);
+    p->predictor = (dm_plate_predictor)e;
+    p->target_its = t;
+  }
   PetscCall(PetscLogEventRegister("DemorphContact", SNES_CLASSID, &p->ev));
 
   PetscCall(DMGetLocalSection(dm, &ls));
@@ -221,6 +234,7 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
   PetscCall(VecDuplicate(p->lo, &p->hi));
   PetscCall(VecDuplicate(p->lo, &p->uprev));
   PetscCall(VecDuplicate(p->lo, &p->ubak));
+  PetscCall(VecDuplicate(p->lo, &p->ubak2));
   /* the contact solver: same residual and Jacobian (the DM's), bounds on
    * the face's z dofs; plain Newton steps projected onto the bounds, as the
    * free solver (the saddle point defeats a line search on |F|^2) */
@@ -267,6 +281,7 @@ PetscErrorCode DemorphSimPlateDestroy(dm_plate *p)
   PetscCall(VecDestroy(&p->hi));
   PetscCall(VecDestroy(&p->uprev));
   PetscCall(VecDestroy(&p->ubak));
+  PetscCall(VecDestroy(&p->ubak2));
   PetscCall(VecDestroy(&p->w));
   PetscCall(VecDestroy(&p->fw));
   PetscCall(MatDestroy(&p->J));
@@ -327,6 +342,7 @@ PetscErrorCode DemorphSimPlateStart(dm_sim *s, dm_plate *p, Vec u, PetscReal *ap
   PetscCall(DemorphSimPlateApex(s, p, u, apex));
   PetscCall(DemorphSimSetPlate(s, p, *apex));
   p->have_prev = PETSC_FALSE;
+  p->step = p->max_step;
   PetscFunctionReturn(0);
 }
 
@@ -368,7 +384,9 @@ static PetscErrorCode tangent_predict(dm_plate *p, Vec u, PetscReal hn)
     const PetscReal ui = PetscRealPart(U[p->gz[k]]), b0 = node_bound(p, k, p->h),
                     b1 = node_bound(p, k, hn);
     const PetscBool on = PetscAbsReal(ui - b0) <= 1e-9 * PetscMax(1.0, PetscAbsReal(b0));
-    const PetscBool crosses = p->sign > 0 ? ui > b1 : ui < b1;
+    /* on or past the plate at hn (a secant state carries the nodes that
+     * stayed on the plate exactly onto it) */
+    const PetscBool crosses = p->sign * (ui - b1) > -1e-9 * PetscMax(1.0, PetscAbsReal(b1));
     if (!on && !crosses) continue;
     rows[nr++] = rs + p->gz[k];
     D[p->gz[k]] = b1 - ui;
@@ -386,43 +404,107 @@ static PetscErrorCode tangent_predict(dm_plate *p, Vec u, PetscReal hn)
   PetscFunctionReturn(0);
 }
 
-/* Predictor for the plate at hn from the state u at p->h: the tangent one
- * (a secant in h extrapolates the local indentation of the first contact
- * and inverts the cells under the plate). */
-static PetscErrorCode predict(dm_plate *p, Vec u, PetscReal hn)
+/* Whether the state w, projected onto the bounds of the plate at hn as
+ * SNESVI does with its initial guess, lies in the model's domain (finite
+ * residual). The bounds are left at hn. */
+static PetscErrorCode in_domain(dm_sim *s, dm_plate *p, Vec w, PetscReal hn, PetscBool *ok)
 {
+  PetscReal nrm;
   PetscFunctionBeginUser;
-  PetscCall(tangent_predict(p, u, hn));
+  PetscCall(DemorphSimSetPlate(s, p, hn * s->L));
+  PetscCall(VecPointwiseMax(p->fw, w, p->lo));
+  PetscCall(VecPointwiseMin(p->fw, p->fw, p->hi));
+  PetscCall(VecCopy(p->fw, p->w));
+  PetscCall(SNESComputeFunction(p->snes, p->w, p->fw));
+  PetscCall(VecNorm(p->fw, NORM_2, &nrm));
+  *ok = PetscIsInfOrNanReal(nrm) ? PETSC_FALSE : PETSC_TRUE;
   PetscFunctionReturn(0);
+}
+
+/* Predictor for the plate at hn from the state u at p->h, the bounds left at
+ * hn. After a free state the tangent one (a secant from the free state
+ * extrapolates the local indentation of the first contact and inverts the
+ * cells under the plate). Then, by default (-contact_predictor secant), the
+ * secant through the last two converged states, linear in the plate
+ * height: along a descent the contact ring moves outwards and the sheet
+ * follows it smoothly between sub-steps, which the secant carries and the
+ * tangent (one linear step from the current state) does not; the nodes it
+ * leaves on or past the plate are then put onto it by the tangent step from
+ * the secant state (a small correction). Whatever leaves the model's domain
+ * falls back to the tangent predictor from u. */
+static PetscErrorCode predict(dm_sim *s, dm_plate *p, Vec u, PetscReal hn)
+{
+  PetscBool ok = PETSC_FALSE;
+  const PetscReal h0 = p->h;
+  PetscFunctionBeginUser;
+  if (p->predictor != DM_PLATE_PREDICT_NONE) {
+    if (p->predictor == DM_PLATE_PREDICT_SECANT && p->have_prev && p->hprev > h0) {
+      const PetscReal a = (hn - h0) / (h0 - p->hprev);
+      PetscCall(VecCopy(u, p->ubak2));
+      PetscCall(VecAXPBY(u, -a, 1.0 + a, p->uprev));
+      /* the secant state's own plate: where its pressed nodes are */
+      PetscCall(tangent_predict(p, u, hn));
+      PetscCall(in_domain(s, p, u, hn, &ok));
+      if (!ok) {
+        PetscCall(VecCopy(p->ubak2, u));
+        PetscCall(DemorphSimSetPlate(s, p, h0 * s->L));
+      }
+    }
+    if (!ok) PetscCall(tangent_predict(p, u, hn));
+  }
+  PetscCall(DemorphSimSetPlate(s, p, hn * s->L));
+  PetscFunctionReturn(0);
+}
+
+/* Next plate sub-step from the Newton iterations of the last accepted one:
+ * the contact ring advances node by node, so the step that converges in a
+ * few iterations depends on where the ring is; it is kept from one plate
+ * position to the next (restarting every position at the full step wastes
+ * the failed attempts of the cutbacks each time). */
+static PetscReal next_step(const dm_plate *p, PetscReal step, PetscInt it)
+{
+  const PetscReal t = (PetscReal)p->target_its;
+  PetscReal f;
+  if (it <= t / 2)
+    f = 2.0;
+  else if (it <= t)
+    f = 1.25;
+  else if (it <= 2 * t)
+    f = 1.0;
+  else
+    f = 0.7;
+  return PetscMin(f * step, p->max_step);
 }
 
 PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, PetscBool *ok,
                                     PetscInt *its)
 {
   const PetscReal target = h / s->L;
-  PetscReal step = p->max_step;
   SNESConvergedReason reason;
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(p->ev, 0, 0, 0, 0));
   *ok = PETSC_TRUE;
   *its = 0;
+  if (!(p->step > 0)) p->step = p->max_step;
   while (p->h > target + 1e-12 * PetscMax(1.0, target)) {
-    const PetscReal trial = PetscMax(p->h - step, target), h0 = p->h;
+    const PetscReal trial = PetscMax(p->h - p->step, target), h0 = p->h;
     PetscInt it;
     PetscCall(VecCopy(u, p->ubak));
-    PetscCall(predict(p, u, trial));
-    PetscCall(DemorphSimSetPlate(s, p, trial * s->L));
+    PetscCall(predict(s, p, u, trial));
     PetscCall(SNESSolve(p->snes, NULL, u));
     PetscCall(SNESGetConvergedReason(p->snes, &reason));
     PetscCall(SNESGetIterationNumber(p->snes, &it));
     p->solves++, p->iterations += it;
-    if (reason <= 0 && step * 0.5 < p->min_step && p->max_pseudo > 0) {
+    /* the step that failed (the last one to a target may be short) */
+    if (reason <= 0 && 0.5 * (h0 - trial) < p->min_step && p->max_pseudo > 0) {
       /* the step cannot shrink further: damp at this plate height, from
        * the last converged state (projected onto the new bounds by SNESVI) */
       PetscBool passed;
       PetscInt np;
       PetscCall(VecCopy(p->ubak, u));
-      PetscCall(predict(p, u, trial));
+      PetscCall(DemorphSimSetPlate(s, p, h0 * s->L));
+      PetscCall(tangent_predict(p, u, trial));
+      PetscCall(DemorphSimSetPlate(s, p, trial * s->L));
       PetscCall(DemorphPseudoTransientSolve(p->snes, u, 0, p->max_pseudo, &passed, &np));
       PetscCall(SNESGetIterationNumber(p->snes, &it));
       p->solves += np + 1, p->iterations += it;
@@ -434,15 +516,19 @@ PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, 
       PetscCall(VecCopy(p->ubak, p->uprev));
       p->hprev = h0, p->have_prev = PETSC_TRUE;
       *its += it;
-      /* easy step: lengthen the next one again after cutbacks */
-      if (it <= 8) step = PetscMin(2.0 * step, p->max_step);
+      /* a sub-step shortened only to land on the target says nothing
+       * about the step the ring's motion allows */
+      if (h0 - trial >= 0.999 * p->step || it > p->target_its)
+        p->step = next_step(p, p->step, it);
     } else {
       PetscCall(VecCopy(p->ubak, u));
       PetscCall(DemorphSimSetPlate(s, p, h0 * s->L));
-      step *= 0.5;
+      p->step = PetscMin(p->step, h0 - trial) * 0.5;
       PetscCall(PetscInfo(p->snes, "plate at %g: %s, step cut to %g\n", (double)trial,
-                          SNESConvergedReasons[reason], (double)step));
-      if (step < p->min_step) {
+                          SNESConvergedReasons[reason], (double)p->step));
+      if (p->step < p->min_step) {
+        /* the next call starts again from the full step */
+        p->step = p->max_step;
         *ok = PETSC_FALSE;
         break;
       }
