@@ -69,10 +69,14 @@ set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 add_test(NAME forcemap_map COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_map.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(forcemap_map PROPERTIES LABELS long)
+# the coarse map at 0 / 750 / 1500 V down to the flat position (minutes)
+add_test(NAME forcemap_flat COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_flat.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(forcemap_flat PROPERTIES LABELS long)
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
 # minutes of CPU: more time on a loaded machine
 set_tests_properties(design_targets design_checks PROPERTIES TIMEOUT 1800)
 # a minute of CPU, but several minutes of wall time on a loaded 2-core box
 set_tests_properties(fig6_designs PROPERTIES TIMEOUT 1800)
-set_tests_properties(forcemap_map PROPERTIES TIMEOUT 1800)
+set_tests_properties(forcemap_map forcemap_flat PROPERTIES TIMEOUT 1800)
