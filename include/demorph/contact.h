@@ -28,7 +28,11 @@ extern "C" {
 #endif
 
 /* predictor of a plate sub-step (-contact_predictor) */
-typedef enum { DM_PLATE_PREDICT_SECANT, DM_PLATE_PREDICT_TANGENT, DM_PLATE_PREDICT_NONE } dm_plate_predictor;
+typedef enum {
+  DM_PLATE_PREDICT_SECANT,
+  DM_PLATE_PREDICT_TANGENT,
+  DM_PLATE_PREDICT_NONE
+} dm_plate_predictor;
 
 typedef struct {
   SNES snes;       /* SNESVI (semismooth) on the simulation's DM, prefix contact_ */
@@ -51,7 +55,7 @@ typedef struct {
   PetscBool have_prev;
   PetscReal max_step, min_step; /* plate steps (nondimensional) */
   PetscReal step;               /* current sub-step, kept between plate positions */
-  PetscInt target_its;          /* Newton iterations a sub-step aims at (-contact_target_iterations) */
+  PetscInt target_its; /* Newton iterations a sub-step aims at (-contact_target_iterations) */
   dm_plate_predictor predictor; /* -contact_predictor secant|tangent|none */
   PetscInt max_pseudo;          /* damped solves when the step fell below min_step */
   PetscReal force_scale;        /* N per unit nondimensional reaction */

@@ -143,8 +143,8 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
   p->max_pseudo = 40;
   p->step = p->max_step;
   {
-    static const char *const pred[] = {"secant", "tangent", "none", "dm_plate_predictor",
-                                       "DM_PLATE_PREDICT_", NULL};
+    static const char *const pred[] = {
+        "secant", "tangent", "none", "dm_plate_predictor", "DM_PLATE_PREDICT_", NULL};
     PetscEnum e = (PetscEnum)DM_PLATE_PREDICT_SECANT;
     PetscInt t = 6;
     PetscCall(PetscOptionsGetEnum(NULL, NULL, "-contact_predictor", pred, &e, NULL));
@@ -505,7 +505,20 @@ PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, 
       PetscCall(DemorphSimSetPlate(s, p, h0 * s->L));
       PetscCall(tangent_predict(p, u, trial));
       PetscCall(DemorphSimSetPlate(s, p, trial * s->L));
-      PetscCall(DemorphPseudoTransientSolve(p->snes, u, 0, p->max_pseudo, &passed, &np));
+      {
+        /* near a fold of the path in the plate height the Jacobian is
+         * nearly singular and Newton converges linearly: the damped solves
+         * and the undamped one that decides get more iterations than a
+         * plain sub-step (which is better cut early) */
+        PetscReal atol, rtol, stol;
+        PetscInt maxit, maxf;
+        PetscCall(SNESGetTolerances(p->snes, &atol, &rtol, &stol, &maxit, &maxf));
+        PetscCall(SNESSetTolerances(p->snes, atol, rtol, stol, 5 * maxit, maxf));
+        const PetscErrorCode ierr =
+            DemorphPseudoTransientSolve(p->snes, u, 0, p->max_pseudo, &passed, &np);
+        PetscCall(SNESSetTolerances(p->snes, atol, rtol, stol, maxit, maxf));
+        PetscCall(ierr);
+      }
       PetscCall(SNESGetIterationNumber(p->snes, &it));
       p->solves += np + 1, p->iterations += it;
       reason = passed ? SNES_CONVERGED_FNORM_ABS : SNES_DIVERGED_MAX_IT;
@@ -518,8 +531,7 @@ PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, 
       *its += it;
       /* a sub-step shortened only to land on the target says nothing
        * about the step the ring's motion allows */
-      if (h0 - trial >= 0.999 * p->step || it > p->target_its)
-        p->step = next_step(p, p->step, it);
+      if (h0 - trial >= 0.999 * p->step || it > p->target_its) p->step = next_step(p, p->step, it);
     } else {
       PetscCall(VecCopy(p->ubak, u));
       PetscCall(DemorphSimSetPlate(s, p, h0 * s->L));
