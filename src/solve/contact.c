@@ -505,20 +505,7 @@ PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, 
       PetscCall(DemorphSimSetPlate(s, p, h0 * s->L));
       PetscCall(tangent_predict(p, u, trial));
       PetscCall(DemorphSimSetPlate(s, p, trial * s->L));
-      {
-        /* near a fold of the path in the plate height the Jacobian is
-         * nearly singular and Newton converges linearly: the damped solves
-         * and the undamped one that decides get more iterations than a
-         * plain sub-step (which is better cut early) */
-        PetscReal atol, rtol, stol;
-        PetscInt maxit, maxf;
-        PetscCall(SNESGetTolerances(p->snes, &atol, &rtol, &stol, &maxit, &maxf));
-        PetscCall(SNESSetTolerances(p->snes, atol, rtol, stol, 5 * maxit, maxf));
-        const PetscErrorCode ierr =
-            DemorphPseudoTransientSolve(p->snes, u, 0, p->max_pseudo, &passed, &np);
-        PetscCall(SNESSetTolerances(p->snes, atol, rtol, stol, maxit, maxf));
-        PetscCall(ierr);
-      }
+      PetscCall(DemorphPseudoTransientSolve(p->snes, u, 0, p->max_pseudo, &passed, &np));
       PetscCall(SNESGetIterationNumber(p->snes, &it));
       p->solves += np + 1, p->iterations += it;
       reason = passed ? SNES_CONVERGED_FNORM_ABS : SNES_DIVERGED_MAX_IT;
