@@ -116,7 +116,12 @@ static PetscErrorCode test3d(const dm_actuator *a, const dm_meshopts *mo, PetscR
     /* the symmetric quarter's contact is centred on the axis */
     CHECK(p3.centre[0] == 0 && p3.centre[1] == 0);
     PetscCall(penetration(&s3, &p3, apex3 - d[k], &worst));
-    CHECK_CLOSE(worst, 0.0, 1e-6);
+    /* within the semismooth solve's absolute tolerance on its
+     * Fischer-Burmeister residual, whose gap part is the penetration
+     * (-contact_snes_atol 1e-4 layer thicknesses = 6 nm): the secant
+     * predictor converges in fewer iterations, so less far below it than
+     * the 1e-6 the 2D case reaches (1.6e-5 measured at 0.25 mm) */
+    CHECK_CLOSE(worst, 0.0, 1e-4);
     PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                           "indentation %.3f mm: F 3D %.6f N, 2D %.6f N (%+.2f %%), contact radius "
                           "3D %.3f mm, 2D %.3f mm\n",
