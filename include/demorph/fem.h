@@ -89,6 +89,16 @@ PetscErrorCode DemorphFELocatePoints(DM dm, PetscInt np, const PetscReal X[], Pe
  * field) and embedded lines; o = NULL is DemorphFESetFusedAssembly. */
 PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o);
 
+/* Zero displacement conditions kept in the system instead of removed from
+ * it (DMAddBoundary): on the points of `label` with one of the nv values,
+ * components comps (all when ncomp = 0), the fused loop's residual is d u_i
+ * and the Jacobian's row and column i the identity scaled by the row's own
+ * diagonal d. Every node keeps all its displacement unknowns, so the matrix
+ * has block size dim, which aggregation multigrid needs. Call after
+ * DemorphFESetFusedAssembly(Ex), once per condition. */
+PetscErrorCode DemorphFESetIdentityRows(DM dm, DMLabel label, PetscInt nv, const PetscInt values[],
+                                        PetscInt ncomp, const PetscInt comps[]);
+
 /* Integral of the electric enthalpy Omega over the domain for the global
  * solution U (nondimensional; per unit 2 pi in the axisymmetric case), from
  * the PetscDS objective kernel: the potential energy whose derivative in a

@@ -65,6 +65,13 @@ typedef struct {
     PetscReal x[3];
   } * bcn;
   PetscInt ncon, *con; /* constrained local dofs */
+  /* zero essential conditions kept in the system as identity rows
+   * (DemorphFESetIdentityRows): local dofs (every rank holding them), and
+   * the owned ones' local dof, global row and the diagonal their row keeps */
+  PetscInt nid, *idl, *idg, nown, *iol, *iog;
+  PetscScalar *iod;
+  PetscBool anyid; /* some rank has identity rows (MatZeroRowsColumns is collective) */
+  Vec diag;
   /* Jacobian by COO: all element matrices in one array, summed by PETSc
    * through a map built once per matrix (MatSetValues searched every row) */
   PetscScalar *kvals;
@@ -80,6 +87,9 @@ static PetscErrorCode fused_destroy(void *p)
   PetscCall(PetscFree(fc->Gp));
   PetscCall(PetscFree2(fc->lidx, fc->gidx));
   PetscCall(PetscFree(fc->con));
+  PetscCall(PetscFree2(fc->idl, fc->idg));
+  PetscCall(PetscFree3(fc->iol, fc->iog, fc->iod));
+  PetscCall(VecDestroy(&fc->diag));
   PetscCall(PetscFree(fc->bcn));
   PetscCall(PetscFree(fc->kvals));
   PetscCall(PetscFree2(fc->mm, fc->pp));
@@ -412,6 +422,10 @@ static PetscErrorCode fused_residual(DM dm, Vec locX, Vec locF, void *ctx)
     bad = element(fc, c, x, fe, NULL);
     for (PetscInt i = 0; i < nd; i++) Fl[li[i]] += fe[i];
   }
+  /* identity rows: d u_i, added once (by the owner) after the local
+   * contributions of every rank are dropped */
+  for (PetscInt k = 0; k < fc->nid; k++) Fl[fc->idl[k]] = 0.0;
+  for (PetscInt k = 0; k < fc->nown; k++) Fl[fc->iol[k]] = fc->iod[k] * X[fc->iol[k]];
   PetscCall(VecRestoreArray(locF, &Fl));
   PetscCall(VecRestoreArrayRead(locX, &X));
   /* outside the model's domain (inverted element, Gent lock): a NaN makes
@@ -452,15 +466,38 @@ static PetscErrorCode coo_setup(fused_ctx *fc, Mat P)
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode fused_jacobian(DM dm, Vec locX, Mat A, Mat P, void *ctx)
+/* Identity rows and columns (the symmetry stays) that keep their row's own
+ * diagonal, so they sit inside the spectrum the smoothers see */
+static PetscErrorCode identity_rows(fused_ctx *fc, Mat P)
 {
-  fused_ctx *fc = ctx;
-  const PetscScalar *X;
+  const PetscScalar *D;
+  PetscInt r0;
+  PetscFunctionBeginUser;
+  if (!fc->anyid) PetscFunctionReturn(0);
+  if (!fc->diag) PetscCall(MatCreateVecs(P, &fc->diag, NULL));
+  PetscCall(MatGetDiagonal(P, fc->diag));
+  PetscCall(MatGetOwnershipRange(P, &r0, NULL));
+  PetscCall(VecGetArrayRead(fc->diag, &D));
+  for (PetscInt k = 0; k < fc->nown; k++) {
+    fc->iod[k] = D[fc->iog[k] - r0];
+    if (!(PetscRealPart(fc->iod[k]) > 0)) fc->iod[k] = 1.0; /* NaN, or no stiffness */
+  }
+  PetscCall(VecRestoreArrayRead(fc->diag, &D));
+  PetscCall(MatZeroRowsColumns(P, fc->nown, fc->iog, 1.0, NULL, NULL));
+  for (PetscInt k = 0; k < fc->nown; k++)
+    PetscCall(MatSetValue(P, fc->iog[k], fc->iog[k], fc->iod[k], INSERT_VALUES));
+  PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
+  PetscFunctionReturn(0);
+}
+
+/* The element matrices at the local state X into M, with its identity rows */
+static PetscErrorCode fused_matrix(fused_ctx *fc, const PetscScalar *X, Mat M)
+{
   PetscScalar x[4 * NB_MAX], fe[4 * NB_MAX];
   const PetscInt nd = fc->ndof;
   PetscFunctionBeginUser;
-  PetscCall(coo_setup(fc, P));
-  PetscCall(VecGetArrayRead(locX, &X));
+  PetscCall(coo_setup(fc, M));
   for (PetscInt c = fc->cs; c < fc->ce; c++) {
     const PetscInt ci = c - fc->cs, *li = &fc->lidx[ci * nd];
     PetscScalar *ke = &fc->kvals[ci * nd * nd];
@@ -469,12 +506,23 @@ static PetscErrorCode fused_jacobian(DM dm, Vec locX, Mat A, Mat P, void *ctx)
     if (element(fc, c, x, fe, ke))
       for (PetscInt i = 0; i < nd * nd; i++) ke[i] = NAN;
   }
-  PetscCall(VecRestoreArrayRead(locX, &X));
-  PetscCall(MatSetValuesCOO(P, fc->kvals, INSERT_VALUES));
+  PetscCall(MatSetValuesCOO(M, fc->kvals, INSERT_VALUES));
+  PetscCall(identity_rows(fc, M));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode fused_jacobian(DM dm, Vec locX, Mat A, Mat P, void *ctx)
+{
+  fused_ctx *fc = ctx;
+  const PetscScalar *X;
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArrayRead(locX, &X));
+  PetscCall(fused_matrix(fc, X, P));
   if (A != P) {
     PetscCall(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
   }
+  PetscCall(VecRestoreArrayRead(locX, &X));
   PetscFunctionReturn(0);
 }
 
@@ -937,5 +985,91 @@ PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o)
   PetscCall(DMSNESSetBoundaryLocal(dm, fused_boundary, fc));
   PetscCall(DMSNESSetFunctionLocal(dm, fused_residual, fc));
   PetscCall(DMSNESSetJacobianLocal(dm, fused_jacobian, fc));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphFESetIdentityRows(DM dm, DMLabel label, PetscInt nv, const PetscInt values[],
+                                        PetscInt ncomp, const PetscInt comps[])
+{
+  PetscContainer ct;
+  fused_ctx *fc;
+  PetscSection ls, gs;
+  PetscDS ds;
+  PetscObject disc;
+  PetscInt nc, n = 0, cap;
+  MPI_Comm comm;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
+  PetscCall(PetscObjectQuery((PetscObject)dm, "demorph_fused", (PetscObject *)&ct));
+  PetscCheck(ct, comm, PETSC_ERR_ORDER, "identity rows: set up the fused assembly first");
+  PetscCall(PetscContainerGetPointer(ct, (void **)&fc));
+  PetscCall(DMGetDS(dm, &ds));
+  PetscCall(PetscDSGetDiscretization(ds, 0, &disc));
+  PetscCall(PetscFEGetNumComponents((PetscFE)disc, &nc));
+  PetscCall(DMGetLocalSection(dm, &ls));
+  PetscCall(DMGetGlobalSection(dm, &gs));
+  /* the previous list, then the new dofs, sorted and unique */
+  cap = fc->nid;
+  for (PetscInt k = 0; k < nv; k++) {
+    PetscInt np;
+    PetscCall(DMLabelGetStratumSize(label, values[k], &np));
+    cap += np * 3 * nc; /* at most 3 nodes a point (here: one) */
+  }
+  PetscInt *l, *g;
+  PetscCall(PetscMalloc2(cap + 1, &l, cap + 1, &g));
+  for (PetscInt k = 0; k < fc->nid; k++) l[n] = fc->idl[k], g[n++] = fc->idg[k];
+  for (PetscInt k = 0; k < nv; k++) {
+    IS is;
+    const PetscInt *pts;
+    PetscInt np;
+    PetscCall(DMLabelGetStratumIS(label, values[k], &is));
+    if (!is) continue;
+    PetscCall(ISGetLocalSize(is, &np));
+    PetscCall(ISGetIndices(is, &pts));
+    for (PetscInt i = 0; i < np; i++) {
+      PetscInt fd, foff, off, goff, gdof;
+      PetscCall(PetscSectionGetFieldDof(ls, pts[i], 0, &fd));
+      if (!fd) continue;
+      PetscCheck(fd % nc == 0 && fd <= 3 * nc, comm, PETSC_ERR_SUP,
+                 "identity rows: point %d has %d displacement dofs", (int)pts[i], (int)fd);
+      PetscCall(PetscSectionGetFieldOffset(ls, pts[i], 0, &foff));
+      PetscCall(PetscSectionGetOffset(ls, pts[i], &off));
+      PetscCall(PetscSectionGetOffset(gs, pts[i], &goff));
+      PetscCall(PetscSectionGetDof(gs, pts[i], &gdof));
+      for (PetscInt node = 0; node < fd / nc; node++)
+        for (PetscInt c = 0; c < (ncomp ? ncomp : nc); c++) {
+          const PetscInt d = foff - off + node * nc + (ncomp ? comps[c] : c);
+          l[n] = foff + node * nc + (ncomp ? comps[c] : c);
+          /* owned points have a non-negative global offset; the
+           * displacement (field 0) leads the point's unconstrained dofs */
+          g[n++] = goff >= 0 && gdof > 0 ? goff + d : -1;
+        }
+    }
+    PetscCall(ISRestoreIndices(is, &pts));
+    PetscCall(ISDestroy(&is));
+  }
+  PetscCall(PetscSortIntWithArray(n, l, g));
+  PetscInt m = 0;
+  for (PetscInt i = 0; i < n; i++) {
+    if (m && l[m - 1] == l[i]) {
+      if (g[i] >= 0) g[m - 1] = g[i];
+      continue;
+    }
+    l[m] = l[i], g[m++] = g[i];
+  }
+  PetscCall(PetscFree2(fc->idl, fc->idg));
+  PetscCall(PetscFree3(fc->iol, fc->iog, fc->iod));
+  PetscCall(PetscMalloc2(m + 1, &fc->idl, m + 1, &fc->idg));
+  fc->nid = m, fc->nown = 0;
+  for (PetscInt i = 0; i < m; i++) fc->idl[i] = l[i], fc->idg[i] = g[i], fc->nown += g[i] >= 0;
+  PetscCall(PetscMalloc3(fc->nown + 1, &fc->iol, fc->nown + 1, &fc->iog, fc->nown + 1, &fc->iod));
+  fc->nown = 0;
+  for (PetscInt i = 0; i < m; i++)
+    if (g[i] >= 0) fc->iol[fc->nown] = l[i], fc->iog[fc->nown] = g[i], fc->iod[fc->nown++] = 1.0;
+  PetscCall(PetscFree2(l, g));
+  PetscInt any = fc->nown;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPIU_INT, MPI_MAX, comm));
+  fc->anyid = any > 0;
+  PetscCall(PetscInfo(dm, "%d identity rows (%d owned)\n", (int)fc->nid, (int)fc->nown));
   PetscFunctionReturn(0);
 }

@@ -111,6 +111,45 @@ static PetscErrorCode field_jumps(const field_ctx *f, PetscReal z[], PetscInt *n
   PetscFunctionReturn(0);
 }
 
+/* The zero displacement conditions (supports, mirror planes) of a run. The
+ * direct solver removes their unknowns from the system (DMAddBoundary:
+ * section constraints, the smallest matrix); the iterative one keeps them as
+ * identity rows (DemorphFESetIdentityRows, once the fused loop is set up),
+ * so every node keeps its dim unknowns: the matrix has block size dim and
+ * GAMG aggregates whole nodes against the rigid-body modes (with a mirror
+ * plane fixing one component of a node, the removed unknowns left nodes of
+ * 1 and 2 unknowns and GAMG stalled at 1e-4). */
+typedef struct {
+  PetscInt n;
+  struct {
+    PetscInt value, ncomp, comps[3];
+  } c[8];
+} ubc_list;
+
+static PetscErrorCode zero_u(const dm_sim *s, ubc_list *l, DMLabel bc, const char *name,
+                             PetscInt value, PetscInt ncomp, const PetscInt comps[])
+{
+  PetscFunctionBeginUser;
+  if (strcmp(s->mesh.solver, "iterative")) {
+    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, name, bc, 1, &value, 0, ncomp, comps,
+                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+    PetscFunctionReturn(0);
+  }
+  PetscCheck(l->n < 8 && ncomp <= 3, PETSC_COMM_SELF, PETSC_ERR_PLIB, "too many conditions");
+  l->c[l->n].value = value, l->c[l->n].ncomp = ncomp;
+  for (PetscInt k = 0; k < ncomp; k++) l->c[l->n].comps[k] = comps[k];
+  l->n++;
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode zero_u_rows(const dm_sim *s, const ubc_list *l, DMLabel bc)
+{
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < l->n; k++)
+    PetscCall(DemorphFESetIdentityRows(s->dm, bc, 1, &l->c[k].value, l->c[k].ncomp, l->c[k].comps));
+  PetscFunctionReturn(0);
+}
+
 /* -solver iterative: GMRES preconditioned by smoothed-aggregation AMG
  * (GAMG) that knows the displacement's rigid-body modes (its near-null
  * space: the thin sheet's soft bending modes are close to them, and without
@@ -120,6 +159,11 @@ static PetscErrorCode field_jumps(const field_ctx *f, PetscReal z[], PetscInt *n
  * potential's own block as its preconditioner). The Krylov tolerance is
  * below the Newton tolerances, so Newton still converges quadratically up
  * to the floor. */
+static PetscErrorCode rigid_body(DM dm, PetscInt origf, PetscInt f, MatNullSpace *nsp)
+{
+  return DMPlexCreateRigidBody(dm, f, nsp);
+}
+
 static PetscErrorCode sim_iterative(dm_sim *s)
 {
   PetscObject ufe;
@@ -150,6 +194,10 @@ static PetscErrorCode sim_iterative(dm_sim *s)
     PetscCall(DemorphOptionsSetDefault("-fieldsplit_1_ksp_type", "preonly"));
     PetscCall(DemorphOptionsSetDefault("-fieldsplit_1_pc_type", "gamg"));
   }
+  /* the whole matrix's near-null space (DMCreateMatrix attaches it: GAMG
+   * without it coarsened blind and stalled at 1e-4), and the displacement
+   * block's for the field split */
+  PetscCall(DMSetNearNullSpaceConstructor(s->dm, 0, rigid_body));
   const PetscInt f0 = 0;
   PetscCall(DMCreateSubDM(s->dm, 1, &f0, NULL, &sub));
   PetscCall(DMPlexCreateRigidBody(sub, 0, &nns));
@@ -269,17 +317,14 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
                            m[0], &p[0]));
   PetscCall(DemorphFESetMaterials(s->dm, "material", 2, m, p));
   DMLabel bc;
+  ubc_list ul = {0};
   PetscCall(DMGetLabel(s->dm, "bc", &bc));
-  const PetscInt axis = 1, corner = 3, c0 = 0, c1 = 1;
-  PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "axis", bc, 1, &axis, 0, 1, &c0,
-                          (void (*)(void))bc_zero, NULL, NULL, NULL));
-  if (!strcmp(mo->support, "clamped")) {
-    const PetscInt edge = 4;
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "clamped_rim", bc, 1, &edge, 0, 0, NULL,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-  } else
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &corner, 0, 1, &c1,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  const PetscInt c0 = 0, c1 = 1;
+  PetscCall(zero_u(s, &ul, bc, "axis", 1, 1, &c0));
+  if (!strcmp(mo->support, "clamped"))
+    PetscCall(zero_u(s, &ul, bc, "clamped_rim", 4, 0, NULL));
+  else
+    PetscCall(zero_u(s, &ul, bc, "rim_z", 3, 1, &c1));
   if (!s->prescribed) {
     PetscCall(electrode_bcs(s, bc, 1));
     PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
@@ -292,6 +337,7 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
     PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
     PetscCall(PetscFree(fc));
   }
+  PetscCall(zero_u_rows(s, &ul, bc));
   PetscCall(sim_solver(comm, s));
   PetscFunctionReturn(0);
 }
@@ -356,31 +402,23 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
   PetscCall(DemorphFESetUp(s->dm, DM_FE_3D, 2, s->prescribed ? PETSC_FALSE : PETSC_TRUE,
                            dm_model_find(a->elastomer.model), &p));
   DMLabel bc;
+  ubc_list ul = {0};
   PetscCall(DMGetLabel(s->dm, "bc", &bc));
-  const PetscInt lx = 1, ly = 2, rimb = 3, rim = 4, ctr = 5, rimx = 6, c0 = 0, c1 = 1, c2 = 2,
-                 c01[2] = {0, 1};
-  /* mirrors, then what is left of the rigid motions in plane */
-  if (s->quadrants == 1)
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "mirror_x", bc, 1, &lx, 0, 1, &c0,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-  if (s->quadrants <= 2)
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "mirror_y", bc, 1, &ly, 0, 1, &c1,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-  if (s->quadrants == 2)
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "centre_x", bc, 1, &ctr, 0, 1, &c0,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+  const PetscInt c0 = 0, c1 = 1, c2 = 2, c01[2] = {0, 1};
+  /* mirrors (label values 1, 2), then what is left of the rigid motions in
+   * plane (5 the centre, 6 the rim on y = 0); 3, 4 the rim's bottom edge
+   * and its face */
+  if (s->quadrants == 1) PetscCall(zero_u(s, &ul, bc, "mirror_x", 1, 1, &c0));
+  if (s->quadrants <= 2) PetscCall(zero_u(s, &ul, bc, "mirror_y", 2, 1, &c1));
+  if (s->quadrants == 2) PetscCall(zero_u(s, &ul, bc, "centre_x", 5, 1, &c0));
   if (s->quadrants == 4) {
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "centre_xy", bc, 1, &ctr, 0, 2, c01,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_y", bc, 1, &rimx, 0, 1, &c1,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+    PetscCall(zero_u(s, &ul, bc, "centre_xy", 5, 2, c01));
+    PetscCall(zero_u(s, &ul, bc, "rim_y", 6, 1, &c1));
   }
   if (!strcmp(mo->support, "clamped"))
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "clamped_rim", bc, 1, &rim, 0, 0, NULL,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+    PetscCall(zero_u(s, &ul, bc, "clamped_rim", 4, 0, NULL));
   else
-    PetscCall(DMAddBoundary(s->dm, DM_BC_ESSENTIAL, "rim_z", bc, 1, &rimb, 0, 1, &c2,
-                            (void (*)(void))bc_zero, NULL, NULL, NULL));
+    PetscCall(zero_u(s, &ul, bc, "rim_z", 3, 1, &c2));
   if (!s->prescribed) PetscCall(electrode_bcs(s, bc, 1));
   PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
   dm_fe_line *lines = NULL;
@@ -393,6 +431,7 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
                                a->layers - 0.25, nsplit, zsplit};
   PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
   PetscCall(PetscFree(lines));
+  PetscCall(zero_u_rows(s, &ul, bc));
   PetscCall(sim_solver(comm, s));
   PetscFunctionReturn(0);
 }
