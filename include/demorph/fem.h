@@ -77,6 +77,9 @@ typedef struct {
    * they cross is integrated layer by layer (its rule on each part) */
   PetscInt nsplit;
   const PetscReal *zsplit;
+  /* lines below the sheet (bottom-face stiffeners, last coordinate < 0)
+   * are located in the cells at this height instead of locate_z */
+  PetscReal locate_z_bottom;
 } dm_fe_fused_opts;
 
 /* The local cells holding np points X (dim each): cell[i] (-1 where no
@@ -100,9 +103,11 @@ PetscErrorCode DemorphFESetIdentityRows(DM dm, DMLabel label, PetscInt nv, const
                                         PetscInt ncomp, const PetscInt comps[]);
 
 /* Integral of the electric enthalpy Omega over the domain for the global
- * solution U (nondimensional; per unit 2 pi in the axisymmetric case), from
- * the PetscDS objective kernel: the potential energy whose derivative in a
- * prescribed displacement is the reaction (the plate's energy check). */
+ * solution U (nondimensional; per unit 2 pi in the axisymmetric case; in 3D
+ * over the meshed part only, embedded lines included), on the points of the
+ * fused loop when the DM has one, else from the PetscDS objective kernel:
+ * the potential energy whose derivative in a prescribed displacement is the
+ * reaction (the plate's energy check). */
 PetscErrorCode DemorphFEEnergy(DM dm, Vec U, PetscReal *energy);
 
 /* Output fields of a local solution (with boundary values), in SI, on one DM

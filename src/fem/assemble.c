@@ -76,6 +76,10 @@ typedef struct {
    * through a map built once per matrix (MatSetValues searched every row) */
   PetscScalar *kvals;
   PetscObjectId coo_id[2];
+  /* set while DemorphFEFusedEnergy evaluates: the elements add their
+   * enthalpy here (the same points and weights as the residual, so that
+   * the residual is exactly this energy's gradient) */
+  PetscReal *wsum;
 } fused_ctx;
 
 static PetscErrorCode fused_destroy(void *p)
@@ -143,7 +147,8 @@ static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc,
     }
     if (!phi)
       for (int J = 0; J < dim; J++) G[J] = (fc->gscale ? *fc->gscale : 1.0) * fc->Gp[q * dim + J];
-    const unsigned flags = ke ? DM_EVAL_TANGENT : DM_EVAL_STRESS;
+    const unsigned flags =
+        (ke ? DM_EVAL_TANGENT : DM_EVAL_STRESS) | (fc->wsum ? DM_EVAL_ENERGY : 0u);
     double P[9], D[3], M[NM_MAX][NM_MAX];
     /* M = [[A, B], [B^T, -C]]: the enthalpy's Hessian in (F, G), D = -dOmega/dG */
 #define HESSIAN(e, nG)                                                                             \
@@ -166,12 +171,14 @@ static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc,
                            fc->axi ? 1 + ur / R : 1.0};
       dm_evalax e;
       if (dm_model_eval_axisym(m, p, F, G, flags, &e)) return 1;
+      if (fc->wsum) *fc->wsum += w * e.W;
       HESSIAN(e, 2);
     } else {
       const double F[9] = {1 + du[0][0], du[0][1], du[0][2], du[1][0],    1 + du[1][1],
                            du[1][2],     du[2][0], du[2][1], 1 + du[2][2]};
       dm_eval3 e;
       if (dm_model_eval3(m, p, F, G, flags, &e)) return 1;
+      if (fc->wsum) *fc->wsum += w * e.W;
       HESSIAN(e, 3);
     }
 #undef HESSIAN
@@ -230,6 +237,13 @@ static inline __attribute__((always_inline)) int element_nb(const fused_ctx *fc,
     if (!(l > 0) ||
         dm_homog_incompressible(ln->model, &ln->params, DM_HOMOG_UNIAXIAL, l, 0, &s, &ds))
       return 1;
+    if (fc->wsum) {
+      /* w(l) on the uniaxial incompressible path (J = 1: no penalty) */
+      const double r = 1 / sqrt(l), Fu[9] = {l, 0, 0, 0, r, 0, 0, 0, r}, G0[3] = {0, 0, 0};
+      dm_eval3 eu;
+      if (dm_model_eval3(ln->model, &ln->params, Fu, G0, DM_EVAL_ENERGY, &eu)) return 1;
+      *fc->wsum += lp->w * eu.W;
+    }
     for (int i = 0; i < dim; i++)
       for (PetscInt b = 0; b < nb; b++) f[i][b] += lp->w * s * av[i] / l * gt[b];
     if (!ke) continue;
@@ -434,6 +448,42 @@ static PetscErrorCode fused_residual(DM dm, Vec locX, Vec locF, void *ctx)
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode DemorphFEFusedEnergy(DM dm, Vec U, PetscBool *has, PetscReal *energy)
+{
+  PetscContainer ct;
+  fused_ctx *fc;
+  Vec loc;
+  const PetscScalar *X;
+  PetscScalar x[4 * NB_MAX], fe[4 * NB_MAX];
+  PetscReal W = 0;
+  int bad = 0;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectQuery((PetscObject)dm, "demorph_fused", (PetscObject *)&ct));
+  *has = ct ? PETSC_TRUE : PETSC_FALSE;
+  if (!ct) PetscFunctionReturn(0);
+  PetscCall(PetscContainerGetPointer(ct, (void **)&fc));
+  const PetscInt nd = fc->ndof;
+  PetscCall(DMGetLocalVector(dm, &loc));
+  PetscCall(VecZeroEntries(loc));
+  PetscCall(DMGlobalToLocal(dm, U, INSERT_VALUES, loc));
+  PetscCall(fused_boundary(dm, loc, fc));
+  PetscCall(VecGetArrayRead(loc, &X));
+  fc->wsum = &W;
+  for (PetscInt c = fc->cs; c < fc->ce && !bad; c++) {
+    const PetscInt *li = &fc->lidx[(c - fc->cs) * nd];
+    for (PetscInt i = 0; i < nd; i++) x[i] = X[li[i]];
+    bad = element(fc, c, x, fe, NULL);
+  }
+  fc->wsum = NULL;
+  PetscCall(VecRestoreArrayRead(loc, &X));
+  PetscCall(DMRestoreLocalVector(dm, &loc));
+  if (bad) W = NAN;
+  PetscCallMPI(
+      MPI_Allreduce(MPI_IN_PLACE, &W, 1, MPIU_REAL, MPI_SUM, PetscObjectComm((PetscObject)dm)));
+  *energy = W;
+  PetscFunctionReturn(0);
+}
+
 /* COO pattern of the element matrices (global rows; constrained < 0, which
  * PETSc ignores), once per matrix object */
 static PetscErrorCode coo_setup(fused_ctx *fc, Mat P)
@@ -591,10 +641,10 @@ PetscErrorCode DemorphFELocatePoints(DM dm, PetscInt np, const PetscReal X[], Pe
 }
 
 /* Line points of the embedded stiffeners: Gauss points along each line,
- * located in the cell below (at height locate_z), their basis derivatives
- * at the centroid itself (the cell's polynomials continued above its top
- * face: the field at the true centroid height, which makes the line a
- * bilayer partner of the sheet). */
+ * located in the cell below (at height locate_z; above for a bottom-face
+ * line, at locate_z_bottom), their basis derivatives at the centroid itself
+ * (the cell's polynomials continued beyond its face: the field at the true
+ * centroid height, which makes the line a bilayer partner of the sheet). */
 static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_fused_opts *o)
 {
   const PetscInt dim = fc->dim, nb = fc->nb, ncell = fc->ce - fc->cs, ng = 3;
@@ -617,7 +667,7 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
       const PetscReal t = 0.5 * (1 + gx[g]);
       for (int d = 0; d < 2; d++)
         X[(k * ng + g) * dim + d] = ln->x0[d] + t * (ln->x1[d] - ln->x0[d]);
-      X[(k * ng + g) * dim + 2] = o->locate_z;
+      X[(k * ng + g) * dim + 2] = ln->x0[2] < 0 ? o->locate_z_bottom : o->locate_z;
     }
   PetscCall(DemorphFELocatePoints(dm, np, X, cells, refs));
   PetscCall(PetscCalloc1(ncell + 1, &cnt));
