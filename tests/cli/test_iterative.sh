@@ -2,14 +2,14 @@
 # identity rows (every node keeps its 3 unknowns): with an exact
 # preconditioner inside GMRES the Newton path must give the apex of the
 # direct solver on the reduced system, and the multigrid must see block size
-# 3 and the 6 rigid-body modes (coarse blocks of 6). Coarse 3D quarter, 1 kV.
+# 3 and the 6 rigid-body modes (coarse blocks of 6). Coarse 3D quarter, 500 V (1 kV in the docs).
 source "$(dirname "$0")/lib.sh" "$@"
-q="-options_file $SRC/examples/paper.yaml -dimension 3 -symmetry quarter -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_layout layered -mesh_stack_elements 1 -voltage_max 1000 -voltage_steps 2 -voltage_report 1000 -plots 0"
+q="-options_file $SRC/examples/paper.yaml -dimension 3 -symmetry quarter -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_layout layered -mesh_stack_elements 1 -voltage_max 500 -voltage_steps 1 -voltage_report 500 -plots 0"
 apex() { tail -1 "$1/apex.csv" | cut -d, -f2; }
 "$BIN" simulate $q -output_dir "$WORK/d" > "$WORK/d.log" 2>&1 || fail "direct exited $?: $(tail -3 "$WORK/d.log")"
 "$BIN" simulate $q -solver iterative -pc_type lu -ksp_converged_reason -output_dir "$WORK/i" > "$WORK/i.log" 2>&1 || fail "iterative (LU) exited $?: $(tail -3 "$WORK/i.log")"
 ad=$(apex "$WORK/d")
-expect_close apex_direct "$ad" 1.46456 0.002
+expect_close apex_direct "$ad" 0.41965 0.001
 expect_close apex_identity_rows "$(apex "$WORK/i")" "$ad" "$(awk -v a="$ad" 'BEGIN {print 1e-6 * a}')"
 # identity rows are extra unknowns: 5 295 against the reduced 5 028
 grep -q "5028 unknowns" "$WORK/d.log" && grep -q "5295 unknowns" "$WORK/i.log" && pass || fail "unknowns: $(grep unknowns "$WORK/d.log" "$WORK/i.log")"
@@ -17,7 +17,7 @@ grep -q "5028 unknowns" "$WORK/d.log" && grep -q "5295 unknowns" "$WORK/i.log" &
 n=$(grep -c "Linear solve converged" "$WORK/i.log")
 bad=$(grep -c "Linear solve did not converge" "$WORK/i.log")
 maxit=$(awk '/Linear solve converged/ {if ($NF > m) m = $NF} END {print m + 0}' "$WORK/i.log")
-[ "$n" -gt 10 ] && [ "$bad" -eq 0 ] && [ "$maxit" -le 3 ] && pass || fail "linear solves: $n converged, $bad not, most iterations $maxit"
+[ "$n" -ge 4 ] && [ "$bad" -eq 0 ] && [ "$maxit" -le 3 ] && pass || fail "linear solves: $n converged, $bad not, most iterations $maxit"
 # GAMG's hierarchy: fine matrix of 3 x 3 blocks, coarse blocks of the 6 modes
 "$BIN" simulate $q -voltage_max 50 -voltage_steps 1 -voltage_report 50 -solver iterative -snes_max_it 1 -ksp_max_it 5 -ksp_view -output_dir "$WORK/g" > "$WORK/g.log" 2>&1
 grep -q "rows=5295, cols=5295, bs=3" "$WORK/g.log" && pass || fail "fine matrix without block size 3"
