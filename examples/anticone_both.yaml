@@ -15,8 +15,8 @@
 # plane at every radius. The flat sheet then carries hoop compression until
 # it buckles out of its plane into waves: negative Gaussian curvature away
 # from the centre (docs/validation.md, "Fig. 6 designs": flat to 0.1 mm up
-# to about 2.7 kV, then a four-fold wavy anticone, +-0.9 mm at 3 kV on the
-# 3 mm mesh, median K < 0 over 3 < r < 12 mm). Symmetric about y = 0 and
+# to 2.5 kV, buckled by 3 kV, median K < 0 over 3 < r < 12 mm on every mesh
+# tried; the wave pattern itself depends on the mesh). Symmetric about y = 0 and
 # x = 0 (-symmetry quarter).
 width: 200e-6
 height: 50e-6

@@ -8,8 +8,8 @@
 # curvature (from `demorph curvature` on the run's height map) and one wave
 # per web between neighbouring ribs, the segments' four lobes and their
 # heights; and the ribs printed on both faces (anticone_both.yaml), which
-# buckle into a wavy anticone by 3 kV. About 20 s of CPU per design (40 s
-# for anticone_both, on a 3 mm mesh).
+# buckle by 3 kV with negative Gaussian curvature. About 20 s of CPU per
+# design (40 s for anticone_both, on a 3 mm mesh).
 source "$(dirname "$0")/../cli/lib.sh" "$@"
 CIRCLE="$SRC/tests/long/circle_maxima.awk"
 common="-options_file $SRC/examples/paper.yaml -dimension 3 -voltage_max 2500 -voltage_steps 5 -voltage_report 2500 -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_elements 1 -plots 0"
@@ -86,28 +86,32 @@ for r in 8 10 12; do
 done
 
 # anticone with the ribs on both faces (examples/anticone_both.yaml): radial
-# growth blocked through the thickness, the sheet stays nearly flat (0.08 mm
-# at 2.5 kV on this mesh) and buckles at about 2.7 kV (2.9 / 2.7 / 2.6 kV on
-# the 4 / 3 / 2 mm meshes) into a four-fold wavy anticone: at 3 kV median
-# K over 3 < r < 12 mm -1.9e-3 /mm2 (-2.4e-3 on 2 mm), 68 % of the nodes
-# negative, crests at 0 / 90 / 180 / 270 degrees on r = 6 to 8 mm, crest to
-# trough 1.72 mm on r = 10 mm (1.79 on 2 mm). Needs the 3 mm mesh and 3 kV:
-# the 4 mm one is too stiff to buckle by then.
+# growth blocked through the thickness, the sheet stays nearly flat (0.11 mm
+# at 2.5 kV) and buckles out of its plane by 3 kV, with negative Gaussian
+# curvature away from the centre on every mesh and stack tried (median K
+# over 3 < r < 12 mm at 3 kV: -2.8e-4 / -1.9e-4 per mm2 on the 3 / 2 mm
+# conforming stacks, -1.9e-3 / -2.4e-3 on the layered ones; 68-75 % of the
+# nodes negative). The wave pattern and amplitude are not converged (the
+# post-buckling mode changes with the discretisation): asserted are the
+# sign, the share of negative K and that it buckled. The default stack with
+# bottom-face stiffeners (conforming), the 3 mm mesh, 3 kV.
 "$BIN" simulate -options_file "$SRC/examples/paper.yaml" -dimension 3 -symmetry quarter \
   -stiffeners_file "$SRC/examples/anticone_both.yaml" -mesh_inplane_size 3e-3 -mesh_edge_size 1e-3 \
-  -mesh_stack_layout layered -mesh_stack_elements 2 -voltage_max 3000 -voltage_steps 12 \
-  -voltage_report 3000 -plots 0 -output_dir "$WORK/anticone_both" > "$WORK/anticone_both.log" 2>&1 ||
+  -mesh_stack_elements 2 -voltage_max 3000 -voltage_steps 12 \
+  -voltage_report 2500,3000 -plots 0 -output_dir "$WORK/anticone_both" > "$WORK/anticone_both.log" 2>&1 ||
   fail "anticone_both exited $?: $(tail -3 "$WORK/anticone_both.log")"
+grep -q "^stack_layout: conforming" "$WORK/anticone_both/summary.txt" && pass || fail "bottom-face stiffeners did not get the conforming stack"
+range() { awk -F, 'NR > 1 {if (NR == 2 || $3 > mx) mx = $3; if (NR == 2 || $3 < mn) mn = $3} END {print mx - mn}' "$1"; }
+r25=$(range "$WORK/anticone_both/heightmap_2500V.csv")
+awk -v r="$r25" 'BEGIN {exit !(r < 0.2)}' && pass || fail "anticone_both height range at 2.5 kV $r25 mm, want nearly flat (< 0.2)"
 hm="$WORK/anticone_both/heightmap_3000V.csv"
+r30=$(range "$hm")
+awk -v r="$r30" 'BEGIN {exit !(r > 0.4)}' && pass || fail "anticone_both height range at 3 kV $r30 mm, want buckled (> 0.4)"
 "$BIN" curvature "$hm" -plots 0 -output_dir "$WORK/anticone_both_k" > "$WORK/anticone_both_k.log" 2>&1 || fail "curvature: $(tail -2 "$WORK/anticone_both_k.log")"
 c=$(centre "$hm")
 kstat=$(awk -F, -v cx="${c% *}" -v cy="${c#* }" 'NR > 1 && $4 == $4 {r = sqrt(($1 - cx)^2 + ($2 - cy)^2); if (r > 3 && r < 12) print $4}' "$WORK/anticone_both_k/curvature.csv" | sort -g | awk '{a[NR] = $1; n += $1 < 0} END {print a[int((NR + 1) / 2)], n / NR}')
-awk -v k="${kstat% *}" 'BEGIN {exit !(k < -1e-3)}' && pass || fail "anticone_both median K for 3 < r < 12 mm = ${kstat% *} per mm2, want < -1e-3"
+awk -v k="${kstat% *}" 'BEGIN {exit !(k < -1e-4)}' && pass || fail "anticone_both median K for 3 < r < 12 mm = ${kstat% *} per mm2, want < -1e-4"
 awk -v f="${kstat#* }" 'BEGIN {exit !(f > 0.6)}' && pass || fail "anticone_both: ${kstat#* } of the nodes with K < 0, want > 0.6"
-m=$(circle "$c" 8 0.02 "$hm")
-[ "${m%% *}" = 4 ] && pass || fail "anticone_both: ${m%% *} crests on r = 8 mm, want 4 ($m)"
-echo "$m" | awk '{for (i = 4; i <= NF; i++) {split($i, p, ":"); d = p[1] % 90; if (d > 45) d = 90 - d; if (d > 5) bad = 1}} END {exit bad}' && pass || fail "anticone_both crests not at 90 k degrees on r = 8 mm: $m"
-expect_close anticone_both_wave_r10_mm "$(circle "$c" 10 0.02 "$hm" | awk '{print $3 - $2}')" 1.72 0.2
 
 # segments: four lobes, the four local maxima of the height on the circle of
 # the sets' centres (r = 6.5 mm), at 45 + 90 k degrees
