@@ -63,6 +63,8 @@ typedef struct {
   fm_point *pt;                  /* [i * nd + j] */
   double t0, t_contact, jmin;
   int solves, iterations;
+  int nflagged; /* plate positions not converged (the run goes on) */
+  int failed;   /* voltages that failed as a whole: the run stopped there */
   char stop[512];
   char pattern[256]; /* 3D: the stiffener file's name ("" for the rings) */
 } fm_run;
@@ -106,6 +108,28 @@ static dm_status check_opts(const fm_opts *o, const dm_actuator *a, const dm_con
                         "closed-form model (%.0f V): no free equilibrium to press on",
                         o->vmax, dm_cone_limit_voltage(c));
   return DM_OK;
+}
+
+/* Force, contact radius, enthalpy and centre of pressure of the pressed
+ * state u at grid point (i, j), and the progress line. */
+static PetscErrorCode record(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i, int j,
+                             const char *how)
+{
+  fm_point *q = &r->pt[(size_t)i * r->nd + j];
+  PetscReal F, rad, Pi, jm;
+  PetscInt na;
+  PetscFunctionBeginUser;
+  PetscCall(DemorphSimPlateForce(s, plate, u, &F, &rad, &na));
+  PetscCall(DemorphSimPlateEnergy(s, plate, u, &Pi));
+  PetscCall(DemorphSimMinDetF(s, u, &jm));
+  r->jmin = fmin(r->jmin, jm);
+  q->F = F, q->r = rad, q->Pi = Pi;
+  q->cx = plate->centre[0], q->cy = plate->centre[1];
+  PetscPrintf(PETSC_COMM_WORLD,
+              "  plate %6.3f mm%s: F %.5f N, contact radius %6.3f mm (%d nodes), %d Newton  %.1f "
+              "s\n",
+              1e3 * r->d[j], how, F, 1e3 * rad, (int)na, q->its, dm_cli_wtime() - r->t0);
+  PetscFunctionReturn(0);
 }
 
 /* The plate lowered from the free apex to flat at voltage index i; u holds
@@ -156,20 +180,73 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
       continue;
     }
     r->lowest[i] = r->d[j];
-    PetscReal F, rad, Pi, jm;
-    PetscInt na;
-    PetscCall(DemorphSimPlateForce(s, *plate, u, &F, &rad, &na));
-    PetscCall(DemorphSimPlateEnergy(s, *plate, u, &Pi));
-    PetscCall(DemorphSimMinDetF(s, u, &jm));
-    r->jmin = fmin(r->jmin, jm);
-    q->F = F, q->r = rad, q->Pi = Pi;
-    q->cx = (*plate)->centre[0], q->cy = (*plate)->centre[1];
+    PetscCall(record(r, s, *plate, u, i, j, ""));
     (*nconv)++;
-    PetscPrintf(PETSC_COMM_WORLD,
-                "  plate %6.3f mm: F %.5f N, contact radius %6.3f mm (%d nodes), %d Newton  %.1f "
-                "s\n",
-                1e3 * r->d[j], F, 1e3 * rad, (int)na, (int)its, dm_cli_wtime() - r->t0);
   }
+  PetscFunctionReturn(0);
+}
+
+/* Past a fold of the descent (at high voltage the pressed sheet can snap
+ * before the plate reaches flat, and the branch below the fold is not
+ * connected to the one above it), the positions below are reached from the
+ * other end: the flat state of the previous voltage (uflat at *vflat, the
+ * plate at the lowest position) is carried to this voltage with the plate
+ * held, in voltage sub-steps, and the plate is raised from there through
+ * the positions the descent did not reach. uflat becomes this voltage's
+ * flat state. *nconv counts the positions filled. */
+static PetscErrorCode fill_from_flat(fm_run *r, dm_sim *s, dm_plate *plate, Vec uflat,
+                                     double *vflat, Vec u, int i, int *nconv)
+{
+  const double v1 = r->v[i];
+  double v0 = *vflat, dv = 0.25 * (v1 - v0);
+  Vec bak;
+  PetscBool ok = PETSC_TRUE;
+  PetscInt its;
+  PetscFunctionBeginUser;
+  PetscCall(VecDuplicate(u, &bak));
+  PetscCall(VecCopy(uflat, u));
+  PetscCall(DemorphSimSetPlate(s, plate, r->d[0]));
+  const double t = dm_cli_wtime();
+  while (v0 < v1 && ok) {
+    const double vt = fmin(v0 + dv, v1);
+    PetscCall(VecCopy(u, bak));
+    PetscCall(DemorphSimSetVoltage(s, vt));
+    PetscCall(DemorphSimPlateSolve(s, plate, u, &ok, &its));
+    if (ok)
+      v0 = vt;
+    else {
+      PetscCall(VecCopy(bak, u));
+      dv *= 0.5;
+      ok = dv > (v1 - *vflat) / 64 ? PETSC_TRUE : PETSC_FALSE;
+    }
+  }
+  PetscCall(DemorphSimSetVoltage(s, v1));
+  r->t_contact += dm_cli_wtime() - t;
+  PetscCall(VecDestroy(&bak));
+  if (!ok) {
+    PetscPrintf(PETSC_COMM_WORLD,
+                "  from flat: the plate held at %6.3f mm could not follow the voltage past %g "
+                "V\n",
+                1e3 * r->d[0], v0);
+    PetscFunctionReturn(0);
+  }
+  PetscCall(VecCopy(u, uflat));
+  *vflat = v1;
+  for (int j = 0; j < r->nd && r->d[j] < r->apex[i]; j++) {
+    fm_point *q = &r->pt[(size_t)i * r->nd + j];
+    if (q->conv) break; /* the descent's branch */
+    PetscInt it = 0;
+    if (j > 0) {
+      const double t1 = dm_cli_wtime();
+      PetscCall(DemorphSimPlateLower(s, plate, u, r->d[j], &ok, &it));
+      r->t_contact += dm_cli_wtime() - t1;
+      if (!ok) break;
+    }
+    q->conv = 1, q->its = (int)it;
+    PetscCall(record(r, s, plate, u, i, j, " (from flat)"));
+    (*nconv)++;
+  }
+  r->lowest[i] = r->d[0];
   PetscFunctionReturn(0);
 }
 
@@ -301,19 +378,22 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
   fprintf(f, "max_force_N: %.6g at %g V, %g mm\n", fm, vm, 1e3 * dmx);
   fprintf(f, "cone_max_force_N: %.6g at %g V, %g mm\n", cm, cv, 1e3 * cd);
   fprintf(f, "not_converged_points: %d\n", bad);
+  if (bad && !r->failed) fprintf(f, "first_not_converged: %s\n", r->stop);
   fprintf(f, "min_det_F_vertex_geometry: %.4f\n", r->jmin);
   fprintf(f, "contact_solves: %d\ncontact_newton_iterations: %d\n", r->solves, r->iterations);
   fprintf(f, "contact_time_s: %.2f\n", r->t_contact);
   dm_summary_section(&sm, "per voltage");
-  fprintf(f, "# voltage_V free_apex_mm max_force_N at_mm lowest_converged_mm\n");
+  fprintf(f, "# voltage_V free_apex_mm max_force_N at_mm lowest_converged_mm not_converged\n");
   for (int i = 0; i < r->nvdone; i++) {
     double fv, d;
+    int nb = 0;
+    for (int j = 0; j < r->nd; j++) nb += !r->pt[(size_t)i * r->nd + j].conv;
     fe_max(r, i, &fv, &d);
-    fprintf(f, "%g %.6f %.6g %g %.6f\n", r->v[i], 1e3 * r->apex[i], fv, 1e3 * d,
-            1e3 * fmax(r->lowest[i], r->o.dmin));
+    fprintf(f, "%g %.6f %.6g %g %.6f %d\n", r->v[i], 1e3 * r->apex[i], fv, 1e3 * d,
+            1e3 * fmax(r->lowest[i], r->o.dmin), nb);
   }
   const char *files[3] = {"forcemap.csv", "forcemap.png", "force_curves.png"};
-  return dm_summary_end(&sm, r->out.plots && r->nvdone > 1 ? 3 : 1, files, r->stop[0] != 0, r->stop,
+  return dm_summary_end(&sm, r->out.plots && r->nvdone > 1 ? 3 : 1, files, r->failed != 0, r->stop,
                         dm_cli_wtime() - r->t0);
 }
 
@@ -407,6 +487,8 @@ static int run_forcemap(int npos, char **pos)
   Vec u = NULL;
   PetscErrorCode ierr = VecDuplicate(s.u, &u);
   int failed_voltages = 0;
+  Vec uflat = NULL; /* the flat state of the last voltage that had one, at vflat */
+  double vflat = 0;
   for (int i = 0; i < r->nv && !ierr; i++) {
     PetscBool ok = PETSC_TRUE;
     PetscReal reached = 0;
@@ -425,11 +507,24 @@ static int run_forcemap(int npos, char **pos)
     int nconv, ncontact;
     if ((ierr = VecCopy(s.u, u))) break;
     if ((ierr = press(r, &s, &plate, &plate_store, u, i, &nconv, &ncontact))) break;
+    if (plate && r->d[0] < r->apex[i]) {
+      if (nconv < ncontact && uflat &&
+          (ierr = fill_from_flat(r, &s, plate, uflat, &vflat, u, i, &nconv)))
+        break;
+      else if (nconv == ncontact && r->pt[(size_t)i * r->nd].conv) {
+        /* the descent reached flat: u is the flat state */
+        if (!uflat && (ierr = VecDuplicate(u, &uflat))) break;
+        if ((ierr = VecCopy(u, uflat))) break;
+        vflat = r->v[i];
+      }
+    }
     /* the plate solver leaves the voltage untouched; the free state goes on */
     r->nvdone = i + 1;
-    /* every position counts: a map with holes is not a complete map */
+    /* a position not reached is flagged (converged = 0) and counted; a
+     * voltage none of whose positions in contact converged fails the run */
     if (nconv < ncontact) {
-      failed_voltages++;
+      r->nflagged += ncontact - nconv;
+      if (nconv == 0) failed_voltages++;
       if (!r->stop[0])
         snprintf(r->stop, sizeof r->stop,
                  "%d of %d plate positions not converged at %g V (lowest converged %.4g mm)",
@@ -443,6 +538,7 @@ static int run_forcemap(int npos, char **pos)
                 r->v[i], 1e3 * r->apex[i], nconv, ncontact, fm, 1e3 * dm, dm_cli_wtime() - r->t0);
   }
   if (plate) r->solves = (int)plate->solves, r->iterations = (int)plate->iterations;
+  r->failed = failed_voltages;
   int code = 0;
   if (ierr) code = dm_cli_fail(cmd, dm_cli_petsc_status(ierr, "during the solve"));
   if (!code && !dm_cli_rank()) {
@@ -456,11 +552,16 @@ static int run_forcemap(int npos, char **pos)
   if (!code && failed_voltages) {
     dm_error_set(DM_ERR_SOLVE, "%s (rows flagged converged = 0 in forcemap.csv)", r->stop);
     code = dm_cli_rank() ? 3 : dm_cli_fail(cmd, DM_ERR_SOLVE);
-  }
+  } else if (!code && r->nflagged && !dm_cli_rank())
+    fprintf(stderr,
+            "demorph forcemap: warning: %d plate positions not converged, flagged converged = 0 "
+            "in forcemap.csv; first: %s\n",
+            r->nflagged, r->stop);
   if (dm_options_check_unused())
     PetscPrintf(PETSC_COMM_WORLD, "demorph forcemap: warning: %s\n", dm_error_message());
   if (plate) DemorphSimPlateDestroy(plate);
   VecDestroy(&u);
+  VecDestroy(&uflat);
   DemorphSimDestroy(&s);
   free_run(r);
   return code;

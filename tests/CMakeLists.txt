@@ -78,10 +78,14 @@ set_tests_properties(forcemap_map PROPERTIES LABELS long)
 add_test(NAME forcemap_flat COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_flat.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(forcemap_flat PROPERTIES LABELS long)
+# the paper map at 1250 / 2500 V: the 2.5 kV fold and the branch from flat (minutes)
+add_test(NAME forcemap_fold COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_fold.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(forcemap_fold PROPERTIES LABELS long TIMEOUT 1800)
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
 # minutes of CPU: more time on a loaded machine
 set_tests_properties(design_targets design_checks PROPERTIES TIMEOUT 1800)
 # a minute of CPU, but several minutes of wall time on a loaded 2-core box
 set_tests_properties(fig6_designs PROPERTIES TIMEOUT 1800)
-set_tests_properties(forcemap_map forcemap_flat PROPERTIES TIMEOUT 1800)
+set_tests_properties(forcemap_map forcemap_flat forcemap_fold PROPERTIES TIMEOUT 1800)

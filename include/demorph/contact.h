@@ -86,7 +86,8 @@ PetscErrorCode DemorphSimPlateApex(dm_sim *s, dm_plate *p, Vec u, PetscReal *ape
 /* Start a descent from the free state u: the plate touches it (h = its
  * apex); the predictor history is cleared. */
 PetscErrorCode DemorphSimPlateStart(dm_sim *s, dm_plate *p, Vec u, PetscReal *apex);
-/* Lower the plate from the state u (converged at p->h) to h (m): sub-steps
+/* Move the plate from the state u (converged at p->h) to h (m), down (a
+ * descent) or up (raising it from a pressed state): sub-steps
  * of at most max_step, each started from a predictor (after a free state the
  * tangent: one Newton step with the pressed nodes prescribed on the plate;
  * then by default the secant in h through the last two converged states),
@@ -97,6 +98,11 @@ PetscErrorCode DemorphSimPlateStart(dm_sim *s, dm_plate *p, Vec u, PetscReal *ap
  * converged state, at p->h. *its: Newton iterations of the accepted steps. */
 PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, PetscBool *ok,
                                     PetscInt *its);
+/* Solve the contact problem from u with the plate held at p->h (after a
+ * change of the load, e.g. the voltage): *ok converged (u is the state;
+ * otherwise u is left as the solver left it), *its Newton iterations; the
+ * predictor history is cleared. */
+PetscErrorCode DemorphSimPlateSolve(dm_sim *s, dm_plate *p, Vec u, PetscBool *ok, PetscInt *its);
 /* Force on the plate (N, >= 0), contact radius (m, deformed; 0 without
  * contact) and number of active nodes of the state u under the current
  * bounds. */

@@ -443,7 +443,9 @@ static PetscErrorCode predict(dm_sim *s, dm_plate *p, Vec u, PetscReal hn)
   const PetscReal h0 = p->h;
   PetscFunctionBeginUser;
   if (p->predictor != DM_PLATE_PREDICT_NONE) {
-    if (p->predictor == DM_PLATE_PREDICT_SECANT && p->have_prev && p->hprev > h0) {
+    /* the secant needs the previous state on the other side of h0 */
+    if (p->predictor == DM_PLATE_PREDICT_SECANT && p->have_prev &&
+        (p->hprev - h0) * (hn - h0) < 0) {
       const PetscReal a = (hn - h0) / (h0 - p->hprev);
       PetscCall(VecCopy(u, p->ubak2));
       PetscCall(VecAXPBY(u, -a, 1.0 + a, p->uprev));
@@ -491,8 +493,11 @@ PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, 
   *ok = PETSC_TRUE;
   *its = 0;
   if (!(p->step > 0)) p->step = p->max_step;
-  while (p->h > target + 1e-12 * PetscMax(1.0, target)) {
-    const PetscReal trial = PetscMax(p->h - p->step, target), h0 = p->h;
+  /* down (a descent) or up (raising the plate from a pressed state) */
+  const PetscReal dir = target < p->h ? -1.0 : 1.0;
+  while (PetscAbsReal(p->h - target) > 1e-12 * PetscMax(1.0, target)) {
+    const PetscReal h0 = p->h, trial = dir < 0 ? PetscMax(h0 - p->step, target)
+                                               : PetscMin(h0 + p->step, target);
     PetscInt it;
     PetscCall(VecCopy(u, p->ubak));
     PetscCall(predict(s, p, u, trial));
@@ -501,7 +506,7 @@ PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, 
     PetscCall(SNESGetIterationNumber(p->snes, &it));
     p->solves++, p->iterations += it;
     /* the step that failed (the last one to a target may be short) */
-    if (reason <= 0 && 0.5 * (h0 - trial) < p->min_step && p->max_pseudo > 0) {
+    if (reason <= 0 && 0.5 * PetscAbsReal(h0 - trial) < p->min_step && p->max_pseudo > 0) {
       /* the step cannot shrink further: damp at this plate height, from
        * the last converged state (projected onto the new bounds by SNESVI) */
       PetscBool passed;
@@ -523,11 +528,12 @@ PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, 
       *its += it;
       /* a sub-step shortened only to land on the target says nothing
        * about the step the ring's motion allows */
-      if (h0 - trial >= 0.999 * p->step || it > p->target_its) p->step = next_step(p, p->step, it);
+      if (PetscAbsReal(h0 - trial) >= 0.999 * p->step || it > p->target_its)
+        p->step = next_step(p, p->step, it);
     } else {
       PetscCall(VecCopy(p->ubak, u));
       PetscCall(DemorphSimSetPlate(s, p, h0 * s->L));
-      p->step = PetscMin(p->step, h0 - trial) * 0.5;
+      p->step = PetscMin(p->step, PetscAbsReal(h0 - trial)) * 0.5;
       PetscCall(PetscInfo(p->snes, "plate at %g: %s, step cut to %g\n", (double)trial,
                           SNESConvergedReasons[reason], (double)p->step));
       if (p->step < p->min_step) {
@@ -538,6 +544,23 @@ PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, 
       }
     }
   }
+  PetscCall(PetscLogEventEnd(p->ev, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimPlateSolve(dm_sim *s, dm_plate *p, Vec u, PetscBool *ok, PetscInt *its)
+{
+  SNESConvergedReason reason;
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(p->ev, 0, 0, 0, 0));
+  PetscCall(DemorphSimSetPlate(s, p, p->h * s->L));
+  PetscCall(SNESSolve(p->snes, NULL, u));
+  PetscCall(SNESGetConvergedReason(p->snes, &reason));
+  PetscCall(SNESGetIterationNumber(p->snes, its));
+  p->solves++, p->iterations += *its;
+  *ok = reason > 0 ? PETSC_TRUE : PETSC_FALSE;
+  /* the load changed: the plate history says nothing about the new state */
+  p->have_prev = PETSC_FALSE;
   PetscCall(PetscLogEventEnd(p->ev, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
