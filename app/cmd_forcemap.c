@@ -165,7 +165,7 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
     /* past a position the cutbacks could not reach, the lower ones start
      * from the same last converged state and fail the same way: flagged
      * without the cost of the cutbacks again */
-    if (!failed) PetscCall(DemorphSimPlateLower(s, *plate, u, r->d[j], &ok, &its));
+    if (!failed) PetscCall(DemorphSimPlateMove(s, *plate, u, r->d[j], &ok, &its));
     r->t_contact += dm_cli_wtime() - t;
     q->its = (int)its;
     if (!ok) {
@@ -238,7 +238,7 @@ static PetscErrorCode fill_from_flat(fm_run *r, dm_sim *s, dm_plate *plate, Vec 
     PetscInt it = 0;
     if (j > 0) {
       const double t1 = dm_cli_wtime();
-      PetscCall(DemorphSimPlateLower(s, plate, u, r->d[j], &ok, &it));
+      PetscCall(DemorphSimPlateMove(s, plate, u, r->d[j], &ok, &it));
       r->t_contact += dm_cli_wtime() - t1;
       if (!ok) break;
     }

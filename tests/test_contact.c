@@ -32,7 +32,7 @@ static PetscErrorCode at(dm_sim *s, dm_plate *p, PetscReal h, PetscReal *F, Pets
 {
   PetscInt its, na;
   PetscFunctionBeginUser;
-  PetscCall(DemorphSimPlateLower(s, p, s->u, h, ok, &its));
+  PetscCall(DemorphSimPlateMove(s, p, s->u, h, ok, &its));
   PetscCall(DemorphSimPlateForce(s, p, s->u, F, r, &na));
   PetscCall(DemorphSimPlateEnergy(s, p, s->u, Pi));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD,

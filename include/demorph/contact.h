@@ -75,7 +75,7 @@ typedef struct {
 /* Set up the plate on s (sign: side the sheet bends to, +1 or -1). The
  * contact SNES reads -contact_snes_*, -contact_ksp_*, -contact_pc_* (default:
  * basic steps, MUMPS LU, the free solver's tolerances). max_step: largest
- * plate step (m) of DemorphSimPlateLower. */
+ * plate step (m) of DemorphSimPlateMove. */
 PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_step, dm_plate *p);
 PetscErrorCode DemorphSimPlateDestroy(dm_plate *p);
 /* Bounds for the plate at height h (m) above the rim level. */
@@ -96,8 +96,8 @@ PetscErrorCode DemorphSimPlateStart(dm_sim *s, dm_plate *p, Vec u, PetscReal *ap
  * pseudo-transient damping. Only undamped converged solutions are
  * accepted. *ok: reached h (u is that state); otherwise u is the last
  * converged state, at p->h. *its: Newton iterations of the accepted steps. */
-PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, PetscBool *ok,
-                                    PetscInt *its);
+PetscErrorCode DemorphSimPlateMove(dm_sim *s, dm_plate *p, Vec u, PetscReal h, PetscBool *ok,
+                                   PetscInt *its);
 /* Solve the contact problem from u with the plate held at p->h (after a
  * change of the load, e.g. the voltage): *ok converged (u is the state;
  * otherwise u is left as the solver left it), *its Newton iterations; the

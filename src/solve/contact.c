@@ -483,8 +483,8 @@ static PetscReal next_step(const dm_plate *p, PetscReal step, PetscInt it)
   return PetscMin(f * step, p->max_step);
 }
 
-PetscErrorCode DemorphSimPlateLower(dm_sim *s, dm_plate *p, Vec u, PetscReal h, PetscBool *ok,
-                                    PetscInt *its)
+PetscErrorCode DemorphSimPlateMove(dm_sim *s, dm_plate *p, Vec u, PetscReal h, PetscBool *ok,
+                                   PetscInt *its)
 {
   const PetscReal target = h / s->L;
   SNESConvergedReason reason;
