@@ -201,7 +201,7 @@ static PetscErrorCode fill_from_flat(fm_run *r, dm_sim *s, dm_plate *plate, Vec 
   double v0 = *vflat, dv = 0.25 * (v1 - v0);
   Vec bak;
   PetscBool ok = PETSC_TRUE;
-  PetscInt its;
+  PetscInt its, ramp_its = 0; /* Newton iterations of the accepted voltage sub-steps */
   PetscFunctionBeginUser;
   PetscCall(VecDuplicate(u, &bak));
   PetscCall(VecCopy(uflat, u));
@@ -213,7 +213,7 @@ static PetscErrorCode fill_from_flat(fm_run *r, dm_sim *s, dm_plate *plate, Vec 
     PetscCall(DemorphSimSetVoltage(s, vt));
     PetscCall(DemorphSimPlateSolve(s, plate, u, &ok, &its));
     if (ok)
-      v0 = vt;
+      v0 = vt, ramp_its += its;
     else {
       PetscCall(VecCopy(bak, u));
       dv *= 0.5;
@@ -234,8 +234,8 @@ static PetscErrorCode fill_from_flat(fm_run *r, dm_sim *s, dm_plate *plate, Vec 
   *vflat = v1;
   for (int j = 0; j < r->nd && r->d[j] < r->apex[i]; j++) {
     fm_point *q = &r->pt[(size_t)i * r->nd + j];
-    if (q->conv) break; /* the descent's branch */
-    PetscInt it = 0;
+    if (q->conv) break;     /* the descent's branch */
+    PetscInt it = ramp_its; /* the flat position: the voltage ramp's */
     if (j > 0) {
       const double t1 = dm_cli_wtime();
       PetscCall(DemorphSimPlateMove(s, plate, u, r->d[j], &ok, &it));
