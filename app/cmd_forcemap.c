@@ -18,6 +18,7 @@
 typedef struct {
   double vmax, dmin, dmax, min_step;
   int vsteps, dsteps, pseudo_steps;
+  char voltage_starts[DM_STR_MAX];
 } fm_opts;
 
 #define OFF(f) offsetof(fm_opts, f)
@@ -32,6 +33,9 @@ static const dm_optspec fm_specs[] = {
      "force map: lowest plate position (0: pressed flat)"},
     {"forcemap_displacement_steps", DM_OPT_INT, OFF(dsteps), "24", "-", NULL,
      "force map: plate position intervals (0.25 mm by default)"},
+    {"forcemap_voltage_starts", DM_OPT_STRING, OFF(voltage_starts), "flat", "-", "flat|all|none",
+     "force map: positions started from the previous voltage's state, the plate held (flat: "
+     "the flat position; all: every position it pressed; none: descend through every one)"},
     {"continuation_min_step", DM_OPT_REAL, OFF(min_step), "0.5", "V", NULL,
      "smallest voltage step before a failed step is given up"},
     {"continuation_pseudo_steps", DM_OPT_INT, OFF(pseudo_steps), "100", "-", NULL,
@@ -51,6 +55,8 @@ static const dm_optgroup *const fm_groups[] = {&dm_actuator_options,
 typedef struct {
   double F, r, Pi, cone, cx, cy;
   int conv, its;
+  int branch; /* 0: the descent's from the free apex; 1, 2, ...: other branches met below it */
+  char path;  /* 'd' descent, 'v' voltage step at the held plate, 'f' raised from flat */
 } fm_point;
 
 typedef struct {
@@ -64,7 +70,12 @@ typedef struct {
   double t0, t_contact, jmin;
   int solves, iterations;
   int nflagged; /* plate positions not converged (the run goes on) */
-  int failed;   /* voltages that failed as a whole: the run stopped there */
+  /* voltage starts: the previous voltage's pressed states and this one's
+   * (per position), a work state and a backup */
+  Vec *col, *cur, w, bak;
+  int ncheck, nmismatch;       /* positions reached both ways; the starts disagreeing */
+  double check_max, check_rel; /* largest force difference there (N, relative) */
+  int failed;                  /* voltages that failed as a whole: the run stopped there */
   char stop[512];
   char pattern[256]; /* 3D: the stiffener file's name ("" for the rings) */
 } fm_run;
@@ -125,6 +136,7 @@ static PetscErrorCode record(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i
   r->jmin = fmin(r->jmin, jm);
   q->F = F, q->r = rad, q->Pi = Pi;
   q->cx = plate->centre[0], q->cy = plate->centre[1];
+  if (r->cur) PetscCall(VecCopy(u, r->cur[j]));
   PetscPrintf(PETSC_COMM_WORLD,
               "  plate %6.3f mm%s: F %.5f N, contact radius %6.3f mm (%d nodes), %d Newton  %.1f "
               "s\n",
@@ -132,8 +144,73 @@ static PetscErrorCode record(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i
   PetscFunctionReturn(0);
 }
 
+/* Carry the pressed state u (converged at voltage v0, the plate held at
+ * plate->h) to v1 with the plate held: voltage sub-steps of dv, halved on a
+ * failure down to 1/64 of the interval. *ok: reached v1 (u is that state);
+ * otherwise u is the last converged state, at *vreached. *its: Newton
+ * iterations of the accepted sub-steps. The voltage is left at v1. */
+static PetscErrorCode hold_ramp(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, double v0, double v1,
+                                double dv, PetscBool *ok, PetscInt *its, double *vreached)
+{
+  const double t = dm_cli_wtime(), span = v1 - v0;
+  PetscInt it;
+  PetscFunctionBeginUser;
+  *ok = PETSC_TRUE, *its = 0;
+  while (v0 < v1 && *ok) {
+    const double vt = fmin(v0 + dv, v1);
+    PetscCall(VecCopy(u, r->bak));
+    PetscCall(DemorphSimSetVoltage(s, vt));
+    PetscCall(DemorphSimPlateSolve(s, plate, u, ok, &it));
+    if (*ok)
+      v0 = vt, *its += it;
+    else {
+      PetscCall(VecCopy(r->bak, u));
+      dv *= 0.5;
+      *ok = dv > span / 64 ? PETSC_TRUE : PETSC_FALSE;
+    }
+  }
+  *vreached = v0;
+  PetscCall(DemorphSimSetVoltage(s, v1));
+  r->t_contact += dm_cli_wtime() - t;
+  PetscFunctionReturn(0);
+}
+
+/* whether the previous voltage pressed position j and converged there */
+static int have_prev_state(const fm_run *r, int i, int j)
+{
+  if (strcmp(r->o.voltage_starts, "all") && !(j == 0 && !strcmp(r->o.voltage_starts, "flat")))
+    return 0;
+  return i > 0 && r->col && r->d[j] < r->apex[i - 1] && r->pt[(size_t)(i - 1) * r->nd + j].conv;
+}
+
+/* Whether the pressed states q (lower) and a (the position above) lie on
+ * one equilibrium branch: the enthalpy difference is the work of the plate
+ * force, Pi(h_lo) - Pi(h_hi) = int F dh, to 2 % of the largest force fscale
+ * (the issue's energy check). Two states of different branches (a fold:
+ * two equilibria at one plate position) differ in enthalpy by more than the
+ * trapezoid's error. */
+static int same_branch(const fm_run *r, int i, int j, double fscale)
+{
+  const fm_point *q = &r->pt[(size_t)i * r->nd + j], *a = q + 1;
+  const double dh = r->d[j + 1] - r->d[j], w = 0.5 * (q->F + a->F) * dh, de = q->Pi - a->Pi;
+  return fabs(de - w) <= 0.02 * fscale * dh;
+}
+
 /* The plate lowered from the free apex to flat at voltage index i; u holds
- * the free state and is overwritten. */
+ * the free state and is overwritten. Positions the previous voltage pressed
+ * may start from its state there, carried to this voltage with the plate
+ * held (-forcemap_voltage_starts): by default only the flat position, where
+ * the descent is dearest (the whole face comes onto the plate in its last
+ * microns: 50-160 Newton iterations) and a voltage step costs a few; the
+ * descent stops at the last position above flat. With "all" every position
+ * the previous voltage pressed starts so, the descent covers the positions
+ * above the previous free apex and the first one below it, where both
+ * starts are compared (a mismatch beyond the solver's tolerance: two
+ * equilibria, the rest of the voltage descends). A voltage-started state
+ * above flat must be on the branch of the position above it (same_branch;
+ * the flat position, whose last microns are too steep for the trapezoid, is
+ * taken as its neighbour's); otherwise it starts a new branch, numbered in
+ * forcemap.csv. */
 static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *pstore, Vec u, int i,
                             int *nconv, int *ncontact)
 {
@@ -153,34 +230,108 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
     Pi0 = 0;
   r->apex[i] = apex;
   r->lowest[i] = apex;
-  PetscBool failed = PETSC_FALSE;
+  int jc = -1; /* the highest position the previous voltage pressed: reached both ways */
+  for (int j = r->nd - 1; j >= 0 && jc < 0; j--)
+    if (*plate && r->d[j] < apex && have_prev_state(r, i, j)) jc = j;
+  PetscBool failed = PETSC_FALSE, use_v = jc >= 0 ? PETSC_TRUE : PETSC_FALSE;
+  double hu = apex, fscale = 0; /* u's plate position; the largest force so far */
+  int nb = 0;                   /* branches met below the descent's */
   for (int j = r->nd - 1; j >= 0; j--) {
     fm_point *q = &r->pt[(size_t)i * r->nd + j];
     q->F = 0, q->r = 0, q->Pi = Pi0, q->conv = 1, q->its = 0, q->cx = q->cy = 0;
+    q->branch = 0, q->path = 'd';
     if (!*plate || r->d[j] >= apex) continue; /* the plate does not touch */
     (*ncontact)++;
-    PetscBool ok = PETSC_FALSE;
-    PetscInt its = 0;
-    const double t = dm_cli_wtime();
-    /* past a position the cutbacks could not reach, the lower ones start
-     * from the same last converged state and fail the same way: flagged
-     * without the cost of the cutbacks again */
-    if (!failed) PetscCall(DemorphSimPlateMove(s, *plate, u, r->d[j], &ok, &its));
-    r->t_contact += dm_cli_wtime() - t;
+    const fm_point *above = j + 1 < r->nd && r->d[j + 1] < apex ? q + 1 : NULL;
+    const PetscBool from_v = use_v && j <= jc && have_prev_state(r, i, j);
+    PetscBool ok = PETSC_FALSE, okv = PETSC_FALSE;
+    PetscInt its = 0, itv = 0;
+    double hstop = hu; /* where a failed descent stopped */
+    if (!failed && (!from_v || (j == jc && jc > 0))) {
+      /* the descent from u at hu (after a voltage-started state the
+       * plate history is that state alone) */
+      const double t = dm_cli_wtime();
+      if (fabs((*plate)->h * s->L - hu) > 1e-12 * r->o.dmax) {
+        PetscCall(DemorphSimSetPlate(s, *plate, hu));
+        (*plate)->have_prev = PETSC_FALSE;
+      }
+      PetscCall(DemorphSimPlateMove(s, *plate, u, r->d[j], &ok, &its));
+      r->t_contact += dm_cli_wtime() - t;
+      if (ok) hu = r->d[j];
+      hstop = (*plate)->h * s->L;
+    }
+    if (from_v) {
+      double vr;
+      PetscCall(VecCopy(r->col[j], r->w));
+      PetscCall(DemorphSimSetPlate(s, *plate, r->d[j]));
+      PetscCall(hold_ramp(r, s, *plate, r->w, r->v[i - 1], r->v[i], r->v[i] - r->v[i - 1], &okv,
+                          &itv, &vr));
+      if (ok && okv) {
+        /* the check: both starts at the same position */
+        PetscReal Fv, Fd, rad;
+        PetscCall(DemorphSimPlateForce(s, *plate, r->w, &Fv, &rad, NULL));
+        PetscCall(DemorphSimPlateForce(s, *plate, u, &Fd, &rad, NULL));
+        const double diff = fabs(Fv - Fd);
+        r->ncheck++;
+        r->check_max = fmax(r->check_max, diff);
+        r->check_rel = fmax(r->check_rel, diff / fmax(Fd, 1e-300));
+        if (diff > 1e-3 * Fd + 1e-6) {
+          PetscPrintf(PETSC_COMM_WORLD,
+                      "  plate %6.3f mm: the voltage step from %g V gives %.5f N, the descent "
+                      "%.5f N: two equilibria; this voltage descends\n",
+                      1e3 * r->d[j], r->v[i - 1], Fv, Fd);
+          r->nmismatch++;
+          use_v = PETSC_FALSE;
+        }
+      } else if (okv && !ok) {
+        PetscCall(VecCopy(r->w, u));
+        hu = r->d[j], its = itv, q->path = 'v';
+        ok = PETSC_TRUE;
+      }
+    }
+    if (!ok && from_v && !okv && !failed && j < jc) {
+      /* the voltage step failed: descend from the position above */
+      const double t = dm_cli_wtime();
+      PetscCall(DemorphSimSetPlate(s, *plate, hu));
+      (*plate)->have_prev = PETSC_FALSE;
+      PetscCall(DemorphSimPlateMove(s, *plate, u, r->d[j], &ok, &its));
+      r->t_contact += dm_cli_wtime() - t;
+      if (ok) hu = r->d[j];
+      hstop = (*plate)->h * s->L;
+    }
     q->its = (int)its;
     if (!ok) {
       if (!failed)
         PetscPrintf(PETSC_COMM_WORLD,
                     "  plate %6.3f mm: not reached (last converged %6.3f mm); lower positions "
                     "flagged  %.1f s\n",
-                    1e3 * r->d[j], 1e3 * (*plate)->h * s->L, dm_cli_wtime() - r->t0);
+                    1e3 * r->d[j], 1e3 * hu, dm_cli_wtime() - r->t0);
+      /* past a position the cutbacks could not reach, the lower ones start
+       * from the same last converged state and fail the same way: no more
+       * descents (voltage starts go on) */
+      if (!failed) r->lowest[i] = fmin(r->lowest[i], hstop);
       failed = PETSC_TRUE;
-      r->lowest[i] = (*plate)->h * s->L;
       q->conv = 0, q->F = q->r = q->Pi = q->cx = q->cy = NAN;
       continue;
     }
     r->lowest[i] = r->d[j];
-    PetscCall(record(r, s, *plate, u, i, j, ""));
+    char how[64] = "";
+    if (q->path == 'v') snprintf(how, sizeof how, " (from %g V)", r->v[i - 1]);
+    PetscCall(record(r, s, *plate, u, i, j, how));
+    fscale = fmax(fscale, q->F);
+    /* the branch: a descent stays on its start's; a voltage-started state
+     * must pass the energy check against the position above */
+    if (above && above->conv) {
+      q->branch = above->branch;
+      if (q->path == 'v' && j > 0 && !same_branch(r, i, j, fscale)) {
+        q->branch = ++nb;
+        PetscPrintf(PETSC_COMM_WORLD,
+                    "  plate %6.3f mm: not on the branch of %6.3f mm (enthalpy against the "
+                    "force's work): branch %d\n",
+                    1e3 * r->d[j], 1e3 * r->d[j + 1], nb);
+      }
+    } else if (above)
+      q->branch = ++nb; /* below a flagged position: not connected */
     (*nconv)++;
   }
   PetscFunctionReturn(0);
@@ -192,57 +343,45 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
  * other end: the flat state of the previous voltage (uflat at *vflat, the
  * plate at the lowest position) is carried to this voltage with the plate
  * held, in voltage sub-steps, and the plate is raised from there through
- * the positions the descent did not reach. uflat becomes this voltage's
- * flat state. *nconv counts the positions filled. */
+ * the positions not reached. uflat becomes this voltage's flat state.
+ * *nconv counts the positions filled. */
 static PetscErrorCode fill_from_flat(fm_run *r, dm_sim *s, dm_plate *plate, Vec uflat,
                                      double *vflat, Vec u, int i, int *nconv)
 {
   const double v1 = r->v[i];
-  double v0 = *vflat, dv = 0.25 * (v1 - v0);
-  Vec bak;
-  PetscBool ok = PETSC_TRUE;
-  PetscInt its, ramp_its = 0; /* Newton iterations of the accepted voltage sub-steps */
+  PetscBool ok;
+  PetscInt ramp_its; /* Newton iterations of the accepted voltage sub-steps */
+  double vr;
   PetscFunctionBeginUser;
-  PetscCall(VecDuplicate(u, &bak));
   PetscCall(VecCopy(uflat, u));
   PetscCall(DemorphSimSetPlate(s, plate, r->d[0]));
-  const double t = dm_cli_wtime();
-  while (v0 < v1 && ok) {
-    const double vt = fmin(v0 + dv, v1);
-    PetscCall(VecCopy(u, bak));
-    PetscCall(DemorphSimSetVoltage(s, vt));
-    PetscCall(DemorphSimPlateSolve(s, plate, u, &ok, &its));
-    if (ok)
-      v0 = vt, ramp_its += its;
-    else {
-      PetscCall(VecCopy(bak, u));
-      dv *= 0.5;
-      ok = dv > (v1 - *vflat) / 64 ? PETSC_TRUE : PETSC_FALSE;
-    }
-  }
-  PetscCall(DemorphSimSetVoltage(s, v1));
-  r->t_contact += dm_cli_wtime() - t;
-  PetscCall(VecDestroy(&bak));
+  plate->have_prev = PETSC_FALSE;
+  PetscCall(hold_ramp(r, s, plate, u, *vflat, v1, 0.25 * (v1 - *vflat), &ok, &ramp_its, &vr));
   if (!ok) {
     PetscPrintf(PETSC_COMM_WORLD,
                 "  from flat: the plate held at %6.3f mm could not follow the voltage past %g "
                 "V\n",
-                1e3 * r->d[0], v0);
+                1e3 * r->d[0], vr);
     PetscFunctionReturn(0);
   }
   PetscCall(VecCopy(u, uflat));
   *vflat = v1;
+  int nb = 0;
+  for (int j = 0; j < r->nd; j++) nb = PetscMax(nb, r->pt[(size_t)i * r->nd + j].branch);
+  /* the flat position already reached (a voltage step): the raise is on its branch */
+  const int br = r->pt[(size_t)i * r->nd].conv ? r->pt[(size_t)i * r->nd].branch : nb + 1;
   for (int j = 0; j < r->nd && r->d[j] < r->apex[i]; j++) {
     fm_point *q = &r->pt[(size_t)i * r->nd + j];
-    if (q->conv) break;     /* the descent's branch */
-    PetscInt it = ramp_its; /* the flat position: the voltage ramp's */
+    if (q->conv && j == 0) continue; /* the flat state uflat */
+    if (q->conv) break;              /* reached by the descent */
+    PetscInt it = ramp_its;          /* the flat position: the voltage ramp's */
     if (j > 0) {
       const double t1 = dm_cli_wtime();
       PetscCall(DemorphSimPlateMove(s, plate, u, r->d[j], &ok, &it));
       r->t_contact += dm_cli_wtime() - t1;
       if (!ok) break;
     }
-    q->conv = 1, q->its = (int)it;
+    q->conv = 1, q->its = (int)it, q->path = 'f', q->branch = br;
     PetscCall(record(r, s, plate, u, i, j, " (from flat)"));
     (*nconv)++;
   }
@@ -255,14 +394,19 @@ static dm_status write_csv(const fm_run *r)
   dm_outfile o;
   dm_status st = dm_outfile_open(&o, r->out.output_dir, "forcemap.csv", 1);
   if (st) return st;
-  fprintf(o.f, "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,"
-               "newton_iterations,free_apex_mm,cone_force_N,contact_x_mm,contact_y_mm\n");
+  fprintf(o.f,
+          "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,"
+          "newton_iterations,free_apex_mm,cone_force_N,contact_x_mm,contact_y_mm,path,branch\n");
   for (int i = 0; i < r->nvdone; i++)
     for (int j = 0; j < r->nd; j++) {
       const fm_point *q = &r->pt[(size_t)i * r->nd + j];
-      fprintf(o.f, "%.10g,%.10g,%.10g,%.10g,%d,%.12g,%d,%.10g,%.10g,%.10g,%.10g\n", r->v[i],
+      const char *path = r->d[j] >= r->apex[i] ? "free"
+                         : q->path == 'v'      ? "voltage"
+                         : q->path == 'f'      ? "flat"
+                                               : "descent";
+      fprintf(o.f, "%.10g,%.10g,%.10g,%.10g,%d,%.12g,%d,%.10g,%.10g,%.10g,%.10g,%s,%d\n", r->v[i],
               1e3 * r->d[j], q->F, 1e3 * q->r, q->conv, q->Pi, q->its, 1e3 * r->apex[i], q->cone,
-              1e3 * q->cx + 0.0, 1e3 * q->cy + 0.0);
+              1e3 * q->cx + 0.0, 1e3 * q->cy + 0.0, path, q->branch);
     }
   return dm_outfile_commit(&o);
 }
@@ -382,15 +526,30 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
   fprintf(f, "min_det_F_vertex_geometry: %.4f\n", r->jmin);
   fprintf(f, "contact_solves: %d\ncontact_newton_iterations: %d\n", r->solves, r->iterations);
   fprintf(f, "contact_time_s: %.2f\n", r->t_contact);
+  {
+    int nv = 0;
+    for (int i = 0; i < r->nvdone; i++)
+      for (int j = 0; j < r->nd; j++) nv += r->pt[(size_t)i * r->nd + j].path == 'v';
+    fprintf(f, "voltage_starts: %d positions (from the previous voltage, the plate held)\n", nv);
+  }
+  /* the positions reached both by the descent and by a voltage step */
+  fprintf(f, "start_checks: %d, max_force_difference_N: %.3g (relative %.3g), disagreeing: %d\n",
+          r->ncheck, r->check_max, r->check_rel, r->nmismatch);
   dm_summary_section(&sm, "per voltage");
-  fprintf(f, "# voltage_V free_apex_mm max_force_N at_mm lowest_converged_mm not_converged\n");
+  fprintf(f, "# voltage_V free_apex_mm max_force_N at_mm lowest_converged_mm not_converged "
+             "branches\n");
   for (int i = 0; i < r->nvdone; i++) {
     double fv, d;
-    int nb = 0;
-    for (int j = 0; j < r->nd; j++) nb += !r->pt[(size_t)i * r->nd + j].conv;
+    int nb = 0, br = 0;
+    for (int j = 0; j < r->nd; j++) {
+      const fm_point *q = &r->pt[(size_t)i * r->nd + j];
+      nb += !q->conv;
+      if (q->conv) br = PetscMax(br, q->branch);
+    }
     fe_max(r, i, &fv, &d);
-    fprintf(f, "%g %.6f %.6g %g %.6f %d\n", r->v[i], 1e3 * r->apex[i], fv, 1e3 * d,
-            1e3 * fmax(r->lowest[i], r->o.dmin), nb);
+    /* branches: 1 + the branches met below the descent's */
+    fprintf(f, "%g %.6f %.6g %g %.6f %d %d\n", r->v[i], 1e3 * r->apex[i], fv, 1e3 * d,
+            1e3 * fmax(r->lowest[i], r->o.dmin), nb, br + 1);
   }
   const char *files[3] = {"forcemap.csv", "forcemap.png", "force_curves.png"};
   return dm_summary_end(&sm, r->out.plots && r->nvdone > 1 ? 3 : 1, files, r->failed != 0, r->stop,
@@ -486,6 +645,10 @@ static int run_forcemap(int npos, char **pos)
   dm_plate plate_store, *plate = NULL;
   Vec u = NULL;
   PetscErrorCode ierr = VecDuplicate(s.u, &u);
+  if (!ierr) ierr = VecDuplicate(s.u, &r->w);
+  if (!ierr) ierr = VecDuplicate(s.u, &r->bak);
+  if (!ierr && strcmp(r->o.voltage_starts, "none")) ierr = VecDuplicateVecs(s.u, r->nd, &r->col);
+  if (!ierr && strcmp(r->o.voltage_starts, "none")) ierr = VecDuplicateVecs(s.u, r->nd, &r->cur);
   int failed_voltages = 0;
   Vec uflat = NULL; /* the flat state of the last voltage that had one, at vflat */
   double vflat = 0;
@@ -508,15 +671,20 @@ static int run_forcemap(int npos, char **pos)
     if ((ierr = VecCopy(s.u, u))) break;
     if ((ierr = press(r, &s, &plate, &plate_store, u, i, &nconv, &ncontact))) break;
     if (plate && r->d[0] < r->apex[i]) {
-      if (nconv < ncontact && uflat &&
-          (ierr = fill_from_flat(r, &s, plate, uflat, &vflat, u, i, &nconv)))
-        break;
-      else if (nconv == ncontact && r->pt[(size_t)i * r->nd].conv) {
-        /* the descent reached flat: u is the flat state */
+      if (r->pt[(size_t)i * r->nd].conv) {
+        /* the flat position reached by the descent or a voltage step (the
+         * last state press accepted) */
         if (!uflat && (ierr = VecDuplicate(u, &uflat))) break;
         if ((ierr = VecCopy(u, uflat))) break;
         vflat = r->v[i];
       }
+      if (nconv < ncontact && uflat &&
+          (ierr = fill_from_flat(r, &s, plate, uflat, &vflat, u, i, &nconv)))
+        break;
+    }
+    if (r->col) {
+      Vec *t = r->col;
+      r->col = r->cur, r->cur = t;
     }
     /* the plate solver leaves the voltage untouched; the free state goes on */
     r->nvdone = i + 1;
@@ -562,6 +730,10 @@ static int run_forcemap(int npos, char **pos)
   if (plate) DemorphSimPlateDestroy(plate);
   VecDestroy(&u);
   VecDestroy(&uflat);
+  VecDestroy(&r->w);
+  VecDestroy(&r->bak);
+  if (r->col) VecDestroyVecs(r->nd, &r->col);
+  if (r->cur) VecDestroyVecs(r->nd, &r->cur);
   DemorphSimDestroy(&s);
   free_run(r);
   return code;

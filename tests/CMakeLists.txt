@@ -82,10 +82,14 @@ set_tests_properties(forcemap_flat PROPERTIES LABELS long)
 add_test(NAME forcemap_fold COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_fold.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(forcemap_fold PROPERTIES LABELS long TIMEOUT 1800)
+# the flat position by a voltage step against the descent, coarse actuator (minutes)
+add_test(NAME forcemap_vstart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_vstart.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(forcemap_vstart PROPERTIES LABELS long)
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
 # minutes of CPU: more time on a loaded machine
 set_tests_properties(design_targets design_checks PROPERTIES TIMEOUT 1800)
 # a minute of CPU, but several minutes of wall time on a loaded 2-core box
 set_tests_properties(fig6_designs PROPERTIES TIMEOUT 1800)
-set_tests_properties(forcemap_map forcemap_flat forcemap_fold PROPERTIES TIMEOUT 1800)
+set_tests_properties(forcemap_map forcemap_flat forcemap_fold forcemap_vstart PROPERTIES TIMEOUT 1800)
