@@ -196,6 +196,25 @@ static int same_branch(const fm_run *r, int i, int j, double fscale)
   return fabs(de - w) <= 0.02 * fscale * dh;
 }
 
+/* The descent from the state u at the plate position *hu to h (after a
+ * voltage-started state the plate history is that state alone); *hstop:
+ * where it stopped. */
+static PetscErrorCode descend(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, double *hu, double h,
+                              PetscBool *ok, PetscInt *its, double *hstop)
+{
+  const double t = dm_cli_wtime();
+  PetscFunctionBeginUser;
+  if (fabs(plate->h * s->L - *hu) > 1e-12 * r->o.dmax) {
+    PetscCall(DemorphSimSetPlate(s, plate, *hu));
+    plate->have_prev = PETSC_FALSE;
+  }
+  PetscCall(DemorphSimPlateMove(s, plate, u, h, ok, its));
+  r->t_contact += dm_cli_wtime() - t;
+  if (*ok) *hu = h;
+  *hstop = plate->h * s->L;
+  PetscFunctionReturn(0);
+}
+
 /* The plate lowered from the free apex to flat at voltage index i; u holds
  * the free state and is overwritten. Positions the previous voltage pressed
  * may start from its state there, carried to this voltage with the plate
@@ -247,19 +266,8 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
     PetscBool ok = PETSC_FALSE, okv = PETSC_FALSE;
     PetscInt its = 0, itv = 0;
     double hstop = hu; /* where a failed descent stopped */
-    if (!failed && (!from_v || (j == jc && jc > 0))) {
-      /* the descent from u at hu (after a voltage-started state the
-       * plate history is that state alone) */
-      const double t = dm_cli_wtime();
-      if (fabs((*plate)->h * s->L - hu) > 1e-12 * r->o.dmax) {
-        PetscCall(DemorphSimSetPlate(s, *plate, hu));
-        (*plate)->have_prev = PETSC_FALSE;
-      }
-      PetscCall(DemorphSimPlateMove(s, *plate, u, r->d[j], &ok, &its));
-      r->t_contact += dm_cli_wtime() - t;
-      if (ok) hu = r->d[j];
-      hstop = (*plate)->h * s->L;
-    }
+    const PetscBool tried = !failed && (!from_v || (j == jc && jc > 0)) ? PETSC_TRUE : PETSC_FALSE;
+    if (tried) PetscCall(descend(r, s, *plate, u, &hu, r->d[j], &ok, &its, &hstop));
     if (from_v) {
       double vr;
       PetscCall(VecCopy(r->col[j], r->w));
@@ -289,16 +297,9 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
         ok = PETSC_TRUE;
       }
     }
-    if (!ok && from_v && !okv && !failed && j < jc) {
-      /* the voltage step failed: descend from the position above */
-      const double t = dm_cli_wtime();
-      PetscCall(DemorphSimSetPlate(s, *plate, hu));
-      (*plate)->have_prev = PETSC_FALSE;
-      PetscCall(DemorphSimPlateMove(s, *plate, u, r->d[j], &ok, &its));
-      r->t_contact += dm_cli_wtime() - t;
-      if (ok) hu = r->d[j];
-      hstop = (*plate)->h * s->L;
-    }
+    /* the voltage step failed: descend from the position above */
+    if (!ok && from_v && !okv && !failed && !tried)
+      PetscCall(descend(r, s, *plate, u, &hu, r->d[j], &ok, &its, &hstop));
     q->its = (int)its;
     if (!ok) {
       if (!failed)

@@ -62,6 +62,12 @@ typedef struct {
   PetscReal max_step, min_step; /* plate steps (nondimensional) */
   PetscReal step;               /* current sub-step, kept between plate positions */
   PetscInt target_its; /* Newton iterations a sub-step aims at (-contact_target_iterations) */
+  /* a solve whose residual is above fail_factor times its first one from
+   * iteration fail_its on is given up (-contact_divergence_iterations,
+   * -contact_divergence_factor; 0: only max_it ends it) */
+  PetscInt fail_its;
+  PetscReal fail_factor, f0;
+  PetscBool early;              /* the test applies (plain solves, not the damped ones) */
   dm_plate_predictor predictor; /* -contact_predictor secant|tangent|none */
   PetscInt max_pseudo;          /* damped solves when the step fell below min_step */
   PetscReal force_scale;        /* N per unit nondimensional reaction */

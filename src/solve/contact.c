@@ -118,6 +118,29 @@ static PetscErrorCode safe_step(SNESLineSearch ls, Vec X, Vec Y, PetscBool *chan
   PetscFunctionReturn(0);
 }
 
+/* The default tests, and an early end of the solves that will not
+ * converge: a plate sub-step that fails lets the residual grow within a few
+ * iterations and stay up until max_it (20 Newton iterations, each a
+ * factorisation: most of the time of a failed attempt), while the solves
+ * that converge come back below their first residual by the fourth
+ * iteration even when they rise at first (the active set moving). The
+ * converged states are unchanged: only the failures end sooner. */
+static PetscErrorCode plate_converged(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm,
+                                      PetscReal fnorm, SNESConvergedReason *reason, void *ctx)
+{
+  dm_plate *p = ctx;
+  PetscFunctionBeginUser;
+  PetscCall(SNESConvergedDefault(snes, it, xnorm, snorm, fnorm, reason, NULL));
+  if (it == 0) p->f0 = fnorm;
+  if (!*reason && p->early && p->fail_its > 0 && it >= p->fail_its &&
+      fnorm > p->fail_factor * p->f0) {
+    PetscCall(PetscInfo(snes, "residual %g above %g times the first (%g) at iteration %d\n",
+                        (double)fnorm, (double)p->fail_factor, (double)p->f0, (int)it));
+    *reason = SNES_DIVERGED_DTOL;
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_step, dm_plate *p)
 {
   DM dm = s->dm, cdm;
@@ -158,6 +181,13 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
                "option -contact_target_iterations: %d is outside 1..100", (int)t);
     p->predictor = (dm_plate_predictor)e;
     p->target_its = t;
+    p->fail_its = 4, p->fail_factor = 2;
+    PetscCall(PetscOptionsGetInt(NULL, NULL, "-contact_divergence_iterations", &p->fail_its, NULL));
+    PetscCall(PetscOptionsGetReal(NULL, NULL, "-contact_divergence_factor", &p->fail_factor, NULL));
+    PetscCheck(p->fail_its >= 0 && p->fail_its <= 1000, comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "option -contact_divergence_iterations: %d is outside 0..1000", (int)p->fail_its);
+    PetscCheck(p->fail_factor >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "option -contact_divergence_factor: %g must be >= 1", (double)p->fail_factor);
   }
   PetscCall(PetscLogEventRegister("DemorphContact", SNES_CLASSID, &p->ev));
 
@@ -267,6 +297,7 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
    * twice the time per iteration on these meshes (docs/performance.md). */
   PetscCall(SNESSetType(p->snes, SNESVINEWTONSSLS));
   PetscCall(SNESSetFromOptions(p->snes));
+  PetscCall(SNESSetConvergenceTest(p->snes, plate_converged, p, NULL));
   PetscCall(VecDuplicate(p->lo, &p->w));
   PetscCall(VecDuplicate(p->lo, &p->fw));
   {
@@ -501,7 +532,9 @@ PetscErrorCode DemorphSimPlateMove(dm_sim *s, dm_plate *p, Vec u, PetscReal h, P
     PetscInt it;
     PetscCall(VecCopy(u, p->ubak));
     PetscCall(predict(s, p, u, trial));
+    p->early = PETSC_TRUE;
     PetscCall(SNESSolve(p->snes, NULL, u));
+    p->early = PETSC_FALSE;
     PetscCall(SNESGetConvergedReason(p->snes, &reason));
     PetscCall(SNESGetIterationNumber(p->snes, &it));
     p->solves++, p->iterations += it;
@@ -554,7 +587,9 @@ PetscErrorCode DemorphSimPlateSolve(dm_sim *s, dm_plate *p, Vec u, PetscBool *ok
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(p->ev, 0, 0, 0, 0));
   PetscCall(DemorphSimSetPlate(s, p, p->h * s->L));
+  p->early = PETSC_TRUE;
   PetscCall(SNESSolve(p->snes, NULL, u));
+  p->early = PETSC_FALSE;
   PetscCall(SNESGetConvergedReason(p->snes, &reason));
   PetscCall(SNESGetIterationNumber(p->snes, its));
   p->solves++, p->iterations += *its;

@@ -1,31 +1,48 @@
-# demorph forcemap: the flat position reached by a voltage step from the
-# previous voltage's flat state, the plate held flat (the default
-# -forcemap_voltage_starts flat), against the descent through every position
-# (-forcemap_voltage_starts none), coarse 5-ring actuator, 0 / 500 / 1000 V,
-# plate 0..1.5 mm in 0.5 mm steps. Checks: the same forces everywhere (the
-# flat states of both paths are one equilibrium), the flat position marked
-# path = voltage at 1000 V and reached in fewer Newton iterations, the check
-# counts in summary.txt, one branch per voltage.
+# demorph forcemap: states started from the previous voltage's, the plate
+# held, against the descent. Coarse 5-ring actuator, 0 / 375 / 750 / 1125 V,
+# plate 0..1.25 mm in 0.25 mm steps, three runs:
+#   flat (the default): the flat position by a voltage step from the
+#     previous voltage's flat state;
+#   all: every position the previous voltage pressed so (the descent to the
+#     first of them as the check);
+#   none, with every failing contact solve run to its iteration limit
+#     (-contact_divergence_iterations 0): the solver before both changes.
+# Checks: the same forces everywhere (one equilibrium per position on this
+# map without a fold; ending failed attempts early changes no converged
+# state), the paths in forcemap.csv, fewer Newton iterations for the flat
+# position and in all, the check counts in summary.txt, one branch per voltage.
 source "$(dirname "$0")/../cli/lib.sh" "$@"
-args="-rings_count 5 -mesh_radial_size 1e-3 -forcemap_voltage_max 1000 -forcemap_voltage_steps 2 -forcemap_displacement_max 1.5e-3 -forcemap_displacement_steps 3 -plots 0"
-for m in flat none; do
-  "$BIN" forcemap $args -forcemap_voltage_starts $m -output_dir "$WORK/$m" > "$WORK/$m.log" 2>&1 ||
+args="-rings_count 5 -mesh_radial_size 1e-3 -forcemap_voltage_max 1125 -forcemap_voltage_steps 3 -forcemap_displacement_max 1.25e-3 -forcemap_displacement_steps 5 -plots 0"
+for m in flat all none; do
+  extra=
+  [ $m = none ] && extra="-contact_divergence_iterations 0"
+  "$BIN" forcemap $args -forcemap_voltage_starts $m $extra -output_dir "$WORK/$m" > "$WORK/$m.log" 2>&1 ||
     fail "forcemap ($m) exited $?: $(tail -3 "$WORK/$m.log")"
 done
-a="$WORK/flat/forcemap.csv" b="$WORK/none/forcemap.csv"
-[ "$(tail -n +2 "$a" | cut -d, -f1,2,5 | md5sum)" = "$(tail -n +2 "$b" | cut -d, -f1,2,5 | md5sum)" ] && pass || fail "grids or converged flags differ"
-awk -F, 'NR > 1 && $5 != 1 {bad = 1} END {exit bad}' "$a" && pass || fail "unconverged positions"
-# the forces of the two paths: equal to the solver's tolerance (1e-4 of the force, 1e-6 N)
-paste -d, "$a" "$b" | awk -F, 'NR > 1 {d = $3 - $16; if (d < 0) d = -d; if (d > 1e-4 * $16 + 1e-6) bad = 1; if (d > m) m = d}
-  END {printf "max force difference %.3g N\n", m; exit bad}' && pass || fail "forces differ between the paths"
-F() { awk -F, -v v="$2" -v x="$3" '$1 == v && $2 == x {print $'"$4"'}' "$1"; }
-[ "$(F "$a" 1000 0 12)" = voltage ] && [ "$(F "$b" 1000 0 12)" = descent ] && pass || fail "path of the flat position: $(F "$a" 1000 0 12) / $(F "$b" 1000 0 12)"
-[ "$(F "$a" 1000 0.5 12)" = descent ] && pass || fail "positions above flat descend"
-awk -v x="$(F "$a" 1000 0 7)" -v y="$(F "$b" 1000 0 7)" 'BEGIN {exit !(x > 0 && x < y)}' && pass ||
-  fail "flat position: $(F "$a" 1000 0 7) Newton iterations by the voltage step, $(F "$b" 1000 0 7) by the descent"
-expect_close force_1000V_flat_N "$(F "$a" 1000 0 3)" "$(F "$b" 1000 0 3)" 2e-6
-awk -F, 'NR > 1 && $13 != 0 {bad = 1} END {exit bad}' "$a" && pass || fail "a second branch on a map without a fold"
-grep -q "^voltage_starts: 1 positions" "$WORK/flat/summary.txt" && pass || fail "summary: $(grep '^voltage_starts' "$WORK/flat/summary.txt")"
+b="$WORK/none/forcemap.csv"
+for m in flat all; do
+  a="$WORK/$m/forcemap.csv"
+  [ "$(tail -n +2 "$a" | cut -d, -f1,2,5 | md5sum)" = "$(tail -n +2 "$b" | cut -d, -f1,2,5 | md5sum)" ] && pass || fail "$m: grids or converged flags differ"
+  awk -F, 'NR > 1 && $5 != 1 {bad = 1} END {exit bad}' "$a" && pass || fail "$m: unconverged positions"
+  # the forces of the two paths: equal to the solver's tolerance (1e-4 of the force, 1e-6 N)
+  paste -d, "$a" "$b" | awk -F, -v m=$m 'NR > 1 {d = $3 - $16; if (d < 0) d = -d; if (d > 1e-4 * $16 + 1e-6) bad = 1; if (d > x) x = d}
+    END {printf "%s against none: max force difference %.3g N\n", m, x; exit bad}' && pass || fail "$m: forces differ from the descent's"
+  awk -F, 'NR > 1 && $13 != 0 {bad = 1} END {exit bad}' "$a" && pass || fail "$m: a second branch on a map without a fold"
+done
+F() { awk -F, -v v="$2" -v x="$3" '$1 == v && $2 == x {print $'"$4"'}' "$WORK/$1/forcemap.csv"; }
+[ "$(F flat 1125 0 12)" = voltage ] && [ "$(F flat 750 0 12)" = voltage ] && [ "$(F none 1125 0 12)" = descent ] && pass ||
+  fail "path of the flat position: $(F flat 1125 0 12) / $(F none 1125 0 12)"
+[ "$(F flat 1125 0.25 12)" = descent ] && [ "$(F all 1125 0.25 12)" = voltage ] && [ "$(F all 1125 0.75 12)" = descent ] && pass ||
+  fail "paths at 1125 V: flat $(F flat 1125 0.25 12), all $(F all 1125 0.25 12) / $(F all 1125 0.75 12)"
+[ "$(F flat 1125 1.5 12)" = "" ] && [ "$(F flat 750 1.25 12)" = free ] && pass || fail "free positions"
+awk -v x="$(F flat 1125 0 7)" -v y="$(F none 1125 0 7)" 'BEGIN {exit !(x > 0 && x < y)}' && pass ||
+  fail "flat position: $(F flat 1125 0 7) Newton iterations by the voltage step, $(F none 1125 0 7) by the descent"
+its() { awk '/^contact_newton_iterations:/ {print $2}' "$WORK/$1/summary.txt"; }
+awk -v x="$(its flat)" -v y="$(its none)" 'BEGIN {exit !(x > 0 && x < y)}' && pass || fail "Newton iterations: $(its flat) against $(its none)"
+grep -q "^voltage_starts: 2 positions" "$WORK/flat/summary.txt" && pass || fail "summary: $(grep '^voltage_starts' "$WORK/flat/summary.txt")"
 grep -q "^voltage_starts: 0 positions" "$WORK/none/summary.txt" && pass || fail "summary (none)"
+# all: the descent and the voltage step met at the first position the previous voltage pressed
+awk '/^start_checks:/ {n = $2 + 0; d = $4 + 0; bad = $NF + 0} END {exit !(n >= 1 && d < 1e-5 && bad == 0)}' "$WORK/all/summary.txt" && pass ||
+  fail "checks: $(grep '^start_checks' "$WORK/all/summary.txt")"
 expect_reject 2 "forcemap_voltage_starts" forcemap -forcemap_voltage_starts sometimes
 finish
