@@ -82,6 +82,11 @@ set_tests_properties(forcemap_flat PROPERTIES LABELS long)
 add_test(NAME forcemap_fold COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_fold.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(forcemap_fold PROPERTIES LABELS long TIMEOUT 1800)
+# MUMPS out of workspace on 2 ranks (the full disk, simple partitioner):
+# reported as such after the relaxation is doubled (about a minute)
+add_test(NAME mumps_workspace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_mumps_workspace.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(mumps_workspace PROPERTIES LABELS long)
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
 # minutes of CPU: more time on a loaded machine

@@ -208,6 +208,43 @@ static PetscErrorCode sim_iterative(dm_sim *s)
   PetscFunctionReturn(0);
 }
 
+/* After a failed linear solve with MUMPS: when its workspace was too small
+ * (INFOG(1) = -8, -9: the analysis's estimate, relaxed by ICNTL(14) %, fell
+ * short in the numerical phase) the relaxation is doubled, so that the
+ * next factorisation (the continuation retries the step) gets the room.
+ * On 2 ranks the full disk with -petscpartitioner_type simple ran out at
+ * the default 20 % in every factorisation, and the run failed as if the
+ * sheet had no equilibrium (docs/performance.md). */
+static PetscErrorCode mumps_workspace(KSP ksp, Vec b, Vec x, void *ctx)
+{
+  PC pc;
+  Mat F = NULL;
+  MatSolverType st = NULL;
+  PetscBool fact;
+  PetscInt info = 0, relax;
+  PetscFunctionBeginUser;
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PetscObjectTypeCompareAny((PetscObject)pc, &fact, PCCHOLESKY, PCLU, ""));
+  if (!fact) PetscFunctionReturn(0);
+  PetscCall(PCFactorGetMatSolverType(pc, &st));
+  if (!st || strcmp(st, MATSOLVERMUMPS)) PetscFunctionReturn(0);
+  PetscCall(PCFactorGetMatrix(pc, &F));
+  if (!F) PetscFunctionReturn(0);
+  MatFactorError err = MAT_FACTOR_NOERROR;
+  PetscCall(MatFactorGetError(F, &err));
+  if (err == MAT_FACTOR_NOERROR) PetscFunctionReturn(0);
+  PetscCall(MatMumpsGetInfog(F, 1, &info)); /* the same on every rank */
+  if (info != -8 && info != -9) PetscFunctionReturn(0);
+  PetscCall(MatMumpsGetIcntl(F, 14, &relax));
+  PetscCheck(relax < 160, PetscObjectComm((PetscObject)ksp), PETSC_ERR_MEM,
+             "MUMPS workspace too small (INFOG(1) = %d) with -mat_mumps_icntl_14 %d", (int)info,
+             (int)relax);
+  PetscCall(MatMumpsSetIcntl(F, 14, 2 * PetscMax(relax, 10)));
+  PetscCall(PetscInfo(ksp, "MUMPS INFOG(1) = %d: workspace relaxation ICNTL(14) %d -> %d %%\n",
+                      (int)info, (int)relax, (int)(2 * PetscMax(relax, 10))));
+  PetscFunctionReturn(0);
+}
+
 /* Solver defaults and the SNES, shared by 2D and 3D */
 static PetscErrorCode sim_solver(MPI_Comm comm, dm_sim *s)
 {
@@ -238,6 +275,11 @@ static PetscErrorCode sim_solver(MPI_Comm comm, dm_sim *s)
   PetscCall(SNESCreate(comm, &s->snes));
   PetscCall(SNESSetDM(s->snes, s->dm));
   PetscCall(SNESSetFromOptions(s->snes));
+  {
+    KSP ksp;
+    PetscCall(SNESGetKSP(s->snes, &ksp));
+    PetscCall(KSPSetPostSolve(ksp, mumps_workspace, NULL));
+  }
   PetscCall(DMCreateGlobalVector(s->dm, &s->u));
   PetscCall(PetscObjectSetName((PetscObject)s->u, "solution"));
   PetscCall(VecSet(s->u, 0.0));
