@@ -99,7 +99,8 @@ typedef struct {
   double qscale; /* C per nondimensional charge */
   /* 3D: apex position per step (m) */
   double *ax, *ay;
-  int nvtu; /* VTU files so far, for solution.pvd */
+  double *en; /* 3D: the whole sheet's electric enthalpy per row, J */
+  int nvtu;   /* VTU files so far, for solution.pvd */
   char vtu[DM_LIST_MAX][128];
   double vtuv[DM_LIST_MAX];
   dm_compare cmp; /* measured data for the figures */
@@ -284,6 +285,7 @@ static PetscErrorCode accept_outputs(void *ctx, PetscReal v, PetscInt its, Vec u
     r->cap = r->cap ? 2 * r->cap : 256;
     r->ax = realloc(r->ax, sizeof(double) * r->cap),
     r->ay = realloc(r->ay, sizeof(double) * r->cap);
+    r->en = realloc(r->en, sizeof(double) * r->cap);
     r->V = realloc(r->V, sizeof(double) * r->cap),
     r->apex = realloc(r->apex, sizeof(double) * r->cap);
     r->capex = realloc(r->capex, sizeof(double) * r->cap),
@@ -294,6 +296,11 @@ static PetscErrorCode accept_outputs(void *ctx, PetscReal v, PetscInt its, Vec u
   r->V[r->nrows] = v, r->apex[r->nrows] = apex, r->capex[r->nrows] = ca,
   r->its[r->nrows] = (int)its;
   r->ax[r->nrows] = ap3[0], r->ay[r->nrows] = ap3[1];
+  /* the enthalpy tells which of two states at one voltage (e.g. buckling
+   * modes picked by -imperfection_*) the sheet prefers */
+  PetscReal en = 0;
+  if (r->sim.dim == 3) PetscCall(DemorphSimEnthalpy(&r->sim, u, &en));
+  r->en[r->nrows] = en;
   r->nrows++;
   if (!r->quiet)
     PetscCall(PetscPrintf(PETSC_COMM_WORLD,
@@ -603,10 +610,11 @@ static int run_simulate(int npos, char **pos)
     }
     if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, "apex.csv", 1))) {
       fprintf(o.f, "voltage_V,apex_mm,newton_iterations,cone_apex_mm%s\n",
-              r->sim.dim == 3 ? ",apex_x_mm,apex_y_mm" : "");
+              r->sim.dim == 3 ? ",apex_x_mm,apex_y_mm,enthalpy_J" : "");
       for (int k = 0; k < r->nrows; k++) {
         fprintf(o.f, "%.8g,%.8g,%d,%.8g", r->V[k], 1e3 * r->apex[k], r->its[k], 1e3 * r->capex[k]);
-        if (r->sim.dim == 3) fprintf(o.f, ",%.6f,%.6f", 1e3 * r->ax[k], 1e3 * r->ay[k]);
+        if (r->sim.dim == 3)
+          fprintf(o.f, ",%.6f,%.6f,%.10e", 1e3 * r->ax[k], 1e3 * r->ay[k], r->en[k]);
         fprintf(o.f, "\n");
       }
       st = dm_outfile_commit(&o);
@@ -713,6 +721,9 @@ static int run_simulate(int npos, char **pos)
       if (r->sim.dim == 3 && r->sim.prescribed)
         fprintf(sm.f, "stack_layout: %s\nstack_elements: %d\n", r->sim.mesh.stack_layout,
                 r->sim.mesh.stack_elements);
+      if (r->sim.dim == 3 && r->sim.mesh.imperfection_amplitude != 0)
+        fprintf(sm.f, "imperfection_amplitude_m: %g\nimperfection_mode: %d\n",
+                r->sim.mesh.imperfection_amplitude, r->sim.mesh.imperfection_mode);
       else
         fprintf(sm.f, "radial_cells: %d\n", (int)r->sim.ncells);
       fprintf(sm.f, "unknowns: %d\n", (int)r->sim.ndofs);
@@ -809,7 +820,8 @@ static int run_simulate(int npos, char **pos)
   DemorphSimDestroy(&r->sim);
   for (int k = 0; k < r->nprof; k++) free(r->pr[k]), free(r->pz[k]);
   free(r->sr), free(r->se), free(r->smap);
-  free(r->V), free(r->apex), free(r->capex), free(r->its), free(r->path), free(r->ax), free(r->ay);
+  free(r->V), free(r->apex), free(r->capex), free(r->its), free(r->path), free(r->ax), free(r->ay),
+      free(r->en);
   dm_compare_free(&r->cmp);
   free(r), free(a);
   return code;

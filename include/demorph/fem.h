@@ -80,6 +80,10 @@ typedef struct {
   /* lines below the sheet (bottom-face stiffeners, last coordinate < 0)
    * are located in the cells at this height instead of locate_z */
   PetscReal locate_z_bottom;
+  /* the reference sheet's lift at (x, y) (the mesh's geometric imperfection;
+   * NULL: flat): added to every line's height and to locate_z(_bottom) */
+  PetscReal (*lift)(const PetscReal X[], void *ctx);
+  void *lift_ctx;
 } dm_fe_fused_opts;
 
 /* The local cells holding np points X (dim each): cell[i] (-1 where no

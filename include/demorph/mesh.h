@@ -34,6 +34,10 @@ typedef struct {
   /* linear solver of each Newton step: direct (MUMPS) | iterative (GMRES
    * with GAMG on the displacement's rigid-body modes) */
   char solver[DM_STR_MAX];
+  /* 3D geometric imperfection: the reference sheet lifted by
+   * dm_meshopts_lift (stress-free), amplitude m and angular mode */
+  double imperfection_amplitude;
+  int imperfection_mode;
 } dm_meshopts;
 
 /* Largest mesh built: past these the options are refused (an input error
@@ -50,6 +54,11 @@ dm_status dm_meshopts_check3d(const dm_meshopts *o);
 dm_status dm_meshopts_check_dimension(const dm_meshopts *o);
 /* 1 quarter, 2 half, 4 whole disk */
 int dm_meshopts_quadrants(const dm_meshopts *o);
+/* The 3D imperfection's lift of the reference sheet at (x, y) (m, any
+ * consistent unit with R the disk radius): A 4 rho^2 (1 - rho^2) cos(m theta),
+ * rho = r / R; zero at the centre and on the rim (which the support holds
+ * at its height), largest (A) at rho = 1 / sqrt 2. */
+double dm_meshopts_lift(const dm_meshopts *o, double R, double x, double y);
 /* 1 when the electric field is prescribed (ideal electrodes, no potential) */
 int dm_meshopts_prescribed(const dm_meshopts *o);
 

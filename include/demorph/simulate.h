@@ -83,6 +83,12 @@ PetscErrorCode DemorphSimTopPoints(dm_sim *s, PetscInt *n, PetscReal **xyz, Pets
 PetscErrorCode DemorphSimBendSign(dm_sim *s, PetscInt *sign);
 /* The same apex from the mesh vertices only (cheap: every step). */
 PetscErrorCode DemorphSimApexPoint(dm_sim *s, PetscReal apex[3]);
+/* Electric enthalpy of the state u (J) of the whole sheet (the mirror
+ * images of a symmetric 3D model included; 2 pi times the section's in 2D),
+ * embedded stiffeners included: the potential that equilibrium states at the
+ * same voltage compare (the lower, the preferred), and the plate's energy.
+ * Collective. */
+PetscErrorCode DemorphSimEnthalpy(dm_sim *s, Vec u, PetscReal *energy);
 
 /* dir/name (.vtu, written by rank 0, atomically), every length in metres on
  * the reference (r, z) section as (x, y): displacement (m, vector) and

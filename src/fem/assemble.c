@@ -667,7 +667,8 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
       const PetscReal t = 0.5 * (1 + gx[g]);
       for (int d = 0; d < 2; d++)
         X[(k * ng + g) * dim + d] = ln->x0[d] + t * (ln->x1[d] - ln->x0[d]);
-      X[(k * ng + g) * dim + 2] = ln->x0[2] < 0 ? o->locate_z_bottom : o->locate_z;
+      X[(k * ng + g) * dim + 2] = (ln->x0[2] < 0 ? o->locate_z_bottom : o->locate_z) +
+                                  (o->lift ? o->lift(&X[(k * ng + g) * dim], o->lift_ctx) : 0);
     }
   PetscCall(DemorphFELocatePoints(dm, np, X, cells, refs));
   PetscCall(PetscCalloc1(ncell + 1, &cnt));
@@ -692,6 +693,9 @@ static PetscErrorCode line_setup(DM dm, fused_ctx *fc, PetscFE sfe, const dm_fe_
     }
     len = PetscSqrtReal(len);
     for (int d = 0; d < 3; d++) Tg[d] /= len;
+    /* on the lifted sheet the centroid rises with it (the tangent's tilt,
+     * the lift's slope, is left out: it changes the stretch at second order) */
+    if (o->lift) Xc[2] += o->lift(Xc, o->lift_ctx);
     PetscCall(DMPlexCoordinatesToReference(dm, c, 1, Xc, ref));
     PetscQuadrature q1;
     PetscCall(PetscMalloc1(dim, &qp));

@@ -48,6 +48,12 @@ static const dm_optspec model3d_specs[] = {
      "aggregation multigrid, GAMG, on the rigid-body modes of the displacement; a field split "
      "with the coupled potential; not converging on thin sheets yet); -ksp_* / -pc_* options "
      "override either"},
+    {"imperfection_amplitude", DM_OPT_REAL, OFF(imperfection_amplitude), "0", "m", NULL,
+     "3D: stress-free lift of the reference sheet, A 4 rho^2 (1 - rho^2) cos(m theta) (rho = "
+     "r / radius; zero at the centre and the rim, A at rho = 0.71), to pick a buckling mode"},
+    {"imperfection_mode", DM_OPT_INT, OFF(imperfection_mode), "2", "-", NULL,
+     "3D: the imperfection's number of waves m around the disk (0..64; odd m has no mirror "
+     "x = 0, so not with -symmetry quarter)"},
 };
 const dm_optgroup dm_model3d_options = {"3D model", model3d_specs,
                                         sizeof model3d_specs / sizeof model3d_specs[0]};
@@ -70,7 +76,37 @@ dm_status dm_meshopts_check3d(const dm_meshopts *o)
   if (o->stack_elements < 1 || o->stack_elements > 16)
     return dm_error_set(DM_ERR_INPUT, "option -mesh_stack_elements: %d is outside 1..16",
                         o->stack_elements);
+  const double A = o->imperfection_amplitude;
+  if (!(A == A && fabs(A) < 1e-3))
+    return dm_error_set(
+        DM_ERR_INPUT, "option -imperfection_amplitude: must be a length below 1e-3 m (got %g)", A);
+  if (o->imperfection_mode < 0 || o->imperfection_mode > 64)
+    return dm_error_set(DM_ERR_INPUT, "option -imperfection_mode: %d is outside 0..64",
+                        o->imperfection_mode);
+  if (A != 0 && o->dimension != 3)
+    return dm_error_set(DM_ERR_INPUT, "option -imperfection_amplitude: only with -dimension 3 (the "
+                                      "axisymmetric mesh takes -imperfection)");
+  if (A != 0 && o->imperfection_mode % 2 && !strcmp(o->symmetry, "quarter"))
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -imperfection_mode %d: an odd mode is not symmetric about x = 0; "
+                        "use -symmetry half or none",
+                        o->imperfection_mode);
+  /* the layered stack integrates a cell the field's jump crosses layer by
+   * layer only when its faces are flat */
+  if (A != 0 && dm_options_given("mesh_stack_layout") && strcmp(o->stack_layout, "conforming"))
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -imperfection_amplitude: needs -mesh_stack_layout conforming (the "
+                        "default with it), not %s",
+                        o->stack_layout);
   return DM_OK;
+}
+
+double dm_meshopts_lift(const dm_meshopts *o, double R, double x, double y)
+{
+  if (!o || o->imperfection_amplitude == 0) return 0;
+  const double r2 = (x * x + y * y) / (R * R);
+  if (r2 >= 1) return 0;
+  return o->imperfection_amplitude * 4 * r2 * (1 - r2) * cos(o->imperfection_mode * atan2(y, x));
 }
 
 dm_status dm_meshopts_check_dimension(const dm_meshopts *o)
@@ -338,6 +374,23 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
       if (el[k]) PetscCall(DMLabelSetValue(lbc, p, 100 + k));
   }
   PetscCall(VecRestoreArrayRead(coords, &X));
+  /* the imperfection, after the labels (which read the flat heights): every
+   * vertex column lifted by w(x, y), so that the sheet keeps its thickness
+   * and the cells their in-plane map (a point's reference coordinates in a
+   * cell are those of the flat cell at the same x, y and height above the
+   * lifted bottom face) */
+  if (o->imperfection_amplitude != 0) {
+    Vec gc;
+    PetscScalar *G;
+    PetscInt n;
+    PetscCall(DMGetCoordinates(*dm, &gc));
+    PetscCall(VecGetLocalSize(gc, &n));
+    PetscCall(VecGetArray(gc, &G));
+    for (PetscInt i = 0; i + 2 < n; i += 3)
+      G[i + 2] += dm_meshopts_lift(o, Rn, PetscRealPart(G[i]), PetscRealPart(G[i + 1])) / length;
+    PetscCall(VecRestoreArray(gc, &G));
+    PetscCall(DMSetCoordinates(*dm, gc));
+  }
   if (ncells) *ncells = nc;
   PetscFunctionReturn(0);
 }

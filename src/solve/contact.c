@@ -634,10 +634,9 @@ PetscErrorCode DemorphSimPlateForce(dm_sim *s, dm_plate *p, Vec u, PetscReal *fo
 
 PetscErrorCode DemorphSimPlateEnergy(dm_sim *s, dm_plate *p, Vec u, PetscReal *energy)
 {
-  PetscReal e;
   PetscFunctionBeginUser;
-  PetscCall(DemorphFEEnergy(s->dm, u, &e));
-  *energy = e * p->energy_scale;
+  (void)p; /* the plate holds nodes; its energy is the sheet's enthalpy */
+  PetscCall(DemorphSimEnthalpy(s, u, energy));
   PetscFunctionReturn(0);
 }
 

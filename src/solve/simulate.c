@@ -51,7 +51,15 @@ PetscErrorCode DemorphOptionsSetDefault(const char *name, const char *value)
 typedef struct {
   const dm_actuator *a;
   double L, imp, dim;
+  const dm_meshopts *mo; /* 3D: the imperfection's lift of the reference sheet */
 } field_ctx;
+
+/* the 3D imperfection's lift at a reference point (nondimensional) */
+static PetscReal sheet_lift(const PetscReal X[], void *ctx)
+{
+  const field_ctx *f = ctx;
+  return dm_meshopts_lift(f->mo, f->a->radius / f->L, X[0], X[1]) / f->L;
+}
 
 static PetscErrorCode prescribed_field(const PetscReal X[], void *ctx, PetscReal G[3])
 {
@@ -62,6 +70,7 @@ static PetscErrorCode prescribed_field(const PetscReal X[], void *ctx, PetscReal
   const double Rn = a->radius / f->L;
   double Z = X[dim - 1];
   if (dim == 2) Z -= f->imp * (1 - pow(X[0] / Rn, 2)); /* the bump of the reference shape */
+  if (dim == 3 && f->mo) Z -= sheet_lift(X, ctx);      /* the layer index below the lift */
   const int layer = (int)floor(Z);
   G[0] = G[1] = G[2] = 0;
   int lo = -1, hi = -1;
@@ -86,6 +95,8 @@ static PetscErrorCode prescribed_field(const PetscReal X[], void *ctx, PetscReal
 static PetscErrorCode field_jumps(const field_ctx *f, PetscReal z[], PetscInt *n)
 {
   const dm_actuator *a = f->a;
+  field_ctx flat = *f; /* layer indices of the flat sheet */
+  flat.mo = NULL;
   double rb[2 * DM_MAX_LAYERS + 4];
   int nr = 0;
   PetscFunctionBeginUser;
@@ -102,8 +113,8 @@ static PetscErrorCode field_jumps(const field_ctx *f, PetscReal z[], PetscInt *n
         if (r > a->radius / f->L) continue;
         const PetscReal Xb[3] = {r, 0, l - 0.5}, Xt[3] = {r, 0, l + 0.5};
         PetscReal Gb[3], Gt[3];
-        PetscCall(prescribed_field(Xb, (void *)f, Gb));
-        PetscCall(prescribed_field(Xt, (void *)f, Gt));
+        PetscCall(prescribed_field(Xb, (void *)&flat, Gb));
+        PetscCall(prescribed_field(Xt, (void *)&flat, Gt));
         jump = PetscAbsReal(PetscAbsReal(Gb[2]) - PetscAbsReal(Gt[2])) > 1e-12;
       }
     if (jump) z[(*n)++] = l;
@@ -343,7 +354,8 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
     field_ctx *fc;
     PetscCall(PetscNew(&fc));
     fc->a = &s->act, fc->L = s->L, fc->imp = mo->imperfection / s->L, fc->dim = 2;
-    const dm_fe_fused_opts fo = {prescribed_field, fc, &s->vhat, 0, NULL, 0, 0, NULL, 0};
+    const dm_fe_fused_opts fo = {
+        prescribed_field, fc, &s->vhat, 0, NULL, 0, 0, NULL, 0, NULL, NULL};
     PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
     PetscCall(PetscFree(fc));
   }
@@ -415,7 +427,9 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
   PetscBool given, bottom = PETSC_FALSE;
   PetscCall(PetscOptionsHasName(NULL, NULL, "-mesh_stack_layout", &given));
   for (int k = 0; k < nseg; k++) bottom = bottom || seg[k].face == DM_FACE_BOTTOM;
-  if (bottom && !given)
+  /* the same with the imperfection: the lifted cells are not flat, and only
+   * flat cells are integrated layer by layer */
+  if ((bottom || mo->imperfection_amplitude != 0) && !given)
     PetscCall(PetscStrncpy(s->mesh.stack_layout, "conforming", sizeof s->mesh.stack_layout));
   PetscCall(DemorphMeshCreateDisk3D(comm, a, &s->mesh, s->L, &s->dm, &s->ncells));
   PetscCall(sim_distribute(s));
@@ -445,12 +459,13 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
   PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
   dm_fe_line *lines = NULL;
   PetscCall(segments_to_lines(s, nseg, seg, &s->nlines, &lines));
-  field_ctx fc = {&s->act, s->L, 0, 3};
+  field_ctx fc = {&s->act, s->L, 0, 3, &s->mesh};
   PetscReal zsplit[DM_MAX_LAYERS + 1];
   PetscInt nsplit = 0;
   PetscCall(field_jumps(&fc, zsplit, &nsplit));
-  const dm_fe_fused_opts fo = {prescribed_field, &fc,    &s->vhat, s->nlines, lines,
-                               a->layers - 0.25, nsplit, zsplit,   0.25};
+  const dm_fe_fused_opts fo = {
+      prescribed_field, &fc,    &s->vhat, s->nlines,  lines, a->layers - 0.25,
+      nsplit,           zsplit, 0.25,     sheet_lift, &fc};
   PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
   PetscCall(PetscFree(lines));
   PetscCall(zero_u_rows(s, &ul, bc));
@@ -585,7 +600,24 @@ static PetscErrorCode sample_top(dm_sim *s, PetscReal h, PetscInt *n, PetscReal 
   for (PetscReal x = xlo; x <= Rn; x += h)
     for (PetscReal y = ylo; y <= Rn; y += h)
       if (hypot(x, y) < Rn * (1 - 1e-9)) P[3 * np] = x, P[3 * np + 1] = y, P[3 * np + 2] = zt, np++;
-  PetscCall(DemorphFELocatePoints(s->dm, np, P, cells, refs));
+  if (s->mesh.imperfection_amplitude == 0) {
+    PetscCall(DemorphFELocatePoints(s->dm, np, P, cells, refs));
+  } else {
+    /* the lifted top face between vertices is the cells' interpolant of the
+     * lift, not the lift itself: locate 0.3 layer below it (inside the top
+     * cell: one layer thick with the conforming stack), then take the
+     * reference coordinates of the point on it, clamped to the cell */
+    const PetscReal R = s->act.radius / s->L;
+    for (PetscInt i = 0; i < np; i++)
+      P[3 * i + 2] = zt + dm_meshopts_lift(&s->mesh, R, P[3 * i], P[3 * i + 1]) / s->L - 0.3;
+    PetscCall(DemorphFELocatePoints(s->dm, np, P, cells, refs));
+    for (PetscInt i = 0; i < np; i++) {
+      P[3 * i + 2] += 0.3;
+      if (cells[i] < 0) continue;
+      PetscCall(DMPlexCoordinatesToReference(s->dm, cells[i], 1, &P[3 * i], &refs[3 * i]));
+      for (int d = 0; d < 3; d++) refs[3 * i + d] = PetscMax(-1, PetscMin(1, refs[3 * i + d]));
+    }
+  }
   PetscCall(PetscFECreateLagrange(PETSC_COMM_SELF, 3, 1, PETSC_FALSE, 2, PETSC_DETERMINE, &sfe));
   PetscCall(DMGetLocalVector(s->dm, &loc));
   PetscCall(DMPlexInsertBoundaryValues(s->dm, PETSC_TRUE, loc, 0.0, NULL, NULL, NULL));
@@ -674,6 +706,17 @@ static PetscErrorCode top_points(dm_sim *s, PetscBool dense, PetscInt *n, PetscR
 PetscErrorCode DemorphSimTopPoints(dm_sim *s, PetscInt *n, PetscReal **xyz, PetscReal apex[3])
 {
   return top_points(s, PETSC_TRUE, n, xyz, apex);
+}
+
+PetscErrorCode DemorphSimEnthalpy(dm_sim *s, Vec u, PetscReal *energy)
+{
+  PetscReal e;
+  PetscFunctionBeginUser;
+  PetscCall(DemorphFEEnergy(s->dm, u, &e));
+  /* nondimensional energy density S over the nondimensional volume L^3; a
+   * 3D part is 1/4 or 1/2 of the disk, the 2D section per unit angle */
+  *energy = e * (s->dim == 2 ? 2 * PETSC_PI : 4.0 / s->quadrants) * s->S * s->L * s->L * s->L;
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode DemorphSimApexPoint(dm_sim *s, PetscReal apex[3])
