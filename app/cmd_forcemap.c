@@ -422,6 +422,10 @@ static int run_forcemap(int npos, char **pos)
            !(st = dm_options_read(&dm_model3d_options, &mo)) && !(st = dm_meshopts_check3d(&mo)) &&
            !(st = dm_options_read(&dm_mesh_options, &mo)) && !(st = dm_meshopts_check(&mo)) &&
            !(st = dm_meshopts_check_dimension(&mo)) &&
+           !(st = strcmp(mo.support, "centre")
+                      ? DM_OK
+                      : dm_error_set(DM_ERR_INPUT, "option -support centre: a plate needs the rim "
+                                                   "held (rim_z or clamped)")) &&
            /* the pattern: 3D as segments, axisymmetric as concentric rings */
            !(st = mo.dimension == 3 ? dm_cli_pattern_segments3d(r->a, &mo, &nseg, &seg, r->pattern,
                                                                 sizeof r->pattern)

@@ -24,8 +24,10 @@ static const dm_optspec mesh_specs[] = {
      "largest size ratio of neighbouring radial elements (1..4)"},
     {"imperfection", DM_OPT_REAL, OFF(imperfection), "0", "m", NULL,
      "stress-free initial bump (1 - (r/R)^2) of this height, to pick a branch"},
-    {"support", DM_OPT_STRING, OFF(support), "rim_z", "-", "rim_z|clamped",
-     "outer edge: bottom corner fixed in z (free to rotate and slide), or the whole edge clamped"},
+    {"support", DM_OPT_STRING, OFF(support), "rim_z", "-", "rim_z|clamped|centre",
+     "outer edge: bottom corner fixed in z (free to rotate and slide), or the whole edge "
+     "clamped; centre: the rim free, only the bottom centre held in z (3D quarter model: the "
+     "mirrors hold the rotations)"},
 };
 const dm_optgroup dm_mesh_options = {"Mesh", mesh_specs, sizeof mesh_specs / sizeof mesh_specs[0]};
 
@@ -47,6 +49,12 @@ dm_status dm_meshopts_check(const dm_meshopts *o)
     return dm_error_set(DM_ERR_INPUT, "option -mesh_grading: %g is outside 1..4", o->grading);
   if (!(o->imperfection == o->imperfection))
     return dm_error_set(DM_ERR_INPUT, "option -imperfection: not a number");
+  /* a free sheet held at one point: the quarter model's mirrors remove the
+   * tilts, nothing else would (read after the 3D model's options) */
+  if (!strcmp(o->support, "centre") && (o->dimension != 3 || strcmp(o->symmetry, "quarter")))
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -support centre: only with -dimension 3 -symmetry quarter (the "
+                        "mirror planes hold the sheet's tilts)");
   return DM_OK;
 }
 

@@ -453,6 +453,8 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
   }
   if (!strcmp(mo->support, "clamped"))
     PetscCall(zero_u(s, &ul, bc, "clamped_rim", 4, 0, NULL));
+  else if (!strcmp(mo->support, "centre"))
+    PetscCall(zero_u(s, &ul, bc, "centre_z", 5, 1, &c2));
   else
     PetscCall(zero_u(s, &ul, bc, "rim_z", 3, 1, &c2));
   if (!s->prescribed) PetscCall(electrode_bcs(s, bc, 1));
