@@ -2,7 +2,7 @@
 # paper's Fig. 6, radial stiffeners), on the paper's actuator:
 #   demorph simulate -options_file examples/paper.yaml -dimension 3 \
 #     -symmetry quarter -stiffeners_file examples/anticone_both.yaml \
-#     -voltage_max 3000
+#     -voltage_max 3000 -imperfection_amplitude 5e-6 -imperfection_mode 4
 # The same 16 ribs as examples/anticone.yaml (200 x 50 um circular-segment
 # lines every 22.5 degrees from r = 2 mm to r = 14.5 mm), each printed on
 # the top and on the bottom face (face: both), the two prints aligned.
@@ -14,10 +14,14 @@
 # describes: no radial growth, free hoop growth, more circumference than a
 # plane at every radius. The flat sheet then carries hoop compression until
 # it buckles out of its plane into waves: negative Gaussian curvature away
-# from the centre (docs/validation.md, "Fig. 6 designs": flat to 0.1 mm up
-# to 2.5 kV, buckled by 3 kV, median K < 0 over 3 < r < 12 mm on every mesh
-# tried; the wave pattern itself depends on the mesh). Symmetric about y = 0 and
-# x = 0 (-symmetry quarter).
+# from the centre (docs/validation.md, "Fig. 6 designs"). The flat sheet
+# turns unstable at 2-2.25 kV; a perfect sheet stays on the unstable flat
+# branch, so pick the mode with a small lift of the reference sheet: with
+# 4 waves (above) the path is stable throughout and ends, at 3 kV, in the
+# lowest state found: 4 waves of 0.75 mm (half crest-to-trough on
+# r = 8 mm, mesh-converged), median K < 0 over 3 < r < 12 mm, total
+# curvature -0.9 to -1.0 over r < 10 mm. Symmetric about y = 0 and x = 0
+# (-symmetry quarter).
 width: 200e-6
 height: 50e-6
 profile: segment

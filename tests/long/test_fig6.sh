@@ -7,9 +7,10 @@
 # centre towards the dense rings, the anticone's total and median Gaussian
 # curvature (from `demorph curvature` on the run's height map) and one wave
 # per web between neighbouring ribs, the segments' four lobes and their
-# heights; and the ribs printed on both faces (anticone_both.yaml), which
-# buckle by 3 kV with negative Gaussian curvature. About 20 s of CPU per
-# design (40 s for anticone_both, on a 3 mm mesh).
+# heights; and the ribs printed on both faces (anticone_both.yaml), whose
+# stable buckled state (picked by a 4-wave imperfection) has 4 waves and
+# negative Gaussian curvature. About 20 s of CPU per design (60 s for
+# anticone_both, on a 3 mm mesh).
 source "$(dirname "$0")/../cli/lib.sh" "$@"
 CIRCLE="$SRC/tests/long/circle_maxima.awk"
 common="-options_file $SRC/examples/paper.yaml -dimension 3 -voltage_max 2500 -voltage_steps 5 -voltage_report 2500 -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_elements 1 -plots 0"
@@ -86,32 +87,43 @@ for r in 8 10 12; do
 done
 
 # anticone with the ribs on both faces (examples/anticone_both.yaml): radial
-# growth blocked through the thickness, the sheet stays nearly flat (0.11 mm
-# at 2.5 kV) and buckles out of its plane by 3 kV, with negative Gaussian
-# curvature away from the centre on every mesh and stack tried (median K
-# over 3 < r < 12 mm at 3 kV: -2.8e-4 / -1.9e-4 per mm2 on the 3 / 2 mm
-# conforming stacks, -1.9e-3 / -2.4e-3 on the layered ones; 68-75 % of the
-# nodes negative). The wave pattern and amplitude are not converged (the
-# post-buckling mode changes with the discretisation): asserted are the
-# sign, the share of negative K and that it buckled. The default stack with
-# bottom-face stiffeners (conforming), the 3 mm mesh, 3 kV.
+# growth blocked through the thickness, the flat sheet loses its stability
+# under hoop compression between 2 and 2.25 kV (3 mm mesh). A perfect sheet
+# follows the unstable flat branch (1-5 negative eigenvalues) to an
+# unstable 8-wave state; a 5 um lift of the reference sheet with 4 waves
+# (-imperfection_mode 4) gives the stable state (no negative eigenvalue on
+# the whole path), the lowest of those found (docs/validation.md: -0.51 %
+# below the 8-wave state's enthalpy, -0.09 % below the state an m = 2 seed
+# reaches, unstable itself): 4 waves with crests on the ribs at 45 + 90 k
+# degrees, 0.755 mm half crest-to-trough on r = 8 mm (0.74 on the 2 mm
+# mesh), negative median Gaussian curvature over 3 < r < 12 mm. Conforming
+# stack, 3 mm mesh, 3 kV.
 "$BIN" simulate -options_file "$SRC/examples/paper.yaml" -dimension 3 -symmetry quarter \
   -stiffeners_file "$SRC/examples/anticone_both.yaml" -mesh_inplane_size 3e-3 -mesh_edge_size 1e-3 \
-  -mesh_stack_elements 2 -voltage_max 3000 -voltage_steps 12 \
-  -voltage_report 2500,3000 -plots 0 -output_dir "$WORK/anticone_both" > "$WORK/anticone_both.log" 2>&1 ||
+  -mesh_stack_elements 2 -voltage_max 3000 -voltage_steps 12 -imperfection_amplitude 5e-6 -imperfection_mode 4 \
+  -voltage_report 2000,3000 -plots 0 -output_dir "$WORK/anticone_both" > "$WORK/anticone_both.log" 2>&1 ||
   fail "anticone_both exited $?: $(tail -3 "$WORK/anticone_both.log")"
 grep -q "^stack_layout: conforming" "$WORK/anticone_both/summary.txt" && pass || fail "bottom-face stiffeners did not get the conforming stack"
 range() { awk -F, 'NR > 1 {if (NR == 2 || $3 > mx) mx = $3; if (NR == 2 || $3 < mn) mn = $3} END {print mx - mn}' "$1"; }
-r25=$(range "$WORK/anticone_both/heightmap_2500V.csv")
-awk -v r="$r25" 'BEGIN {exit !(r < 0.2)}' && pass || fail "anticone_both height range at 2.5 kV $r25 mm, want nearly flat (< 0.2)"
+r20=$(range "$WORK/anticone_both/heightmap_2000V.csv")
+awk -v r="$r20" 'BEGIN {exit !(r < 0.15)}' && pass || fail "anticone_both height range at 2 kV $r20 mm, want nearly flat (< 0.15)"
+unst=$(awk -F, 'NR > 1 && $7 > 0 {printf "%s:%s ", $2, $7}' "$WORK/anticone_both/path.csv")
+[ -z "$unst" ] && pass || fail "anticone_both: states with negative eigenvalues (V:count) $unst"
+st=$(bash "$SRC/tests/long/wave_stats.sh" "$BIN" "$WORK/anticone_both" 3000)
+echo "anticone_both 3 kV: $st"
+val() { echo "$st" | tr ' ' '\n' | awk -F= -v k="$1" '$1 == k {print $2}'; }
+expect_close anticone_both_enthalpy_J "$(val E_J)" -4.33596e-2 2e-5
+for r in 6 8; do
+  [ "$(val n$r)" = 4 ] && pass || fail "anticone_both: $(val n$r) crests on r = $r mm, want 4"
+done
+expect_close anticone_both_wave_r8_mm "$(val a8)" 0.755 0.04
+expect_close anticone_both_cos4_r8_mm "$(val c4_8)" 0.747 0.04
+expect_close anticone_both_cos2_r8_mm "$(val c2_8)" 0 0.005
 hm="$WORK/anticone_both/heightmap_3000V.csv"
-r30=$(range "$hm")
-awk -v r="$r30" 'BEGIN {exit !(r > 0.4)}' && pass || fail "anticone_both height range at 3 kV $r30 mm, want buckled (> 0.4)"
-"$BIN" curvature "$hm" -plots 0 -output_dir "$WORK/anticone_both_k" > "$WORK/anticone_both_k.log" 2>&1 || fail "curvature: $(tail -2 "$WORK/anticone_both_k.log")"
-c=$(centre "$hm")
-kstat=$(awk -F, -v cx="${c% *}" -v cy="${c#* }" 'NR > 1 && $4 == $4 {r = sqrt(($1 - cx)^2 + ($2 - cy)^2); if (r > 3 && r < 12) print $4}' "$WORK/anticone_both_k/curvature.csv" | sort -g | awk '{a[NR] = $1; n += $1 < 0} END {print a[int((NR + 1) / 2)], n / NR}')
-awk -v k="${kstat% *}" 'BEGIN {exit !(k < -1e-4)}' && pass || fail "anticone_both median K for 3 < r < 12 mm = ${kstat% *} per mm2, want < -1e-4"
-awk -v f="${kstat#* }" 'BEGIN {exit !(f > 0.6)}' && pass || fail "anticone_both: ${kstat#* } of the nodes with K < 0, want > 0.6"
+m=$(circle "$(centre "$hm")" 8 0.02 "$hm")
+echo "$m" | awk '{for (i = 4; i <= NF; i++) {split($i, p, ":"); d = (p[1] - 45) % 90; if (d < 0) d += 90; if (d > 45) d = 90 - d; if (d > 3) bad = 1}} END {exit bad}' && pass || fail "anticone_both crests not at 45 + 90 k degrees on r = 8 mm: $m"
+awk -v k="$(val Kmed)" 'BEGIN {exit !(k < -1e-3)}' && pass || fail "anticone_both median K for 3 < r < 12 mm = $(val Kmed) per mm2, want < -1e-3"
+awk -v f="$(val Kneg)" 'BEGIN {exit !(f > 0.6)}' && pass || fail "anticone_both: $(val Kneg) of the nodes with K < 0, want > 0.6"
 
 # segments: four lobes, the four local maxima of the height on the circle of
 # the sets' centres (r = 6.5 mm), at 45 + 90 k degrees

@@ -8,7 +8,8 @@
 #   the height on the circle, mm), x<r> (the hoop length the waves absorb:
 #   the surface's length over the circle / 2 pi r - 1);
 #   Kmed (median Gaussian curvature over 3 < r < 12 mm, 1/mm2, from
-#   `demorph curvature`), Kneg (share of those nodes with K < 0).
+#   `demorph curvature`), Kneg (share of those nodes with K < 0), T8 and T10
+#   (total curvature of the disks r < 8 and r < 10 mm).
 set -u
 BIN=$1 DIR=$2 V=$3
 here=$(dirname "$0")
@@ -33,7 +34,11 @@ for r in 4 6 8 10 12; do
       printf "c2_%s=%.4f c4_%s=%.4f x%s=%.4f ", r, 2 * sqrt(c2 * c2 + s2 * s2) / n, r, 2 * sqrt(c4 * c4 + s4 * s4) / n, r, len / (2 * 3.14159265358979 * r) - 1}' "$hm"
 done
 k=$(mktemp -d)
+# the total curvature (integral of K over the map's projection) of the disks
+# r < 8 and r < 10 mm (T8, T10)
 "$BIN" curvature "$hm" -plots 0 -output_dir "$k" > /dev/null 2>&1 || { echo "curvature failed"; exit 1; }
 awk -F, -v cx="${c% *}" -v cy="${c#* }" 'NR > 1 && $4 == $4 {r = sqrt(($1 - cx)^2 + ($2 - cy)^2); if (r > 3 && r < 12) print $4}' "$k/curvature.csv" |
-  sort -g | awk '{a[NR] = $1; n += $1 < 0} END {printf "Kmed=%.3e Kneg=%.2f\n", a[int((NR + 1) / 2)], n / NR}'
+  sort -g | awk '{a[NR] = $1; n += $1 < 0} END {printf "Kmed=%.3e Kneg=%.2f ", a[int((NR + 1) / 2)], n / NR}'
+awk -F, -v cx="${c% *}" -v cy="${c#* }" 'NR == 2 {x0 = $1} NR == 3 {h = $1 - x0} NR > 1 && $4 == $4 {r = sqrt(($1 - cx)^2 + ($2 - cy)^2); if (r < 8) t8 += $4; if (r < 10) t10 += $4}
+  END {printf "T8=%.3f T10=%.3f\n", t8 * h * h, t10 * h * h}' "$k/curvature.csv"
 rm -rf "$k"
