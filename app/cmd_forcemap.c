@@ -357,7 +357,14 @@ static PetscErrorCode fill_from_flat(fm_run *r, dm_sim *s, dm_plate *plate, Vec 
   PetscCall(VecCopy(uflat, u));
   PetscCall(DemorphSimSetPlate(s, plate, r->d[0]));
   plate->have_prev = PETSC_FALSE;
+  /* solves run to max_it here: carried over a long voltage interval (1250 V
+   * in test forcemap_fold), the held flat state's solves rise before they
+   * converge, and the early end of rising solves halves the sub-steps
+   * below the 1/64 floor */
+  const PetscInt fail_its = plate->fail_its;
+  plate->fail_its = 0;
   PetscCall(hold_ramp(r, s, plate, u, *vflat, v1, 0.25 * (v1 - *vflat), &ok, &ramp_its, &vr));
+  plate->fail_its = fail_its;
   if (!ok) {
     PetscPrintf(PETSC_COMM_WORLD,
                 "  from flat: the plate held at %6.3f mm could not follow the voltage past %g "
