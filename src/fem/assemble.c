@@ -597,6 +597,16 @@ PetscErrorCode DemorphFELocatePoints(DM dm, PetscInt np, const PetscReal X[], Pe
   PetscMPIInt *own;
   PetscCall(PetscMalloc1(np + 1, &own));
   for (PetscInt i = 0; i < np; i++) cell[i] = -1;
+  /* the points sorted by x: a cell's bounding box then finds its candidates
+   * by bisection, and the inverse map runs once per cell on all of them
+   * (one call per point and every point tested against every cell made the
+   * set-up O(cells x points): minutes on a 0.5 mm mesh) */
+  PetscInt *ord, *cand;
+  PetscReal *xs, *cx, *cr;
+  PetscCall(
+      PetscMalloc5(np + 1, &ord, np + 1, &xs, np + 1, &cand, dim * np + 1, &cx, dim * np + 1, &cr));
+  for (PetscInt i = 0; i < np; i++) ord[i] = i, xs[i] = X[dim * i];
+  PetscCall(PetscSortRealWithArrayInt(np, xs, ord));
   /* bounding boxes first (with a margin), then the inverse map; reference
    * cells are [-1, 1]^dim */
   for (PetscInt c = cs; c < ce; c++) {
@@ -616,20 +626,36 @@ PetscErrorCode DemorphFELocatePoints(DM dm, PetscInt np, const PetscReal X[], Pe
       const PetscReal m = 1e-6 * (hi[d] - lo[d]);
       lo[d] -= m, hi[d] += m;
     }
-    for (PetscInt i = 0; i < np; i++) {
+    PetscInt a = 0, b = np, nc = 0; /* first sorted x >= lo[0] */
+    while (a < b) {
+      const PetscInt mid = a + (b - a) / 2;
+      if (xs[mid] < lo[0])
+        a = mid + 1;
+      else
+        b = mid;
+    }
+    for (PetscInt k = a; k < np && xs[k] <= hi[0]; k++) {
+      const PetscInt i = ord[k];
       if (cell[i] >= 0) continue;
       PetscBool in = PETSC_TRUE;
-      for (PetscInt d = 0; d < dim && in; d++)
+      for (PetscInt d = 1; d < dim && in; d++)
         in = X[dim * i + d] >= lo[d] && X[dim * i + d] <= hi[d];
       if (!in) continue;
-      PetscReal r[3];
-      PetscCall(DMPlexCoordinatesToReference(dm, c, 1, &X[dim * i], r));
-      for (PetscInt d = 0; d < dim && in; d++) in = PetscAbsReal(r[d]) <= 1 + 1e-8;
+      for (PetscInt d = 0; d < dim; d++) cx[dim * nc + d] = X[dim * i + d];
+      cand[nc++] = i;
+    }
+    if (!nc) continue;
+    PetscCall(DMPlexCoordinatesToReference(dm, c, nc, cx, cr));
+    for (PetscInt k = 0; k < nc; k++) {
+      const PetscInt i = cand[k];
+      PetscBool in = PETSC_TRUE;
+      for (PetscInt d = 0; d < dim && in; d++) in = PetscAbsReal(cr[dim * k + d]) <= 1 + 1e-8;
       if (!in) continue;
       cell[i] = c;
-      for (PetscInt d = 0; d < dim; d++) ref[dim * i + d] = r[d];
+      for (PetscInt d = 0; d < dim; d++) ref[dim * i + d] = cr[dim * k + d];
     }
   }
+  PetscCall(PetscFree5(ord, xs, cand, cx, cr));
   PetscCall(VecRestoreArrayRead(coords, &C));
   /* a point on a face between ranks belongs to the lowest rank */
   for (PetscInt i = 0; i < np; i++) own[i] = cell[i] >= 0 ? rank : PETSC_MPI_INT_MAX;

@@ -19,6 +19,7 @@
 #include <petscdmplex.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define OFF(f) offsetof(dm_meshopts, f)
 static const dm_optspec model3d_specs[] = {
@@ -156,6 +157,29 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
   const int nring = ring_radii(sq, fmin(sq / m, h), re, R, h, he, rr, 4096);
   PetscCheck(nring > 1, comm, PETSC_ERR_ARG_OUTOFRANGE,
              "3D mesh: too many radial cells (raise -mesh_inplane_size / -mesh_edge_size)");
+  {
+    /* refuse a mesh the direct solver cannot hold before building it (tiny
+     * sizes ran for minutes, then out of memory): Q2 nodes of the quadrants'
+     * cells on 2 NZ + 1 planes, 3 or 4 fields, and the 18-19 kB per unknown
+     * MUMPS took on the 75k and 226k unknown quarters (docs/performance.md);
+     * NZ and the bytes per unknown are lower bounds, so only a mesh that
+     * cannot fit is refused */
+    const double cells2d =
+                     (double)dm_meshopts_quadrants(o) * ((double)m * m + (nring - 1) * 2.0 * m),
+                 nzmin = dm_meshopts_prescribed(o) ? o->stack_elements : a->layers,
+                 unknowns = (dm_meshopts_prescribed(o) ? 3 : 4) * 4 * cells2d * (2 * nzmin + 1),
+                 need = 18e3 * unknowns,
+                 have = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
+    if (have > 0 && need > have) {
+      free(rr);
+      SETERRQ(comm, PETSC_ERR_USER_INPUT,
+              "options -mesh_inplane_size %g m, -mesh_edge_size %g m: the 3D mesh would have "
+              "%.3g in-plane cells and about %.3g unknowns, which need about %.3g GB with the "
+              "direct solver, more than this machine's %.3g GB; raise the sizes or solve a "
+              "symmetric design with -symmetry half or quarter",
+              h, he, cells2d, unknowns, need / 1e9, have / 1e9);
+    }
+  }
   /* quarter vertices: square (m+1)^2, then rings 1..nring-1 of 2m+1 */
   const int nsq = (m + 1) * (m + 1), nq = nsq + (nring - 1) * (2 * m + 1);
   double *qx = malloc(sizeof(double) * 2 * (size_t)nq);

@@ -28,6 +28,10 @@ expect_reject 2 "option -mesh_radial_size: only with -dimension 2" forcemap -dim
 expect_reject 2 "option -imperfection: only with -dimension 2" forcemap -dimension 3 -symmetry quarter -imperfection 1e-5
 expect_reject 2 "not mirror-symmetric" forcemap -dimension 3 -symmetry quarter -stiffeners_file "$SRC/examples/oblique.yaml"
 expect_reject 2 "option -symmetry quarter: only with -dimension 3" forcemap -symmetry quarter
+# a 3D mesh too big for the machine's memory: refused before meshing (ran
+# for minutes, then out of memory)
+expect_reject 2 "options -mesh_inplane_size 1e-05 m, -mesh_edge_size 1e-05 m: .* GB with the direct solver" simulate -dimension 3 -mesh_inplane_size 1e-5 -mesh_edge_size 1e-5
+expect_reject 2 "more than this machine's" forcemap -dimension 3 -symmetry quarter -mesh_inplane_size 1e-5 -mesh_edge_size 1e-5
 expect_reject 2 "unexpected argument" cone stray.csv
 expect_reject 2 "cannot read" cone -options_file "$WORK/none.yaml"
 printf 'actuator:\n  radius: [1,\n  - bad: : :\n' > "$WORK/bad.yaml"
