@@ -433,6 +433,23 @@ static dm_status check_curve(const dm_pattern *p, const dm_curve *c, const dm_ac
                         u[0], u[1]),
                curve_error(p, c, msg);
     }
+    /* a hairpin: the legs of a corner sharper than 11.5 degrees lie on each
+     * other, a stiffener printed twice, and legs under 5 widths escape the
+     * overlap check (it skips parts within 10 widths along a curve) */
+    const int ne = n_edges(c), nv = is_closed(c) ? ne : ne - 1;
+    for (int e = 0; e < nv; e++) {
+      const double *u0, *u1, *w0, *w1;
+      edge(c, e, &u0, &u1), edge(c, (e + 1) % ne, &w0, &w1);
+      const double ax = u0[0] - u1[0], ay = u0[1] - u1[1], bx = w1[0] - w0[0], by = w1[1] - w0[1];
+      const double la = hypot(ax, ay), lb = hypot(bx, by);
+      const double ang = acos(fmax(-1, fmin(1, (ax * bx + ay * by) / (la * lb)))) * 180 / M_PI;
+      if (ang < 11.5 && la > c->width && lb > c->width)
+        return snprintf(msg, sizeof msg,
+                        "folds back at (%g, %g) m: its legs meet at %.3g degrees, sharper than "
+                        "11.5, and lie on each other (a stiffener printed twice)",
+                        u1[0], u1[1], ang),
+               curve_error(p, c, msg);
+    }
   }
   const double tol = 1e-9 * a->radius, rmax = max_radius(c);
   if (rmax > a->electrode_radius + tol)

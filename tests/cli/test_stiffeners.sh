@@ -53,6 +53,10 @@ expect_reject 2 "symmetry half: the stiffener pattern of .*off.gcode is not mirr
 # a malformed G-code number, named by file and line
 printf 'G21\nG90\nG1 X1 Y1 E1\nG1 X1.2.3 Y2 E2\n' > "$WORK/num.gcode"
 expect_reject 2 "num.gcode:4:" simulate -dimension 3 -stiffeners_gcode "$WORK/num.gcode" -gcode_scale 1e-3
+# a polyline folding back on itself with legs under 5 widths (the overlap
+# check skips parts within 10 widths along a curve: it ran, the rib doubled)
+printf 'curves:\n  - {type: polyline, points: [[1e-3, 0], [2e-3, 0], [1e-3, 0.1e-3]]}\n' > "$WORK/fold.yaml"
+expect_reject 2 "fold.yaml:2: polyline folds back at (0.002, 0) m: its legs meet at 5.71 degrees" simulate -dimension 3 -stiffeners_file "$WORK/fold.yaml"
 expect_reject 2 "give one pattern" simulate -stiffeners_file "$WORK/rings.yaml" -stiffeners_gcode "$WORK/arc.gcode"
 # the options are listed in -help
 "$BIN" simulate -help 2>&1 | grep -q -- "-stiffeners_gcode" && pass || fail "-help lacks -stiffeners_gcode"
