@@ -427,10 +427,12 @@ static dm_status check_curve(const dm_pattern *p, const dm_curve *c, const dm_ac
     for (int e = 0; e < n_edges(c); e++) {
       const double *u, *w;
       edge(c, e, &u, &w);
-      if (u[0] == w[0] && u[1] == w[1])
+      /* closer than 1e-9 R is round-off, not a piece (-gcode_scale 1e-30 ran) */
+      if (hypot(w[0] - u[0], w[1] - u[1]) <= 1e-9 * a->radius)
         return snprintf(msg, sizeof msg,
-                        "has two consecutive points at (%g, %g) m: every piece needs a length",
-                        u[0], u[1]),
+                        "has two consecutive points at (%g, %g) m: every piece needs a length "
+                        "(more than %g m, 1e-9 of -actuator_radius)",
+                        u[0], u[1], 1e-9 * a->radius),
                curve_error(p, c, msg);
     }
     /* a hairpin: the legs of a corner sharper than 11.5 degrees lie on each

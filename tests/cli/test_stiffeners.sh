@@ -57,6 +57,8 @@ expect_reject 2 "num.gcode:4:" simulate -dimension 3 -stiffeners_gcode "$WORK/nu
 # check skips parts within 10 widths along a curve: it ran, the rib doubled)
 printf 'curves:\n  - {type: polyline, points: [[1e-3, 0], [2e-3, 0], [1e-3, 0.1e-3]]}\n' > "$WORK/fold.yaml"
 expect_reject 2 "fold.yaml:2: polyline folds back at (0.002, 0) m: its legs meet at 5.71 degrees" simulate -dimension 3 -stiffeners_file "$WORK/fold.yaml"
+# a toolpath scaled to nothing: pieces of round-off length are refused (ran)
+expect_reject 2 "arc.gcode:5: polyline has two consecutive points at .*every piece needs a length" simulate -dimension 3 -stiffeners_gcode "$WORK/arc.gcode" -gcode_scale 1e-30
 expect_reject 2 "give one pattern" simulate -stiffeners_file "$WORK/rings.yaml" -stiffeners_gcode "$WORK/arc.gcode"
 # the options are listed in -help
 "$BIN" simulate -help 2>&1 | grep -q -- "-stiffeners_gcode" && pass || fail "-help lacks -stiffeners_gcode"
