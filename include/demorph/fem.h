@@ -102,6 +102,14 @@ PetscErrorCode DemorphFESetFusedAssemblyEx(DM dm, const dm_fe_fused_opts *o);
 PetscErrorCode DemorphFESetIdentityRows(DM dm, DMLabel label, PetscInt nv, const PetscInt values[],
                                         PetscInt ncomp, const PetscInt comps[]);
 
+/* Number the unknowns column by column: all nodes of one in-plane
+ * position through the thickness (the 3D sheet's nodes are copies of the
+ * in-plane nodes at every height) get consecutive numbers. Replaces the
+ * local section, so call before DemorphFESetFusedAssembly(Ex), on a DM
+ * without section constraints. *bs: the unknowns of one column when every
+ * column has the same number and none is split between ranks, else 0. */
+PetscErrorCode DemorphFEOrderColumns(DM dm, PetscInt *bs);
+
 /* Integral of the electric enthalpy Omega over the domain for the global
  * solution U (nondimensional; per unit 2 pi in the axisymmetric case; in 3D
  * over the meshed part only, embedded lines included), on the points of the

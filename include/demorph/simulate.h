@@ -28,6 +28,7 @@ typedef struct {
   /* 3D model (mesh.dimension == 3) and the prescribed field */
   int dim, prescribed, quadrants;
   PetscInt nlines; /* embedded stiffener pieces (3D) */
+  PetscInt colbs;  /* -solver iterative in 3D: unknowns per node column (0: none) */
 } dm_sim;
 
 /* A solver option's default: set name to value unless the user gave it

@@ -1127,3 +1127,167 @@ PetscErrorCode DemorphFESetIdentityRows(DM dm, DMLabel label, PetscInt nv, const
   PetscCall(PetscInfo(dm, "%d identity rows (%d owned)\n", (int)fc->nid, (int)fc->nown));
   PetscFunctionReturn(0);
 }
+
+/* the centroid of point p's closure vertices (nondimensional) */
+static PetscErrorCode point_centroid(DM dm, PetscSection cs, const PetscScalar *X, PetscInt vs,
+                                     PetscInt ve, PetscInt dim, PetscInt p, PetscReal c[3])
+{
+  PetscInt ncl, *cl = NULL, nv = 0;
+  PetscFunctionBeginUser;
+  c[0] = c[1] = c[2] = 0;
+  PetscCall(DMPlexGetTransitiveClosure(dm, p, PETSC_TRUE, &ncl, &cl));
+  for (PetscInt j = 0; j < ncl; j++) {
+    PetscInt off;
+    if (cl[2 * j] < vs || cl[2 * j] >= ve) continue;
+    PetscCall(PetscSectionGetOffset(cs, cl[2 * j], &off));
+    for (PetscInt d = 0; d < dim; d++) c[d] += PetscRealPart(X[off + d]);
+    nv++;
+  }
+  PetscCall(DMPlexRestoreTransitiveClosure(dm, p, PETSC_TRUE, &ncl, &cl));
+  for (PetscInt d = 0; d < dim; d++) c[d] /= PetscMax(nv, 1);
+  PetscFunctionReturn(0);
+}
+
+typedef struct {
+  PetscReal x, y, z, tol;
+  PetscInt p;
+} col_pt;
+
+static int cmp_col(const void *a, const void *b)
+{
+  const col_pt *p = a, *q = b;
+  if (PetscAbsReal(p->x - q->x) > p->tol) return p->x < q->x ? -1 : 1;
+  if (PetscAbsReal(p->y - q->y) > p->tol) return p->y < q->y ? -1 : 1;
+  return (p->z > q->z) - (p->z < q->z);
+}
+
+PetscErrorCode DemorphFEOrderColumns(DM dm, PetscInt *bs)
+{
+  PetscSection ls, ns, cs;
+  Vec coords;
+  const PetscScalar *X;
+  PetscInt ps, pe, vs, ve, nf, dim, n = 0;
+  MPI_Comm comm;
+  PetscFunctionBeginUser;
+  PetscCall(PetscObjectGetComm((PetscObject)dm, &comm));
+  PetscCall(DMGetDimension(dm, &dim));
+  PetscCheck(dim == 3, comm, PETSC_ERR_SUP, "column ordering: 3D meshes only");
+  PetscCall(DMGetLocalSection(dm, &ls));
+  PetscCall(PetscSectionGetChart(ls, &ps, &pe));
+  PetscCall(PetscSectionGetNumFields(ls, &nf));
+  PetscCall(DMPlexGetDepthStratum(dm, 0, &vs, &ve));
+  PetscCall(DMGetCoordinatesLocal(dm, &coords));
+  PetscCall(DMGetCoordinateSection(dm, &cs));
+  PetscCall(VecGetArrayRead(coords, &X));
+  /* in-plane positions to 1e-6 of the smallest edge: the mesh's columns
+   * are exact copies of one in-plane point at every height */
+  col_pt *pts;
+  PetscCall(PetscMalloc1(pe - ps + 1, &pts));
+  PetscReal hmin = PETSC_MAX_REAL;
+  for (PetscInt p = ps; p < pe; p++) {
+    PetscInt dof;
+    PetscCall(PetscSectionGetDof(ls, p, &dof));
+    if (!dof) continue;
+    PetscReal c[3];
+    PetscCall(point_centroid(dm, cs, X, vs, ve, dim, p, c));
+    pts[n].x = c[0], pts[n].y = c[1], pts[n].z = c[2];
+    pts[n++].p = p;
+  }
+  {
+    PetscInt es, ee;
+    PetscCall(DMPlexGetDepthStratum(dm, 1, &es, &ee));
+    for (PetscInt e = es; e < ee; e++) {
+      const PetscInt *cone;
+      PetscInt o0, o1;
+      PetscCall(DMPlexGetCone(dm, e, &cone));
+      PetscCall(PetscSectionGetOffset(cs, cone[0], &o0));
+      PetscCall(PetscSectionGetOffset(cs, cone[1], &o1));
+      PetscReal l = 0;
+      for (PetscInt d = 0; d < dim; d++)
+        l += PetscSqr(PetscRealPart(X[o0 + d]) - PetscRealPart(X[o1 + d]));
+      hmin = PetscMin(hmin, PetscSqrtReal(l));
+    }
+  }
+  PetscCall(VecRestoreArrayRead(coords, &X));
+  for (PetscInt i = 0; i < n; i++) pts[i].tol = 1e-6 * hmin;
+  qsort(pts, (size_t)n, sizeof *pts, cmp_col);
+  /* the new section: the same dofs, stored column after column */
+  PetscInt *perm;
+  IS is;
+  PetscCall(PetscMalloc1(pe - ps, &perm));
+  {
+    PetscBool *seen;
+    PetscInt k = 0;
+    PetscCall(PetscCalloc1(pe - ps, &seen));
+    for (PetscInt i = 0; i < n; i++) perm[k++] = pts[i].p - ps, seen[pts[i].p - ps] = PETSC_TRUE;
+    for (PetscInt p = ps; p < pe; p++)
+      if (!seen[p - ps]) perm[k++] = p - ps;
+    PetscCall(PetscFree(seen));
+  }
+  PetscCall(ISCreateGeneral(PETSC_COMM_SELF, pe - ps, perm, PETSC_OWN_POINTER, &is));
+  PetscCall(PetscSectionCreate(PetscObjectComm((PetscObject)ls), &ns));
+  PetscCall(PetscSectionSetNumFields(ns, nf));
+  PetscCall(PetscSectionSetChart(ns, ps, pe));
+  for (PetscInt f = 0; f < nf; f++) {
+    const char *name;
+    PetscInt nc;
+    PetscCall(PetscSectionGetFieldName(ls, f, &name));
+    PetscCall(PetscSectionGetFieldComponents(ls, f, &nc));
+    PetscCall(PetscSectionSetFieldName(ns, f, name));
+    PetscCall(PetscSectionSetFieldComponents(ns, f, nc));
+  }
+  for (PetscInt p = ps; p < pe; p++) {
+    PetscInt dof, cdof;
+    PetscCall(PetscSectionGetDof(ls, p, &dof));
+    PetscCall(PetscSectionGetConstraintDof(ls, p, &cdof));
+    PetscCheck(!cdof, comm, PETSC_ERR_ORDER,
+               "column ordering: the section has constraints (use identity rows)");
+    PetscCall(PetscSectionSetDof(ns, p, dof));
+    for (PetscInt f = 0; f < nf; f++) {
+      PetscCall(PetscSectionGetFieldDof(ls, p, f, &dof));
+      PetscCall(PetscSectionSetFieldDof(ns, p, f, dof));
+    }
+  }
+  PetscCall(PetscSectionSetPermutation(ns, is));
+  PetscCall(PetscSectionSetUp(ns));
+  PetscCall(DMSetLocalSection(dm, ns));
+  PetscCall(PetscSectionDestroy(&ns));
+  PetscCall(ISDestroy(&is));
+  /* the block size: every column's owned dofs the same number, and each
+   * column contiguous in the global numbering */
+  PetscSection gs;
+  PetscCall(DMGetGlobalSection(dm, &gs));
+  PetscInt b = -1, ok = 1, next = -1, cur = 0;
+  for (PetscInt i = 0; i <= n && ok; i++) {
+    const PetscBool start = i == n || !i || PetscAbsReal(pts[i].x - pts[i - 1].x) > pts[i].tol ||
+                            PetscAbsReal(pts[i].y - pts[i - 1].y) > pts[i].tol;
+    if (start && i) {
+      if (cur) {
+        if (b < 0) b = cur;
+        ok = b == cur;
+      }
+      cur = 0, next = -1;
+    }
+    if (i == n) break;
+    PetscInt gdof, goff;
+    PetscCall(PetscSectionGetDof(gs, pts[i].p, &gdof));
+    PetscCall(PetscSectionGetOffset(gs, pts[i].p, &goff));
+    if (gdof <= 0) continue;
+    if (next >= 0 && goff != next) ok = 0;
+    next = goff + gdof, cur += gdof;
+  }
+  PetscCall(PetscFree(pts));
+  /* a rank without owned dofs has no say */
+  PetscInt lb[2] = {!ok     ? -1
+                    : b > 0 ? b
+                            : PETSC_MAX_INT,
+                    !ok     ? -1
+                    : b > 0 ? -b
+                            : PETSC_MAX_INT},
+           gb[2];
+  PetscCallMPI(MPI_Allreduce(lb, gb, 2, MPIU_INT, MPI_MIN, comm));
+  /* b on every rank the same, or no common block size */
+  *bs = gb[0] > 0 && gb[0] == -gb[1] ? gb[0] : 0;
+  PetscCall(PetscInfo(dm, "column ordering: block size %d\n", (int)*bs));
+  PetscFunctionReturn(0);
+}

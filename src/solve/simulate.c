@@ -173,7 +173,10 @@ static PetscErrorCode sim_iterative(dm_sim *s)
   PetscFunctionBeginUser;
   PetscCall(DemorphOptionsSetDefault("-ksp_type", "gmres"));
   PetscCall(DemorphOptionsSetDefault("-ksp_gmres_restart", "200"));
-  PetscCall(DemorphOptionsSetDefault("-ksp_rtol", "1e-10"));
+  /* column-blocked 3D: GAMG's residual stalls for a while near 1e-8 (the
+   * sheet's soft modes); Newton still converges in the direct solver's
+   * iterations */
+  PetscCall(DemorphOptionsSetDefault("-ksp_rtol", s->colbs > 0 ? "1e-8" : "1e-10"));
   PetscCall(DemorphOptionsSetDefault("-ksp_atol", "1e-14"));
   PetscCall(DemorphOptionsSetDefault("-ksp_max_it", "1000"));
   PetscCall(DMGetNumFields(s->dm, &nf));
@@ -181,9 +184,27 @@ static PetscErrorCode sim_iterative(dm_sim *s)
     PetscBool set;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-pc_type", &set));
     PetscCall(DemorphOptionsSetDefault("-pc_type", "gamg"));
+    if (s->colbs > 0 && !set) {
+      /* 3D: the matrix's blocks are the node columns through the thickness
+       * (DemorphFEOrderColumns), so point-block Jacobi solves each column
+       * exactly (the thin, flat elements' stiff coupling through the
+       * thickness, which point smoothers cannot damp: stalled at 1e-3) and
+       * aggregation sees the in-plane graph of the columns (not squared: it
+       * already couples each column to its 24 Q2 neighbours). Four
+       * smoothing steps and a small drop threshold halved the iterations
+       * (docs/performance.md). */
+      PetscCall(DemorphOptionsSetDefault("-mg_levels_pc_type", "pbjacobi"));
+      PetscCall(DemorphOptionsSetDefault("-mg_levels_ksp_max_it", "4"));
+      PetscCall(DemorphOptionsSetDefault("-pc_gamg_square_graph", "0"));
+      PetscCall(DemorphOptionsSetDefault("-pc_gamg_threshold", "0.02"));
+    }
     /* the aggregates and prolongators of the first Newton step serve the
-     * later ones (only the Galerkin products are redone) */
-    if (!set) PetscCall(DemorphOptionsSetDefault("-pc_gamg_reuse_interpolation", "true"));
+     * later ones (only the Galerkin products are redone); with column
+     * blocks they follow the deformed rigid-body modes of every Newton step
+     * (current_modes: 8 % fewer GMRES iterations and CPU over the sweep) */
+    if (!set)
+      PetscCall(DemorphOptionsSetDefault("-pc_gamg_reuse_interpolation",
+                                         s->colbs > 0 ? "false" : "true"));
   } else {
     PetscCall(DemorphOptionsSetDefault("-pc_type", "fieldsplit"));
     PetscCall(DemorphOptionsSetDefault("-pc_fieldsplit_type", "schur"));
@@ -205,6 +226,51 @@ static PetscErrorCode sim_iterative(dm_sim *s)
   PetscCall(PetscObjectCompose(ufe, "nearnullspace", (PetscObject)nns));
   PetscCall(MatNullSpaceDestroy(&nns));
   PetscCall(DMDestroy(&sub));
+  PetscFunctionReturn(0);
+}
+
+/* The near-null space of the tangent at the current state: translations
+ * and the rotations about the deformed configuration x = X + u (at a cone
+ * 30 degrees steep the reference rotations are far from the sheet's soft
+ * modes, and GMRES took 230 iterations per Newton step instead of 90).
+ * Called at the start of every Newton iteration (SNESSetUpdate), before
+ * the Jacobian and the preconditioner are rebuilt. */
+static PetscErrorCode node_x(PetscInt dim, PetscReal t, const PetscReal x[], PetscInt nc,
+                             PetscScalar *u, void *ctx)
+{
+  for (PetscInt d = 0; d < nc; d++) u[d] = x[d];
+  return 0;
+}
+
+static PetscErrorCode current_modes(SNES snes, PetscInt step)
+{
+  DM dm;
+  Vec X, U, xc;
+  Mat J;
+  MatNullSpace nns;
+  PetscInt n;
+  PetscFunctionBeginUser;
+  PetscCall(SNESGetDM(snes, &dm));
+  PetscCall(PetscObjectQuery((PetscObject)snes, "demorph_nodes", (PetscObject *)&X));
+  if (!X) {
+    PetscErrorCode (*f[1])(PetscInt, PetscReal, const PetscReal[], PetscInt, PetscScalar *,
+                           void *) = {node_x};
+    PetscCall(DMCreateGlobalVector(dm, &X));
+    PetscCall(DMProjectFunction(dm, 0.0, f, NULL, INSERT_ALL_VALUES, X));
+    PetscCall(PetscObjectCompose((PetscObject)snes, "demorph_nodes", (PetscObject)X));
+    PetscCall(VecDestroy(&X));
+    PetscCall(PetscObjectQuery((PetscObject)snes, "demorph_nodes", (PetscObject *)&X));
+  }
+  PetscCall(SNESGetSolution(snes, &U));
+  PetscCall(VecGetLocalSize(U, &n));
+  PetscCall(VecCreateMPI(PetscObjectComm((PetscObject)U), n, PETSC_DETERMINE, &xc));
+  PetscCall(VecSetBlockSize(xc, 3));
+  PetscCall(VecWAXPY(xc, 1.0, U, X));
+  PetscCall(MatNullSpaceCreateRigidBody(xc, &nns));
+  PetscCall(SNESGetJacobian(snes, &J, NULL, NULL, NULL));
+  PetscCall(MatSetNearNullSpace(J, nns));
+  PetscCall(MatNullSpaceDestroy(&nns));
+  PetscCall(VecDestroy(&xc));
   PetscFunctionReturn(0);
 }
 
@@ -238,6 +304,29 @@ static PetscErrorCode sim_solver(MPI_Comm comm, dm_sim *s)
   PetscCall(SNESCreate(comm, &s->snes));
   PetscCall(SNESSetDM(s->snes, s->dm));
   PetscCall(SNESSetFromOptions(s->snes));
+  if (s->colbs > 0) {
+    /* the Jacobian with the node columns as its blocks */
+    Mat J;
+    MatNullSpace nns;
+    PetscSection gs;
+    PetscInt nloc;
+    PetscCall(DMGetGlobalSection(s->dm, &gs));
+    PetscCall(PetscSectionGetConstrainedStorageSize(gs, &nloc));
+    PetscCall(MatCreate(comm, &J));
+    PetscCall(MatSetSizes(J, nloc, nloc, PETSC_DETERMINE, PETSC_DETERMINE));
+    PetscCall(MatSetBlockSize(J, s->colbs));
+    PetscCall(MatSetType(J, MATAIJ));
+    PetscCall(MatSetOptionsPrefix(J, "demorph_"));
+    PetscCall(MatSetFromOptions(J));
+    PetscCall(DMPlexCreateRigidBody(s->dm, 0, &nns));
+    PetscCall(MatSetNearNullSpace(J, nns));
+    PetscCall(MatNullSpaceDestroy(&nns));
+    PetscCall(SNESSetJacobian(s->snes, J, J, NULL, NULL));
+    PetscCall(MatDestroy(&J));
+    PetscBool cur = PETSC_TRUE;
+    PetscCall(PetscOptionsGetBool(NULL, NULL, "-demorph_current_modes", &cur, NULL));
+    if (cur) PetscCall(SNESSetUpdate(s->snes, current_modes));
+  }
   PetscCall(DMCreateGlobalVector(s->dm, &s->u));
   PetscCall(PetscObjectSetName((PetscObject)s->u, "solution"));
   PetscCall(VecSet(s->u, 0.0));
@@ -442,6 +531,8 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
   else
     PetscCall(zero_u(s, &ul, bc, "rim_z", 3, 1, &c2));
   if (!s->prescribed) PetscCall(electrode_bcs(s, bc, 1));
+  if (!strcmp(mo->solver, "iterative") && s->prescribed)
+    PetscCall(DemorphFEOrderColumns(s->dm, &s->colbs));
   PetscCall(DMPlexSetSNESLocalFEM(s->dm, NULL, NULL, NULL));
   dm_fe_line *lines = NULL;
   PetscCall(segments_to_lines(s, nseg, seg, &s->nlines, &lines));

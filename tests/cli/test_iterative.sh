@@ -2,7 +2,10 @@
 # identity rows (every node keeps its 3 unknowns): with an exact
 # preconditioner inside GMRES the Newton path must give the apex of the
 # direct solver on the reduced system, and the multigrid must see block size
-# 3 and the 6 rigid-body modes (coarse blocks of 6). Coarse 3D quarter, 500 V (1 kV in the docs).
+# 15 (the node columns through the thickness) and the 6 rigid-body modes
+# (coarse blocks of 6); the default -solver iterative (GAMG with column
+# smoothing) must converge every linear solve and give the direct apex.
+# Coarse 3D quarter, 500 V (the whole 0-3 kV sweep: iterative_sweep, long).
 source "$(dirname "$0")/lib.sh" "$@"
 q="-options_file $SRC/examples/paper.yaml -dimension 3 -symmetry quarter -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_layout layered -mesh_stack_elements 1 -voltage_max 500 -voltage_steps 1 -voltage_report 500 -plots 0"
 apex() { tail -1 "$1/apex.csv" | cut -d, -f2; }
@@ -18,8 +21,20 @@ n=$(grep -c "Linear solve converged" "$WORK/i.log")
 bad=$(grep -c "Linear solve did not converge" "$WORK/i.log")
 maxit=$(awk '/Linear solve converged/ {if ($NF > m) m = $NF} END {print m + 0}' "$WORK/i.log")
 [ "$n" -ge 4 ] && [ "$bad" -eq 0 ] && [ "$maxit" -le 3 ] && pass || fail "linear solves: $n converged, $bad not, most iterations $maxit"
-# GAMG's hierarchy: fine matrix of 3 x 3 blocks, coarse blocks of the 6 modes
+# GAMG's hierarchy: fine matrix of 15 x 15 column blocks (5 nodes of 3
+# unknowns through the 2-element stack), coarse blocks of the 6 modes,
+# point-block (column) Jacobi smoothing
 "$BIN" simulate $q -voltage_max 50 -voltage_steps 1 -voltage_report 50 -solver iterative -snes_max_it 1 -ksp_max_it 5 -ksp_view -output_dir "$WORK/g" > "$WORK/g.log" 2>&1
-grep -q "rows=5295, cols=5295, bs=3" "$WORK/g.log" && pass || fail "fine matrix without block size 3"
+grep -q "rows=5295, cols=5295, bs=15" "$WORK/g.log" && pass || fail "fine matrix without the column block size 15"
 grep -q "bs=6" "$WORK/g.log" && pass || fail "no rigid-body near-null space on the coarse levels"
+grep -q "type: pbjacobi" "$WORK/g.log" && pass || fail "no point-block (column) Jacobi smoother"
+# the default iterative solver (no exact preconditioner): every linear solve
+# converges (90-230 GMRES iterations a Newton step here; the point smoother
+# stalled at 1e-3), the same Newton path and apex as the direct solver
+"$BIN" simulate $q -solver iterative -ksp_converged_reason -output_dir "$WORK/m" > "$WORK/m.log" 2>&1 || fail "iterative (GAMG) exited $?: $(tail -3 "$WORK/m.log")"
+expect_close apex_gamg "$(apex "$WORK/m")" "$ad" "$(awk -v a="$ad" 'BEGIN {print 1e-6 * a}')"
+n=$(grep -c "Linear solve converged" "$WORK/m.log")
+bad=$(grep -c "Linear solve did not converge" "$WORK/m.log")
+maxit=$(awk '/Linear solve converged/ {if ($NF > m) m = $NF} END {print m + 0}' "$WORK/m.log")
+[ "$n" -ge 4 ] && [ "$bad" -eq 0 ] && [ "$maxit" -le 400 ] && pass || fail "GAMG linear solves: $n converged, $bad not, most iterations $maxit"
 finish
