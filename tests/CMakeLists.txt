@@ -82,6 +82,11 @@ set_tests_properties(forcemap_flat PROPERTIES LABELS long)
 add_test(NAME forcemap_fold COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_fold.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(forcemap_fold PROPERTIES LABELS long TIMEOUT 1800)
+# -solver iterative along the coarse 3D quarter's 0-3 kV sweep against the
+# direct solver (about 2 minutes of CPU)
+add_test(NAME iterative_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_iterative_sweep.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(iterative_sweep PROPERTIES LABELS long)
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
 # minutes of CPU: more time on a loaded machine
@@ -89,3 +94,5 @@ set_tests_properties(design_targets design_checks PROPERTIES TIMEOUT 1800)
 # a minute of CPU, but several minutes of wall time on a loaded 2-core box
 set_tests_properties(fig6_designs PROPERTIES TIMEOUT 1800)
 set_tests_properties(forcemap_map forcemap_flat forcemap_fold PROPERTIES TIMEOUT 1800)
+# 2 minutes of CPU, 6 of wall time on the loaded box
+set_tests_properties(iterative_sweep PROPERTIES TIMEOUT 1800)

@@ -45,9 +45,9 @@ static const dm_optspec model3d_specs[] = {
      "stiffeners, which layered puts in a cell across a field jump)"},
     {"solver", DM_OPT_STRING, OFF(solver), "direct", "-", "direct|iterative",
      "linear solver of a Newton step: direct (MUMPS LDL^T) or iterative (GMRES with smoothed-"
-     "aggregation multigrid, GAMG, on the rigid-body modes of the displacement; a field split "
-     "with the coupled potential; not converging on thin sheets yet); -ksp_* / -pc_* options "
-     "override either"},
+     "aggregation multigrid, GAMG, on the rigid-body modes of the displacement; in 3D the "
+     "unknowns numbered by node column and each column solved exactly by the smoother; a field "
+     "split with the coupled potential); -ksp_* / -pc_* options override either"},
 };
 const dm_optgroup dm_model3d_options = {"3D model", model3d_specs,
                                         sizeof model3d_specs / sizeof model3d_specs[0]};

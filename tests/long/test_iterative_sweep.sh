@@ -1,0 +1,22 @@
+# -solver iterative (GMRES + GAMG with column smoothing) along the whole
+# 0-3 kV sweep of the paper actuator on the coarse 3D quarter (30 steps):
+# every linear solve converges, the voltage path takes the direct solver's
+# Newton iterations, and the apex at every voltage is the direct one to
+# 1e-6 (about 2 minutes of CPU; the direct run takes 8 s).
+source "$(dirname "$0")/../cli/lib.sh" "$@"
+q="-options_file $SRC/examples/paper.yaml -dimension 3 -symmetry quarter -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_layout layered -mesh_stack_elements 1 -plots 0"
+"$BIN" simulate $q -output_dir "$WORK/d" > "$WORK/d.log" 2>&1 || fail "direct exited $?: $(tail -3 "$WORK/d.log")"
+"$BIN" simulate $q -solver iterative -ksp_converged_reason -output_dir "$WORK/i" > "$WORK/i.log" 2>&1 || fail "iterative exited $?: $(tail -3 "$WORK/i.log")"
+expect_close apex_3kV_direct "$(tail -1 "$WORK/d/apex.csv" | cut -d, -f2)" 8.2255 0.001
+# the largest relative apex difference over the 30 voltages, and the Newton
+# iterations (column 3) summed
+worst=$(paste -d, "$WORK/d/apex.csv" "$WORK/i/apex.csv" | awk -F, 'NR > 2 {d = ($8 - $2) / $2; if (d < 0) d = -d; if (d > m) m = d} END {print m + 0}')
+expect_close apex_rel_difference "$worst" 0 1e-6
+nd=$(awk -F, 'NR > 1 {s += $3} END {print s}' "$WORK/d/apex.csv")
+ni=$(awk -F, 'NR > 1 {s += $3} END {print s}' "$WORK/i/apex.csv")
+[ "$(wc -l < "$WORK/i/apex.csv")" -eq 32 ] && pass || fail "iterative apex.csv has $(wc -l < "$WORK/i/apex.csv") lines, want 32"
+[ "$nd" -eq "$ni" ] && pass || fail "Newton iterations: direct $nd, iterative $ni"
+bad=$(grep -c "Linear solve did not converge" "$WORK/i.log")
+maxit=$(awk '/Linear solve converged/ {if ($NF > m) m = $NF} END {print m + 0}' "$WORK/i.log")
+[ "$bad" -eq 0 ] && [ "$maxit" -le 400 ] && pass || fail "linear solves: $bad did not converge, most iterations $maxit"
+finish
