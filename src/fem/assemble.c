@@ -511,6 +511,22 @@ static PetscErrorCode coo_setup(fused_ctx *fc, Mat P)
   }
   PetscCall(MatSetPreallocationCOO(P, (PetscCount)ncell * nd * nd, ci, cj));
   PetscCall(PetscFree2(ci, cj));
+  {
+    /* PETSc 3.18's COO preallocation of an MPIAIJ matrix leaves the block
+     * size off its diagonal part, which point-block Jacobi inverts: with
+     * blocks of 15 it inverted 1 x 1 blocks on 2 ranks, and GMRES's
+     * preconditioned residual fell while the true one did not */
+    PetscBool mpi;
+    PetscInt rbs, abs;
+    PetscCall(MatGetBlockSize(P, &rbs));
+    PetscCall(PetscObjectTypeCompare((PetscObject)P, MATMPIAIJ, &mpi));
+    if (mpi && rbs > 1) {
+      Mat A;
+      PetscCall(MatMPIAIJGetSeqAIJ(P, &A, NULL, NULL));
+      PetscCall(MatGetBlockSize(A, &abs));
+      if (abs != rbs) PetscCall(MatSetBlockSizes(A, rbs, rbs));
+    }
+  }
   if (!fc->kvals) PetscCall(PetscMalloc1(ncell * nd * nd, &fc->kvals));
   fc->coo_id[1] = fc->coo_id[0], fc->coo_id[0] = id;
   PetscFunctionReturn(0);
