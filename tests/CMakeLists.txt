@@ -86,6 +86,11 @@ set_tests_properties(forcemap_fold PROPERTIES LABELS long TIMEOUT 1800)
 add_test(NAME forcemap_vstart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_vstart.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(forcemap_vstart PROPERTIES LABELS long)
+# -solver iterative along the coarse 3D quarter's 0-3 kV sweep against the
+# direct solver (about 2 minutes of CPU)
+add_test(NAME iterative_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_iterative_sweep.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(iterative_sweep PROPERTIES LABELS long)
 # MUMPS out of workspace on 2 ranks (the full disk, simple partitioner):
 # reported as such after the relaxation is doubled (about a minute)
 add_test(NAME mumps_workspace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_mumps_workspace.sh
@@ -98,3 +103,5 @@ set_tests_properties(design_targets design_checks PROPERTIES TIMEOUT 1800)
 # a minute of CPU, but several minutes of wall time on a loaded 2-core box
 set_tests_properties(fig6_designs PROPERTIES TIMEOUT 1800)
 set_tests_properties(forcemap_map forcemap_flat forcemap_fold forcemap_vstart PROPERTIES TIMEOUT 1800)
+# 2 minutes of CPU, 6 of wall time on the loaded box
+set_tests_properties(iterative_sweep PROPERTIES TIMEOUT 1800)

@@ -46,9 +46,9 @@ static const dm_optspec model3d_specs[] = {
      "stiffeners, which layered puts in a cell across a field jump)"},
     {"solver", DM_OPT_STRING, OFF(solver), "direct", "-", "direct|iterative",
      "linear solver of a Newton step: direct (MUMPS LDL^T) or iterative (GMRES with smoothed-"
-     "aggregation multigrid, GAMG, on the rigid-body modes of the displacement; a field split "
-     "with the coupled potential; not converging on thin sheets yet); -ksp_* / -pc_* options "
-     "override either"},
+     "aggregation multigrid, GAMG, on the rigid-body modes of the displacement; in 3D the "
+     "unknowns numbered by node column and each column solved exactly by the smoother; a field "
+     "split with the coupled potential); -ksp_* / -pc_* options override either"},
     {"imperfection_amplitude", DM_OPT_REAL, OFF(imperfection_amplitude), "0", "m", NULL,
      "3D: stress-free lift of the reference sheet, A 4 rho^2 (1 - rho^2) cos(m theta) (rho = "
      "r / radius; zero at the centre and the rim, A at rho = 0.71), to pick a buckling mode"},
