@@ -189,6 +189,9 @@ int main(int argc, char **argv)
   PetscCall(DemorphSimPlateCreate(&s, -1, 0.5e-3, &p));
   PetscReal apex, Pi0;
   PetscCall(DemorphSimPlateStart(&s, &p, s.u, &apex));
+  Vec u0;
+  PetscCall(VecDuplicate(s.u, &u0));
+  PetscCall(VecCopy(s.u, u0));
   PetscCall(DemorphSimPlateEnergy(&s, &p, s.u, &Pi0));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "free apex %.4f mm (top face %.4f mm)\n", 1e3 * apex,
                         1e3 * top));
@@ -232,6 +235,37 @@ int main(int argc, char **argv)
     PetscCall(penetration(&s, &p, h[5], &worst));
     CHECK_CLOSE(worst, 0.0, 1e-6);
   }
+
+  /* the kept factorisation (FGMRES on an earlier LU, the default) against a
+   * fresh LU at every Newton iteration: the same forces to the contact
+   * tolerance (-contact_snes_atol 1e-4, ~1e-7 N here), from the same free
+   * state */
+  {
+    KSP ksp;
+    PetscBool fg;
+    PetscCall(SNESGetKSP(p.snes, &ksp));
+    PetscCall(PetscObjectTypeCompare((PetscObject)ksp, KSPFGMRES, &fg));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "contact KSP %s, %d refactorisations inside FGMRES\n",
+                          fg ? "fgmres on the kept LU" : "exact LU", (int)p.refreshes));
+    if (p.refresh_its == 1) CHECK(p.refreshes > 0); /* the refresh path ran */
+    if (fg) {
+      PetscCall(VecCopy(u0, s.u));
+      PetscCall(DemorphSimPlateStart(&s, &p, s.u, &apex));
+      PetscCall(KSPSetType(ksp, KSPPREONLY));
+      PetscCall(KSPSetPreSolve(ksp, NULL, NULL));
+      PetscCall(SNESSetLagPreconditioner(p.snes, 1));
+      for (int k = 0; k < 6; k++) {
+        PetscReal Fe, re, Pie;
+        PetscCall(at(&s, &p, h[k], &Fe, &re, &Pie, &ok));
+        CHECK(ok);
+        PetscCall(PetscPrintf(PETSC_COMM_WORLD, "  exact LU: F %.9f N, kept LU: %.9f N\n",
+                              (double)Fe, (double)F[k]));
+        CHECK_CLOSE(F[k], Fe, 1e-7 + 1e-4 * F[5]);
+        CHECK_CLOSE(r[k], re, 1e-9);
+      }
+    }
+  }
+  PetscCall(VecDestroy(&u0));
   PetscCall(DemorphSimPlateDestroy(&p));
   PetscCall(DemorphSimDestroy(&s));
   PetscCall(PetscFinalize());

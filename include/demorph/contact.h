@@ -70,12 +70,17 @@ typedef struct {
   PetscBool early;              /* the test applies (plain solves, not the damped ones) */
   dm_plate_predictor predictor; /* -contact_predictor secant|tangent|none */
   PetscInt max_pseudo;          /* damped solves when the step fell below min_step */
-  PetscReal force_scale;        /* N per unit nondimensional reaction */
-  PetscReal energy_scale;       /* J per unit nondimensional enthalpy */
-  PetscInt solves, iterations;  /* contact SNES solves and their Newton iterations */
-  PetscLogEvent ev;             /* DemorphContact: time in contact solves */
-  PetscReal centre[2];          /* centre of pressure (m, deformed x, y) of the last
-                                   DemorphSimPlateForce; (0, 0) in 2D */
+  /* FGMRES iterations on the kept LU before it is refactored
+   * (-contact_lu_refresh_iterations), and the refactorisations in the middle
+   * of a linear solve so far */
+  PetscInt refresh_its, refreshes;
+  PetscBool refresh_start;     /* refactor at the first iteration of a solve */
+  PetscReal force_scale;       /* N per unit nondimensional reaction */
+  PetscReal energy_scale;      /* J per unit nondimensional enthalpy */
+  PetscInt solves, iterations; /* contact SNES solves and their Newton iterations */
+  PetscLogEvent ev;            /* DemorphContact: time in contact solves */
+  PetscReal centre[2];         /* centre of pressure (m, deformed x, y) of the last
+                                  DemorphSimPlateForce; (0, 0) in 2D */
 } dm_plate;
 
 /* Set up the plate on s (sign: side the sheet bends to, +1 or -1). The

@@ -141,6 +141,59 @@ static PetscErrorCode plate_converged(SNES snes, PetscInt it, PetscReal xnorm, P
   PetscFunctionReturn(0);
 }
 
+/* The factorisation kept across Newton iterations (the FGMRES contact KSP,
+ * the default): the semismooth Newton matrix (the Jacobian, its contact
+ * rows scaled and shifted by the Fischer-Burmeister derivatives) changes
+ * at every iteration. An LU from an earlier iteration of the same solve
+ * brings FGMRES to the inexact-Newton tolerance (-contact_ksp_rtol 1e-2)
+ * in one to three iterations once the active set settles (each one
+ * MatSolve, ~1/8 of a numeric factorisation on these meshes); while the
+ * contact ring still moves it does not, and after refresh_its iterations
+ * the preconditioner is refactored from the current matrix in the middle
+ * of that solve (FGMRES allows a preconditioner that changes between its
+ * iterations): a stale LU costs a few MatSolves, never a failed linear
+ * solve or Newton step. */
+static PetscErrorCode lu_refactor(KSP ksp)
+{
+  PC pc;
+  PetscFunctionBeginUser;
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCSetReusePreconditioner(pc, PETSC_FALSE));
+  PetscCall(PCSetUp(pc));
+  PetscCall(PCSetReusePreconditioner(pc, PETSC_TRUE));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode lu_refresh(KSP ksp, PetscInt total_its, PetscInt loc_its, PetscReal rnorm,
+                                 void *ctx)
+{
+  dm_plate *p = ctx;
+  PetscFunctionBeginUser;
+  (void)loc_its;
+  if (total_its != p->refresh_its) PetscFunctionReturn(0);
+  PetscCall(PetscInfo(ksp, "residual %g after %d iterations: refactoring\n", (double)rnorm,
+                      (int)total_its));
+  PetscCall(lu_refactor(ksp));
+  p->refreshes++;
+  PetscFunctionReturn(0);
+}
+
+/* The first Newton iteration of a solve starts from a predictor for a new
+ * plate height (or a damped problem): the LU kept from the last solve is
+ * too far from its matrix to precondition it (FGMRES stalls: the residual
+ * falls by a few per cent in 30 iterations), so it is refactored before the
+ * solve (-contact_lu_refresh_start). */
+static PetscErrorCode lu_first(KSP ksp, Vec b, Vec x, void *ctx)
+{
+  dm_plate *p = ctx;
+  PetscInt it;
+  PetscFunctionBeginUser;
+  (void)b, (void)x;
+  PetscCall(SNESGetIterationNumber(p->snes, &it));
+  if (it == 0 && p->refresh_start) PetscCall(lu_refactor(ksp));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_step, dm_plate *p)
 {
   DM dm = s->dm, cdm;
@@ -274,7 +327,13 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
    * the face's z dofs; plain Newton steps projected onto the bounds, as the
    * free solver (the saddle point defeats a line search on |F|^2) */
   PetscCall(DemorphOptionsSetDefault("-contact_snes_linesearch_type", "basic"));
-  PetscCall(DemorphOptionsSetDefault("-contact_ksp_type", "preonly"));
+  /* FGMRES on the kept factorisation (lu_refresh); -contact_ksp_type
+   * preonly: a fresh LU at every Newton iteration */
+  PetscCall(DemorphOptionsSetDefault("-contact_ksp_type", "fgmres"));
+  /* inexact Newton: 1e-2 of the residual per step keeps the Newton
+   * iterations of the exact solves (docs/performance.md, session 7) */
+  PetscCall(DemorphOptionsSetDefault("-contact_ksp_rtol", "1e-2"));
+  PetscCall(DemorphOptionsSetDefault("-contact_ksp_max_it", "60"));
   PetscCall(DemorphOptionsSetDefault("-contact_pc_type", "lu"));
   PetscCall(DemorphOptionsSetDefault("-contact_pc_factor_mat_solver_type", "mumps"));
   /* nondimensional reactions are O(10..100) per N; the residual of a
@@ -298,6 +357,30 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
   PetscCall(SNESSetType(p->snes, SNESVINEWTONSSLS));
   PetscCall(SNESSetFromOptions(p->snes));
   PetscCall(SNESSetConvergenceTest(p->snes, plate_converged, p, NULL));
+  {
+    KSP ksp;
+    PetscBool fg, ss;
+    p->refresh_its = 3;
+    p->refresh_start = PETSC_TRUE;
+    PetscCall(
+        PetscOptionsGetBool(NULL, NULL, "-contact_lu_refresh_start", &p->refresh_start, NULL));
+    PetscCall(
+        PetscOptionsGetInt(NULL, NULL, "-contact_lu_refresh_iterations", &p->refresh_its, NULL));
+    PetscCheck(p->refresh_its >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE,
+               "option -contact_lu_refresh_iterations: %d must be >= 1", (int)p->refresh_its);
+    PetscCall(SNESGetKSP(p->snes, &ksp));
+    PetscCall(PetscObjectTypeCompare((PetscObject)ksp, KSPFGMRES, &fg));
+    PetscCall(PetscObjectTypeCompare((PetscObject)p->snes, SNESVINEWTONSSLS, &ss));
+    /* the reduced-space method's matrix is a new submatrix at each
+     * iteration: its LU is not kept */
+    if (fg && ss) {
+      /* SNESComputeJacobian sets the KSP's reuse flag from the lag: -1
+       * keeps the factorisation (built at the first solve) */
+      PetscCall(SNESSetLagPreconditioner(p->snes, -1));
+      PetscCall(KSPFGMRESSetModifyPC(ksp, lu_refresh, p, NULL));
+      PetscCall(KSPSetPreSolve(ksp, lu_first, p));
+    }
+  }
   PetscCall(VecDuplicate(p->lo, &p->w));
   PetscCall(VecDuplicate(p->lo, &p->fw));
   {
