@@ -20,9 +20,12 @@ endforeach()
 
 # the plate contact with the reduced-space active-set solver too
 add_test(NAME contact_rsls COMMAND test_contact -contact_snes_type vinewtonrsls)
-# the kept LU refactored inside FGMRES whenever one iteration is not enough
-add_test(NAME contact_lu_refresh COMMAND test_contact -contact_lu_refresh_iterations 1
-  -contact_lu_refresh_start 0)
+# the LU kept across Newton iterations (FGMRES) against a fresh one at each:
+# the same forces; and refactored inside FGMRES whenever one iteration is
+# not enough
+add_test(NAME contact_lu_reuse COMMAND test_contact -contact_ksp_type fgmres)
+add_test(NAME contact_lu_refresh COMMAND test_contact -contact_ksp_type fgmres
+  -contact_lu_refresh_iterations 1 -contact_lu_refresh_start 0)
 # the same contact code on a coarse 3D quarter disk against the axisymmetric model
 # (15 s of CPU, 96 s under ASan: label long)
 add_test(NAME contact3d COMMAND test_contact -dimension 3 -symmetry quarter

@@ -236,7 +236,7 @@ int main(int argc, char **argv)
     CHECK_CLOSE(worst, 0.0, 1e-6);
   }
 
-  /* the kept factorisation (FGMRES on an earlier LU, the default) against a
+  /* the kept factorisation (FGMRES on an earlier LU) against a
    * fresh LU at every Newton iteration: the same forces to the contact
    * tolerance (-contact_snes_atol 1e-4, ~1e-7 N here), from the same free
    * state */

@@ -141,8 +141,8 @@ static PetscErrorCode plate_converged(SNES snes, PetscInt it, PetscReal xnorm, P
   PetscFunctionReturn(0);
 }
 
-/* The factorisation kept across Newton iterations (the FGMRES contact KSP,
- * the default): the semismooth Newton matrix (the Jacobian, its contact
+/* The factorisation kept across Newton iterations (-contact_ksp_type
+ * fgmres): the semismooth Newton matrix (the Jacobian, its contact
  * rows scaled and shifted by the Fischer-Burmeister derivatives) changes
  * at every iteration. An LU from an earlier iteration of the same solve
  * brings FGMRES to the inexact-Newton tolerance (-contact_ksp_rtol 1e-2)
@@ -327,11 +327,13 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
    * the face's z dofs; plain Newton steps projected onto the bounds, as the
    * free solver (the saddle point defeats a line search on |F|^2) */
   PetscCall(DemorphOptionsSetDefault("-contact_snes_linesearch_type", "basic"));
-  /* FGMRES on the kept factorisation (lu_refresh); -contact_ksp_type
-   * preonly: a fresh LU at every Newton iteration */
-  PetscCall(DemorphOptionsSetDefault("-contact_ksp_type", "fgmres"));
-  /* inexact Newton: 1e-2 of the residual per step keeps the Newton
-   * iterations of the exact solves (docs/performance.md, session 7) */
+  /* a fresh LU at every Newton iteration; -contact_ksp_type fgmres: the
+   * factorisation kept across iterations (lu_refresh), 3 % fewer
+   * factorisation-equivalents on the paper map, not worth a default
+   * (docs/performance.md, session 7) */
+  PetscCall(DemorphOptionsSetDefault("-contact_ksp_type", "preonly"));
+  /* with FGMRES inexact Newton: 1e-2 of the residual per step keeps the
+   * Newton iterations of the exact solves */
   PetscCall(DemorphOptionsSetDefault("-contact_ksp_rtol", "1e-2"));
   PetscCall(DemorphOptionsSetDefault("-contact_ksp_max_it", "60"));
   PetscCall(DemorphOptionsSetDefault("-contact_pc_type", "lu"));
