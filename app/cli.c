@@ -28,7 +28,19 @@ dm_status dm_cli_read_output(const char *cmd, dm_outopts *o)
 {
   dm_status st = dm_options_read(&dm_output_options, o);
   if (st) return st;
-  if (!o->output_dir[0]) snprintf(o->output_dir, sizeof o->output_dir, "results/%s", cmd);
+  if (!o->output_dir[0]) {
+    /* an empty value given on purpose (-output_dir "" or a blank YAML entry)
+     * is most likely an unset shell variable: writing into the default folder
+     * would silently replace another run's results there */
+    PetscBool given = PETSC_FALSE;
+    if (PetscOptionsHasName(NULL, NULL, "-output_dir", &given)) given = PETSC_FALSE;
+    if (given)
+      return dm_error_set(DM_ERR_INPUT,
+                          "option -output_dir: the value is empty; give a folder, "
+                          "or leave the option out for results/%s",
+                          cmd);
+    snprintf(o->output_dir, sizeof o->output_dir, "results/%s", cmd);
+  }
   if ((st = check_inputs_outside(o->output_dir))) return st;
   /* the run: rank 0 locks the folder and opens the staging folder every
    * rank writes into (see output.h); main commits or discards it */

@@ -485,7 +485,8 @@ static void test_yaml_errors(const dm_actuator *a)
       {"", "bad14.yaml:1", "empty file"},
       {"curves:\n  - {type: circle, center: [0, 0], radius: 5e-3, radius: 6e-3}\n", "bad15.yaml:2",
        "given twice"},
-      {"curves: []\n---\ncurves: []\n", "bad16.yaml:3", "second YAML document"},
+      {"curves:\n  - {type: circle, center: [0, 0], radius: 5e-3}\n---\ncurves: []\n",
+       "bad16.yaml:4", "second YAML document"},
       {"curves:\n  - [0, 0]\n", "bad17.yaml:2", "must be a mapping"},
       {"curves:\n  - {center: [0, 0], radius: 1e-3}\n", "bad18.yaml:2", "without a type"},
       {"curves:\n  - {type: polyline, points: [[0, 0], 5]}\n", "bad19.yaml:2",
@@ -522,6 +523,8 @@ static void test_yaml_errors(const dm_actuator *a)
       /* a width so small that the overlap check would need 10^11 chords */
       {"width: 1e-12\nheight: 1e-13\ncurves:\n  - {type: circle, center: [0, 0], radius: 5e-3}\n",
        "bad33.yaml:4", "needs more than"},
+      /* an empty list would run the bare sheet as if it were a pattern */
+      {"curves: []\n", "bad34.yaml:1", "the list is empty"},
   };
   const int n = (int)(sizeof bad / sizeof bad[0]);
   for (int i = 0; i < n; i++) {

@@ -288,6 +288,12 @@ static dm_status read_document(const ydoc *y, const dm_actuator *a, dm_pattern *
   if (!curves) return yerr(y, root, "no curves: list (a list of {type: ..., ...} mappings)");
   if (curves->type != YAML_SEQUENCE_NODE)
     return yerr(y, curves, "curves must be a list of mappings, got %s", describe(curves));
+  /* an empty list would silently simulate the bare sheet (as the empty
+   * toolpath is refused): the plain sheet is -rings_count 0 without a file */
+  if (curves->data.sequence.items.start == curves->data.sequence.items.top)
+    return yerr(y, curves,
+                "curves: the list is empty; give at least one curve, or leave "
+                "-stiffeners_file out and set -rings_count 0 for the bare sheet");
   for (yaml_node_item_t *it = curves->data.sequence.items.start;
        it < curves->data.sequence.items.top && !st; it++)
     st = read_curve(y, node(y, *it), &defaults, p);

@@ -70,6 +70,10 @@ mkdir -p mine/sub && echo keep > mine/notes.md
 mkdir -p infold && cp ok.csv infold/
 "$BIN" fit-material infold/ok.csv $Q -output_dir infold > inf.log 2>&1
 [ $? -eq 2 ] && grep -q "lies in" inf.log && [ -f infold/ok.csv ] && pass || fail "input in the output folder: $(cat inf.log)"
+# an empty folder name (an unset shell variable) is refused, not taken as
+# the default folder, whose earlier results it would replace
+"$BIN" cone $Q -output_dir "" > empty.log 2>&1
+[ $? -eq 2 ] && grep -q "output_dir: the value is empty" empty.log && [ ! -e results/cone ] && pass || fail "empty -output_dir: $(cat empty.log)"
 
 # --- one rule for output folders: staging, lock, commit, signals
 "$BIN" cone $Q -output_dir runs > /dev/null 2>&1 || fail "first cone run"
