@@ -289,9 +289,14 @@ static PetscErrorCode current_modes(SNES snes, PetscInt step)
  * (INFOG(1) = -8, -9: the analysis's estimate, relaxed by ICNTL(14) %, fell
  * short in the numerical phase) the relaxation is doubled, so that the
  * next factorisation (the continuation retries the step) gets the room.
+ * The reception buffer (INFOG(1) = -20) is sized in the analysis, which
+ * runs once per sweep, so a larger ICNTL(14) only helps from the start: the
+ * run stops with that advice (doubling it three times did not help).
  * On 2 ranks the full disk with -petscpartitioner_type simple ran out at
- * the default 20 % in every factorisation, and the run failed as if the
- * sheet had no equilibrium (docs/performance.md). */
+ * the default 20 % in every factorisation (-9), as did the block low-rank
+ * factorisation (-mat_mumps_icntl_35 2) with the default partition (-20),
+ * and the run failed as if the sheet had no equilibrium
+ * (docs/performance.md). */
 static PetscErrorCode mumps_workspace(KSP ksp, Vec b, Vec x, void *ctx)
 {
   PC pc;
@@ -311,8 +316,13 @@ static PetscErrorCode mumps_workspace(KSP ksp, Vec b, Vec x, void *ctx)
   PetscCall(MatFactorGetError(F, &err));
   if (err == MAT_FACTOR_NOERROR) PetscFunctionReturn(0);
   PetscCall(MatMumpsGetInfog(F, 1, &info)); /* the same on every rank */
-  if (info != -8 && info != -9) PetscFunctionReturn(0);
+  if (info != -8 && info != -9 && info != -20) PetscFunctionReturn(0);
   PetscCall(MatMumpsGetIcntl(F, 14, &relax));
+  PetscCheck(info != -20, PetscObjectComm((PetscObject)ksp), PETSC_ERR_MEM,
+             "MUMPS reception buffer too small (INFOG(1) = -20) with -mat_mumps_icntl_14 %d: "
+             "MUMPS sizes it in the analysis, so give a larger -mat_mumps_icntl_14 from the "
+             "start (40 was enough for the block low-rank full disk on 2 ranks)",
+             (int)relax);
   PetscCheck(relax < 160, PetscObjectComm((PetscObject)ksp), PETSC_ERR_MEM,
              "MUMPS workspace too small (INFOG(1) = %d) with -mat_mumps_icntl_14 %d", (int)info,
              (int)relax);

@@ -25,4 +25,30 @@ else
   [ "$(grep -ac "workspace relaxation ICNTL(14)" "$WORK/s.log")" -eq 3 ] && pass || fail "relaxation doubled $(grep -ac "workspace relaxation ICNTL(14)" "$WORK/s.log") times, expected 3"
 fi
 ! grep -aq "electromechanical instability" "$WORK/s.log" && pass || fail "reported as an instability"
+# Block low-rank factorisation on 2 ranks (default partition): MUMPS's
+# reception buffer often comes out too small at the default relaxation
+# (INFOG(1) = -20, every factorisation; exit 3 "no equilibrium" before). It
+# is sized in the analysis, so the run now stops at once with an error that
+# says so; with -mat_mumps_icntl_14 40 from the start it converges to the
+# full-rank one-rank apex (to 2e-6 relative: the 2-rank default itself
+# differs from one rank by up to 1e-6 on this mesh, another summation order
+# within Newton's tolerance). Whether -20 occurs depends on MUMPS's dynamic
+# scheduling, so the default-relaxation run checks either outcome.
+blr="-mat_mumps_icntl_35 2 -mat_mumps_cntl_7 1e-8"
+"$BIN" simulate $args -output_dir "$WORK/d1" > "$WORK/d1.log" 2>&1 || fail "default, 1 rank: $(tail -3 "$WORK/d1.log")"
+a1=$(tail -1 "$WORK/d1/apex.csv" | cut -d, -f2)
+tol=$(awk -v a="$a1" 'BEGIN {print 2e-6 * a}')
+mpiexec -n 2 "$BIN" simulate $args $blr -output_dir "$WORK/b2" > "$WORK/b2.log" 2>&1
+code=$?
+if [ $code -eq 0 ]; then
+  expect_close apex_blr_2ranks_mm "$(tail -1 "$WORK/b2/apex.csv" | cut -d, -f2)" "$a1" "$tol"
+else
+  [ $code -ne 3 ] && pass || fail "block low-rank, 2 ranks, exited 3: $(tail -3 "$WORK/b2.log")"
+  grep -aq "MUMPS reception buffer too small (INFOG(1) = -20) with -mat_mumps_icntl_14 20" "$WORK/b2.log" && pass ||
+    fail "block low-rank, 2 ranks, exited $code without the -20 message: $(grep -a error "$WORK/b2.log" | head -2)"
+fi
+! grep -aq "electromechanical instability" "$WORK/b2.log" && pass || fail "block low-rank reported as an instability"
+mpiexec -n 2 "$BIN" simulate $args $blr -mat_mumps_icntl_14 40 -output_dir "$WORK/b40" > "$WORK/b40.log" 2>&1 ||
+  fail "block low-rank, 2 ranks, -mat_mumps_icntl_14 40, exited $?: $(grep -a "INFOG\|error" "$WORK/b40.log" | head -3)"
+expect_close apex_blr_2ranks_relax40_mm "$(tail -1 "$WORK/b40/apex.csv" | cut -d, -f2)" "$a1" "$tol"
 finish
