@@ -19,7 +19,7 @@
 #   fine   the finer full-disk mesh, 2 / 0.5 mm (78 698 unknowns)
 #   bind   mpiexec --bind-to core --mca btl self,vader (both runs)
 #   blr    MUMPS block low-rank, -mat_mumps_icntl_35 2 -mat_mumps_cntl_7 1e-8
-#          (-mat_mumps_icntl_14 200: at the default 20 % 2 ranks stop with
+#          (-mat_mumps_icntl_14 40: at the default 20 % 2 ranks often stop with
 #          INFOG(1) = -20, a too small reception buffer)
 #   bench/mpi_pair.sh [build-dir [candidate...]]
 set -uo pipefail
@@ -94,7 +94,7 @@ for c in "$@"; do
   case $c in
     fine) pair fine "" "-mesh_inplane_size 2e-3 -mesh_edge_size 5e-4" "" ;;
     bind) pair bind "--bind-to core --mca btl self,vader" "$coarse" "" ;;
-    blr) pair blr "" "$coarse" "-mat_mumps_icntl_35 2 -mat_mumps_cntl_7 1e-8 -mat_mumps_icntl_14 200" ;;
+    blr) pair blr "" "$coarse" "-mat_mumps_icntl_35 2 -mat_mumps_cntl_7 1e-8 -mat_mumps_icntl_14 40" ;;
     *) echo "unknown candidate $c (fine, bind, blr)" >&2; exit 2 ;;
   esac
 done
