@@ -30,9 +30,9 @@ fi
 # (INFOG(1) = -20, every factorisation; exit 3 "no equilibrium" before). It
 # is sized in the analysis, so the run now stops at once with an error that
 # says so; with -mat_mumps_icntl_14 40 from the start it converges to the
-# full-rank one-rank apex (to 2e-6 relative: the 2-rank default itself
-# differs from one rank by up to 1e-6 on this mesh, another summation order
-# within Newton's tolerance). Whether -20 occurs depends on MUMPS's dynamic
+# full-rank one-rank apex (to 2e-6 relative: the approximate factors end
+# Newton at another point within its residual tolerance, 3e-7 to 1.1e-6
+# away in five runs). Whether -20 occurs depends on MUMPS's dynamic
 # scheduling, so the default-relaxation run checks either outcome.
 blr="-mat_mumps_icntl_35 2 -mat_mumps_cntl_7 1e-8"
 "$BIN" simulate $args -output_dir "$WORK/d1" > "$WORK/d1.log" 2>&1 || fail "default, 1 rank: $(tail -3 "$WORK/d1.log")"
