@@ -334,8 +334,15 @@ PetscErrorCode DemorphSimPlateCreate(dm_sim *s, PetscInt sign, PetscReal max_ste
   PetscCall(DemorphOptionsSetDefault("-contact_ksp_type", "preonly"));
   /* with FGMRES inexact Newton: 1e-2 of the residual per step keeps the
    * Newton iterations of the exact solves */
-  PetscCall(DemorphOptionsSetDefault("-contact_ksp_rtol", "1e-2"));
-  PetscCall(DemorphOptionsSetDefault("-contact_ksp_max_it", "60"));
+  {
+    char kt[32] = "";
+    PetscCall(PetscOptionsGetString(NULL, NULL, "-contact_ksp_type", kt, sizeof kt, NULL));
+    /* only then: with preonly they would be reported as unused options */
+    if (!strcmp(kt, "fgmres")) {
+      PetscCall(DemorphOptionsSetDefault("-contact_ksp_rtol", "1e-2"));
+      PetscCall(DemorphOptionsSetDefault("-contact_ksp_max_it", "60"));
+    }
+  }
   PetscCall(DemorphOptionsSetDefault("-contact_pc_type", "lu"));
   PetscCall(DemorphOptionsSetDefault("-contact_pc_factor_mat_solver_type", "mumps"));
   /* nondimensional reactions are O(10..100) per N; the residual of a
