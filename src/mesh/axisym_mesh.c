@@ -49,6 +49,24 @@ dm_status dm_meshopts_check(const dm_meshopts *o)
     return dm_error_set(DM_ERR_INPUT, "option -mesh_grading: %g is outside 1..4", o->grading);
   if (!(o->imperfection == o->imperfection))
     return dm_error_set(DM_ERR_INPUT, "option -imperfection: not a number");
+  /* the 2D stack layouts: the cells span several layers; a bumped cell is
+   * not flat, and only flat cells are integrated layer by layer */
+  if (o->dimension != 3 && dm_options_given("mesh_stack_layout")) {
+    if (!dm_meshopts_prescribed(o))
+      return dm_error_set(DM_ERR_INPUT, "option -mesh_stack_layout: only with -electrostatics "
+                                        "prescribed (the coupled potential needs every layer)");
+    /* the layered stack's cells across the passive/active interface
+     * (integrated layer by layer) miss the kink of the strain there: on the
+     * paper actuator 7 % low at 3 kV with 2 elements, 3 % high with 4 */
+    if (strcmp(o->stack_layout, "conforming"))
+      return dm_error_set(DM_ERR_INPUT, "option -mesh_stack_layout %s: the axisymmetric mesh takes "
+                                        "conforming only (element faces on both passive/active "
+                                        "interfaces)",
+                          o->stack_layout);
+    if (dm_options_given("mesh_layer_elements"))
+      return dm_error_set(DM_ERR_INPUT, "option -mesh_layer_elements: not with "
+                                        "-mesh_stack_layout (use -mesh_stack_elements)");
+  }
   /* a free sheet held at one point: the quarter model's mirrors remove the
    * tilts, nothing else would (read after the 3D model's options) */
   if (!strcmp(o->support, "centre") && (o->dimension != 3 || strcmp(o->symmetry, "quarter")))
@@ -202,7 +220,13 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
     rn[nr - 1] = x1;
     free(sz);
   }
-  if (!fail && (double)(nr - 1) * a->layers * o->layer_elements > DM_MESH_MAX_CELLS) fail = -2;
+  /* node levels through the sheet: every layer's interfaces with the
+   * coupled potential; with the prescribed field the per-layer rows too,
+   * unless a stack layout is asked for (dm_mesh_stack_levels) */
+  double zl[DM_MAX_LAYERS * 16 + 2];
+  const int stacked = dm_meshopts_prescribed(o) && dm_options_given("mesh_stack_layout");
+  const int NZ = dm_mesh_stack_levels(a, o, stacked ? 0 : o->layer_elements, zl) - 1;
+  if (!fail && (double)(nr - 1) * NZ > DM_MESH_MAX_CELLS) fail = -2;
   if (fail) {
     free(bp), free(rn);
     PetscCheck(fail != -1, comm, PETSC_ERR_MEM, "out of memory building the mesh");
@@ -217,7 +241,6 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
     SETERRQ(comm, PETSC_ERR_USER_INPUT, "%s", msg);
   }
   const int NR = nr - 1; /* radial cells */
-  const int NZ = a->layers * o->layer_elements;
   /* vertex grid of the sheet, then ring vertices above it */
   int nv = (NR + 1) * (NZ + 1), ncell = NR * NZ;
   const int nh = o->ring_height_elements;
@@ -243,7 +266,7 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
   for (int j = 0; j <= NZ; j++)
     for (int i = 0; i <= NR; i++) {
       const int v = j * (NR + 1) + i;
-      xy[2 * v] = rn[i], xy[2 * v + 1] = ztop * j / NZ;
+      xy[2 * v] = rn[i], xy[2 * v + 1] = zl[j];
     }
   for (int i = 0; i <= NR; i++) {
     if (rv[i * nh] < 0) continue;

@@ -275,32 +275,8 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
   }
   /* through the thickness: z levels (m) */
   double zl[DM_MAX_LAYERS * 16 + 2];
-  int nz = 0;
+  const int nz = dm_mesh_stack_levels(a, o, dm_meshopts_prescribed(o) ? 0 : 1, zl);
   const double t = a->layer_thickness;
-  zl[nz++] = 0;
-  if (!dm_meshopts_prescribed(o)) {
-    for (int l = 1; l <= a->layers; l++) zl[nz++] = l * t;
-  } else if (!strcmp(o->stack_layout, "layered")) {
-    /* the top passive zone keeps its own element: the embedded stiffeners
-     * take F from the top cell's polynomial continued above the face, which
-     * must not straddle the field's jump (the strain has a kink there) */
-    int hi = 0;
-    for (int k = 0; k < a->n_electrodes; k++) hi = PetscMax(hi, a->electrodes[k].interface);
-    if (hi <= 0 || hi > a->layers) hi = a->layers;
-    for (int e = 1; e <= o->stack_elements; e++) zl[nz++] = (double)hi * e / o->stack_elements * t;
-    if (hi < a->layers) zl[nz++] = a->layers * t;
-  } else {
-    /* the active block between the first and last electrode, passive zones
-     * one element each */
-    int lo = a->layers, hi = 0;
-    for (int k = 0; k < a->n_electrodes; k++)
-      lo = PetscMin(lo, a->electrodes[k].interface), hi = PetscMax(hi, a->electrodes[k].interface);
-    if (hi <= lo) lo = 0, hi = a->layers;
-    if (lo > 0) zl[nz++] = lo * t;
-    for (int e = 1; e <= o->stack_elements; e++)
-      zl[nz++] = (lo + (double)(hi - lo) * e / o->stack_elements) * t;
-    if (hi < a->layers) zl[nz++] = a->layers * t;
-  }
   const int NZ = nz - 1, nv = n2 * nz, nc = nquad * nqc * NZ;
   double *xyz = malloc(sizeof(double) * 3 * (size_t)nv);
   int *cells = malloc(sizeof(int) * 8 * (size_t)nc);
@@ -417,4 +393,37 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
   }
   if (ncells) *ncells = nc;
   PetscFunctionReturn(0);
+}
+
+int dm_mesh_stack_levels(const dm_actuator *a, const dm_meshopts *o, int per_layer,
+                         double *zl)
+{
+  int nz = 0;
+  const double t = a->layer_thickness;
+  zl[nz++] = 0;
+  if (per_layer > 0) {
+    for (int l = 0; l < a->layers; l++)
+      for (int e = 1; e <= per_layer; e++) zl[nz++] = (l + (double)e / per_layer) * t;
+  } else if (!strcmp(o->stack_layout, "layered")) {
+    /* the top passive zone keeps its own element: the embedded stiffeners
+     * take F from the top cell's polynomial continued above the face, which
+     * must not straddle the field's jump (the strain has a kink there) */
+    int hi = 0;
+    for (int k = 0; k < a->n_electrodes; k++) hi = PetscMax(hi, a->electrodes[k].interface);
+    if (hi <= 0 || hi > a->layers) hi = a->layers;
+    for (int e = 1; e <= o->stack_elements; e++) zl[nz++] = (double)hi * e / o->stack_elements * t;
+    if (hi < a->layers) zl[nz++] = a->layers * t;
+  } else {
+    /* the active block between the first and last electrode, passive zones
+     * one element each */
+    int lo = a->layers, hi = 0;
+    for (int k = 0; k < a->n_electrodes; k++)
+      lo = PetscMin(lo, a->electrodes[k].interface), hi = PetscMax(hi, a->electrodes[k].interface);
+    if (hi <= lo) lo = 0, hi = a->layers;
+    if (lo > 0) zl[nz++] = lo * t;
+    for (int e = 1; e <= o->stack_elements; e++)
+      zl[nz++] = (lo + (double)(hi - lo) * e / o->stack_elements) * t;
+    if (hi < a->layers) zl[nz++] = a->layers * t;
+  }
+  return nz;
 }

@@ -96,7 +96,7 @@ static PetscErrorCode field_jumps(const field_ctx *f, PetscReal z[], PetscInt *n
 {
   const dm_actuator *a = f->a;
   field_ctx flat = *f; /* layer indices of the flat sheet */
-  flat.mo = NULL;
+  flat.mo = NULL, flat.imp = 0;
   double rb[2 * DM_MAX_LAYERS + 4];
   int nr = 0;
   PetscFunctionBeginUser;
@@ -111,7 +111,10 @@ static PetscErrorCode field_jumps(const field_ctx *f, PetscReal z[], PetscInt *n
         /* midpoints of every pair of breakpoints: covers each interval */
         const double r = 0.5 * (rb[i] + rb[j]) / f->L;
         if (r > a->radius / f->L) continue;
-        const PetscReal Xb[3] = {r, 0, l - 0.5}, Xt[3] = {r, 0, l + 0.5};
+        /* the height is the last coordinate: (r, z) in 2D, (x, y, z) in 3D */
+        const int d = (int)f->dim;
+        PetscReal Xb[3] = {r, 0, 0}, Xt[3] = {r, 0, 0};
+        Xb[d - 1] = l - 0.5, Xt[d - 1] = l + 0.5;
         PetscReal Gb[3], Gt[3];
         PetscCall(prescribed_field(Xb, (void *)&flat, Gb));
         PetscCall(prescribed_field(Xt, (void *)&flat, Gt));
@@ -495,8 +498,13 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
     field_ctx *fc;
     PetscCall(PetscNew(&fc));
     fc->a = &s->act, fc->L = s->L, fc->imp = mo->imperfection / s->L, fc->dim = 2;
+    /* with a stack layout the cells span several layers: those that a jump
+     * of the field crosses are integrated layer by layer */
+    PetscReal zsplit[DM_MAX_LAYERS + 1];
+    PetscInt nsplit = 0;
+    if (dm_options_given("mesh_stack_layout")) PetscCall(field_jumps(fc, zsplit, &nsplit));
     const dm_fe_fused_opts fo = {
-        prescribed_field, fc, &s->vhat, 0, NULL, 0, 0, NULL, 0, NULL, NULL};
+        prescribed_field, fc, &s->vhat, 0, NULL, 0, nsplit, zsplit, 0, NULL, NULL};
     PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
     PetscCall(PetscFree(fc));
   }
@@ -1035,6 +1043,20 @@ static PetscErrorCode section_rows(dm_sim *s, PetscInt *nv, PetscReal **rows)
   PetscFunctionReturn(0);
 }
 
+/* The node rows of the sheet (reference heights, ascending) from the
+ * vertices on the axis: a row per layer (times -mesh_layer_elements) with
+ * the coupled potential, fewer with a prescribed-field stack layout. */
+static PetscInt sheet_levels(const PetscReal *rows, PetscInt nv, PetscReal ztop, PetscReal *z,
+                             PetscInt cap)
+{
+  PetscInt n = 0;
+  for (PetscInt i = 0; i < nv && n < cap; i++)
+    if (PetscAbsReal(rows[4 * i]) < 1e-12 && rows[4 * i + 1] <= ztop + 1e-9 &&
+        (!n || rows[4 * i + 1] > z[n - 1] + 1e-9))
+      z[n++] = rows[4 * i + 1];
+  return n;
+}
+
 PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, PetscReal **e)
 {
   PetscInt nv = 0;
@@ -1048,10 +1070,14 @@ PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, 
   /* strains from neighbouring vertices of the mid-plane row */
   const dm_actuator *a = &s->act;
   const int pb = a->electrodes[0].interface;
-  const PetscInt le = s->mesh.layer_elements;
-  const PetscReal dz = 1.0 / le, zmid = pb + 0.5 * (a->n_electrodes - 1);
-  /* the mid-plane row, or the row just below it */
-  const PetscReal zrow = floor(zmid * le + 1e-9) / le;
+  const PetscReal zmid = pb + 0.5 * (a->n_electrodes - 1);
+  /* the mid-plane row, or the row just below it, and its neighbours */
+  PetscReal zl[DM_MAX_LAYERS * 16 + 2];
+  const PetscInt nl = sheet_levels(rows, nv, a->layers, zl, DM_MAX_LAYERS * 16 + 2);
+  PetscInt il = 0;
+  while (il + 1 < nl && zl[il + 1] <= zmid + 1e-9) il++;
+  const PetscReal zrow = nl ? zl[il] : 0, zup = il + 1 < nl ? zl[il + 1] : -1,
+                  zdn = il > 0 ? zl[il - 1] : -1;
   PetscInt cnt = 0;
   for (PetscInt i = 0; i < nv; i++)
     if (fabs(rows[4 * i + 1] - zrow) < 1e-9) cnt++;
@@ -1064,8 +1090,8 @@ PetscErrorCode DemorphSimMidplaneStrains(dm_sim *s, PetscInt *n, PetscReal **r, 
   for (PetscInt i = first; i >= 0 && i < first + cnt; i++) {
     const PetscReal *c = rows + 4 * i;
     const PetscReal *L = i > first ? c - 4 : NULL, *Rt = i < first + cnt - 1 ? c + 4 : NULL;
-    const PetscReal *up = find_vertex(rows, nv, c[0], zrow + dz),
-                    *dn = find_vertex(rows, nv, c[0], zrow - dz);
+    const PetscReal *up = zup >= 0 ? find_vertex(rows, nv, c[0], zup) : NULL,
+                    *dn = zdn >= 0 ? find_vertex(rows, nv, c[0], zdn) : NULL;
     if ((!L && !Rt) || (!up && !dn)) continue;
     const PetscReal *a0 = L ? L : c, *a1 = Rt ? Rt : c, *b0 = dn ? dn : c, *b1 = up ? up : c;
     const PetscReal dR = a1[0] - a0[0], dZ = b1[1] - b0[1];
@@ -1332,7 +1358,8 @@ PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscRea
   PetscCall(section_rows(s, &nv, &rows));
   if (!rows) PetscFunctionReturn(0);
   const dm_actuator *a = &s->act;
-  const PetscInt le = s->mesh.layer_elements, nz = a->layers * le;
+  PetscReal zl[DM_MAX_LAYERS * 16 + 2];
+  const PetscInt nz = sheet_levels(rows, nv, a->layers, zl, DM_MAX_LAYERS * 16 + 2) - 1;
   const PetscReal Rn = a->radius / s->L, imp = s->mesh.imperfection / s->L;
   /* the bottom row gives the radial node positions (sorted) */
   PetscInt nr = 0;
@@ -1353,9 +1380,9 @@ PetscErrorCode DemorphSimStrainMap(dm_sim *s, PetscInt nx, PetscInt ny, PetscRea
         else
           hi = mid;
       }
-      const PetscInt iz = PetscMin((PetscInt)floor(Z * le), nz - 1);
-      const PetscReal R0 = rows[4 * lo], R1 = rows[4 * hi], Z0 = (PetscReal)iz / le,
-                      Z1 = (PetscReal)(iz + 1) / le;
+      PetscInt iz = 0;
+      while (iz + 1 < nz && zl[iz + 1] <= Z) iz++;
+      const PetscReal R0 = rows[4 * lo], R1 = rows[4 * hi], Z0 = zl[iz], Z1 = zl[iz + 1];
       const PetscReal *v00 = find_vertex(rows, nv, R0, Z0), *v10 = find_vertex(rows, nv, R1, Z0),
                       *v01 = find_vertex(rows, nv, R0, Z1), *v11 = find_vertex(rows, nv, R1, Z1);
       if (!v00 || !v10 || !v01 || !v11) {
