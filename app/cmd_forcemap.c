@@ -17,7 +17,7 @@
 
 typedef struct {
   double vmax, dmin, dmax, min_step;
-  int vsteps, dsteps, pseudo_steps;
+  int vsteps, dsteps, pseudo_steps, stability;
   char voltage_starts[DM_STR_MAX];
 } fm_opts;
 
@@ -36,6 +36,10 @@ static const dm_optspec fm_specs[] = {
     {"forcemap_voltage_starts", DM_OPT_STRING, OFF(voltage_starts), "flat", "-", "flat|all|none",
      "force map: positions started from the previous voltage's state, the plate held (flat: "
      "the flat position; all: every position it pressed; none: descend through every one)"},
+    {"forcemap_stability", DM_OPT_INT, OFF(stability), "0", "-", NULL,
+     "force map: stability of every pressed state (inertia of the LDL^T factorisation on the "
+     "inactive set and this many inverse iterations for the smallest eigenvalue; 0: not "
+     "computed)"},
     {"continuation_min_step", DM_OPT_REAL, OFF(min_step), "0.5", "V", NULL,
      "smallest voltage step before a failed step is given up"},
     {"continuation_pseudo_steps", DM_OPT_INT, OFF(pseudo_steps), "100", "-", NULL,
@@ -54,9 +58,12 @@ static const dm_optgroup *const fm_groups[] = {&dm_actuator_options,
 /* one grid point; (cx, cy): centre of pressure (3D) */
 typedef struct {
   double F, r, Pi, cone, cx, cy;
+  double lmin; /* smallest eigenvalue of the displacement Hessian (NAN: not computed) */
+  double l3;   /* smallest thickness stretch (NAN: not computed) */
   int conv, its;
-  int branch; /* 0: the descent's from the free apex; 1, 2, ...: other branches met below it */
-  char path;  /* 'd' descent, 'v' voltage step at the held plate, 'f' raised from flat */
+  int unstable; /* negative eigenvalues beyond the potential's (-1: not computed) */
+  int branch;   /* 0: the descent's from the free apex; 1, 2, ...: other branches met below it */
+  char path;    /* 'd' descent, 'v' voltage step at the held plate, 'f' raised from flat */
 } fm_point;
 
 typedef struct {
@@ -108,6 +115,9 @@ static dm_status check_opts(const fm_opts *o, const dm_actuator *a, const dm_con
                         o->dmin, o->dmax);
   if (!(o->min_step > 0))
     return dm_error_set(DM_ERR_INPUT, "option -continuation_min_step: must be > 0 V");
+  if (o->stability < 0 || o->stability > 10000)
+    return dm_error_set(DM_ERR_INPUT, "option -forcemap_stability: must be 0..10000 (got %d)",
+                        o->stability);
   if (o->pseudo_steps < 0 || o->pseudo_steps > 10000)
     return dm_error_set(DM_ERR_INPUT,
                         "option -continuation_pseudo_steps: must be 0..10000 (got %d)",
@@ -137,10 +147,22 @@ static PetscErrorCode record(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i
   q->F = F, q->r = rad, q->Pi = Pi;
   q->cx = plate->centre[0], q->cy = plate->centre[1];
   if (r->cur) PetscCall(VecCopy(u, r->cur[j]));
+  q->unstable = -1, q->lmin = NAN, q->l3 = NAN;
+  char stab[128] = "";
+  if (r->o.stability > 0) {
+    PetscInt ns;
+    PetscReal lm, l3, r3;
+    PetscCall(DemorphSimPlateStability(s, plate, u, 0, r->o.stability, &ns, &lm));
+    PetscCall(DemorphSimMinThicknessStretch(s, u, &l3, &r3));
+    q->unstable = (int)ns, q->lmin = lm, q->l3 = l3;
+    snprintf(stab, sizeof stab,
+             ", unstable modes %d, lambda_min %.4g, thickness stretch %.4f at %.2f mm", q->unstable,
+             lm, l3, 1e3 * r3);
+  }
   PetscPrintf(PETSC_COMM_WORLD,
-              "  plate %6.3f mm%s: F %.5f N, contact radius %6.3f mm (%d nodes), %d Newton  %.1f "
-              "s\n",
-              1e3 * r->d[j], how, F, 1e3 * rad, (int)na, q->its, dm_cli_wtime() - r->t0);
+              "  plate %6.3f mm%s: F %.5f N, contact radius %6.3f mm (%d nodes), Pi %.9g J%s, %d "
+              "Newton  %.1f s\n",
+              1e3 * r->d[j], how, F, 1e3 * rad, (int)na, Pi, stab, q->its, dm_cli_wtime() - r->t0);
   PetscFunctionReturn(0);
 }
 
@@ -258,7 +280,7 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
   for (int j = r->nd - 1; j >= 0; j--) {
     fm_point *q = &r->pt[(size_t)i * r->nd + j];
     q->F = 0, q->r = 0, q->Pi = Pi0, q->conv = 1, q->its = 0, q->cx = q->cy = 0;
-    q->branch = 0, q->path = 'd';
+    q->branch = 0, q->path = 'd', q->unstable = -1, q->lmin = q->l3 = NAN;
     if (!*plate || r->d[j] >= apex) continue; /* the plate does not touch */
     (*ncontact)++;
     const fm_point *above = j + 1 < r->nd && r->d[j + 1] < apex ? q + 1 : NULL;
@@ -397,14 +419,73 @@ static PetscErrorCode fill_from_flat(fm_run *r, dm_sim *s, dm_plate *plate, Vec 
   PetscFunctionReturn(0);
 }
 
+/* The positions still not reached at voltage index i (between the branch
+ * of the descent and the one from flat) started from the previous
+ * voltage's converged state at the same plate position, carried to this
+ * voltage with the plate held (voltage sub-steps of a quarter of the
+ * interval, halved on a failure). A state reached so is recorded (path
+ * "voltage") and numbered as a branch of its own unless the energy check
+ * ties it to a converged neighbour. *nconv counts the positions filled. */
+static PetscErrorCode fill_from_voltage(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i,
+                                        int *nconv)
+{
+  PetscFunctionBeginUser;
+  if (i == 0 || !r->col) PetscFunctionReturn(0);
+  int nb = 0;
+  double fscale = 0;
+  for (int j = 0; j < r->nd; j++) {
+    const fm_point *q = &r->pt[(size_t)i * r->nd + j];
+    if (q->conv) nb = PetscMax(nb, q->branch), fscale = fmax(fscale, isfinite(q->F) ? q->F : 0);
+  }
+  for (int j = r->nd - 1; j >= 0; j--) {
+    fm_point *q = &r->pt[(size_t)i * r->nd + j];
+    const fm_point *prev = &r->pt[(size_t)(i - 1) * r->nd + j];
+    if (q->conv || r->d[j] >= r->apex[i] || r->d[j] >= r->apex[i - 1] || !prev->conv) continue;
+    PetscBool ok;
+    PetscInt its;
+    double vr;
+    const PetscInt fail_its = plate->fail_its;
+    PetscCall(VecCopy(r->col[j], u));
+    PetscCall(DemorphSimSetPlate(s, plate, r->d[j]));
+    /* as in the branch from flat: the held state's solves may rise first */
+    plate->fail_its = 0;
+    PetscCall(hold_ramp(r, s, plate, u, r->v[i - 1], r->v[i], 0.25 * (r->v[i] - r->v[i - 1]), &ok,
+                        &its, &vr));
+    plate->fail_its = fail_its;
+    if (!ok) {
+      char msg[160]; /* C's %g: PETSc's appends a dot to whole numbers */
+      snprintf(msg, sizeof msg,
+               "  plate %6.3f mm: the %g V state held there could not follow the voltage past "
+               "%.6g V  %.1f s\n",
+               1e3 * r->d[j], r->v[i - 1], vr, dm_cli_wtime() - r->t0);
+      PetscPrintf(PETSC_COMM_WORLD, "%s", msg);
+      continue;
+    }
+    q->conv = 1, q->its = (int)its, q->path = 'v';
+    char how[64];
+    snprintf(how, sizeof how, " (held, from %g V)", r->v[i - 1]);
+    PetscCall(record(r, s, plate, u, i, j, how));
+    fscale = fmax(fscale, q->F);
+    /* the branch of a converged neighbour it is tied to by the energy */
+    q->branch = -1;
+    if (j + 1 < r->nd && q[1].conv && r->d[j + 1] < r->apex[i] && same_branch(r, i, j, fscale))
+      q->branch = q[1].branch;
+    else if (j > 0 && q[-1].conv && same_branch(r, i, j - 1, fscale))
+      q->branch = q[-1].branch;
+    if (q->branch < 0) q->branch = ++nb;
+    (*nconv)++;
+  }
+  PetscFunctionReturn(0);
+}
+
 static dm_status write_csv(const fm_run *r)
 {
   dm_outfile o;
   dm_status st = dm_outfile_open(&o, r->out.output_dir, "forcemap.csv", 1);
   if (st) return st;
-  fprintf(o.f,
-          "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,"
-          "newton_iterations,free_apex_mm,cone_force_N,contact_x_mm,contact_y_mm,path,branch\n");
+  fprintf(o.f, "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,"
+               "newton_iterations,free_apex_mm,cone_force_N,contact_x_mm,contact_y_mm,path,branch,"
+               "unstable_modes,stability_eigenvalue,min_thickness_stretch\n");
   for (int i = 0; i < r->nvdone; i++)
     for (int j = 0; j < r->nd; j++) {
       const fm_point *q = &r->pt[(size_t)i * r->nd + j];
@@ -412,9 +493,11 @@ static dm_status write_csv(const fm_run *r)
                          : q->path == 'v'      ? "voltage"
                          : q->path == 'f'      ? "flat"
                                                : "descent";
-      fprintf(o.f, "%.10g,%.10g,%.10g,%.10g,%d,%.12g,%d,%.10g,%.10g,%.10g,%.10g,%s,%d\n", r->v[i],
-              1e3 * r->d[j], q->F, 1e3 * q->r, q->conv, q->Pi, q->its, 1e3 * r->apex[i], q->cone,
-              1e3 * q->cx + 0.0, 1e3 * q->cy + 0.0, path, q->branch);
+      fprintf(o.f,
+              "%.10g,%.10g,%.10g,%.10g,%d,%.12g,%d,%.10g,%.10g,%.10g,%.10g,%s,%d,%d,%.6g,%.6g\n",
+              r->v[i], 1e3 * r->d[j], q->F, 1e3 * q->r, q->conv, q->Pi, q->its, 1e3 * r->apex[i],
+              q->cone, 1e3 * q->cx + 0.0, 1e3 * q->cy + 0.0, path, q->branch, q->unstable, q->lmin,
+              q->l3);
     }
   return dm_outfile_commit(&o);
 }
@@ -693,6 +776,7 @@ static int run_forcemap(int npos, char **pos)
       if (nconv < ncontact && uflat &&
           (ierr = fill_from_flat(r, &s, plate, uflat, &vflat, u, i, &nconv)))
         break;
+      if (nconv < ncontact && (ierr = fill_from_voltage(r, &s, plate, u, i, &nconv))) break;
     }
     if (r->col) {
       Vec *t = r->col;

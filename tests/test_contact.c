@@ -224,6 +224,24 @@ int main(int argc, char **argv)
   /* the plate's energy is above the free one */
   CHECK(Pi[2] > Pi0);
 
+  /* stability of the pressed state (h[5]): no unstable mode, and the
+   * smallest eigenvalue of the displacement Schur complement from inverse
+   * iteration brackets the inertia of the shifted factorisation: none
+   * below 0.98 lambda, one below 1.02 lambda */
+  {
+    PetscInt nu, n0, n1;
+    PetscReal lam, dummy;
+    PetscCall(DemorphSimPlateStability(&s, &p, s.u, 0, 60, &nu, &lam));
+    PetscCall(DemorphSimPlateStability(&s, &p, s.u, 0.98 * lam, 0, &n0, &dummy));
+    PetscCall(DemorphSimPlateStability(&s, &p, s.u, 1.02 * lam, 0, &n1, &dummy));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "stability at %.4f mm: %d unstable modes, lambda_min %.6g; below "
+                          "0.98/1.02 lambda_min: %d/%d\n",
+                          1e3 * h[5], (int)nu, (double)lam, (int)n0, (int)n1));
+    CHECK(nu == 0 && lam > 0);
+    CHECK(n0 == 0 && n1 == 1);
+  }
+
   /* every active node sits on the plate, none below it: the semismooth
    * solve puts the active nodes on the plate to its tolerance (1e-6 layer
    * thicknesses = 61 pm), the reduced-space one exactly */

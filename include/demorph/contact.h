@@ -119,6 +119,27 @@ PetscErrorCode DemorphSimPlateEnergy(dm_sim *s, dm_plate *p, Vec u, PetscReal *e
 /* Smallest Jacobian determinant det F of u over the cells' quadrature
  * points (> 0: no element inverted). */
 PetscErrorCode DemorphSimMinDetF(dm_sim *s, Vec u, PetscReal *jmin);
+/* Smallest thickness stretch |F e_z| of u over the cells' quadrature points
+ * (the reference sheet is flat: e_z its normal) and the reference distance
+ * from the axis (m) of the cell where it is smallest: against the
+ * homogeneous pull-in stretch of a voltage-driven layer (neo-Hookean:
+ * 4^(-1/3) = 0.630). */
+PetscErrorCode DemorphSimMinThicknessStretch(dm_sim *s, Vec u, PetscReal *l3min, PetscReal *r);
+/* Stability of the pressed equilibrium u (plate at p->h): the Jacobian with
+ * the active nodes' z rows and columns eliminated (the Hessian of the
+ * enthalpy on the inactive set, a saddle point in the potential) factorised
+ * by MUMPS LDL^T. *unstable: its negative eigenvalues beyond the potential
+ * unknowns' (0: a local minimum in the displacement under the plate
+ * constraint, Haynsworth inertia; -1: unknown). *lmin: the eigenvalue of
+ * smallest magnitude of the displacement Schur complement (the potential
+ * eliminated), by inverse iteration with the same factorisation (its sign is
+ * the sign of the mode's curvature; nondimensional, it goes to 0 at a fold
+ * of the plate path). its: inverse iterations (0: no eigenvalue). shift:
+ * subtracted from the displacement diagonal first (0: the state itself;
+ * otherwise *unstable counts the eigenvalues of the Schur complement below
+ * the shift, *lmin is then that of S - shift). */
+PetscErrorCode DemorphSimPlateStability(dm_sim *s, dm_plate *p, Vec u, PetscReal shift,
+                                        PetscInt its, PetscInt *unstable, PetscReal *lmin);
 
 #ifdef __cplusplus
 }

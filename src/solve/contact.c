@@ -6,6 +6,7 @@
 #include "demorph/contact.h"
 
 #include "demorph/fem.h"
+#include "demorph/solve.h"
 
 #include <math.h>
 #include <petscdmplex.h>
@@ -675,7 +676,11 @@ PetscErrorCode DemorphSimPlateEnergy(dm_sim *s, dm_plate *p, Vec u, PetscReal *e
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode DemorphSimMinDetF(dm_sim *s, Vec u, PetscReal *jmin)
+/* Smallest det F and smallest thickness stretch |F e_z| (the reference
+ * sheet is flat, its normal z) of the Q1 interpolant of u, and the reference
+ * distance from the axis of the point where the latter is smallest. */
+static PetscErrorCode deformed_geometry(dm_sim *s, Vec u, PetscReal *jmin, PetscReal *l3min,
+                                        PetscReal *r3)
 {
   DM dm = s->dm, def;
   Vec loc, X, Xd;
@@ -683,6 +688,11 @@ PetscErrorCode DemorphSimMinDetF(dm_sim *s, Vec u, PetscReal *jmin)
   PetscQuadrature q;
   PetscInt dim, vs, ve, cs, ce, nq;
   PetscReal jm = PETSC_MAX_REAL;
+  struct {
+    PetscReal l;
+    PetscInt c;
+  } l3 = {PETSC_MAX_REAL, -1};
+  PetscReal r3c = 0;
   PetscFunctionBeginUser;
   /* the deformed vertex geometry on a clone of the mesh: its cells'
    * Jacobians against the reference ones at Gauss points (the Q1
@@ -718,15 +728,28 @@ PetscErrorCode DemorphSimMinDetF(dm_sim *s, Vec u, PetscReal *jmin)
   PetscCall(PetscQuadratureGetData(q, NULL, NULL, &nq, NULL, NULL));
   PetscCall(DMPlexGetHeightStratum(dm, 0, &cs, &ce));
   {
-    PetscReal *v, *J, *iJ, *d0, *d1;
-    PetscCall(
-        PetscMalloc5(nq * dim, &v, nq * dim * dim, &J, nq * dim * dim, &iJ, nq, &d0, nq, &d1));
+    PetscReal *v, *J, *iJ, *d0, *d1, *iJ0;
+    PetscCall(PetscMalloc6(nq * dim, &v, nq * dim * dim, &J, nq * dim * dim, &iJ, nq, &d0, nq, &d1,
+                           nq * dim * dim, &iJ0));
     for (PetscInt c = cs; c < ce; c++) {
-      PetscCall(DMPlexComputeCellGeometryFEM(dm, c, q, v, J, iJ, d0));
+      PetscCall(DMPlexComputeCellGeometryFEM(dm, c, q, v, J, iJ0, d0));
+      /* the cell's place: its first quadrature point */
+      const PetscReal rc = dim == 2 ? PetscAbsReal(v[0]) : PetscSqrtReal(v[0] * v[0] + v[1] * v[1]);
       PetscCall(DMPlexComputeCellGeometryFEM(def, c, q, v, J, iJ, d1));
-      for (PetscInt i = 0; i < nq; i++) jm = PetscMin(jm, d1[i] / d0[i]);
+      for (PetscInt i = 0; i < nq; i++) {
+        jm = PetscMin(jm, d1[i] / d0[i]);
+        /* F = dx/dxi (dX/dxi)^-1; its last column is F e_z */
+        const PetscReal *Jd = J + i * dim * dim, *i0 = iJ0 + i * dim * dim;
+        PetscReal l2 = 0;
+        for (PetscInt a = 0; a < dim; a++) {
+          PetscReal fa = 0;
+          for (PetscInt b = 0; b < dim; b++) fa += Jd[a * dim + b] * i0[b * dim + dim - 1];
+          l2 += fa * fa;
+        }
+        if (PetscSqrtReal(l2) < l3.l) l3.l = PetscSqrtReal(l2), l3.c = c, r3c = rc;
+      }
     }
-    PetscCall(PetscFree5(v, J, iJ, d0, d1));
+    PetscCall(PetscFree6(v, J, iJ, d0, d1, iJ0));
   }
   PetscCall(PetscQuadratureDestroy(&q));
   PetscCall(DMDestroy(&def));
@@ -734,5 +757,143 @@ PetscErrorCode DemorphSimMinDetF(dm_sim *s, Vec u, PetscReal *jmin)
   PetscCallMPI(
       MPI_Allreduce(MPI_IN_PLACE, &jm, 1, MPIU_REAL, MPI_MIN, PetscObjectComm((PetscObject)dm)));
   *jmin = jm;
+  {
+    /* the smallest stretch and its place, on any rank */
+    struct {
+      PetscReal l;
+      PetscMPIInt rank;
+    } in, out;
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(PetscObjectComm((PetscObject)dm), &rank));
+    in.l = l3.l, in.rank = rank;
+    PetscCallMPI(MPI_Allreduce(&in, &out, 1,
+                               MPIU_REAL == MPI_DOUBLE ? MPI_DOUBLE_INT : MPI_FLOAT_INT, MPI_MINLOC,
+                               PetscObjectComm((PetscObject)dm)));
+    PetscCallMPI(MPI_Bcast(&r3c, 1, MPIU_REAL, out.rank, PetscObjectComm((PetscObject)dm)));
+    if (l3min) *l3min = out.l;
+    if (r3) *r3 = r3c * s->L;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimMinDetF(dm_sim *s, Vec u, PetscReal *jmin)
+{
+  PetscFunctionBeginUser;
+  PetscCall(deformed_geometry(s, u, jmin, NULL, NULL));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimMinThicknessStretch(dm_sim *s, Vec u, PetscReal *l3min, PetscReal *r)
+{
+  PetscReal jm;
+  PetscFunctionBeginUser;
+  PetscCall(deformed_geometry(s, u, &jm, l3min, r));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimPlateStability(dm_sim *s, dm_plate *p, Vec u, PetscReal shift,
+                                        PetscInt its, PetscInt *unstable, PetscReal *lmin)
+{
+  DM dm = s->dm;
+  Mat J, Fm = NULL;
+  KSP ksp;
+  PC pc;
+  Vec F, x, y, mask;
+  PetscSection gs;
+  PetscInt rs, re, nr = 0, *rows, neg = -1, nphi, ps, pe, nf;
+  const PetscScalar *U, *Fa;
+  PetscFunctionBeginUser;
+  *unstable = -1, *lmin = NAN;
+  PetscCall(DMCreateMatrix(dm, &J));
+  PetscCall(VecDuplicate(u, &F));
+  PetscCall(VecDuplicate(u, &x));
+  PetscCall(VecDuplicate(u, &y));
+  PetscCall(VecDuplicate(u, &mask));
+  PetscCall(DemorphSimSetPlate(s, p, p->h * s->L));
+  PetscCall(SNESComputeFunction(p->snes, u, F));
+  PetscCall(SNESComputeJacobian(p->snes, u, J, J));
+  /* the active set of DemorphSimPlateForce: gap below the reaction */
+  PetscCall(VecGetOwnershipRange(u, &rs, &re));
+  PetscCall(PetscMalloc1(p->n + 1, &rows));
+  PetscCall(VecGetArrayRead(u, &U));
+  PetscCall(VecGetArrayRead(F, &Fa));
+  for (PetscInt k = 0; k < p->n; k++) {
+    const PetscReal b = node_bound(p, k, p->h), ui = PetscRealPart(U[p->gz[k]]);
+    const PetscReal gap = p->sign * (b - ui), lam = -p->sign * PetscRealPart(Fa[p->gz[k]]);
+    if (gap <= lam) rows[nr++] = rs + p->gz[k];
+  }
+  PetscCall(VecRestoreArrayRead(F, &Fa));
+  PetscCall(VecRestoreArrayRead(u, &U));
+  /* a positive pivot for each held dof: the inertia counts the rest */
+  PetscCall(MatZeroRowsColumns(J, nr, rows, 1.0, NULL, NULL));
+  /* mask: the free displacement dofs off the active set (field 0) */
+  PetscCall(VecSet(mask, 0.0));
+  PetscCall(DMGetGlobalSection(dm, &gs));
+  PetscCall(PetscSectionGetNumFields(gs, &nf));
+  PetscCall(PetscSectionGetChart(gs, &ps, &pe));
+  {
+    PetscScalar *M;
+    PetscCall(VecGetArray(mask, &M));
+    for (PetscInt q = ps; q < pe; q++) {
+      PetscInt dof, cdof, off;
+      PetscCall(PetscSectionGetFieldDof(gs, q, 0, &dof));
+      PetscCall(PetscSectionGetFieldConstraintDof(gs, q, 0, &cdof));
+      PetscCall(PetscSectionGetFieldOffset(gs, q, 0, &off));
+      if (dof <= 0 || off < 0) continue; /* not owned */
+      /* the global vector stores the free dofs only */
+      for (PetscInt d = 0; d < dof - cdof; d++) M[off - rs + d] = 1.0;
+    }
+    for (PetscInt k = 0; k < nr; k++) M[rows[k] - rs] = 0.0;
+    PetscCall(VecRestoreArray(mask, &M));
+  }
+  if (shift != 0) {
+    /* K - shift D (D: the mask): its Schur complement is S - shift, whose
+     * negative eigenvalues are those of S below the shift */
+    PetscCall(VecAXPBY(y, -shift, 0.0, mask));
+    PetscCall(MatDiagonalSet(J, y, ADD_VALUES));
+  }
+  PetscCall(MatSetOption(J, MAT_SYMMETRIC, PETSC_TRUE));
+  PetscCall(KSPCreate(PetscObjectComm((PetscObject)dm), &ksp));
+  PetscCall(KSPSetType(ksp, KSPPREONLY));
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCSetType(pc, PCCHOLESKY));
+  PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+  PetscCall(KSPSetOperators(ksp, J, J));
+  PetscCall(PCFactorSetUpMatSolverType(pc));
+  PetscCall(PCFactorGetMatrix(pc, &Fm));
+  /* the root front without ScaLAPACK: its negative pivots counted (simulate.c) */
+  PetscCall(MatMumpsSetIcntl(Fm, 13, 1));
+  PetscCall(KSPSetUp(ksp));
+  PetscCall(MatMumpsGetInfog(Fm, 12, &neg));
+  PetscCall(DemorphFreeDofsOutside(p->snes, 0, &nphi));
+  *unstable = neg - nphi;
+  /* inverse iteration on the Schur complement S = A - B C^-1 B^T: the
+   * displacement part of K^-1 [x; 0] is S^-1 x */
+  if (its > 0) {
+    PetscReal nrm, mu = 0;
+    PetscRandom rnd;
+    PetscCall(PetscRandomCreate(PetscObjectComm((PetscObject)dm), &rnd));
+    PetscCall(PetscRandomSetSeed(rnd, 17));
+    PetscCall(PetscRandomSeed(rnd));
+    PetscCall(VecSetRandom(x, rnd));
+    PetscCall(PetscRandomDestroy(&rnd));
+    PetscCall(VecPointwiseMult(x, x, mask));
+    PetscCall(VecNormalize(x, &nrm));
+    for (PetscInt k = 0; k < its; k++) {
+      PetscCall(KSPSolve(ksp, x, y));
+      PetscCall(VecPointwiseMult(y, y, mask));
+      PetscCall(VecDot(y, x, &mu)); /* x^T S^-1 x */
+      PetscCall(VecNormalize(y, &nrm));
+      PetscCall(VecCopy(y, x));
+    }
+    *lmin = mu != 0 ? 1.0 / PetscRealPart(mu) : NAN;
+  }
+  PetscCall(PetscFree(rows));
+  PetscCall(KSPDestroy(&ksp));
+  PetscCall(MatDestroy(&J));
+  PetscCall(VecDestroy(&F));
+  PetscCall(VecDestroy(&x));
+  PetscCall(VecDestroy(&y));
+  PetscCall(VecDestroy(&mask));
   PetscFunctionReturn(0);
 }
