@@ -85,6 +85,13 @@ typedef struct {
   int failed;                  /* voltages that failed as a whole: the run stopped there */
   char stop[512];
   char pattern[256]; /* 3D: the stiffener file's name ("" for the rings) */
+  /* per voltage: where the descent's branch and the one raised from flat
+   * end (the last converged plate position before a failure; NAN: the
+   * branch did not end in the map), the force and the smallest eigenvalue
+   * there (NAN: not computed) */
+  struct fm_end {
+    double h, F, lam;
+  } (*ends)[2];
 } fm_run;
 
 static PetscErrorCode set_voltage(void *ctx, PetscReal v)
@@ -163,6 +170,31 @@ static PetscErrorCode record(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i
               "  plate %6.3f mm%s: F %.5f N, contact radius %6.3f mm (%d nodes), Pi %.9g J%s, %d "
               "Newton  %.1f s\n",
               1e3 * r->d[j], how, F, 1e3 * rad, (int)na, Pi, stab, q->its, dm_cli_wtime() - r->t0);
+  PetscFunctionReturn(0);
+}
+
+/* The state u at the end of a branch (the last converged plate position
+ * before a failed plate move, u converged there): stored as end k (0: the
+ * descent's, 1: the raise from flat) of voltage i, with its stability. */
+static PetscErrorCode branch_end(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i, int k)
+{
+  PetscReal F, rad, Pi, lam = NAN, l3 = NAN, r3 = 0;
+  PetscInt na, nu = -1;
+  char msg[256];
+  PetscFunctionBeginUser;
+  PetscCall(DemorphSimPlateForce(s, plate, u, &F, &rad, &na));
+  PetscCall(DemorphSimPlateEnergy(s, plate, u, &Pi));
+  if (r->o.stability > 0) {
+    PetscCall(DemorphSimPlateStability(s, plate, u, 0, r->o.stability, &nu, &lam));
+    PetscCall(DemorphSimMinThicknessStretch(s, u, &l3, &r3));
+  }
+  r->ends[i][k].h = plate->h * s->L, r->ends[i][k].F = F, r->ends[i][k].lam = lam;
+  snprintf(msg, sizeof msg,
+           "  the %s ends at %.4f mm: F %.5f N, contact radius %.3f mm, Pi %.9g J, unstable "
+           "modes %d, lambda_min %.4g, thickness stretch %.4f\n",
+           k ? "branch from flat" : "descent", 1e3 * plate->h * s->L, F, 1e3 * rad, Pi, (int)nu,
+           lam, l3);
+  PetscPrintf(PETSC_COMM_WORLD, "%s", msg);
   PetscFunctionReturn(0);
 }
 
@@ -289,6 +321,7 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
     PetscInt its = 0, itv = 0;
     double hstop = hu; /* where a failed descent stopped */
     const PetscBool tried = !failed && (!from_v || (j == jc && jc > 0)) ? PETSC_TRUE : PETSC_FALSE;
+    PetscBool descended = tried;
     if (tried) PetscCall(descend(r, s, *plate, u, &hu, r->d[j], &ok, &its, &hstop));
     if (from_v) {
       double vr;
@@ -320,8 +353,10 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
       }
     }
     /* the voltage step failed: descend from the position above */
-    if (!ok && from_v && !okv && !failed && !tried)
+    if (!ok && from_v && !okv && !failed && !tried) {
       PetscCall(descend(r, s, *plate, u, &hu, r->d[j], &ok, &its, &hstop));
+      descended = PETSC_TRUE;
+    }
     q->its = (int)its;
     if (!ok) {
       if (!failed)
@@ -333,6 +368,8 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
        * from the same last converged state and fail the same way: no more
        * descents (voltage starts go on) */
       if (!failed) r->lowest[i] = fmin(r->lowest[i], hstop);
+      /* u: the descent's last converged state */
+      if (!failed && descended) PetscCall(branch_end(r, s, *plate, u, i, 0));
       failed = PETSC_TRUE;
       q->conv = 0, q->F = q->r = q->Pi = q->cx = q->cy = NAN;
       continue;
@@ -409,72 +446,16 @@ static PetscErrorCode fill_from_flat(fm_run *r, dm_sim *s, dm_plate *plate, Vec 
       const double t1 = dm_cli_wtime();
       PetscCall(DemorphSimPlateMove(s, plate, u, r->d[j], &ok, &it));
       r->t_contact += dm_cli_wtime() - t1;
-      if (!ok) break;
+      if (!ok) {
+        PetscCall(branch_end(r, s, plate, u, i, 1));
+        break;
+      }
     }
     q->conv = 1, q->its = (int)it, q->path = 'f', q->branch = br;
     PetscCall(record(r, s, plate, u, i, j, " (from flat)"));
     (*nconv)++;
   }
   r->lowest[i] = r->d[0];
-  PetscFunctionReturn(0);
-}
-
-/* The positions still not reached at voltage index i (between the branch
- * of the descent and the one from flat) started from the previous
- * voltage's converged state at the same plate position, carried to this
- * voltage with the plate held (voltage sub-steps of a quarter of the
- * interval, halved on a failure). A state reached so is recorded (path
- * "voltage") and numbered as a branch of its own unless the energy check
- * ties it to a converged neighbour. *nconv counts the positions filled. */
-static PetscErrorCode fill_from_voltage(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i,
-                                        int *nconv)
-{
-  PetscFunctionBeginUser;
-  if (i == 0 || !r->col) PetscFunctionReturn(0);
-  int nb = 0;
-  double fscale = 0;
-  for (int j = 0; j < r->nd; j++) {
-    const fm_point *q = &r->pt[(size_t)i * r->nd + j];
-    if (q->conv) nb = PetscMax(nb, q->branch), fscale = fmax(fscale, isfinite(q->F) ? q->F : 0);
-  }
-  for (int j = r->nd - 1; j >= 0; j--) {
-    fm_point *q = &r->pt[(size_t)i * r->nd + j];
-    const fm_point *prev = &r->pt[(size_t)(i - 1) * r->nd + j];
-    if (q->conv || r->d[j] >= r->apex[i] || r->d[j] >= r->apex[i - 1] || !prev->conv) continue;
-    PetscBool ok;
-    PetscInt its;
-    double vr;
-    const PetscInt fail_its = plate->fail_its;
-    PetscCall(VecCopy(r->col[j], u));
-    PetscCall(DemorphSimSetPlate(s, plate, r->d[j]));
-    /* as in the branch from flat: the held state's solves may rise first */
-    plate->fail_its = 0;
-    PetscCall(hold_ramp(r, s, plate, u, r->v[i - 1], r->v[i], 0.25 * (r->v[i] - r->v[i - 1]), &ok,
-                        &its, &vr));
-    plate->fail_its = fail_its;
-    if (!ok) {
-      char msg[160]; /* C's %g: PETSc's appends a dot to whole numbers */
-      snprintf(msg, sizeof msg,
-               "  plate %6.3f mm: the %g V state held there could not follow the voltage past "
-               "%.6g V  %.1f s\n",
-               1e3 * r->d[j], r->v[i - 1], vr, dm_cli_wtime() - r->t0);
-      PetscPrintf(PETSC_COMM_WORLD, "%s", msg);
-      continue;
-    }
-    q->conv = 1, q->its = (int)its, q->path = 'v';
-    char how[64];
-    snprintf(how, sizeof how, " (held, from %g V)", r->v[i - 1]);
-    PetscCall(record(r, s, plate, u, i, j, how));
-    fscale = fmax(fscale, q->F);
-    /* the branch of a converged neighbour it is tied to by the energy */
-    q->branch = -1;
-    if (j + 1 < r->nd && q[1].conv && r->d[j + 1] < r->apex[i] && same_branch(r, i, j, fscale))
-      q->branch = q[1].branch;
-    else if (j > 0 && q[-1].conv && same_branch(r, i, j - 1, fscale))
-      q->branch = q[-1].branch;
-    if (q->branch < 0) q->branch = ++nb;
-    (*nconv)++;
-  }
   PetscFunctionReturn(0);
 }
 
@@ -642,6 +623,24 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
     fprintf(f, "%g %.6f %.6g %g %.6f %d %d\n", r->v[i], 1e3 * r->apex[i], fv, 1e3 * d,
             1e3 * fmax(r->lowest[i], r->o.dmin), nb, br + 1);
   }
+  {
+    int ne = 0;
+    for (int i = 0; i < r->nvdone; i++)
+      ne += isfinite(r->ends[i][0].h) || isfinite(r->ends[i][1].h);
+    if (ne) {
+      /* where the branches end: between them no equilibrium was reached
+       * (a fold: lambda_min -> 0 with no unstable mode, docs/validation.md) */
+      dm_summary_section(&sm, "branch ends");
+      fprintf(f, "# voltage_V descent_end_mm force_N lambda_min flat_branch_end_mm force_N "
+                 "lambda_min\n");
+      for (int i = 0; i < r->nvdone; i++) {
+        const struct fm_end *e = r->ends[i];
+        if (isfinite(e[0].h) || isfinite(e[1].h))
+          fprintf(f, "%g %.4f %.6g %.4g %.4f %.6g %.4g\n", r->v[i], 1e3 * e[0].h, e[0].F, e[0].lam,
+                  1e3 * e[1].h, e[1].F, e[1].lam);
+      }
+    }
+  }
   const char *files[3] = {"forcemap.csv", "forcemap.png", "force_curves.png"};
   return dm_summary_end(&sm, r->out.plots && r->nvdone > 1 ? 3 : 1, files, r->failed != 0, r->stop,
                         dm_cli_wtime() - r->t0);
@@ -649,7 +648,8 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
 
 static void free_run(fm_run *r)
 {
-  free(r->v), free(r->d), free(r->apex), free(r->lowest), free(r->pt), free(r->a), free(r);
+  free(r->v), free(r->d), free(r->apex), free(r->lowest), free(r->pt), free(r->ends), free(r->a);
+  free(r);
 }
 
 static int run_forcemap(int npos, char **pos)
@@ -693,8 +693,11 @@ static int run_forcemap(int npos, char **pos)
   r->apex = calloc((size_t)r->nv, sizeof(double));
   r->lowest = calloc((size_t)r->nv, sizeof(double));
   r->pt = calloc((size_t)r->nv * r->nd, sizeof(fm_point));
+  r->ends = malloc(sizeof *r->ends * (size_t)r->nv);
+  for (int i = 0; r->ends && i < r->nv; i++)
+    for (int k = 0; k < 2; k++) r->ends[i][k].h = r->ends[i][k].F = r->ends[i][k].lam = NAN;
   double *cf = malloc(sizeof(double) * (size_t)r->nv * r->nd);
-  if (!r->v || !r->d || !r->apex || !r->lowest || !r->pt || !cf) {
+  if (!r->v || !r->d || !r->apex || !r->lowest || !r->pt || !r->ends || !cf) {
     free(cf), free(seg), free_run(r);
     return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
   }
@@ -776,7 +779,6 @@ static int run_forcemap(int npos, char **pos)
       if (nconv < ncontact && uflat &&
           (ierr = fill_from_flat(r, &s, plate, uflat, &vflat, u, i, &nconv)))
         break;
-      if (nconv < ncontact && (ierr = fill_from_voltage(r, &s, plate, u, i, &nconv))) break;
     }
     if (r->col) {
       Vec *t = r->col;

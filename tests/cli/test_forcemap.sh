@@ -35,6 +35,7 @@ expect_reject 2 "forcemap_voltage_steps" forcemap -forcemap_voltage_steps 0
 expect_reject 2 "reachable range" forcemap -forcemap_displacement_max 9e-3
 expect_reject 2 "reachable range" forcemap -forcemap_displacement_max -1e-3
 expect_reject 2 "forcemap_displacement_min" forcemap -forcemap_displacement_min 7e-3
+expect_reject 2 "forcemap_stability" forcemap -forcemap_stability -1
 expect_reject 2 "past the pull-in" forcemap -forcemap_voltage_max 5000
 expect_reject 2 "unknown option -forcemap_typo" forcemap -forcemap_typo 1
 # a contact solver that cannot converge: the points are flagged, exit 3

@@ -8,11 +8,16 @@
 # flat to 1 mm converged, F >= 0, the 2.5 kV maximum not at the flat
 # position (the paper's observation), the energy balance
 # Pi(h_lo) - Pi(h_hi) = int F dh on the lower branch's intervals above
-# flat, regression values of both branches.
+# flat, regression values of both branches. Stability (-forcemap_stability):
+# no unstable mode at any converged state, and both branches end at a fold
+# (summary.txt [branch ends]): the descent's near 1.95 mm, the raise from
+# flat at 1.24 mm, with the smallest eigenvalue there a small fraction of
+# its value 0.25 mm before (lambda_min -> 0: a limit point, not a solver
+# failure), and the lower branch's force at its end (0.2727 N).
 source "$(dirname "$0")/../cli/lib.sh" "$@"
 d="$WORK/fold"
 "$BIN" forcemap -options_file "$SRC/examples/paper.yaml" -forcemap_voltage_max 2500 \
-  -forcemap_voltage_steps 2 -plots 0 -output_dir "$d" > "$d.log" 2>&1 ||
+  -forcemap_voltage_steps 2 -forcemap_stability 30 -plots 0 -output_dir "$d" > "$d.log" 2>&1 ||
   fail "forcemap exited $?: $(tail -3 "$d.log")"
 csv="$d/forcemap.csv"
 grep -q "warning: .* plate positions not converged" "$d.log" && pass || fail "no warning about the flagged positions"
@@ -33,4 +38,17 @@ awk -F, '$1 == 2500 && $2 >= 0.25 && $2 <= 1.0001 && $5 == 1 {n++; h[n] = $2; f[
   END {for (k = 2; k <= n; k++) {w = 0.5 * (f[k] + f[k - 1]) * (h[k] - h[k - 1]) * 1e-3; de = e[k - 1] - e[k];
          if (!(de - w < 0.02 * w && w - de < 0.02 * w)) bad = 1; c++}
        exit bad || c < 3}' "$csv" && pass || fail "energy balance on the lower branch"
+# stability: columns 14 (unstable modes) and 15 (smallest eigenvalue)
+awk -F, 'NR > 1 && $5 == 1 && $3 > 0 && !($14 == 0 && $15 + 0 > 0) {bad = 1} END {exit bad}' "$csv" && pass ||
+  fail "an unstable or unchecked converged state"
+L() { awk -F, -v v="$1" -v x="$2" '$1 == v && $2 == x {print $15}' "$csv"; }
+ends=$(awk '/^\[branch ends\]/ {s = 1; next} /^\[/ {s = 0} s && $1 == 2500' "$d/summary.txt")
+set -- $ends
+expect_close descent_end_mm "$2" 1.95 0.05
+expect_close flat_branch_end_mm "$5" 1.24 0.02
+expect_close flat_branch_end_force_N "$6" 0.2727 0.005
+awk -v e="$4" -v a="$(L 2500 2.25)" 'BEGIN {exit !(e > 0 && e < 0.35 * a)}' && pass ||
+  fail "descent end lambda $4 against $(L 2500 2.25) at 2.25 mm"
+awk -v e="$7" -v a="$(L 2500 1)" 'BEGIN {exit !(e > 0 && e < 0.15 * a)}' && pass ||
+  fail "flat branch end lambda $7 against $(L 2500 1) at 1 mm"
 finish
