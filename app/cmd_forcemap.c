@@ -534,26 +534,41 @@ static dm_status write_plots(const fm_run *r, const dm_sim *s)
     const int i = (int)lround((double)(nv - 1) * k / NC);
     if (i > 0 && (!ns || sel[ns - 1] != i)) sel[ns++] = i;
   }
-  double *x = malloc(sizeof(double) * nd), *y = malloc(sizeof(double) * (size_t)2 * NC * nd);
+  /* the FE curves carry the branch ends between the grid positions (where
+   * a branch stops at a fold: the curve then ends there, not at the last
+   * grid position) */
+  const size_t m = (size_t)nd + 2;
+  double *x = malloc(sizeof(double) * nd), *y = malloc(sizeof(double) * (size_t)NC * nd),
+         *xf = malloc(sizeof(double) * NC * m), *yf = malloc(sizeof(double) * NC * m);
   char lab[NC][48];
   dm_series ser[2 * NC];
-  if (!x || !y) {
-    free(x), free(y);
+  if (!x || !y || !xf || !yf) {
+    free(x), free(y), free(xf), free(yf);
     return dm_error_set(DM_ERR_SYSTEM, "out of memory");
   }
   for (int j = 0; j < nd; j++) x[j] = 1e3 * r->d[j];
   for (int k = 0; k < ns; k++) {
-    double *yf = y + (size_t)2 * k * nd, *yc = yf + nd;
-    for (int j = 0; j < nd; j++)
-      yf[j] = r->pt[(size_t)sel[k] * nd + j].F, yc[j] = r->pt[(size_t)sel[k] * nd + j].cone;
-    snprintf(lab[k], sizeof lab[k], "%g kV", 1e-3 * r->v[sel[k]]);
-    ser[2 * k] = (dm_series){nd, x, yf, lab[k], 1 + k, DM_LINE_SOLID};
+    const int i = sel[k];
+    double *yc = y + (size_t)k * nd, *xk = xf + k * m, *yk = yf + k * m;
+    int n = 0;
+    for (int j = 0; j < nd; j++) {
+      /* an end below this grid position (ends lie between grid positions) */
+      for (int e = 0; e < 2; e++) {
+        const double h = r->ends[i][e].h;
+        if (isfinite(h) && h < r->d[j] && (j == 0 || h > r->d[j - 1]))
+          xk[n] = 1e3 * h, yk[n++] = r->ends[i][e].F;
+      }
+      xk[n] = x[j], yk[n++] = r->pt[(size_t)i * nd + j].F;
+      yc[j] = r->pt[(size_t)i * nd + j].cone;
+    }
+    snprintf(lab[k], sizeof lab[k], "%g kV", 1e-3 * r->v[i]);
+    ser[2 * k] = (dm_series){n, xk, yk, lab[k], 1 + k, DM_LINE_SOLID};
     ser[2 * k + 1] = (dm_series){nd, x, yc, NULL, 1 + k, DM_LINE_DASHED};
   }
   st = dm_plot_xy(r->out.output_dir, "force_curves.png",
                   "Plate force: FE (solid), closed-form cone (dashed)", "plate position (mm)",
                   "force (N)", DM_LEGEND_TOP_RIGHT, 2 * ns, ser);
-  free(x), free(y);
+  free(x), free(y), free(xf), free(yf);
   return st;
 }
 
