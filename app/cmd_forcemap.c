@@ -17,7 +17,7 @@
 
 typedef struct {
   double vmax, dmin, dmax, min_step;
-  int vsteps, dsteps, pseudo_steps;
+  int vsteps, dsteps, pseudo_steps, stability;
   char voltage_starts[DM_STR_MAX];
 } fm_opts;
 
@@ -36,6 +36,10 @@ static const dm_optspec fm_specs[] = {
     {"forcemap_voltage_starts", DM_OPT_STRING, OFF(voltage_starts), "flat", "-", "flat|all|none",
      "force map: positions started from the previous voltage's state, the plate held (flat: "
      "the flat position; all: every position it pressed; none: descend through every one)"},
+    {"forcemap_stability", DM_OPT_INT, OFF(stability), "0", "-", NULL,
+     "force map: stability of every pressed state (inertia of the LDL^T factorisation on the "
+     "inactive set and this many inverse iterations for the smallest eigenvalue; 0: not "
+     "computed)"},
     {"continuation_min_step", DM_OPT_REAL, OFF(min_step), "0.5", "V", NULL,
      "smallest voltage step before a failed step is given up"},
     {"continuation_pseudo_steps", DM_OPT_INT, OFF(pseudo_steps), "100", "-", NULL,
@@ -54,9 +58,12 @@ static const dm_optgroup *const fm_groups[] = {&dm_actuator_options,
 /* one grid point; (cx, cy): centre of pressure (3D) */
 typedef struct {
   double F, r, Pi, cone, cx, cy;
+  double lmin; /* smallest eigenvalue of the displacement Hessian (NAN: not computed) */
+  double l3;   /* smallest thickness stretch (NAN: not computed) */
   int conv, its;
-  int branch; /* 0: the descent's from the free apex; 1, 2, ...: other branches met below it */
-  char path;  /* 'd' descent, 'v' voltage step at the held plate, 'f' raised from flat */
+  int unstable; /* negative eigenvalues beyond the potential's (-1: not computed) */
+  int branch;   /* 0: the descent's from the free apex; 1, 2, ...: other branches met below it */
+  char path;    /* 'd' descent, 'v' voltage step at the held plate, 'f' raised from flat */
 } fm_point;
 
 typedef struct {
@@ -78,6 +85,13 @@ typedef struct {
   int failed;                  /* voltages that failed as a whole: the run stopped there */
   char stop[512];
   char pattern[256]; /* 3D: the stiffener file's name ("" for the rings) */
+  /* per voltage: where the descent's branch and the one raised from flat
+   * end (the last converged plate position before a failure; NAN: the
+   * branch did not end in the map), the force and the smallest eigenvalue
+   * there (NAN: not computed) */
+  struct fm_end {
+    double h, F, lam;
+  } (*ends)[2];
 } fm_run;
 
 static PetscErrorCode set_voltage(void *ctx, PetscReal v)
@@ -108,6 +122,9 @@ static dm_status check_opts(const fm_opts *o, const dm_actuator *a, const dm_con
                         o->dmin, o->dmax);
   if (!(o->min_step > 0))
     return dm_error_set(DM_ERR_INPUT, "option -continuation_min_step: must be > 0 V");
+  if (o->stability < 0 || o->stability > 10000)
+    return dm_error_set(DM_ERR_INPUT, "option -forcemap_stability: must be 0..10000 (got %d)",
+                        o->stability);
   if (o->pseudo_steps < 0 || o->pseudo_steps > 10000)
     return dm_error_set(DM_ERR_INPUT,
                         "option -continuation_pseudo_steps: must be 0..10000 (got %d)",
@@ -137,10 +154,47 @@ static PetscErrorCode record(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i
   q->F = F, q->r = rad, q->Pi = Pi;
   q->cx = plate->centre[0], q->cy = plate->centre[1];
   if (r->cur) PetscCall(VecCopy(u, r->cur[j]));
+  q->unstable = -1, q->lmin = NAN, q->l3 = NAN;
+  char stab[128] = "";
+  if (r->o.stability > 0) {
+    PetscInt ns;
+    PetscReal lm, l3, r3;
+    PetscCall(DemorphSimPlateStability(s, plate, u, 0, r->o.stability, &ns, &lm));
+    PetscCall(DemorphSimMinThicknessStretch(s, u, &l3, &r3));
+    q->unstable = (int)ns, q->lmin = lm, q->l3 = l3;
+    snprintf(stab, sizeof stab,
+             ", unstable modes %d, lambda_min %.4g, thickness stretch %.4f at %.2f mm", q->unstable,
+             lm, l3, 1e3 * r3);
+  }
   PetscPrintf(PETSC_COMM_WORLD,
-              "  plate %6.3f mm%s: F %.5f N, contact radius %6.3f mm (%d nodes), %d Newton  %.1f "
-              "s\n",
-              1e3 * r->d[j], how, F, 1e3 * rad, (int)na, q->its, dm_cli_wtime() - r->t0);
+              "  plate %6.3f mm%s: F %.5f N, contact radius %6.3f mm (%d nodes), Pi %.9g J%s, %d "
+              "Newton  %.1f s\n",
+              1e3 * r->d[j], how, F, 1e3 * rad, (int)na, Pi, stab, q->its, dm_cli_wtime() - r->t0);
+  PetscFunctionReturn(0);
+}
+
+/* The state u at the end of a branch (the last converged plate position
+ * before a failed plate move, u converged there): stored as end k (0: the
+ * descent's, 1: the raise from flat) of voltage i, with its stability. */
+static PetscErrorCode branch_end(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i, int k)
+{
+  PetscReal F, rad, Pi, lam = NAN, l3 = NAN, r3 = 0;
+  PetscInt na, nu = -1;
+  char msg[256];
+  PetscFunctionBeginUser;
+  PetscCall(DemorphSimPlateForce(s, plate, u, &F, &rad, &na));
+  PetscCall(DemorphSimPlateEnergy(s, plate, u, &Pi));
+  if (r->o.stability > 0) {
+    PetscCall(DemorphSimPlateStability(s, plate, u, 0, r->o.stability, &nu, &lam));
+    PetscCall(DemorphSimMinThicknessStretch(s, u, &l3, &r3));
+  }
+  r->ends[i][k].h = plate->h * s->L, r->ends[i][k].F = F, r->ends[i][k].lam = lam;
+  snprintf(msg, sizeof msg,
+           "  the %s ends at %.4f mm: F %.5f N, contact radius %.3f mm, Pi %.9g J, unstable "
+           "modes %d, lambda_min %.4g, thickness stretch %.4f\n",
+           k ? "branch from flat" : "descent", 1e3 * plate->h * s->L, F, 1e3 * rad, Pi, (int)nu,
+           lam, l3);
+  PetscPrintf(PETSC_COMM_WORLD, "%s", msg);
   PetscFunctionReturn(0);
 }
 
@@ -258,7 +312,7 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
   for (int j = r->nd - 1; j >= 0; j--) {
     fm_point *q = &r->pt[(size_t)i * r->nd + j];
     q->F = 0, q->r = 0, q->Pi = Pi0, q->conv = 1, q->its = 0, q->cx = q->cy = 0;
-    q->branch = 0, q->path = 'd';
+    q->branch = 0, q->path = 'd', q->unstable = -1, q->lmin = q->l3 = NAN;
     if (!*plate || r->d[j] >= apex) continue; /* the plate does not touch */
     (*ncontact)++;
     const fm_point *above = j + 1 < r->nd && r->d[j + 1] < apex ? q + 1 : NULL;
@@ -267,6 +321,7 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
     PetscInt its = 0, itv = 0;
     double hstop = hu; /* where a failed descent stopped */
     const PetscBool tried = !failed && (!from_v || (j == jc && jc > 0)) ? PETSC_TRUE : PETSC_FALSE;
+    PetscBool descended = tried;
     if (tried) PetscCall(descend(r, s, *plate, u, &hu, r->d[j], &ok, &its, &hstop));
     if (from_v) {
       double vr;
@@ -298,8 +353,10 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
       }
     }
     /* the voltage step failed: descend from the position above */
-    if (!ok && from_v && !okv && !failed && !tried)
+    if (!ok && from_v && !okv && !failed && !tried) {
       PetscCall(descend(r, s, *plate, u, &hu, r->d[j], &ok, &its, &hstop));
+      descended = PETSC_TRUE;
+    }
     q->its = (int)its;
     if (!ok) {
       if (!failed)
@@ -311,6 +368,8 @@ static PetscErrorCode press(fm_run *r, dm_sim *s, dm_plate **plate, dm_plate *ps
        * from the same last converged state and fail the same way: no more
        * descents (voltage starts go on) */
       if (!failed) r->lowest[i] = fmin(r->lowest[i], hstop);
+      /* u: the descent's last converged state */
+      if (!failed && descended) PetscCall(branch_end(r, s, *plate, u, i, 0));
       failed = PETSC_TRUE;
       q->conv = 0, q->F = q->r = q->Pi = q->cx = q->cy = NAN;
       continue;
@@ -387,7 +446,10 @@ static PetscErrorCode fill_from_flat(fm_run *r, dm_sim *s, dm_plate *plate, Vec 
       const double t1 = dm_cli_wtime();
       PetscCall(DemorphSimPlateMove(s, plate, u, r->d[j], &ok, &it));
       r->t_contact += dm_cli_wtime() - t1;
-      if (!ok) break;
+      if (!ok) {
+        PetscCall(branch_end(r, s, plate, u, i, 1));
+        break;
+      }
     }
     q->conv = 1, q->its = (int)it, q->path = 'f', q->branch = br;
     PetscCall(record(r, s, plate, u, i, j, " (from flat)"));
@@ -402,9 +464,9 @@ static dm_status write_csv(const fm_run *r)
   dm_outfile o;
   dm_status st = dm_outfile_open(&o, r->out.output_dir, "forcemap.csv", 1);
   if (st) return st;
-  fprintf(o.f,
-          "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,"
-          "newton_iterations,free_apex_mm,cone_force_N,contact_x_mm,contact_y_mm,path,branch\n");
+  fprintf(o.f, "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,"
+               "newton_iterations,free_apex_mm,cone_force_N,contact_x_mm,contact_y_mm,path,branch,"
+               "unstable_modes,stability_eigenvalue,min_thickness_stretch\n");
   for (int i = 0; i < r->nvdone; i++)
     for (int j = 0; j < r->nd; j++) {
       const fm_point *q = &r->pt[(size_t)i * r->nd + j];
@@ -412,9 +474,11 @@ static dm_status write_csv(const fm_run *r)
                          : q->path == 'v'      ? "voltage"
                          : q->path == 'f'      ? "flat"
                                                : "descent";
-      fprintf(o.f, "%.10g,%.10g,%.10g,%.10g,%d,%.12g,%d,%.10g,%.10g,%.10g,%.10g,%s,%d\n", r->v[i],
-              1e3 * r->d[j], q->F, 1e3 * q->r, q->conv, q->Pi, q->its, 1e3 * r->apex[i], q->cone,
-              1e3 * q->cx + 0.0, 1e3 * q->cy + 0.0, path, q->branch);
+      fprintf(o.f,
+              "%.10g,%.10g,%.10g,%.10g,%d,%.12g,%d,%.10g,%.10g,%.10g,%.10g,%s,%d,%d,%.6g,%.6g\n",
+              r->v[i], 1e3 * r->d[j], q->F, 1e3 * q->r, q->conv, q->Pi, q->its, 1e3 * r->apex[i],
+              q->cone, 1e3 * q->cx + 0.0, 1e3 * q->cy + 0.0, path, q->branch, q->unstable, q->lmin,
+              q->l3);
     }
   return dm_outfile_commit(&o);
 }
@@ -470,26 +534,41 @@ static dm_status write_plots(const fm_run *r, const dm_sim *s)
     const int i = (int)lround((double)(nv - 1) * k / NC);
     if (i > 0 && (!ns || sel[ns - 1] != i)) sel[ns++] = i;
   }
-  double *x = malloc(sizeof(double) * nd), *y = malloc(sizeof(double) * (size_t)2 * NC * nd);
+  /* the FE curves carry the branch ends between the grid positions (where
+   * a branch stops at a fold: the curve then ends there, not at the last
+   * grid position) */
+  const size_t m = (size_t)nd + 2;
+  double *x = malloc(sizeof(double) * nd), *y = malloc(sizeof(double) * (size_t)NC * nd),
+         *xf = malloc(sizeof(double) * NC * m), *yf = malloc(sizeof(double) * NC * m);
   char lab[NC][48];
   dm_series ser[2 * NC];
-  if (!x || !y) {
-    free(x), free(y);
+  if (!x || !y || !xf || !yf) {
+    free(x), free(y), free(xf), free(yf);
     return dm_error_set(DM_ERR_SYSTEM, "out of memory");
   }
   for (int j = 0; j < nd; j++) x[j] = 1e3 * r->d[j];
   for (int k = 0; k < ns; k++) {
-    double *yf = y + (size_t)2 * k * nd, *yc = yf + nd;
-    for (int j = 0; j < nd; j++)
-      yf[j] = r->pt[(size_t)sel[k] * nd + j].F, yc[j] = r->pt[(size_t)sel[k] * nd + j].cone;
-    snprintf(lab[k], sizeof lab[k], "%g kV", 1e-3 * r->v[sel[k]]);
-    ser[2 * k] = (dm_series){nd, x, yf, lab[k], 1 + k, DM_LINE_SOLID};
+    const int i = sel[k];
+    double *yc = y + (size_t)k * nd, *xk = xf + k * m, *yk = yf + k * m;
+    int n = 0;
+    for (int j = 0; j < nd; j++) {
+      /* an end below this grid position (ends lie between grid positions) */
+      for (int e = 0; e < 2; e++) {
+        const double h = r->ends[i][e].h;
+        if (isfinite(h) && h < r->d[j] && (j == 0 || h > r->d[j - 1]))
+          xk[n] = 1e3 * h, yk[n++] = r->ends[i][e].F;
+      }
+      xk[n] = x[j], yk[n++] = r->pt[(size_t)i * nd + j].F;
+      yc[j] = r->pt[(size_t)i * nd + j].cone;
+    }
+    snprintf(lab[k], sizeof lab[k], "%g kV", 1e-3 * r->v[i]);
+    ser[2 * k] = (dm_series){n, xk, yk, lab[k], 1 + k, DM_LINE_SOLID};
     ser[2 * k + 1] = (dm_series){nd, x, yc, NULL, 1 + k, DM_LINE_DASHED};
   }
   st = dm_plot_xy(r->out.output_dir, "force_curves.png",
                   "Plate force: FE (solid), closed-form cone (dashed)", "plate position (mm)",
                   "force (N)", DM_LEGEND_TOP_RIGHT, 2 * ns, ser);
-  free(x), free(y);
+  free(x), free(y), free(xf), free(yf);
   return st;
 }
 
@@ -559,6 +638,24 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
     fprintf(f, "%g %.6f %.6g %g %.6f %d %d\n", r->v[i], 1e3 * r->apex[i], fv, 1e3 * d,
             1e3 * fmax(r->lowest[i], r->o.dmin), nb, br + 1);
   }
+  {
+    int ne = 0;
+    for (int i = 0; i < r->nvdone; i++)
+      ne += isfinite(r->ends[i][0].h) || isfinite(r->ends[i][1].h);
+    if (ne) {
+      /* where the branches end: between them no equilibrium was reached
+       * (a fold: lambda_min -> 0 with no unstable mode, docs/validation.md) */
+      dm_summary_section(&sm, "branch ends");
+      fprintf(f, "# voltage_V descent_end_mm force_N lambda_min flat_branch_end_mm force_N "
+                 "lambda_min\n");
+      for (int i = 0; i < r->nvdone; i++) {
+        const struct fm_end *e = r->ends[i];
+        if (isfinite(e[0].h) || isfinite(e[1].h))
+          fprintf(f, "%g %.4f %.6g %.4g %.4f %.6g %.4g\n", r->v[i], 1e3 * e[0].h, e[0].F, e[0].lam,
+                  1e3 * e[1].h, e[1].F, e[1].lam);
+      }
+    }
+  }
   const char *files[3] = {"forcemap.csv", "forcemap.png", "force_curves.png"};
   return dm_summary_end(&sm, r->out.plots && r->nvdone > 1 ? 3 : 1, files, r->failed != 0, r->stop,
                         dm_cli_wtime() - r->t0);
@@ -566,7 +663,8 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
 
 static void free_run(fm_run *r)
 {
-  free(r->v), free(r->d), free(r->apex), free(r->lowest), free(r->pt), free(r->a), free(r);
+  free(r->v), free(r->d), free(r->apex), free(r->lowest), free(r->pt), free(r->ends), free(r->a);
+  free(r);
 }
 
 static int run_forcemap(int npos, char **pos)
@@ -610,8 +708,11 @@ static int run_forcemap(int npos, char **pos)
   r->apex = calloc((size_t)r->nv, sizeof(double));
   r->lowest = calloc((size_t)r->nv, sizeof(double));
   r->pt = calloc((size_t)r->nv * r->nd, sizeof(fm_point));
+  r->ends = malloc(sizeof *r->ends * (size_t)r->nv);
+  for (int i = 0; r->ends && i < r->nv; i++)
+    for (int k = 0; k < 2; k++) r->ends[i][k].h = r->ends[i][k].F = r->ends[i][k].lam = NAN;
   double *cf = malloc(sizeof(double) * (size_t)r->nv * r->nd);
-  if (!r->v || !r->d || !r->apex || !r->lowest || !r->pt || !cf) {
+  if (!r->v || !r->d || !r->apex || !r->lowest || !r->pt || !r->ends || !cf) {
     free(cf), free(seg), free_run(r);
     return dm_cli_fail(cmd, dm_error_set(DM_ERR_SYSTEM, "out of memory"));
   }
