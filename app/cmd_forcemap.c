@@ -618,8 +618,9 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
   } else {
     fprintf(f, "radial_cells: %d\nunknowns: %d\n", (int)s->ncells, (int)s->ndofs);
     if (s->prescribed && dm_options_given("mesh_stack_layout"))
-      fprintf(f, "electrostatics: prescribed (ideal electrodes), stack %s with %d elements "
-                 "through the active layers\n",
+      fprintf(f,
+              "electrostatics: prescribed (ideal electrodes), stack %s with %d elements "
+              "through the active layers\n",
               s->mesh.stack_layout, s->mesh.stack_elements);
     else
       fprintf(f, "electrostatics: %s, %d element(s) per layer\n",

@@ -88,6 +88,11 @@ set_tests_properties(forcemap_flat PROPERTIES LABELS long)
 add_test(NAME forcemap_fold COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_fold.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 set_tests_properties(forcemap_fold PROPERTIES LABELS long TIMEOUT 1800)
+# the paper map with the 2D default model against the coupled model's map:
+# maxima, 2.5 kV branches, energy balance (about 80 s of CPU)
+add_test(NAME forcemap_paper COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_paper.sh
+  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(forcemap_paper PROPERTIES LABELS long)
 # the flat position by a voltage step against the descent, coarse actuator (minutes)
 add_test(NAME forcemap_vstart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_vstart.sh
   $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
@@ -108,6 +113,7 @@ set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" T
 set_tests_properties(design_targets design_checks PROPERTIES TIMEOUT 1800)
 # a minute of CPU, but several minutes of wall time on a loaded 2-core box
 set_tests_properties(fig6_designs PROPERTIES TIMEOUT 1800)
-set_tests_properties(forcemap_map forcemap_flat forcemap_fold forcemap_vstart PROPERTIES TIMEOUT 1800)
+set_tests_properties(forcemap_map forcemap_flat forcemap_fold forcemap_vstart forcemap_paper
+  PROPERTIES TIMEOUT 1800)
 # 2 minutes of CPU, 6 of wall time on the loaded box
 set_tests_properties(iterative_sweep PROPERTIES TIMEOUT 1800)

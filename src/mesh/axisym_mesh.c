@@ -59,9 +59,10 @@ dm_status dm_meshopts_check(const dm_meshopts *o)
      * (integrated layer by layer) miss the kink of the strain there: on the
      * paper actuator 7 % low at 3 kV with 2 elements, 3 % high with 4 */
     if (strcmp(o->stack_layout, "conforming"))
-      return dm_error_set(DM_ERR_INPUT, "option -mesh_stack_layout %s: the axisymmetric mesh takes "
-                                        "conforming only (element faces on both passive/active "
-                                        "interfaces)",
+      return dm_error_set(DM_ERR_INPUT,
+                          "option -mesh_stack_layout %s: the axisymmetric mesh takes "
+                          "conforming only (element faces on both passive/active "
+                          "interfaces)",
                           o->stack_layout);
     if (dm_options_given("mesh_layer_elements"))
       return dm_error_set(DM_ERR_INPUT, "option -mesh_layer_elements: not with "

@@ -395,8 +395,7 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
   PetscFunctionReturn(0);
 }
 
-int dm_mesh_stack_levels(const dm_actuator *a, const dm_meshopts *o, int per_layer,
-                         double *zl)
+int dm_mesh_stack_levels(const dm_actuator *a, const dm_meshopts *o, int per_layer, double *zl)
 {
   int nz = 0;
   const double t = a->layer_thickness;

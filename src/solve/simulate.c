@@ -503,8 +503,8 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
     PetscReal zsplit[DM_MAX_LAYERS + 1];
     PetscInt nsplit = 0;
     if (dm_options_given("mesh_stack_layout")) PetscCall(field_jumps(fc, zsplit, &nsplit));
-    const dm_fe_fused_opts fo = {
-        prescribed_field, fc, &s->vhat, 0, NULL, 0, nsplit, zsplit, 0, NULL, NULL};
+    const dm_fe_fused_opts fo = {prescribed_field, fc,     &s->vhat, 0,    NULL, 0,
+                                 nsplit,           zsplit, 0,        NULL, NULL};
     PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
     PetscCall(PetscFree(fc));
   }

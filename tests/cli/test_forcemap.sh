@@ -2,7 +2,10 @@
 # positions around the free apex (2.46 mm): files, columns, F >= 0, F = 0
 # above the apex, F growing as the plate lowers, bad input, flagged failures.
 source "$(dirname "$0")/lib.sh" "$@"
-args="-rings_count 5 -mesh_radial_size 1e-3 -forcemap_voltage_max 1500 -forcemap_voltage_steps 1 -forcemap_displacement_min 2.40e-3 -forcemap_displacement_max 2.5e-3 -forcemap_displacement_steps 2"
+# the coupled model (the potential an unknown in every layer): the regression
+# values below are its; the 2D default (prescribed field, conforming stack)
+# is compared with it at the end
+args="-electrostatics coupled -rings_count 5 -mesh_radial_size 1e-3 -forcemap_voltage_max 1500 -forcemap_voltage_steps 1 -forcemap_displacement_min 2.40e-3 -forcemap_displacement_max 2.5e-3 -forcemap_displacement_steps 2"
 d="$WORK/one"
 "$BIN" forcemap $args -output_dir "$d" > "$d.log" 2>&1 || fail "forcemap exited $?: $(tail -3 "$d.log")"
 [ "$(head -1 "$d/forcemap.csv")" = "voltage_V,displacement_mm,force_N,contact_radius_mm,converged,enthalpy_J,newton_iterations,free_apex_mm,cone_force_N,contact_x_mm,contact_y_mm,path,branch,unstable_modes,stability_eigenvalue,min_thickness_stretch" ] && pass || fail "forcemap.csv header"
@@ -45,4 +48,25 @@ rc=$?
 [ $rc -eq 3 ] && pass || fail "contact failure: exit $rc, want 3"
 grep -q "^status: stopped" "$d/summary.txt" && pass || fail "stopped state not flagged"
 awk -F, '$1 == 1500 && $2 < 2.45 && $5 != 0 {bad = 1} END {exit bad}' "$d/forcemap.csv" && pass || fail "failed points not flagged"
+# the 2D default: ideal electrodes on the conforming stack (2 elements through
+# the active layers), a third of the unknowns; free apex within 0.2 % and the
+# forces within 2 % of the coupled model's
+d="$WORK/default"
+"$BIN" forcemap ${args#-electrostatics coupled } -plots 0 -output_dir "$d" > "$d.log" 2>&1 || fail "default model exited $?: $(tail -3 "$d.log")"
+grep -q "^electrostatics: prescribed (ideal electrodes), stack conforming with 2 elements" "$d/summary.txt" && pass || fail "default model in the summary: $(grep electrostatics "$d/summary.txt")"
+grep -q "^electrostatics: coupled" "$WORK/one/summary.txt" && pass || fail "coupled model in the summary"
+n1=$(awk '/^unknowns:/ {print $2}' "$WORK/one/summary.txt")
+n2=$(awk '/^unknowns:/ {print $2}' "$d/summary.txt")
+awk -v a="$n1" -v b="$n2" 'BEGIN {exit !(b < 0.4 * a)}' && pass || fail "unknowns $n2 against coupled $n1"
+apex2=$(awk -F, '$1 == 1500 {print $8; exit}' "$d/forcemap.csv")
+expect_close default_free_apex_mm "$apex2" 2.4604 0.005
+# 60 um below the apex F is nearly linear in the indentation, and the 3 um
+# between the two apexes alone moves F by 5 %: compare F per indentation
+f2=$(awk -F, '$1 == 1500 && $2 == 2.4 {print $3}' "$d/forcemap.csv")
+k1=$(awk -v f="$f240" -v a="$apex" 'BEGIN {print f / (a - 2.4)}')
+expect_close default_force_per_indentation "$(awk -v f="$f2" -v a="$apex2" 'BEGIN {print f / (a - 2.4)}')" "$k1" "$(awk -v k="$k1" 'BEGIN {print 0.02 * k}')"
+# -mesh_layer_elements keeps the per-layer mesh; layered is refused in 2D
+"$BIN" forcemap ${args#-electrostatics coupled } -mesh_layer_elements 1 -plots 0 -output_dir "$WORK/perlayer" > "$WORK/perlayer.log" 2>&1 && grep -q "^electrostatics: prescribed (ideal electrodes), 1 element" "$WORK/perlayer/summary.txt" && pass || fail "per-layer prescribed: $(grep electrostatics "$WORK/perlayer/summary.txt")"
+expect_reject 2 "takes conforming only" forcemap -mesh_stack_layout layered
+expect_reject 2 "only with -electrostatics prescribed" forcemap -electrostatics coupled -mesh_stack_layout conforming
 finish

@@ -12,6 +12,16 @@ ac=$(apex "$WORK/coupled")
 ap=$(apex "$WORK/prescribed")
 awk -v a="$ac" 'BEGIN {exit !(a > 0.5)}' && pass || fail "2D coupled apex $ac mm"
 expect_close prescribed_vs_coupled_2d "$ap" "$ac" "$(awk -v a="$ac" 'BEGIN {print 0.01 * a}')"
+# the 2D conforming stack (2 elements through the active layers, the force
+# map's default): the same apex as the per-layer prescribed mesh to 0.3 %,
+# its strain outputs on the stack's rows; a mid-plane strain close to the
+# per-layer mesh's (both at the mid-plane row)
+"$BIN" simulate $args -mesh_radial_size 0.5e-3 -electrostatics prescribed -mesh_stack_layout conforming -output_dir "$WORK/stack" > "$WORK/stack.log" 2>&1 || fail "2D stack exited $?: $(tail -3 "$WORK/stack.log")"
+expect_close stack_vs_per_layer_2d "$(apex "$WORK/stack")" "$ap" "$(awk -v a="$ap" 'BEGIN {print 0.003 * a}')"
+e1=$(awk -F, 'NR == 2 {print $2}' "$WORK/prescribed/strains_1000V.csv")
+e2=$(awk -F, 'NR == 2 {print $2}' "$WORK/stack/strains_1000V.csv")
+[ "$(wc -l < "$WORK/stack/strains_1000V.csv")" -eq "$(wc -l < "$WORK/prescribed/strains_1000V.csv")" ] && pass || fail "stack mid-plane rows"
+expect_close stack_midplane_radial_strain "$e2" "$e1" "$(awk -v a="$e1" 'BEGIN {print 0.05 * (a < 0 ? -a : a) + 1e-4}')"
 # 3D quarter, coarse (4 mm in plane, 2 mm at the electrode edge)
 a3="$args -dimension 3 -symmetry quarter -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_elements 1"
 "$BIN" simulate $a3 -output_dir "$WORK/q" > "$WORK/q.log" 2>&1 || fail "3D exited $?: $(tail -3 "$WORK/q.log")"

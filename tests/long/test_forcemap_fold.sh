@@ -16,7 +16,7 @@
 # failure), and the lower branch's force at its end (0.2727 N).
 source "$(dirname "$0")/../cli/lib.sh" "$@"
 d="$WORK/fold"
-"$BIN" forcemap -options_file "$SRC/examples/paper.yaml" -forcemap_voltage_max 2500 \
+"$BIN" forcemap -electrostatics coupled -options_file "$SRC/examples/paper.yaml" -forcemap_voltage_max 2500 \
   -forcemap_voltage_steps 2 -forcemap_stability 30 -plots 0 -output_dir "$d" > "$d.log" 2>&1 ||
   fail "forcemap exited $?: $(tail -3 "$d.log")"
 csv="$d/forcemap.csv"

@@ -7,7 +7,7 @@
 # in contact, a regression value, the per-voltage lowest position reached.
 source "$(dirname "$0")/../cli/lib.sh" "$@"
 d="$WORK/map"
-"$BIN" forcemap -rings_count 5 -mesh_radial_size 1e-3 -forcemap_voltage_max 1500 \
+"$BIN" forcemap -electrostatics coupled -rings_count 5 -mesh_radial_size 1e-3 -forcemap_voltage_max 1500 \
   -forcemap_voltage_steps 1 -forcemap_displacement_min 1.9e-3 -forcemap_displacement_max 2.5e-3 \
   -forcemap_displacement_steps 6 -plots 0 -output_dir "$d" > "$d.log" 2>&1 ||
   fail "forcemap exited $?: $(tail -3 "$d.log")"

@@ -12,7 +12,7 @@
 # state), the paths in forcemap.csv, fewer Newton iterations for the flat
 # position and in all, the check counts in summary.txt, one branch per voltage.
 source "$(dirname "$0")/../cli/lib.sh" "$@"
-args="-rings_count 5 -mesh_radial_size 1e-3 -forcemap_voltage_max 1125 -forcemap_voltage_steps 3 -forcemap_displacement_max 1.25e-3 -forcemap_displacement_steps 5 -plots 0"
+args="-electrostatics coupled -rings_count 5 -mesh_radial_size 1e-3 -forcemap_voltage_max 1125 -forcemap_voltage_steps 3 -forcemap_displacement_max 1.25e-3 -forcemap_displacement_steps 5 -plots 0"
 for m in flat all none; do
   extra=
   [ $m = none ] && extra="-contact_divergence_iterations 0"
