@@ -35,11 +35,12 @@ static const dm_optspec model3d_specs[] = {
     {"mesh_edge_size", DM_OPT_REAL, OFF(edge_size), "0.25e-3", "m", NULL,
      "3D: radial element size at the electrode edge"},
     {"mesh_stack_elements", DM_OPT_INT, OFF(stack_elements), "2", "-", NULL,
-     "3D prescribed field: Q2 elements through the bottom passive layer and the active layers "
+     "prescribed field: Q2 elements through the bottom passive layer and the active layers "
      "(layered stack; the top passive layer gets one), or through the active layers "
      "(conforming; each passive layer gets one)"},
     {"mesh_stack_layout", DM_OPT_STRING, OFF(stack_layout), "layered", "-", "conforming|layered",
-     "3D prescribed field: elements through the bottom passive layer and the active block that "
+     "prescribed field (3D; in 2D conforming only, when given; the force map's 2D default): "
+     "elements through the bottom passive layer and the active block that "
      "the field jumps cross, integrated layer by layer, the top passive layer its own element "
      "(layered: 7 instead of 9 node layers with 2 elements, the same apex to 0.2 %), or "
      "element faces on both passive/active interfaces (conforming; the default with bottom-face "
