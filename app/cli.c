@@ -32,9 +32,7 @@ dm_status dm_cli_read_output(const char *cmd, dm_outopts *o)
     /* an empty value given on purpose (-output_dir "" or a blank YAML entry)
      * is most likely an unset shell variable: writing into the default folder
      * would silently replace another run's results there */
-    PetscBool given = PETSC_FALSE;
-    if (PetscOptionsHasName(NULL, NULL, "-output_dir", &given)) given = PETSC_FALSE;
-    if (given)
+    if (dm_options_given("output_dir"))
       return dm_error_set(DM_ERR_INPUT,
                           "option -output_dir: the value is empty; give a folder, "
                           "or leave the option out for results/%s",

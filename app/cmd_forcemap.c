@@ -138,6 +138,21 @@ static dm_status check_opts(const fm_opts *o, const dm_actuator *a, const dm_con
   return DM_OK;
 }
 
+/* With -forcemap_stability N: the unstable modes and the smallest eigenvalue
+ * of the pressed state u (N inverse iterations), its smallest thickness
+ * stretch and where (m); without: -1 and NAN. */
+static PetscErrorCode stability(const fm_run *r, dm_sim *s, dm_plate *plate, Vec u, PetscInt *nu,
+                                PetscReal *lam, PetscReal *l3, PetscReal *r3)
+{
+  PetscFunctionBeginUser;
+  *nu = -1, *lam = NAN, *l3 = NAN, *r3 = 0;
+  if (r->o.stability > 0) {
+    PetscCall(DemorphSimPlateStability(s, plate, u, 0, r->o.stability, nu, lam));
+    PetscCall(DemorphSimMinThicknessStretch(s, u, l3, r3));
+  }
+  PetscFunctionReturn(0);
+}
+
 /* Force, contact radius, enthalpy and centre of pressure of the pressed
  * state u at grid point (i, j), and the progress line. */
 static PetscErrorCode record(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i, int j,
@@ -154,18 +169,15 @@ static PetscErrorCode record(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i
   q->F = F, q->r = rad, q->Pi = Pi;
   q->cx = plate->centre[0], q->cy = plate->centre[1];
   if (r->cur) PetscCall(VecCopy(u, r->cur[j]));
-  q->unstable = -1, q->lmin = NAN, q->l3 = NAN;
   char stab[128] = "";
-  if (r->o.stability > 0) {
-    PetscInt ns;
-    PetscReal lm, l3, r3;
-    PetscCall(DemorphSimPlateStability(s, plate, u, 0, r->o.stability, &ns, &lm));
-    PetscCall(DemorphSimMinThicknessStretch(s, u, &l3, &r3));
-    q->unstable = (int)ns, q->lmin = lm, q->l3 = l3;
+  PetscInt ns;
+  PetscReal lm, l3, r3;
+  PetscCall(stability(r, s, plate, u, &ns, &lm, &l3, &r3));
+  q->unstable = (int)ns, q->lmin = lm, q->l3 = l3;
+  if (r->o.stability > 0)
     snprintf(stab, sizeof stab,
              ", unstable modes %d, lambda_min %.4g, thickness stretch %.4f at %.2f mm", q->unstable,
              lm, l3, 1e3 * r3);
-  }
   PetscPrintf(PETSC_COMM_WORLD,
               "  plate %6.3f mm%s: F %.5f N, contact radius %6.3f mm (%d nodes), Pi %.9g J%s, %d "
               "Newton  %.1f s\n",
@@ -178,16 +190,13 @@ static PetscErrorCode record(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i
  * descent's, 1: the raise from flat) of voltage i, with its stability. */
 static PetscErrorCode branch_end(fm_run *r, dm_sim *s, dm_plate *plate, Vec u, int i, int k)
 {
-  PetscReal F, rad, Pi, lam = NAN, l3 = NAN, r3 = 0;
-  PetscInt na, nu = -1;
+  PetscReal F, rad, Pi, lam, l3, r3;
+  PetscInt na, nu;
   char msg[256];
   PetscFunctionBeginUser;
   PetscCall(DemorphSimPlateForce(s, plate, u, &F, &rad, &na));
   PetscCall(DemorphSimPlateEnergy(s, plate, u, &Pi));
-  if (r->o.stability > 0) {
-    PetscCall(DemorphSimPlateStability(s, plate, u, 0, r->o.stability, &nu, &lam));
-    PetscCall(DemorphSimMinThicknessStretch(s, u, &l3, &r3));
-  }
+  PetscCall(stability(r, s, plate, u, &nu, &lam, &l3, &r3));
   r->ends[i][k].h = plate->h * s->L, r->ends[i][k].F = F, r->ends[i][k].lam = lam;
   snprintf(msg, sizeof msg,
            "  the %s ends at %.4f mm: F %.5f N, contact radius %.3f mm, Pi %.9g J, unstable "
@@ -617,7 +626,7 @@ static dm_status write_summary(const fm_run *r, const dm_sim *s)
               r->pattern);
   } else {
     fprintf(f, "radial_cells: %d\nunknowns: %d\n", (int)s->ncells, (int)s->ndofs);
-    if (s->prescribed && dm_options_given("mesh_stack_layout"))
+    if (dm_meshopts_stacked(&s->mesh))
       fprintf(f,
               "electrostatics: prescribed (ideal electrodes), stack %s with %d elements "
               "through the active layers\n",

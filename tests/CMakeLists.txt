@@ -45,68 +45,48 @@ foreach(script ${CLI_TESTS})
   add_test(NAME cli_${n} COMMAND bash ${script} $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
 endforeach()
 
-# long runs (minutes): in `make check`, left out of `make check-asan`
-add_test(NAME paper_regression COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_paper.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(paper_regression PROPERTIES LABELS long)
-add_test(NAME reliability_fe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_reliability_fe.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(reliability_fe PROPERTIES LABELS long)
-add_test(NAME fe_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_fe_checks.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(fe_checks PROPERTIES LABELS long)
+# long runs (minutes): in `make check`, left out of `make check-asan`; a
+# shell script in long/ run on the CLI binary and the source tree
+function(demorph_long_test name script)
+  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/${script}
+    $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS long)
+endfunction()
+demorph_long_test(paper_regression test_paper.sh)
+demorph_long_test(reliability_fe test_reliability_fe.sh)
+demorph_long_test(fe_checks test_fe_checks.sh)
 # the paper's Fig. 6 designs in 3D, coarse (about a minute of CPU)
-add_test(NAME fig6_designs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_fig6.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(fig6_designs PROPERTIES LABELS long)
+demorph_long_test(fig6_designs test_fig6.sh)
 
 set_tests_properties(fem_locking PROPERTIES LABELS long)
 # 3D runs (a coarse quarter disk, twice on 2 ranks): minutes on a loaded box
 set_tests_properties(cli_test_simulate3d PROPERTIES LABELS long)
-add_test(NAME design_checks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_design_checks.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(design_checks PROPERTIES LABELS long)
+demorph_long_test(design_checks test_design_checks.sh)
 # the adjoint gradient against FD on 2 ranks (owned-vertex sums, TAO on rank 0)
 add_test(NAME design_mpi COMMAND mpiexec -n 2 $<TARGET_FILE:test_design>)
 set_tests_properties(design_mpi PROPERTIES LABELS long)
 # paper-actuator targets (two-slope cone with layers, flat top with voltages)
-add_test(NAME design_targets COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_design_targets.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(design_targets PROPERTIES LABELS long)
+demorph_long_test(design_targets test_design_targets.sh)
 # several simulate runs each (about 40 s, minutes under ASan on a loaded box)
 set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 
 # the plate past the first contact on a coarse actuator (minutes)
-add_test(NAME forcemap_map COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_map.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(forcemap_map PROPERTIES LABELS long)
+demorph_long_test(forcemap_map test_forcemap_map.sh)
 # the coarse map at 0 / 750 / 1500 V down to the flat position (minutes)
-add_test(NAME forcemap_flat COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_flat.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(forcemap_flat PROPERTIES LABELS long)
+demorph_long_test(forcemap_flat test_forcemap_flat.sh)
 # the paper map at 1250 / 2500 V: the 2.5 kV fold and the branch from flat (minutes)
-add_test(NAME forcemap_fold COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_fold.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(forcemap_fold PROPERTIES LABELS long TIMEOUT 1800)
+demorph_long_test(forcemap_fold test_forcemap_fold.sh)
 # the paper map with the 2D default model against the coupled model's map:
 # maxima, 2.5 kV branches, energy balance (about 80 s of CPU)
-add_test(NAME forcemap_paper COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_paper.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(forcemap_paper PROPERTIES LABELS long)
+demorph_long_test(forcemap_paper test_forcemap_paper.sh)
 # the flat position by a voltage step against the descent, coarse actuator (minutes)
-add_test(NAME forcemap_vstart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_forcemap_vstart.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(forcemap_vstart PROPERTIES LABELS long)
+demorph_long_test(forcemap_vstart test_forcemap_vstart.sh)
 # -solver iterative along the coarse 3D quarter's 0-3 kV sweep against the
 # direct solver (about 2 minutes of CPU)
-add_test(NAME iterative_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_iterative_sweep.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(iterative_sweep PROPERTIES LABELS long)
+demorph_long_test(iterative_sweep test_iterative_sweep.sh)
 # MUMPS out of workspace on 2 ranks (the full disk, simple partitioner):
 # reported as such after the relaxation is doubled (about a minute)
-add_test(NAME mumps_workspace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/long/test_mumps_workspace.sh
-  $<TARGET_FILE:demorph_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(mumps_workspace PROPERTIES LABELS long)
+demorph_long_test(mumps_workspace test_mumps_workspace.sh)
 get_property(all_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT "${DEMORPH_TEST_ENV}" TIMEOUT 600)
 # minutes of CPU: more time on a loaded machine

@@ -61,6 +61,11 @@ int dm_meshopts_quadrants(const dm_meshopts *o);
 double dm_meshopts_lift(const dm_meshopts *o, double R, double x, double y);
 /* 1 when the electric field is prescribed (ideal electrodes, no potential) */
 int dm_meshopts_prescribed(const dm_meshopts *o);
+/* 1 when the node levels through the sheet are the prescribed field's stack
+ * (-mesh_stack_layout, -mesh_stack_elements): in 3D whenever the field is
+ * prescribed, in 2D only when -mesh_stack_layout is given (otherwise one
+ * row per layer, as for the coupled potential) */
+int dm_meshopts_stacked(const dm_meshopts *o);
 
 /* Labels on the DM:
  *   "material" (cells): 0 elastomer, 1 ring

@@ -225,8 +225,7 @@ PetscErrorCode DemorphMeshCreateAxisym(MPI_Comm comm, const dm_actuator *a, cons
    * coupled potential; with the prescribed field the per-layer rows too,
    * unless a stack layout is asked for (dm_mesh_stack_levels) */
   double zl[DM_MAX_LAYERS * 16 + 2];
-  const int stacked = dm_meshopts_prescribed(o) && dm_options_given("mesh_stack_layout");
-  const int NZ = dm_mesh_stack_levels(a, o, stacked ? 0 : o->layer_elements, zl) - 1;
+  const int NZ = dm_mesh_stack_levels(a, o, dm_meshopts_stacked(o) ? 0 : o->layer_elements, zl) - 1;
   if (!fail && (double)(nr - 1) * NZ > DM_MESH_MAX_CELLS) fail = -2;
   if (fail) {
     free(bp), free(rn);

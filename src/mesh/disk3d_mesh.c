@@ -139,6 +139,11 @@ int dm_meshopts_prescribed(const dm_meshopts *o)
   return o->dimension == 3;
 }
 
+int dm_meshopts_stacked(const dm_meshopts *o)
+{
+  return dm_meshopts_prescribed(o) && (o->dimension == 3 || dm_options_given("mesh_stack_layout"));
+}
+
 /* radii of the node circles from r0 to the rim: graded to the edge size at
  * the electrode edge re, at most h elsewhere */
 static int ring_radii(double r0, double hc, double re, double R, double h, double he, double *rr,
@@ -276,7 +281,7 @@ PetscErrorCode DemorphMeshCreateDisk3D(MPI_Comm comm, const dm_actuator *a, cons
   }
   /* through the thickness: z levels (m) */
   double zl[DM_MAX_LAYERS * 16 + 2];
-  const int nz = dm_mesh_stack_levels(a, o, dm_meshopts_prescribed(o) ? 0 : 1, zl);
+  const int nz = dm_mesh_stack_levels(a, o, dm_meshopts_stacked(o) ? 0 : 1, zl);
   const double t = a->layer_thickness;
   const int NZ = nz - 1, nv = n2 * nz, nc = nquad * nqc * NZ;
   double *xyz = malloc(sizeof(double) * 3 * (size_t)nv);

@@ -502,7 +502,7 @@ PetscErrorCode DemorphSimCreate(MPI_Comm comm, const dm_actuator *a, const dm_me
      * of the field crosses are integrated layer by layer */
     PetscReal zsplit[DM_MAX_LAYERS + 1];
     PetscInt nsplit = 0;
-    if (dm_options_given("mesh_stack_layout")) PetscCall(field_jumps(fc, zsplit, &nsplit));
+    if (dm_meshopts_stacked(mo)) PetscCall(field_jumps(fc, zsplit, &nsplit));
     const dm_fe_fused_opts fo = {prescribed_field, fc,     &s->vhat, 0,    NULL, 0,
                                  nsplit,           zsplit, 0,        NULL, NULL};
     PetscCall(DemorphFESetFusedAssemblyEx(s->dm, &fo));
