@@ -16,7 +16,7 @@
 
 typedef struct {
   char profile[DM_STR_MAX], shape[DM_STR_MAX], vars[DM_STR_MAX];
-  double height, width, voltage, bmargin;
+  double height, width, voltage, bmargin, tol;
   int zones, max_it, passes;
   dm_reallist radii;
 } design_opts;
@@ -41,6 +41,10 @@ static const dm_optspec design_specs[] = {
      "integer active layers per zone at one voltage, or one voltage per zone"},
     {"design_max_it", DM_OPT_INT, OFF(max_it), "30", "-", NULL,
      "most optimiser (TAO BLMVM) iterations per refinement"},
+    {"design_tolerance", DM_OPT_REAL, OFF(tol), "1e-4", "-", NULL,
+     "optimiser stop: the RMS error improved by less than this fraction of the target height "
+     "per iteration over the last 3 (the default mesh's own shape error is a few 1e-3 of the "
+     "height; 0: TAO's gradient tests only)"},
     {"design_search_passes", DM_OPT_INT, OFF(passes), "1", "-", NULL,
      "passes of the +-1 layer search (layers)"},
     {"design_breakdown_margin", DM_OPT_REAL, OFF(bmargin), "1", "-", NULL,
@@ -458,8 +462,14 @@ static void stop_at(run_t *r, const char *fmt, const char *what)
 /* The optimiser's stop reason, converged or not, for summary.txt */
 static void opt_reason(run_t *r, const dm_design_fe *fe)
 {
-  snprintf(r->tao, sizeof r->tao, "TAO %s",
-           TaoConvergedReasons ? TaoConvergedReasons[fe->tao_reason] : "?");
+  if (fe->stalled)
+    snprintf(r->tao, sizeof r->tao,
+             "TAO CONVERGED_USER: the RMS error improved by less than %g %% of the height per "
+             "iteration over the last %d (-design_tolerance %g)",
+             100 * fe->stall_tol, DM_DESIGN_STALL_ITS, fe->stall_tol);
+  else
+    snprintf(r->tao, sizeof r->tao, "TAO %s",
+             TaoConvergedReasons ? TaoConvergedReasons[fe->tao_reason] : "?");
 }
 
 /* TAO stopped without converging: its reason, for the stop message */
@@ -497,6 +507,7 @@ static PetscErrorCode refine_voltages(run_t *r, const design_opts *o, dm_design_
   if (r->bd.Eb > 0) {
     double hfree[DM_LIST_MAX];
     for (int j = 0; j < np; j++) hfree[j] = o->voltage;
+    fe->stall_tol = o->tol;
     PetscCall(DemorphDesignFEOptimise(fe, p, lo, hfree, o->max_it, &ok));
     opt_reason(r, fe);
     PetscCall(DemorphDesignFEObjective(fe, &J, NULL));
@@ -526,6 +537,7 @@ static PetscErrorCode refine_voltages(run_t *r, const design_opts *o, dm_design_
       PetscCall(DemorphDesignFESolve(fe, p, &sok));
       if (!sok) break;
     }
+    fe->stall_tol = o->tol;
     PetscCall(DemorphDesignFEOptimise(fe, p, lo, hi, o->max_it, &ok));
     opt_reason(r, fe);
     int nover;
@@ -582,6 +594,7 @@ static PetscErrorCode refine_layers(run_t *r, const dm_actuator *a, const dm_mes
     lo[j] = 0, hi[j] = zone_bound(r, &fe2.sim.act, cf->stretch[j], o->voltage);
   const int g0 = fe2.ngrad;
   const double ta = MPI_Wtime();
+  fe2.stall_tol = o->tol;
   PetscCall(DemorphDesignFEOptimise(&fe2, p, lo, hi, o->max_it, &ok));
   opt_reason(r, &fe2);
   r->nevals += fe2.ngrad - g0, r->t_eval += MPI_Wtime() - ta;
@@ -650,6 +663,7 @@ static PetscErrorCode refine_layers(run_t *r, const dm_actuator *a, const dm_mes
   for (int i = 0; i < fin->nz; i++)
     if (fin->layers[i] > 0) hi[0] = zone_bound(r, a, cf->stretch[i], hi[0]);
   lo[0] = fmin(0.5 * o->voltage, hi[0]), p[0] = fmin(fin->voltage, hi[0]);
+  fe->stall_tol = o->tol;
   PetscCall(DemorphDesignFEOptimise(fe, p, lo, hi, o->max_it, &ok));
   opt_reason(r, fe);
   r->nevals += fe->ngrad - g1, r->t_eval += MPI_Wtime() - tc;
@@ -796,6 +810,8 @@ static int run_design(int npos, char **pos)
                                     "cone|cap|paraboloid|gaussian");
   if (!st && !(o.voltage > 0 && isfinite(o.voltage)))
     st = dm_error_set(DM_ERR_INPUT, "option -design_voltage: must be > 0 V (got %g)", o.voltage);
+  if (!st && !(o.tol >= 0 && o.tol < 1))
+    st = dm_error_set(DM_ERR_INPUT, "option -design_tolerance: %g is outside [0, 1)", o.tol);
   if (!st && (o.max_it < 0 || o.max_it > 1000))
     st = dm_error_set(DM_ERR_INPUT, "option -design_max_it: %d is outside 0..1000", o.max_it);
   if (!st && (o.passes < 0 || o.passes > 100))

@@ -477,7 +477,7 @@ static PetscErrorCode accept_outputs(void *ctx, PetscReal v, PetscInt its, Vec u
     }
     char name[128];
     snprintf(name, sizeof name, "solution_%gV.vtu", (double)v);
-    PetscCall(DemorphSimWriteVTU(&r->sim, r->out.output_dir, name, v));
+    PetscCall(DemorphSimWriteVTUField(&r->sim, &r->bd, r->out.output_dir, name, v));
     if (!dm_cli_rank() && r->nvtu < DM_LIST_MAX) {
       const int k = r->nvtu++;
       snprintf(r->vtu[k], sizeof r->vtu[k], "%s", name);
@@ -554,7 +554,7 @@ static PetscErrorCode write_state(run_ctx *r, const char *prefix, double v)
   char name[128];
   PetscFunctionBeginUser;
   snprintf(name, sizeof name, "%s_%gV.vtu", prefix, v);
-  PetscCall(DemorphSimWriteVTU(&r->sim, r->out.output_dir, name, v));
+  PetscCall(DemorphSimWriteVTUField(&r->sim, &r->bd, r->out.output_dir, name, v));
   if (!dm_cli_rank() && r->nwritten < NWRITTEN)
     snprintf(r->written[r->nwritten++], 128, "%s", name);
   PetscCall(DemorphSimTopSurface(&r->sim, &n, &rr, &zz, &a));

@@ -103,6 +103,9 @@ double dm_design_zone_vmax(const dm_actuator *a, double stretch, const dm_breakd
 dm_status dm_design_breakdown_check(const dm_actuator *a, const dm_design *d,
                                     const dm_breakdown_opts *o, double margin);
 
+/* iterations over which the stagnation test of the optimiser averages */
+#define DM_DESIGN_STALL_ITS 3
+
 /* FE evaluation of designs on one actuator layout (same electrodes; the
  * parameters are channel potentials). Parameter j is the voltage (V) of
  * channel chan[j]. */
@@ -123,6 +126,12 @@ typedef struct {
   /* the best evaluation of the last optimisation: J, RMS and max (m), p */
   double best_J, best_rms, best_max, best_p[DM_LIST_MAX];
   int tao_reason; /* TaoConvergedReason of the last optimisation */
+  /* stagnation test of DemorphDesignFEOptimise (0: TAO's own tests only):
+   * converged when sqrt(J) = RMS / H fell by less than stall_tol per
+   * iteration over the last DM_DESIGN_STALL_ITS iterations; stalled says
+   * whether the last optimisation stopped on it */
+  double stall_tol;
+  int stalled;
   int progress;   /* progress lines */
   double t0;      /* wall clock start */
   int steps;      /* voltage steps of a ramp from zero */

@@ -124,6 +124,16 @@ PetscErrorCode DemorphSimFieldRows(dm_sim *s, const dm_breakdown_opts *o, dm_fie
  * and the area stretch there, for the state U (NULL: s->u). Collective. */
 PetscErrorCode DemorphSimFieldZones(dm_sim *s, Vec U, const dm_breakdown_opts *o, int nz,
                                     const double *edge, double *E, double *area);
+/* Per local cell of s->dm (height-0 stratum order): the largest true field
+ * |E| (V/m) over the cell's elastomer points, lambda_3 there and the
+ * smallest breakdown margin (-1 where there is none: no Eb, a ring, no
+ * field). o may be NULL (no breakdown field). Collective. */
+PetscErrorCode DemorphSimFieldCells(dm_sim *s, const dm_breakdown_opts *o, PetscReal *E,
+                                    PetscReal *l3, PetscReal *margin);
+/* DemorphSimWriteVTU with the margin of the breakdown field o in the true
+ * field's cell arrays (true_field_V_per_m, lambda_3, breakdown_margin). */
+PetscErrorCode DemorphSimWriteVTUField(dm_sim *s, const dm_breakdown_opts *o, const char *dir,
+                                       const char *name, double volts);
 /* The field's outputs at a reported voltage (collective, files on rank 0):
  * field_<V>V.csv (the rows of DemorphSimFieldRows), field_<V>V.vtu (the same
  * rows as a point cloud at their current positions) and, with plots,

@@ -16,6 +16,11 @@ typedef struct {
   int layer_elements; /* elements through each layer */
   int ring_elements;  /* elements across a ring (>= 4) */
   int ring_height_elements;
+  /* radial cell size on both sides of a ring edge, m (0: the ring's own
+   * cell size width / ring_elements); the ring's cells grow from it
+   * towards the ring's centre, the gap's towards radial_size */
+  double ring_edge_size;
+  int passive_elements;     /* conforming stack: elements through each passive layer */
   double radial_size;       /* largest radial element, m */
   double grading;           /* largest size ratio of neighbouring elements */
   double imperfection;      /* stress-free initial bump of the centre, m */

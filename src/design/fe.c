@@ -301,7 +301,33 @@ PetscErrorCode DemorphDesignFEObjective(dm_design_fe *fe, double *J, double *gra
 typedef struct {
   dm_design_fe *fe;
   int evals;
+  double hist[DM_DESIGN_STALL_ITS + 1]; /* sqrt(J) of the last iterates, newest last */
+  int nhist;
 } tao_ctx;
+
+/* TAO's own tests, then the stagnation of RMS / H = sqrt(J): below the
+ * model's accuracy further iterations only move the error in digits the
+ * mesh does not resolve (docs/design.md) */
+static PetscErrorCode tao_converged(Tao tao, void *ctx)
+{
+  tao_ctx *tc = ctx;
+  dm_design_fe *fe = tc->fe;
+  TaoConvergedReason reason;
+  PetscReal f;
+  PetscFunctionBeginUser;
+  PetscCall(TaoDefaultConvergenceTest(tao, NULL));
+  PetscCall(TaoGetConvergedReason(tao, &reason));
+  if (reason != TAO_CONTINUE_ITERATING || !(fe->stall_tol > 0)) PetscFunctionReturn(0);
+  PetscCall(TaoGetSolutionStatus(tao, NULL, &f, NULL, NULL, NULL, NULL));
+  const int n = DM_DESIGN_STALL_ITS + 1;
+  if (tc->nhist == n) memmove(tc->hist, tc->hist + 1, sizeof(double) * (n - 1)), tc->nhist--;
+  tc->hist[tc->nhist++] = PetscSqrtReal(PetscMax(f, 0));
+  if (tc->nhist == n && tc->hist[0] - tc->hist[n - 1] < DM_DESIGN_STALL_ITS * fe->stall_tol) {
+    fe->stalled = 1;
+    PetscCall(TaoSetConvergedReason(tao, TAO_CONVERGED_USER));
+  }
+  PetscFunctionReturn(0);
+}
 
 /* TAO's parameters live on rank 0 (a vector of np entries there, none
  * elsewhere); every rank solves with the broadcast values */
@@ -363,7 +389,7 @@ PetscErrorCode DemorphDesignFEOptimise(dm_design_fe *fe, double *p0, const doubl
   Tao tao;
   Vec x, xl, xu;
   PetscScalar *X, *XL, *XU;
-  tao_ctx tc = {fe, 0};
+  tao_ctx tc = {fe, 0, {0}, 0};
   TaoConvergedReason reason;
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
@@ -399,6 +425,8 @@ PetscErrorCode DemorphDesignFEOptimise(dm_design_fe *fe, double *p0, const doubl
   PetscCall(TaoSetTolerances(tao, 1e-12, 0.0, 1e-4));
   PetscCall(TaoSetMaximumIterations(tao, max_it));
   PetscCall(TaoSetMaximumFunctionEvaluations(tao, 3 * max_it + 10));
+  PetscCall(TaoSetConvergenceTest(tao, tao_converged, &tc));
+  fe->stalled = 0;
   PetscCall(TaoSetFromOptions(tao));
   PetscCall(TaoSolve(tao));
   PetscCall(TaoGetConvergedReason(tao, &reason));

@@ -78,7 +78,12 @@ static int radial_nodes(const dm_actuator *a, const dm_meshopts *o, const double
     int n;
     double *sz = NULL;
     const int room = DM_MESH_MAX_RADIAL - (nr - 1);
-    if (inring) {
+    if (inring && o->ring_edge_size > 0 && o->ring_edge_size < hring) {
+      /* graded from both edges, where the stiff ring's corners make the
+       * strain singular, to the ring's own size in its middle */
+      n = dm_mesh_gap_cells(x0, x1, o->ring_edge_size, o->ring_edge_size, hring, o->grading,
+                            room, &sz);
+    } else if (inring) {
       const double nd = ceil((x1 - x0) / hring - 1e-6);
       n = nd > room ? -2 : (int)nd;
       sz = n > 0 ? malloc(sizeof(double) * (size_t)n) : NULL;
@@ -93,7 +98,8 @@ static int radial_nodes(const dm_actuator *a, const dm_meshopts *o, const double
       const double he = o->radial_size / 4;
       const int e0 = !a->n_stiffeners && fabs(x0 - a->electrode_radius) < 1e-9 * a->radius,
                 e1 = !a->n_stiffeners && fabs(x1 - a->electrode_radius) < 1e-9 * a->radius;
-      const double ha = e0 ? he : s == 0 ? o->radial_size : hring, hb = e1 ? he : hring;
+      const double hr = o->ring_edge_size > 0 ? PetscMin(o->ring_edge_size, hring) : hring;
+      const double ha = e0 ? he : s == 0 ? o->radial_size : hr, hb = e1 ? he : hr;
       n = dm_mesh_gap_cells(x0, x1, PetscMin(ha, o->radial_size), PetscMin(hb, o->radial_size),
                             o->radial_size, o->grading, room, &sz);
     }

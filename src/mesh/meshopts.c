@@ -16,6 +16,13 @@ static const dm_optspec mesh_specs[] = {
      "elements across a ring (>= 4)"},
     {"mesh_ring_height_elements", DM_OPT_INT, OFF(ring_height_elements), "2", "-", NULL,
      "elements through a ring's height"},
+    {"mesh_ring_edge_size", DM_OPT_REAL, OFF(ring_edge_size), "0", "m", NULL,
+     "radial element size on both sides of every ring edge, graded (-mesh_grading) to the "
+     "ring's width / -mesh_ring_elements inside and to -mesh_radial_size in the gaps (0: the "
+     "ring's own element size, no grading inside the ring)"},
+    {"mesh_passive_elements", DM_OPT_INT, OFF(passive_elements), "1", "-", NULL,
+     "prescribed field, conforming 2D stack: elements through the top passive zone (above the "
+     "last electrode, under the rings), each half as thick as the one below"},
     {"mesh_radial_size", DM_OPT_REAL, OFF(radial_size), "0.25e-3", "m", NULL,
      "largest radial element size (without rings, a quarter of it at the outer electrode edge)"},
     {"mesh_grading", DM_OPT_REAL, OFF(grading), "1.5", "-", NULL,
@@ -40,6 +47,16 @@ dm_status dm_meshopts_check(const dm_meshopts *o)
   if (o->ring_height_elements < 1 || o->ring_height_elements > 16)
     return dm_error_set(DM_ERR_INPUT, "option -mesh_ring_height_elements: %d is outside 1..16",
                         o->ring_height_elements);
+  if (o->passive_elements < 1 || o->passive_elements > 16)
+    return dm_error_set(DM_ERR_INPUT, "option -mesh_passive_elements: %d is outside 1..16",
+                        o->passive_elements);
+  if (dm_options_given("mesh_passive_elements") && !strcmp(o->electrostatics, "coupled"))
+    return dm_error_set(DM_ERR_INPUT, "option -mesh_passive_elements: only with the prescribed "
+                                      "field's stack (the coupled model takes "
+                                      "-mesh_layer_elements)");
+  if (!(o->ring_edge_size >= 0) || !isfinite(o->ring_edge_size))
+    return dm_error_set(DM_ERR_INPUT, "option -mesh_ring_edge_size: must be >= 0 m (got %g)",
+                        o->ring_edge_size);
   if (!(o->radial_size > 0))
     return dm_error_set(DM_ERR_INPUT, "option -mesh_radial_size: must be > 0 m (got %g)",
                         o->radial_size);
@@ -174,7 +191,8 @@ dm_status dm_meshopts_check_dimension(const dm_meshopts *o)
   /* the axisymmetric mesh's options: a 3D run would silently ignore them */
   static const char *const only2d[] = {"mesh_radial_size",          "mesh_grading",
                                        "mesh_layer_elements",       "mesh_ring_elements",
-                                       "mesh_ring_height_elements", "imperfection"};
+                                       "mesh_ring_height_elements", "mesh_ring_edge_size",
+                                       "mesh_passive_elements",     "imperfection"};
   if (o->dimension != 3) return DM_OK;
   for (size_t k = 0; k < sizeof only2d / sizeof only2d[0]; k++)
     if (dm_options_given(only2d[k]))

@@ -93,7 +93,19 @@ int dm_mesh_stack_levels(const dm_actuator *a, const dm_meshopts *o, int per_lay
     if (lo > 0) zl[nz++] = lo * t;
     for (int e = 1; e <= o->stack_elements; e++)
       zl[nz++] = (lo + (double)(hi - lo) * e / o->stack_elements) * t;
-    if (hi < a->layers) zl[nz++] = a->layers * t;
+    /* the top passive zone carries the 2D rings, whose stiff corners make
+     * the strain singular at the top face: np elements, each half as thick
+     * as the one below (geometric grading into the corner; docs/fe_model.md) */
+    const int np = o->passive_elements > 1 ? o->passive_elements : 1;
+    const double g = 2.0;
+    if (hi < a->layers) {
+      double tot = 0, acc = 0;
+      for (int e = 0; e < np; e++) tot += pow(g, np - 1 - e);
+      for (int e = 0; e < np; e++) {
+        acc += pow(g, np - 1 - e);
+        zl[nz++] = e + 1 == np ? a->layers * t : (hi + (a->layers - hi) * acc / tot) * t;
+      }
+    }
   }
   return nz;
 }

@@ -8,6 +8,7 @@
 #include "demorph/plot.h"
 #include "demorph/vtu.h"
 
+#include <petscdmplex.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -173,6 +174,14 @@ typedef struct {
   double *rows;
   size_t nrows, cap;
   int bad;
+  /* prescribed field: the current cell's points, to fill the layers it
+   * spans without a quadrature point of their own (fill_layers) */
+  PetscInt pcell;
+  dm_fe_point *buf;
+  int nbuf, capbuf, has[DM_MAX_LAYERS];
+  /* per local cell (when set): largest |E|, lambda_3 there, smallest margin */
+  PetscReal *cellE, *cellL3, *cellM;
+  PetscInt cs;
 } field_ctx;
 
 static void flush_rows(field_ctx *c)
@@ -195,9 +204,8 @@ static void flush_rows(field_ctx *c)
   }
 }
 
-static PetscErrorCode at_point(void *ctx, const dm_fe_point *pt)
+static PetscErrorCode eval_point(field_ctx *c, const dm_fe_point *pt)
 {
-  field_ctx *c = ctx;
   dm_sim *s = c->s;
   dm_field_report *r = c->r;
   const int dim = s->dim;
@@ -271,6 +279,12 @@ static PetscErrorCode at_point(void *ctx, const dm_fe_point *pt)
     }
   }
   if (nom > r->layer_nominal[layer]) r->layer_nominal[layer] = nom;
+  c->has[layer] = 1;
+  if (c->cellE) {
+    const PetscInt k = pt->cell - c->cs;
+    if (Eabs > c->cellE[k]) c->cellE[k] = Eabs, c->cellL3[k] = l3;
+    if (margin < c->cellM[k]) c->cellM[k] = margin;
+  }
   if (!c->collect) PetscFunctionReturn(0);
   if (pt->cell != c->cell) flush_rows(c), c->cell = pt->cell;
   double *row = c->cur[layer];
@@ -282,6 +296,130 @@ static PetscErrorCode at_point(void *ctx, const dm_fe_point *pt)
     row[R_LAYER] = layer, row[R_E] = Eabs, row[R_L3] = l3, row[R_AREA] = area, row[R_NOM] = nom;
     row[R_DEDGE] = dedge, row[R_MARGIN] = margin;
   }
+  PetscFunctionReturn(0);
+}
+
+/* The prescribed field on a stack: a cell spans several layers and its
+ * quadrature points miss some of them (3 levels of points in a cell of 5
+ * layers). The layers of the cell without a point get one at their
+ * mid-height on each column of points: F and u interpolated in the height
+ * through the column's points (Lagrange; exact for the Q2 displacement of a
+ * cell with vertical sides, whose F is at most quadratic in the height at
+ * fixed r), the ideal field of that layer. */
+static PetscErrorCode fill_layers(field_ctx *c)
+{
+  dm_sim *s = c->s;
+  const int dim = s->dim, nl = s->act.layers;
+  const double L = s->L;
+  PetscFunctionBeginUser;
+  if (!c->nbuf) PetscFunctionReturn(0);
+  /* the cell's height range (flat sheet, layer units) from its vertices */
+  DM cdm;
+  Vec coords;
+  PetscSection csec;
+  PetscScalar *xc = NULL;
+  PetscInt nx;
+  double zlo = INFINITY, zhi = -INFINITY;
+  PetscCall(DMGetCoordinateDM(s->dm, &cdm));
+  PetscCall(DMGetCoordinatesLocal(s->dm, &coords));
+  PetscCall(DMGetLocalSection(cdm, &csec));
+  PetscCall(DMPlexVecGetClosure(cdm, csec, coords, c->pcell, &nx, &xc));
+  for (PetscInt v = 0; v + dim <= nx; v += dim) {
+    double Z = PetscRealPart(xc[v + dim - 1]);
+    const double x0 = PetscRealPart(xc[v]), x1 = dim == 3 ? PetscRealPart(xc[v + 1]) : 0;
+    if (dim == 2)
+      Z -= s->mesh.imperfection / L * (1 - pow(x0 * L / s->act.radius, 2));
+    else if (s->mesh.imperfection_amplitude != 0)
+      Z -= dm_meshopts_lift(&s->mesh, s->act.radius / L, x0, x1) / L;
+    zlo = fmin(zlo, Z), zhi = fmax(zhi, Z);
+  }
+  PetscCall(DMPlexVecRestoreClosure(cdm, csec, coords, c->pcell, &nx, &xc));
+  const int l0 = (int)PetscMax(0, floor(zlo + 1e-9)), l1 = (int)PetscMin(nl, ceil(zhi - 1e-9));
+  int missing = 0;
+  for (int l = l0; l < l1; l++) missing |= !c->has[l];
+  if (!missing) PetscFunctionReturn(0);
+  /* columns: the points sharing the in-plane position of the first */
+  int *done = calloc((size_t)c->nbuf, sizeof(int)), col[64];
+  PetscCheck(done, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+  double zf[64];
+  for (int i = 0; i < c->nbuf; i++) {
+    if (done[i]) continue;
+    int n = 0;
+    for (int j = i; j < c->nbuf && n < 64; j++) {
+      const dm_fe_point *a = &c->buf[i], *b = &c->buf[j];
+      if (done[j] || fabs(a->X[0] - b->X[0]) > 1e-9 * (1 + fabs(a->X[0])) ||
+          (dim == 3 && fabs(a->X[1] - b->X[1]) > 1e-9 * (1 + fabs(a->X[1]))))
+        continue;
+      done[j] = 1;
+      /* one point per height (the layer-by-layer rules repeat none) */
+      int dup = 0;
+      const double Zj = b->X[dim - 1];
+      for (int k = 0; k < n; k++) dup |= fabs(c->buf[col[k]].X[dim - 1] - Zj) < 1e-9;
+      if (!dup) col[n] = j, zf[n++] = Zj;
+    }
+    if (n < 2) continue;
+    const dm_fe_point *p0 = &c->buf[col[0]];
+    /* the flat height of the column's points minus their reference height */
+    double Zshift = 0;
+    if (dim == 2)
+      Zshift = s->mesh.imperfection / L * (1 - pow(p0->X[0] * L / s->act.radius, 2));
+    else if (s->mesh.imperfection_amplitude != 0)
+      Zshift = dm_meshopts_lift(&s->mesh, s->act.radius / L, p0->X[0], p0->X[1]) / L;
+    /* at most quadratic: the 3 points nearest the middle of the column */
+    const int m = n < 3 ? n : 3;
+    for (int l = l0; l < l1; l++) {
+      if (c->has[l]) continue;
+      const double zt = l + 0.5 + Zshift;
+      /* the m points closest to the target height */
+      int pick[3], np = 0;
+      int usedp[64] = {0};
+      for (int q = 0; q < m; q++) {
+        int best = -1;
+        for (int k = 0; k < n; k++)
+          if (!usedp[k] && (best < 0 || fabs(zf[k] - zt) < fabs(zf[best] - zt))) best = k;
+        usedp[best] = 1, pick[np++] = best;
+      }
+      dm_fe_point pt = *p0;
+      pt.w = 0;
+      for (int k = 0; k < 9; k++) pt.F[k] = 0;
+      for (int k = 0; k < 3; k++) pt.u[k] = 0;
+      for (int q = 0; q < np; q++) {
+        double wl = 1;
+        for (int o = 0; o < np; o++)
+          if (o != q) wl *= (zt - zf[pick[o]]) / (zf[pick[q]] - zf[pick[o]]);
+        const dm_fe_point *b = &c->buf[col[pick[q]]];
+        for (int k = 0; k < 9; k++) pt.F[k] += wl * b->F[k];
+        for (int k = 0; k < 3; k++) pt.u[k] += wl * b->u[k];
+      }
+      pt.X[dim - 1] = zt;
+      PetscCall(DemorphSimReferenceField(s, c->act, pt.X, pt.G));
+      PetscCall(eval_point(c, &pt));
+    }
+  }
+  free(done);
+  PetscFunctionReturn(0);
+}
+
+/* a quadrature point: buffered per cell for fill_layers (prescribed) */
+static PetscErrorCode at_point(void *ctx, const dm_fe_point *pt)
+{
+  field_ctx *c = ctx;
+  PetscFunctionBeginUser;
+  if (c->s->prescribed && pt->p->mu == 1.0) {
+    if (pt->cell != c->pcell) {
+      PetscCall(fill_layers(c));
+      c->nbuf = 0, c->pcell = pt->cell;
+      memset(c->has, 0, sizeof c->has);
+    }
+    if (c->nbuf == c->capbuf) {
+      c->capbuf = c->capbuf ? 2 * c->capbuf : 64;
+      dm_fe_point *nb = realloc(c->buf, sizeof(dm_fe_point) * (size_t)c->capbuf);
+      PetscCheck(nb, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+      c->buf = nb;
+    }
+    c->buf[c->nbuf++] = *pt;
+  }
+  PetscCall(eval_point(c, pt));
   PetscFunctionReturn(0);
 }
 
@@ -326,7 +464,8 @@ static PetscErrorCode field_eval(dm_sim *s, Vec U, const dm_breakdown_opts *o, d
   *c->act = s->act;
   for (int k = 0; k < s->act.n_channels; k++) c->act->channel_scale[k] = s->chat[k];
   c->s = s, c->o = o, c->r = r, c->scale = s->V0 / s->L, c->vnom = s->V0 / s->L;
-  c->cell = -1;
+  c->cell = -1, c->pcell = -1, c->nbuf = 0;
+  memset(c->has, 0, sizeof c->has);
   /* electrode edges inside the sheet: where the coupled field is singular */
   const dm_actuator *a = &s->act;
   const double tol = 1e-9 * a->radius;
@@ -338,7 +477,10 @@ static PetscErrorCode field_eval(dm_sim *s, Vec U, const dm_breakdown_opts *o, d
       c->er[c->ne] = e->r_outer, c->eside[c->ne] = -1, c->ez[c->ne++] = z;
   }
   PetscCall(PetscLogEventBegin(field_event(), 0, 0, 0, 0));
-  const PetscErrorCode ierr = DemorphFEFusedPoints(s->dm, U ? U : s->u, at_point, c);
+  PetscErrorCode ierr = DemorphFEFusedPoints(s->dm, U ? U : s->u, at_point, c);
+  if (!ierr) ierr = fill_layers(c);
+  free(c->buf);
+  c->buf = NULL, c->nbuf = c->capbuf = 0;
   PetscCall(PetscLogEventEnd(field_event(), 0, 0, 0, 0));
   PetscCall(PetscFree(c->act));
   PetscCall(ierr);
@@ -654,6 +796,28 @@ PetscErrorCode DemorphSimFieldZones(dm_sim *s, Vec U, const dm_breakdown_opts *o
   PetscCall(PetscFree(c));
   PetscCall(ierr);
   for (int i = 0; i < nz; i++) PetscCall(reduce_loc(comm, 1, &E[i], &area[i], 1));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphSimFieldCells(dm_sim *s, const dm_breakdown_opts *o, PetscReal *E,
+                                    PetscReal *l3, PetscReal *margin)
+{
+  static const dm_breakdown_opts none; /* no breakdown field: no margin */
+  field_ctx *c;
+  dm_field_report r;
+  PetscInt cs, ce;
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetHeightStratum(s->dm, 0, &cs, &ce));
+  for (PetscInt k = 0; k < ce - cs; k++) E[k] = 0, l3[k] = 0, margin[k] = INFINITY;
+  PetscCall(PetscNew(&c));
+  c->cellE = E, c->cellL3 = l3, c->cellM = margin, c->cs = cs;
+  const PetscErrorCode ierr = field_eval(s, NULL, o ? o : &none, &r, c);
+  free(c->rows);
+  PetscCall(PetscFree(c));
+  PetscCall(ierr);
+  /* -1: no margin (no breakdown field, or no field in the cell) */
+  for (PetscInt k = 0; k < ce - cs; k++)
+    if (!(margin[k] < 1e9)) margin[k] = -1;
   PetscFunctionReturn(0);
 }
 

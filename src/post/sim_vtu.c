@@ -4,6 +4,7 @@
 #include "demorph/simulate.h"
 
 #include "demorph/fem.h"
+#include "demorph/field.h"
 #include "demorph/output.h"
 #include "demorph/vtu.h"
 
@@ -16,9 +17,53 @@
 #define PATH_MAX 4096
 #endif
 
-/* 3D: the displacement (m) at the vertices on a Q1 copy of the mesh in
- * metres */
-static PetscErrorCode write_vtu_u(dm_sim *s, const char *path)
+/* The true field's cell arrays (DemorphSimFieldCells) as a local PETSc
+ * vector of three cell fields on a copy of s->dm's topology, for PETSc's
+ * VTU viewer */
+static PetscErrorCode field_cell_vec(dm_sim *s, const dm_breakdown_opts *o, DM *fdm, Vec *fv)
+{
+  PetscSection sec;
+  PetscInt cs, ce, ps, pe;
+  PetscReal *E, *l3, *mg;
+  PetscScalar *F;
+  Vec loc;
+  static const char *const names[3] = {"true_field_V_per_m", "lambda_3", "breakdown_margin"};
+  PetscFunctionBeginUser;
+  PetscCall(DMPlexGetHeightStratum(s->dm, 0, &cs, &ce));
+  PetscCall(PetscMalloc3(ce - cs + 1, &E, ce - cs + 1, &l3, ce - cs + 1, &mg));
+  PetscCall(DemorphSimFieldCells(s, o, E, l3, mg));
+  PetscCall(DMClone(s->dm, fdm));
+  PetscCall(PetscSectionCreate(PetscObjectComm((PetscObject)s->dm), &sec));
+  PetscCall(PetscSectionSetNumFields(sec, 3));
+  for (int f = 0; f < 3; f++) {
+    PetscCall(PetscSectionSetFieldName(sec, f, names[f]));
+    PetscCall(PetscSectionSetFieldComponents(sec, f, 1));
+  }
+  PetscCall(DMPlexGetChart(s->dm, &ps, &pe));
+  PetscCall(PetscSectionSetChart(sec, ps, pe));
+  for (PetscInt c = cs; c < ce; c++) {
+    PetscCall(PetscSectionSetDof(sec, c, 3));
+    for (int f = 0; f < 3; f++) PetscCall(PetscSectionSetFieldDof(sec, c, f, 1));
+  }
+  PetscCall(PetscSectionSetUp(sec));
+  PetscCall(DMSetLocalSection(*fdm, sec));
+  PetscCall(PetscSectionDestroy(&sec));
+  /* a local vector: PETSc's VTU writer takes local vectors (cells are not
+   * shared between ranks) */
+  PetscCall(DMCreateLocalVector(*fdm, &loc));
+  PetscCall(PetscObjectSetName((PetscObject)loc, ""));
+  PetscCall(VecGetArray(loc, &F));
+  for (PetscInt c = cs; c < ce; c++)
+    F[3 * (c - cs)] = E[c - cs], F[3 * (c - cs) + 1] = l3[c - cs], F[3 * (c - cs) + 2] = mg[c - cs];
+  PetscCall(VecRestoreArray(loc, &F));
+  *fv = loc;
+  PetscCall(PetscFree3(E, l3, mg));
+  PetscFunctionReturn(0);
+}
+
+/* 3D and the prescribed field: the displacement (m) at the vertices on a Q1
+ * copy of the mesh in metres, the true field per cell */
+static PetscErrorCode write_vtu_u(dm_sim *s, const dm_breakdown_opts *bo, const char *path)
 {
   DM odm;
   PetscFE fe;
@@ -69,9 +114,30 @@ static PetscErrorCode write_vtu_u(dm_sim *s, const char *path)
   PetscCall(VecScale(Xs, s->L));
   PetscCall(DMSetCoordinatesLocal(odm, Xs));
   PetscCall(VecDestroy(&Xs));
+  DM fdm;
+  Vec fv;
+  PetscCall(field_cell_vec(s, bo, &fdm, &fv));
+  {
+    /* the same coordinates (m) as the displacement's copy */
+    Vec Xf;
+    PetscCall(VecDuplicate(X, &Xf));
+    PetscCall(VecCopy(X, Xf));
+    PetscCall(VecScale(Xf, s->L));
+    PetscCall(DMSetCoordinatesLocal(fdm, Xf));
+    PetscCall(VecDestroy(&Xf));
+  }
   PetscCall(PetscViewerVTKOpen(comm, path, FILE_MODE_WRITE, &vw));
   PetscCall(VecView(out, vw));
+  /* on its own DM (cell dofs): added as VecView would, without the check
+   * that every vector shares the first one's DM (the topology is the same);
+   * the viewer drops one reference of each */
+  PetscCall(PetscObjectReference((PetscObject)fdm));
+  PetscCall(PetscObjectReference((PetscObject)fv));
+  PetscCall(PetscViewerVTKAddField(vw, (PetscObject)fdm, DMPlexVTKWriteAll, PETSC_DEFAULT,
+                                   PETSC_VTK_CELL_FIELD, PETSC_FALSE, (PetscObject)fv));
   PetscCall(PetscViewerDestroy(&vw));
+  PetscCall(VecDestroy(&fv));
+  PetscCall(DMDestroy(&fdm));
   PetscCall(VecDestroy(&out));
   PetscCall(DMDestroy(&odm));
   PetscFunctionReturn(0);
@@ -100,9 +166,15 @@ static PetscErrorCode gather_reals(MPI_Comm comm, PetscInt n, const PetscReal *m
 /* Columns of one row of the VTU gathered per rank: points (x, y, z, u_x,
  * u_y, u_z, phi) and cells (4 local point indices, E (3), sigma (9), 3
  * principal log strains, material). */
-enum { VP = 7, VC = 4 + 3 + 9 + 3 + 1 };
+enum { VP = 7, VC = 4 + 3 + 9 + 3 + 1 + 3 };
 
 PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *dir, const char *name, double volts)
+{
+  return DemorphSimWriteVTUField(s, NULL, dir, name, volts);
+}
+
+PetscErrorCode DemorphSimWriteVTUField(dm_sim *s, const dm_breakdown_opts *bo, const char *dir,
+                                       const char *name, double volts)
 {
   DM odm;
   Vec loc, out, oloc, coords;
@@ -130,7 +202,7 @@ PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *dir, const char *name, 
     PetscCallMPI(MPI_Bcast(&bad, 1, MPI_INT, 0, comm));
     PetscCheck(!bad, comm, PETSC_ERR_FILE_OPEN, "%s", dm_error_message());
     PetscCallMPI(MPI_Bcast(tmp, (PetscMPIInt)sizeof tmp, MPI_CHAR, 0, comm));
-    PetscCall(write_vtu_u(s, tmp));
+    PetscCall(write_vtu_u(s, bo, tmp));
     if (!rank) bad = rename(tmp, o.tmp) != 0 || dm_outfile_commit(&o) != DM_OK;
     PetscCallMPI(MPI_Bcast(&bad, 1, MPI_INT, 0, comm));
     PetscCheck(!bad, comm, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
@@ -152,8 +224,10 @@ PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *dir, const char *name, 
   }
   PetscCall(DMPlexGetDepthStratum(s->dm, 0, &vs, &ve));
   PetscCall(DMPlexGetHeightStratum(s->dm, 0, &cs, &ce));
-  PetscReal *P, *C;
+  PetscReal *P, *C, *fE, *fl3, *fmg;
   PetscCall(PetscMalloc2(VP * (ve - vs) + 1, &P, VC * (ce - cs) + 1, &C));
+  PetscCall(PetscMalloc3(ce - cs + 1, &fE, ce - cs + 1, &fl3, ce - cs + 1, &fmg));
+  PetscCall(DemorphSimFieldCells(s, bo, fE, fl3, fmg));
   PetscCall(VecGetArrayRead(oloc, &O));
   PetscCall(VecGetArrayRead(coords, &X));
   /* points in metres: the reference mesh is nondimensional (length t0) */
@@ -182,7 +256,9 @@ PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *dir, const char *name, 
     const PetscReal T[9] = {S[0], S[3], 0, S[3], S[1], 0, 0, 0, S[2]};
     for (int k = 0; k < 9; k++) q[7 + k] = T[k];
     q[16] = e[0], q[17] = e[1], q[18] = e[2], q[19] = O[off[3]];
+    q[20] = fE[c - cs], q[21] = fl3[c - cs], q[22] = fmg[c - cs];
   }
+  PetscCall(PetscFree3(fE, fl3, fmg));
   PetscCall(VecRestoreArrayRead(coords, &X));
   PetscCall(VecRestoreArrayRead(oloc, &O));
   PetscCall(DMRestoreLocalVector(odm, &oloc));
@@ -206,7 +282,7 @@ PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *dir, const char *name, 
            *u = malloc(sizeof(double) * (3 * npt + 1)), *phi = malloc(sizeof(double) * (npt + 1)),
            *E = malloc(sizeof(double) * (3 * ncell + 1)),
            *sig = malloc(sizeof(double) * (9 * ncell + 1)),
-           *ev = malloc(sizeof(double) * (4 * ncell + 1));
+           *ev = malloc(sizeof(double) * (7 * ncell + 1));
     int *quads = malloc(sizeof(int) * (4 * ncell + 1));
     if (xyz && u && phi && E && sig && ev && quads) {
       for (int i = 0; i < npt; i++)
@@ -220,21 +296,28 @@ PetscErrorCode DemorphSimWriteVTU(dm_sim *s, const char *dir, const char *name, 
           for (int k = 0; k < 4; k++) quads[4 * c + k] = (int)(base + row[k]);
           for (int k = 0; k < 3; k++) E[3 * c + k] = row[4 + k];
           for (int k = 0; k < 9; k++) sig[9 * c + k] = row[7 + k];
-          for (int k = 0; k < 4; k++) ev[4 * c + k] = row[16 + k];
+          for (int k = 0; k < 7; k++) ev[7 * c + k] = row[16 + k];
         }
         base += (PetscInt)nps[q];
       }
       /* scalar strain columns: a 3-component array would pass for a vector */
-      double *e3 = malloc(sizeof(double) * (4 * ncell + 1));
+      double *e3 = malloc(sizeof(double) * (7 * ncell + 1));
       if (e3) {
-        for (int k = 0; k < 4; k++)
-          for (int i = 0; i < ncell; i++) e3[k * ncell + i] = ev[4 * i + k];
+        for (int k = 0; k < 7; k++)
+          for (int i = 0; i < ncell; i++) e3[k * ncell + i] = ev[7 * i + k];
         const dm_vtu_array pd[2] = {{"displacement_m", 3, u}, {"potential_V", 1, phi}};
-        const dm_vtu_array cd[6] = {
-            {"electric_field_V_per_m", 3, E},       {"cauchy_stress_Pa", 9, sig},
-            {"log_strain_inplane_max", 1, e3},      {"log_strain_inplane_min", 1, e3 + ncell},
-            {"log_strain_hoop", 1, e3 + 2 * ncell}, {"material", 1, e3 + 3 * ncell}};
-        const dm_vtu_grid g = {npt, xyz,         ncell, quads,        2, 6, pd,
+        /* the true field (|E| in the current configuration, the quantity
+         * of the breakdown check: the cell's largest, docs/breakdown.md) */
+        const dm_vtu_array cd[9] = {{"electric_field_V_per_m", 3, E},
+                                    {"cauchy_stress_Pa", 9, sig},
+                                    {"log_strain_inplane_max", 1, e3},
+                                    {"log_strain_inplane_min", 1, e3 + ncell},
+                                    {"log_strain_hoop", 1, e3 + 2 * ncell},
+                                    {"material", 1, e3 + 3 * ncell},
+                                    {"true_field_V_per_m", 1, e3 + 4 * ncell},
+                                    {"lambda_3", 1, e3 + 5 * ncell},
+                                    {"breakdown_margin", 1, e3 + 6 * ncell}};
+        const dm_vtu_grid g = {npt, xyz,         ncell, quads,        2, 9, pd,
                                cd,  "voltage_V", volts, s->vtu_format};
         if (dm_vtu_write(dir, name, &g)) werr = PETSC_ERR_FILE_WRITE;
         free(e3);
