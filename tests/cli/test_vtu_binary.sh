@@ -36,7 +36,8 @@ def arrays(g):
     return d
 base = read(sys.argv[1])
 ref = arrays(base)
-if base.GetNumberOfPoints() != 927 or base.GetNumberOfCells() != 840 or len(ref) != 10:
+# 6 + 3 cell arrays since the true field (issue 30): points, 2 point arrays, 9 cell arrays, connectivity
+if base.GetNumberOfPoints() != 927 or base.GetNumberOfCells() != 840 or len(ref) != 13:
     sys.exit("ascii: %d points, %d cells, %d arrays" % (base.GetNumberOfPoints(), base.GetNumberOfCells(), len(ref)))
 for p in sys.argv[2:4]:
     g = read(p)
