@@ -26,6 +26,10 @@ run coupled simulate $P -electrostatics coupled
 run stack_r84 simulate $P $R84
 run stack_fine simulate $P $R84 -mesh_radial_size 0.125e-3 -mesh_stack_elements 4
 run coupled_fine simulate $P $R84 -mesh_radial_size 0.125e-3 -mesh_layer_elements 2 -electrostatics coupled
+# graded into the ring corners: the cheapest mesh found within 0.1 % of the
+# converged coupled apex (8.2425 mm, docs/fe_model.md)
+run stack_graded simulate $P -mesh_passive_elements 3 -mesh_ring_edge_size 12.5e-6 -mesh_grading 2.5 -mesh_stack_elements 3
+run stack_again simulate $P
 echo "== 2 ranks, default model"
 run stack_2ranks_ref simulate $P
 /usr/bin/time -f "cpu %U s, wall %e s, max RSS %M kB" mpiexec -n 2 "$b/demorph" simulate $P -output_dir "$out/stack_2ranks" > "$out/stack_2ranks.log" 2>&1
