@@ -132,9 +132,9 @@ typedef struct {
    * whether the last optimisation stopped on it */
   double stall_tol;
   int stalled;
-  int progress;   /* progress lines */
-  double t0;      /* wall clock start */
-  int steps;      /* voltage steps of a ramp from zero */
+  int progress; /* progress lines */
+  double t0;    /* wall clock start */
+  int steps;    /* voltage steps of a ramp from zero */
   Vec lam, rhs, r1, r2;
 } dm_design_fe;
 

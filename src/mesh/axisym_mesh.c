@@ -81,8 +81,8 @@ static int radial_nodes(const dm_actuator *a, const dm_meshopts *o, const double
     if (inring && o->ring_edge_size > 0 && o->ring_edge_size < hring) {
       /* graded from both edges, where the stiff ring's corners make the
        * strain singular, to the ring's own size in its middle */
-      n = dm_mesh_gap_cells(x0, x1, o->ring_edge_size, o->ring_edge_size, hring, o->grading,
-                            room, &sz);
+      n = dm_mesh_gap_cells(x0, x1, o->ring_edge_size, o->ring_edge_size, hring, o->grading, room,
+                            &sz);
     } else if (inring) {
       const double nd = ceil((x1 - x0) / hring - 1e-6);
       n = nd > room ? -2 : (int)nd;

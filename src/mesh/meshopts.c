@@ -50,7 +50,8 @@ dm_status dm_meshopts_check(const dm_meshopts *o)
   if (o->passive_elements < 1 || o->passive_elements > 16)
     return dm_error_set(DM_ERR_INPUT, "option -mesh_passive_elements: %d is outside 1..16",
                         o->passive_elements);
-  if (dm_options_given("mesh_passive_elements") && !strcmp(o->electrostatics, "coupled"))
+  /* (1, the default, is what a design.yaml writes for every model) */
+  if (o->passive_elements > 1 && !strcmp(o->electrostatics, "coupled"))
     return dm_error_set(DM_ERR_INPUT, "option -mesh_passive_elements: only with the prescribed "
                                       "field's stack (the coupled model takes "
                                       "-mesh_layer_elements)");

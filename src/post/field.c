@@ -8,8 +8,8 @@
 #include "demorph/plot.h"
 #include "demorph/vtu.h"
 
-#include <petscdmplex.h>
 #include <math.h>
+#include <petscdmplex.h>
 #include <stdlib.h>
 #include <string.h>
 

@@ -308,15 +308,12 @@ PetscErrorCode DemorphSimWriteVTUField(dm_sim *s, const dm_breakdown_opts *bo, c
         const dm_vtu_array pd[2] = {{"displacement_m", 3, u}, {"potential_V", 1, phi}};
         /* the true field (|E| in the current configuration, the quantity
          * of the breakdown check: the cell's largest, docs/breakdown.md) */
-        const dm_vtu_array cd[9] = {{"electric_field_V_per_m", 3, E},
-                                    {"cauchy_stress_Pa", 9, sig},
-                                    {"log_strain_inplane_max", 1, e3},
-                                    {"log_strain_inplane_min", 1, e3 + ncell},
-                                    {"log_strain_hoop", 1, e3 + 2 * ncell},
-                                    {"material", 1, e3 + 3 * ncell},
-                                    {"true_field_V_per_m", 1, e3 + 4 * ncell},
-                                    {"lambda_3", 1, e3 + 5 * ncell},
-                                    {"breakdown_margin", 1, e3 + 6 * ncell}};
+        const dm_vtu_array cd[9] = {
+            {"electric_field_V_per_m", 3, E},          {"cauchy_stress_Pa", 9, sig},
+            {"log_strain_inplane_max", 1, e3},         {"log_strain_inplane_min", 1, e3 + ncell},
+            {"log_strain_hoop", 1, e3 + 2 * ncell},    {"material", 1, e3 + 3 * ncell},
+            {"true_field_V_per_m", 1, e3 + 4 * ncell}, {"lambda_3", 1, e3 + 5 * ncell},
+            {"breakdown_margin", 1, e3 + 6 * ncell}};
         const dm_vtu_grid g = {npt, xyz,         ncell, quads,        2, 9, pd,
                                cd,  "voltage_V", volts, s->vtu_format};
         if (dm_vtu_write(dir, name, &g)) werr = PETSC_ERR_FILE_WRITE;
