@@ -20,7 +20,11 @@ ok0 $rc "$WORK/ts" && pass || fail "two-slope layers exited $rc: $(tail -3 "$WOR
 f2=$(rms "$WORK/ts" fe_of_closed_form); f4=$(rms "$WORK/ts" fe_final)
 awk -v b="$f4" 'BEGIN { exit !(b > 0 && b <= 4) }' && pass || fail "two-slope layers: final RMS $f4 % > 4 %"
 awk -v a="$f2" -v b="$f4" 'BEGIN { exit !(b <= 0.5 * a) }' && pass || fail "two-slope layers: refinement $f2 -> $f4 % does not halve"
-expect_close two_slope_layers_final_pct "$f4" 1.8251 0.1
+# 1.8251 -> 1.2229: with the stagnation test the relaxed stage (3a, a
+# voltage per zone) stops earlier; its voltages round to other layer counts,
+# from which the +-1 layer search reaches a better integer design (exit 0
+# now, where TAO's iteration limit gave exit 3)
+expect_close two_slope_layers_final_pct "$f4" 1.2229 0.1
 expect_close two_slope_layers_fe_closed_form_pct "$f2" 8.2080 0.1
 # integer layers 0..10 per zone, the electrodes following them
 awk -F, 'NR > 1 && ($4 != int($4) || $4 < 0 || $4 > 10) { bad = 1 } END { exit bad || NR != 9 }' "$WORK/ts/design.csv" && pass || fail "two-slope layers: design.csv"
