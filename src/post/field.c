@@ -371,12 +371,13 @@ static PetscErrorCode fill_layers(field_ctx *c)
       if (c->has[l]) continue;
       const double zt = l + 0.5 + Zshift;
       /* the m points closest to the target height */
-      int pick[3], np = 0;
+      int pick[3] = {0, 0, 0}, np = 0;
       int usedp[64] = {0};
       for (int q = 0; q < m; q++) {
         int best = -1;
         for (int k = 0; k < n; k++)
           if (!usedp[k] && (best < 0 || fabs(zf[k] - zt) < fabs(zf[best] - zt))) best = k;
+        if (best < 0) break; /* m <= n: not reached */
         usedp[best] = 1, pick[np++] = best;
       }
       dm_fe_point pt = *p0;
