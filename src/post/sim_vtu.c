@@ -130,8 +130,8 @@ static PetscErrorCode write_vtu_u(dm_sim *s, const dm_breakdown_opts *bo, const 
   PetscCall(VecView(out, vw));
   /* on its own DM (cell dofs): added as VecView would, without the check
    * that every vector shares the first one's DM (the topology is the same);
-   * the viewer drops one reference of each */
-  PetscCall(PetscObjectReference((PetscObject)fdm));
+   * the viewer drops a reference of each vector and of the first DM only
+   * (the displacement's), so only the vector gets one (ASan-checked) */
   PetscCall(PetscObjectReference((PetscObject)fv));
   PetscCall(PetscViewerVTKAddField(vw, (PetscObject)fdm, DMPlexVTKWriteAll, PETSC_DEFAULT,
                                    PETSC_VTK_CELL_FIELD, PETSC_FALSE, (PetscObject)fv));
