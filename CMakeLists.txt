@@ -65,7 +65,7 @@ add_library(demorph SHARED
   src/solve/path_log.c
   src/solve/contact.c
   src/geometry/actuator.c src/geometry/pattern_builder.c src/geometry/stiffeners.c src/geometry/stiffeners_yaml.c
-  src/geometry/gcode.c src/geometry/pattern_write.c
+  src/geometry/gcode.c src/geometry/pattern_write.c src/geometry/zonemask.c
   src/analytic/cone.c
   src/design/target.c src/design/closed_form.c src/design/fe.c src/design/design3d.c
   src/design/breakdown.c

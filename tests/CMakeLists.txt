@@ -87,6 +87,8 @@ set_tests_properties(fem_locking PROPERTIES LABELS long)
 set_tests_properties(cli_test_simulate3d PROPERTIES LABELS long)
 # eight coarse 3D runs (rings as circles, arcs, toolpath, polygons; the oblique profile): 40 s
 set_tests_properties(cli_test_ring_polygon PROPERTIES LABELS long)
+# seven coarse 3D runs with polygon electrode zones and the free rim: 40 s on the loaded box
+set_tests_properties(cli_test_zone_masks PROPERTIES LABELS long)
 demorph_long_test(design_checks test_design_checks.sh)
 # the adjoint gradient against FD on 2 ranks (owned-vertex sums, TAO on rank 0)
 add_test(NAME design_mpi COMMAND mpiexec -n 2 $<TARGET_FILE:test_design>)

@@ -31,13 +31,34 @@ typedef struct {
 /* Kernel parameters (SI) of a material. */
 dm_params dm_material_params(const dm_material *m);
 
-/* An electrode on a layer interface: an annulus now, a 2D region later.
- * interface 0 is the bottom face, `layers` the top face. */
+/* An electrode on a layer interface: an annulus, or (mask_zone > 0) the
+ * region of zone mask_zone of the actuator's polygon masks, which the radii
+ * then bound. interface 0 is the bottom face, `layers` the top face. */
 typedef struct {
   int interface;
   double r_inner, r_outer; /* m, reference state */
   int channel;             /* index into dm_actuator.channel_scale */
+  int mask_zone;           /* 0: the annulus; z >= 1: zone z of dm_actuator.masks */
 } dm_electrode;
+
+/* Electrode zones as polygons (-electrodes_zone_masks FILE.csv, rows
+ * zone,loop,x_m,y_m: the vertices of each closed loop in order, zones
+ * numbered from 1; a zone is the even-odd interior of its loops, so a hole
+ * is a loop inside another). Read once per file and shared, immutable, by
+ * every copy of the actuator. */
+typedef struct dm_zonemask dm_zonemask;
+/* Read (or find already read) the masks of path; points beyond radius (m)
+ * are an input error naming the line. */
+dm_status dm_zonemask_load(const char *path, double radius, const dm_zonemask **m);
+/* The zone (1..) holding the reference point (x, y) (m), 0 for none. */
+int dm_zonemask_zone(const dm_zonemask *m, double x, double y);
+int dm_zonemask_count(const dm_zonemask *m);
+const char *dm_zonemask_path(const dm_zonemask *m);
+/* The radii (m) between which zone z lies (0 inside when it holds the centre). */
+void dm_zonemask_bounds(const dm_zonemask *m, int zone, double *rmin, double *rmax);
+/* Free every mask read (at the end of a program; actuators pointing at
+ * them must not be used afterwards). */
+void dm_zonemask_release_all(void);
 
 typedef enum { DM_PROFILE_SEGMENT, DM_PROFILE_RECTANGLE } dm_profile;
 typedef enum { DM_STIFF_RING } dm_stiffener_kind; /* planar curves come with the 3D solver */
@@ -66,8 +87,10 @@ typedef struct {
    * active layers of each (centred in the active stack) and each zone's
    * voltage as a fraction of the applied voltage (one channel per zone) */
   dm_reallist zone_radii, zone_layers, zone_scale;
+  char zone_masks[DM_STR_MAX]; /* polygon zones instead of zone_radii (3D prescribed field) */
 
   /* derived by dm_actuator_build() */
+  const dm_zonemask *masks; /* zone_masks read (NULL: annular zones) */
   dm_material stiffener_material;
   int n_electrodes;
   dm_electrode electrodes[DM_MAX_ELECTRODES];

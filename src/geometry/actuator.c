@@ -49,6 +49,10 @@ static const dm_optspec actuator_specs[] = {
     {"electrodes_zone_scale", DM_OPT_REALLIST, OFF(zone_scale), "", "-", NULL,
      "voltage of each zone as a fraction of the applied voltage, one channel per zone "
      "(empty: 1)"},
+    {"electrodes_zone_masks", DM_OPT_STRING, OFF(zone_masks), "", "-", NULL,
+     "3D: electrode zones as polygons, FILE.csv of zone,loop,x_m,y_m rows (even-odd interior of "
+     "each zone's loops; zone i takes the i-th -electrodes_zone_layers/-electrodes_zone_scale; "
+     "replaces -electrodes_zone_radii)"},
 };
 
 static const dm_optspec voltage_specs[] = {
@@ -139,7 +143,15 @@ static dm_status check_counts(const dm_actuator *a)
  * annuli of the same interface and channel merge into one electrode. */
 static dm_status build_zones(dm_actuator *a, int pb)
 {
-  const int nz = a->zone_radii.n ? a->zone_radii.n : 1;
+  a->masks = NULL;
+  if (a->zone_masks[0]) {
+    if (a->zone_radii.n)
+      return dm_error_set(DM_ERR_INPUT, "options -electrodes_zone_masks and "
+                                        "-electrodes_zone_radii: give one zone layout");
+    dm_status st = dm_zonemask_load(a->zone_masks, a->electrode_radius, &a->masks);
+    if (st) return dm_error_prefix(st, "option -electrodes_zone_masks: ");
+  }
+  const int nz = a->masks ? dm_zonemask_count(a->masks) : a->zone_radii.n ? a->zone_radii.n : 1;
   const double tol = 1e-9 * a->radius;
   if (a->zone_layers.n && a->zone_layers.n != nz)
     return dm_error_set(DM_ERR_INPUT,
@@ -190,9 +202,20 @@ static dm_status build_zones(dm_actuator *a, int pb)
     for (int i = 0; i < nz; i++) {
       const int ni = a->zone_layers.n ? (int)a->zone_layers.v[i] : n, off = (n - ni) / 2;
       if (!ni || k < off || k > off + ni) continue;
-      const double r0 = i ? a->zone_radii.v[i - 1] : 0.0,
-                   r1 = a->zone_radii.n ? a->zone_radii.v[i] : a->electrode_radius;
+      double r0 = i ? a->zone_radii.v[i - 1] : 0.0,
+             r1 = a->zone_radii.n ? a->zone_radii.v[i] : a->electrode_radius;
       const int ch = k % 2 ? (a->zone_scale.n ? 1 + i : 1) : 0;
+      if (a->masks) {
+        /* one electrode per zone and interface: the mask decides where */
+        if (a->n_electrodes == DM_MAX_ELECTRODES)
+          return dm_error_set(DM_ERR_INPUT,
+                              "option -electrodes_zone_masks: more than %d "
+                              "electrodes",
+                              DM_MAX_ELECTRODES);
+        dm_zonemask_bounds(a->masks, i + 1, &r0, &r1);
+        a->electrodes[a->n_electrodes++] = (dm_electrode){pb + k, r0, r1, ch, i + 1};
+        continue;
+      }
       dm_electrode *last = a->n_electrodes ? &a->electrodes[a->n_electrodes - 1] : NULL;
       if (last && last->interface == pb + k && last->channel == ch &&
           fabs(last->r_outer - r0) < tol) {
@@ -202,7 +225,7 @@ static dm_status build_zones(dm_actuator *a, int pb)
       if (a->n_electrodes == DM_MAX_ELECTRODES)
         return dm_error_set(DM_ERR_INPUT, "option -electrodes_zone_radii: more than %d electrodes",
                             DM_MAX_ELECTRODES);
-      a->electrodes[a->n_electrodes++] = (dm_electrode){pb + k, r0, r1, ch};
+      a->electrodes[a->n_electrodes++] = (dm_electrode){pb + k, r0, r1, ch, 0};
     }
   return DM_OK;
 }
@@ -212,7 +235,7 @@ dm_status dm_actuator_build(dm_actuator *a)
   dm_status st = check_counts(a);
   if (st) return st;
   const int pb = a->passive_bottom >= 0 ? a->passive_bottom : (a->layers - a->active_layers) / 2;
-  if (a->zone_radii.n || a->zone_layers.n || a->zone_scale.n) {
+  if (a->zone_radii.n || a->zone_layers.n || a->zone_scale.n || a->zone_masks[0]) {
     if ((st = build_zones(a, pb))) return st;
   } else {
     /* n+1 interdigitated electrodes, the outermost ones on ground (channel 0) */
@@ -222,6 +245,7 @@ dm_status dm_actuator_build(dm_actuator *a)
       a->electrodes[k].r_inner = 0.0;
       a->electrodes[k].r_outer = a->electrode_radius;
       a->electrodes[k].channel = k % 2;
+      a->electrodes[k].mask_zone = 0;
     }
     a->n_channels = 2;
     a->channel_scale[0] = 0.0;
@@ -345,7 +369,8 @@ dm_status dm_actuator_validate(const dm_actuator *a)
 int dm_actuator_active_count(const dm_actuator *a)
 {
   int n = 0;
-  if (a->zone_radii.n || a->zone_layers.n) { /* zones: the most active layers of a zone */
+  if (a->zone_radii.n || a->zone_layers.n ||
+      a->masks) { /* zones: the most active layers of a zone */
     if (!a->zone_layers.n) return a->active_layers;
     for (int i = 0; i < a->zone_layers.n; i++)
       n = n > (int)a->zone_layers.v[i] ? n : (int)a->zone_layers.v[i];

@@ -196,8 +196,8 @@ static void merge_quadrants(int nquad, const double *qx, int nq, double **xy2p, 
 
 /* Labels from the flat geometry: bc (1 mirror x = 0, 2 mirror y = 0, 3 the
  * rim's bottom edge, 4 the rim, 5 the bottom centre, 6 the bottom rim on
- * +x of y = 0, 100 + k electrode k), top and bottom face vertices, the
- * material (0 everywhere: the stiffeners are embedded lines). */
+ * +x of y = 0, 7 the bottom rim on +y of x = 0, 100 + k electrode k), top and bottom face vertices,
+ * the material (0 everywhere: the stiffeners are embedded lines). */
 static PetscErrorCode label_disk(DM dm, const dm_actuator *a, int nquad, double length)
 {
   const double t = a->layer_thickness, R = a->radius;
@@ -231,7 +231,10 @@ static PetscErrorCode label_disk(DM dm, const dm_actuator *a, int nquad, double 
     if (p >= cs && p < ce) continue;
     PetscInt ncl, *cl = NULL;
     int onx = 1, ony = 1, rimb = 1, rim = 1, top = 1, nvx = 0, el[DM_MAX_LAYERS + 1];
-    for (int k = 0; k < a->n_electrodes; k++) el[k] = 1;
+    /* electrode labels hold the coupled potential's conditions: none for
+     * polygon zones (prescribed field only) */
+    const int nel = a->masks ? 0 : PetscMin(a->n_electrodes, DM_MAX_LAYERS + 1);
+    for (int k = 0; k < nel; k++) el[k] = 1;
     PetscCall(DMPlexGetTransitiveClosure(dm, p, PETSC_TRUE, &ncl, &cl));
     for (PetscInt j = 0; j < ncl; j++) {
       const PetscInt q = cl[2 * j];
@@ -243,7 +246,7 @@ static PetscErrorCode label_disk(DM dm, const dm_actuator *a, int nquad, double 
       rim &= fabs(r - Rn) < 1e-6 * Rn;
       rimb &= fabs(r - Rn) < 1e-6 * Rn && fabs(z) < tol;
       top &= fabs(z - zt) < tol;
-      for (int k = 0; k < a->n_electrodes; k++) {
+      for (int k = 0; k < nel; k++) {
         const double zi = a->electrodes[k].interface * t / length;
         el[k] &= fabs(z - zi) < tol && r <= a->electrodes[k].r_outer / length * (1 + 1e-9) &&
                  r >= a->electrodes[k].r_inner / length * (1 - 1e-9) - tol;
@@ -272,7 +275,12 @@ static PetscErrorCode label_disk(DM dm, const dm_actuator *a, int nquad, double 
       PetscCall(PetscSectionGetOffset(csec, p, &off));
       if (X[off] > 0) PetscCall(DMLabelSetValue(lbc, p, 6)); /* bottom rim on +x */
     }
-    for (int k = 0; k < a->n_electrodes; k++)
+    if (p >= vs && p < ve && onx && rimb) {
+      PetscInt off;
+      PetscCall(PetscSectionGetOffset(csec, p, &off));
+      if (X[off + 1] > 0) PetscCall(DMLabelSetValue(lbc, p, 7)); /* bottom rim on +y */
+    }
+    for (int k = 0; k < nel; k++)
       if (el[k]) PetscCall(DMLabelSetValue(lbc, p, 100 + k));
   }
   PetscCall(VecRestoreArrayRead(coords, &X));

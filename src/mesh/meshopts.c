@@ -24,8 +24,8 @@ static const dm_optspec mesh_specs[] = {
      "stress-free initial bump (1 - (r/R)^2) of this height, to pick a branch"},
     {"support", DM_OPT_STRING, OFF(support), "rim_z", "-", "rim_z|clamped|centre",
      "outer edge: bottom corner fixed in z (free to rotate and slide), or the whole edge "
-     "clamped; centre: the rim free, only the bottom centre held in z (3D quarter model: the "
-     "mirrors hold the rotations)"},
+     "clamped; centre: the rim free, the bottom centre held in z and the tilts the mirrors "
+     "leave by one (half) or two (whole disk) bottom rim points in z: no reactions (3D)"},
 };
 const dm_optgroup dm_mesh_options = {"Mesh", mesh_specs, sizeof mesh_specs / sizeof mesh_specs[0]};
 
@@ -68,10 +68,9 @@ dm_status dm_meshopts_check(const dm_meshopts *o)
   }
   /* a free sheet held at one point: the quarter model's mirrors remove the
    * tilts, nothing else would (read after the 3D model's options) */
-  if (!strcmp(o->support, "centre") && (o->dimension != 3 || strcmp(o->symmetry, "quarter")))
-    return dm_error_set(DM_ERR_INPUT,
-                        "option -support centre: only with -dimension 3 -symmetry quarter (the "
-                        "mirror planes hold the sheet's tilts)");
+  if (!strcmp(o->support, "centre") && o->dimension != 3)
+    return dm_error_set(DM_ERR_INPUT, "option -support centre: only with -dimension 3 (the "
+                                      "axisymmetric section has no free rim to hold)");
   return DM_OK;
 }
 
@@ -210,12 +209,12 @@ static int cmp_d(const void *x, const void *y)
 }
 
 /* |field| per unit voltage of layer l at radius r (the ideal electrodes) */
-static double layer_field(const dm_actuator *a, int l, double r)
+static double layer_field(const dm_actuator *a, int l, double r, int zone)
 {
   int lo = -1, hi = -1;
   for (int k = 0; k < a->n_electrodes; k++) {
     const dm_electrode *e = &a->electrodes[k];
-    if (r > e->r_outer || r < e->r_inner) continue;
+    if (e->mask_zone ? e->mask_zone != zone : r > e->r_outer || r < e->r_inner) continue;
     if (e->interface == l) lo = e->channel;
     if (e->interface == l + 1) hi = e->channel;
   }
@@ -229,6 +228,16 @@ int dm_actuator_field_uniform(const dm_actuator *a)
     if (a->electrodes[k].interface < ib) ib = a->electrodes[k].interface;
     if (a->electrodes[k].interface > it) it = a->electrodes[k].interface;
   }
+  if (a->masks) {
+    /* polygon zones: each zone's layers */
+    int uniform = 1;
+    for (int z = 1; z <= dm_zonemask_count(a->masks) && uniform; z++) {
+      const double g = layer_field(a, ib, 0, z);
+      for (int l = ib + 1; l < it && uniform; l++)
+        uniform = fabs(layer_field(a, l, 0, z) - g) <= 1e-12 * (1 + g);
+    }
+    return uniform;
+  }
   /* the field is constant in r between the electrodes' edges: one radius
    * inside each interval between consecutive edges */
   double *rb = malloc(sizeof(double) * (2 * (size_t)a->n_electrodes + 2));
@@ -241,9 +250,9 @@ int dm_actuator_field_uniform(const dm_actuator *a)
   for (int i = 0; i + 1 < nr && uniform; i++) {
     if (!(rb[i + 1] > rb[i])) continue;
     const double r = 0.5 * (rb[i] + rb[i + 1]);
-    const double g = layer_field(a, ib, r);
+    const double g = layer_field(a, ib, r, 0);
     for (int l = ib + 1; l < it && uniform; l++)
-      uniform = fabs(layer_field(a, l, r) - g) <= 1e-12 * (1 + g);
+      uniform = fabs(layer_field(a, l, r, 0) - g) <= 1e-12 * (1 + g);
   }
   free(rb);
   return uniform;
@@ -255,6 +264,22 @@ dm_status dm_meshopts_choose_model(const dm_actuator *a, dm_meshopts *o)
   const int stack_opts =
       dm_options_given("mesh_stack_layout") || dm_options_given("mesh_stack_elements");
   const int per_layer = !d3 && dm_options_given("mesh_layer_elements");
+  if (a->masks) {
+    /* polygon zones: the ideal-electrode field zone by zone at every
+     * quadrature point; the mesh does not follow the polygons, so the
+     * coupled potential has no electrode boundaries to hold */
+    if (!d3 || !strcmp(o->electrostatics, "coupled"))
+      return dm_error_set(DM_ERR_INPUT,
+                          "option -electrodes_zone_masks: polygon electrode zones need "
+                          "-dimension 3 with -electrostatics prescribed (got -dimension %d, "
+                          "-electrostatics %s)",
+                          o->dimension, o->electrostatics);
+    snprintf(o->electrostatics, sizeof o->electrostatics, "prescribed");
+    snprintf(o->model_reason, sizeof o->model_reason,
+             "polygon electrode zones (-electrodes_zone_masks): the ideal field of each zone's "
+             "electrodes at every quadrature point");
+    return DM_OK;
+  }
   if (!strcmp(o->electrostatics, "coupled") || !strcmp(o->electrostatics, "prescribed"))
     snprintf(o->model_reason, sizeof o->model_reason, "-electrostatics %.32s given",
              o->electrostatics);

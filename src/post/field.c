@@ -332,6 +332,7 @@ static PetscErrorCode field_eval(dm_sim *s, Vec U, const dm_breakdown_opts *o, d
   const double tol = 1e-9 * a->radius;
   for (int k = 0; k < a->n_electrodes; k++) {
     const dm_electrode *e = &a->electrodes[k];
+    if (e->mask_zone) continue; /* polygon zones: prescribed field only, no fringing solved */
     const double z = e->interface * a->layer_thickness;
     if (e->r_inner > tol) c->er[c->ne] = e->r_inner, c->eside[c->ne] = 1, c->ez[c->ne++] = z;
     if (e->r_outer < a->radius - tol)

@@ -58,10 +58,12 @@ static PetscErrorCode field_channels(const PetscReal X[], void *ctx, PetscInt ch
   if (dim == 2) Z -= f->imp * (1 - pow(X[0] / Rn, 2)); /* the bump of the reference shape */
   if (dim == 3 && f->mo) Z -= sheet_lift(X, ctx);      /* the layer index below the lift */
   const int layer = (int)floor(Z);
+  /* polygon zones (3D): the zone of the point, once */
+  const int zone = a->masks && dim == 3 ? dm_zonemask_zone(a->masks, X[0] * f->L, X[1] * f->L) : 0;
   ch[0] = ch[1] = -1;
   for (int k = 0; k < a->n_electrodes; k++) {
     const dm_electrode *e = &a->electrodes[k];
-    if (r > e->r_outer || r < e->r_inner) continue;
+    if (e->mask_zone ? e->mask_zone != zone : r > e->r_outer || r < e->r_inner) continue;
     if (e->interface == layer) ch[0] = e->channel;
     if (e->interface == layer + 1) ch[1] = e->channel;
   }
@@ -106,6 +108,29 @@ static PetscErrorCode field_jumps(const field_ctx *f, PetscReal z[], PetscInt *n
   for (int k = 0; k < a->n_electrodes && nr + 2 <= (int)(sizeof rb / sizeof rb[0]); k++)
     rb[nr++] = a->electrodes[k].r_inner, rb[nr++] = a->electrodes[k].r_outer;
   *n = 0;
+  if (a->masks) {
+    /* polygon zones: the size of the field in layer l of zone z from its
+     * electrodes alone (no geometry), a jump where it changes */
+    for (int l = 1; l < a->layers; l++) {
+      PetscBool jump = PETSC_FALSE;
+      for (int zn = 1; zn <= dm_zonemask_count(a->masks) && !jump; zn++) {
+        double g[2] = {0, 0};
+        for (int s = 0; s < 2; s++) {
+          int lo = -1, hi = -1;
+          for (int k = 0; k < a->n_electrodes; k++) {
+            const dm_electrode *e = &a->electrodes[k];
+            if (e->mask_zone != zn) continue;
+            if (e->interface == l - 1 + s) lo = e->channel;
+            if (e->interface == l + s) hi = e->channel;
+          }
+          if (lo >= 0 && hi >= 0) g[s] = fabs(a->channel_scale[hi] - a->channel_scale[lo]);
+        }
+        jump = fabs(g[0] - g[1]) > 1e-12;
+      }
+      if (jump) z[(*n)++] = l;
+    }
+    PetscFunctionReturn(0);
+  }
   for (int l = 1; l < a->layers; l++) {
     PetscBool jump = PETSC_FALSE;
     for (int i = 0; i < nr && !jump; i++)
@@ -373,9 +398,15 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
   }
   if (!strcmp(mo->support, "clamped"))
     PetscCall(zero_u(s, &ul, bc, "clamped_rim", 4, 0, NULL));
-  else if (!strcmp(mo->support, "centre"))
+  else if (!strcmp(mo->support, "centre")) {
+    /* the rim free: the bottom centre held in z and, where no mirror holds
+     * the tilts, one (half) or two (whole disk) bottom rim points in z. A
+     * statically determinate support of a sheet under no load but its own
+     * actuation carries no reaction: the shape is the free sheet's */
     PetscCall(zero_u(s, &ul, bc, "centre_z", 5, 1, &c2));
-  else
+    if (s->quadrants >= 2) PetscCall(zero_u(s, &ul, bc, "rim_x_z", 6, 1, &c2));
+    if (s->quadrants == 4) PetscCall(zero_u(s, &ul, bc, "rim_y_z", 7, 1, &c2));
+  } else
     PetscCall(zero_u(s, &ul, bc, "rim_z", 3, 1, &c2));
   if (!s->prescribed) PetscCall(electrode_bcs(s, bc, 1));
   if (!strcmp(s->mesh.solver, "iterative") && s->prescribed)
