@@ -67,7 +67,7 @@ add_library(demorph SHARED
   src/geometry/actuator.c src/geometry/pattern_builder.c src/geometry/stiffeners.c src/geometry/stiffeners_yaml.c
   src/geometry/gcode.c src/geometry/pattern_write.c src/geometry/zonemask.c
   src/analytic/cone.c
-  src/design/target.c src/design/closed_form.c src/design/fe.c src/design/design3d.c
+  src/design/target.c src/design/closed_form.c src/design/fe.c src/design/design3d.c src/design/fe3d.c
   src/design/breakdown.c
   src/post/output.c src/post/plot.c src/post/vtu.c src/post/summary.c
   src/post/sample.c src/post/sim_vtu.c src/post/field.c

@@ -3,6 +3,7 @@
 #define DEMORPH_APP_CLI_H
 
 #include "demorph/error.h"
+#include "demorph/field.h"
 #include "demorph/mesh.h"
 #include "demorph/options.h"
 #include "demorph/scan.h"
@@ -76,6 +77,9 @@ dm_status dm_cli_load_heightmap(const char *path, double h, dm_grid *g, char *ki
 typedef struct {
   const char *shape, *profile, *vars;
   double height, width, voltage;
+  int max_it;                  /* -design_max_it: TAO iterations of the FE refinement */
+  const dm_breakdown_opts *bd; /* -elastomer_breakdown_field (Eb = 0: none) */
+  double bmargin;              /* -design_breakdown_margin */
 } dm_design3d_common;
 extern const dm_optgroup dm_design3d_options;
 int dm_cli_design3d(dm_actuator *a, const dm_meshopts *mo, const dm_design3d_common *c,

@@ -770,14 +770,11 @@ static int run_design(int npos, char **pos)
    * its mesh options as they were (the 3D table's defaults unread) */
   dm_meshopts m3 = mo;
   if (!st) st = dm_options_read(&dm_model3d_options, &m3);
-  /* the 3D design does not apply the breakdown constraint yet: refused
-   * rather than ignored */
-  if (!st && m3.dimension == 3 && r->bd.Eb > 0)
-    st = dm_error_set(DM_ERR_INPUT, "option -elastomer_breakdown_field: the breakdown constraint "
-                                    "is applied by the axisymmetric design only (not with "
-                                    "-dimension 3)");
+  if (!st && m3.dimension == 3 && (o.max_it < 0 || o.max_it > 1000))
+    st = dm_error_set(DM_ERR_INPUT, "option -design_max_it: %d is outside 0..1000", o.max_it);
   if (!st && m3.dimension == 3) {
-    const dm_design3d_common c = {o.shape, o.profile, o.vars, o.height, o.width, o.voltage};
+    const dm_design3d_common c = {o.shape,   o.profile, o.vars, o.height, o.width,
+                                  o.voltage, o.max_it,  &r->bd, o.bmargin};
     const int code = dm_cli_design3d(a, &m3, &c, &r->out, r->t0);
     free(a), free(r);
     return code;

@@ -6,16 +6,18 @@
 #include "demorph/design3d.h"
 #include "demorph/output.h"
 #include "demorph/plot.h"
+#include "demorph/register.h"
 #include "demorph/summary.h"
 
 #include <math.h>
+#include <petscsys.h>
 #include <stdlib.h>
 #include <string.h>
 
 typedef struct {
-  char heightmap[DM_STR_MAX];
-  double width_y, saddle, ring_spacing, grid_spacing, filament;
-  int channels, annular;
+  char heightmap[DM_STR_MAX], fe[DM_STR_MAX];
+  double width_y, saddle, ring_spacing, grid_spacing, filament, accept;
+  int channels, annular, fe_steps;
   dm_reallist center, bump_centers, bump_heights, gcode_origin;
 } d3_opts;
 
@@ -47,6 +49,14 @@ static const dm_optspec d3_specs[] = {
      "printer position of the disk centre in stiffeners.gcode"},
     {"design_filament_diameter", DM_OPT_REAL, OFF(filament), "1.75e-3", "m", NULL,
      "filament diameter for the E values of stiffeners.gcode"},
+    {"design_fe", DM_OPT_STRING, OFF(fe), "refine", "-", "none|verify|refine",
+     "-dimension 3: FE of the design (3D solver, polygon zones, rim free): none, the closed "
+     "form verified, or refined by TAO over the zone voltages and re-verified from 0 V"},
+    {"design_fe_steps", DM_OPT_INT, OFF(fe_steps), "10", "-", NULL,
+     "-dimension 3: voltage steps of an FE ramp from 0 V"},
+    {"design_accept", DM_OPT_REAL, OFF(accept), "0.05", "-", NULL,
+     "-dimension 3: FE RMS error (fraction of the target's height range) at which the "
+     "refinement stops: the design is accepted"},
 };
 const dm_optgroup dm_design3d_options = {"Design in 3D (-dimension 3)", d3_specs,
                                          sizeof d3_specs / sizeof d3_specs[0]};
@@ -123,10 +133,69 @@ static double pattern_length(const dm_pattern *p)
 }
 
 typedef struct {
-  double t_target, t_closed, t_files;
+  double t_target, t_closed, t_files, t_fe;
   double yaml_len_err, gcode_len_err, gcode_pt_err;
   int yaml_n, gcode_n;
+  /* polygon zones: design zone z is mask zone map[z] (0: none) */
+  int map[DM_LIST_MAX + 1], nmask;
+  double volts[DM_LIST_MAX], volts_cf[DM_LIST_MAX], vmax[DM_LIST_MAX]; /* per mask zone, V */
+  char mask_path[DM_STR_MAX];
+  /* FE: closed form and final (vertex RMS, max; m), the registered height
+   * map's RMS/max (mm) and transform, counters */
+  int fe_done, refined, tao_reason, fe_ok, nsolves, nnewton, ngrad, nvert;
+  double rms_cf, max_cf, rms_fe, max_fe, reg_rms, reg_max, reg_pct, reg_angle, reg_t[3];
+  double t_solve, t_grad, t_factor;
+  int fe_input; /* the FE stage refused its input (exit 2) */
+  char fe_msg[512];
 } d3_stats;
+
+static double zone_volts(const dm_design3d *d, int z)
+{
+  return d->vars == DM_DESIGN_LAYERS ? (d->layers[z] > 0 ? d->voltage : 0.0) : d->volts[z];
+}
+
+/* design.yaml: the actuator with the stiffeners and the polygon zones, one
+ * channel per zone at s->volts (the closed form's or the refined ones) */
+static dm_status write_yaml(const char *dir, const dm_actuator *a, const dm_meshopts *mo,
+                            const dm_design3d *d, const d3_opts *o, const d3_stats *s)
+{
+  dm_outfile f;
+  dm_status st;
+  dm_actuator *b = malloc(sizeof *b);
+  if (!b) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  *b = *a;
+  b->voltage_max = d->voltage, b->voltage_report.n = 1, b->voltage_report.v[0] = d->voltage;
+  b->zone_radii.n = 0, b->zone_layers.n = 0, b->zone_scale.n = s->nmask;
+  b->rings_count = 0, b->rings_radii.n = 0;
+  for (int z = 1; z <= d->nz; z++)
+    if (s->map[z]) {
+      const int m = s->map[z] - 1;
+      b->zone_scale.v[m] = s->volts[m] / d->voltage;
+      if (d->vars == DM_DESIGN_LAYERS)
+        b->zone_layers.v[m] = d->layers[z], b->zone_layers.n = s->nmask;
+    }
+  snprintf(b->zone_masks, sizeof b->zone_masks, "%s/electrode_zones.csv", dir);
+  if ((st = dm_outfile_open(&f, dir, "design.yaml", 1))) {
+    free(b);
+    return st;
+  }
+  fprintf(f.f,
+          "# demorph %s 3D design (%s, %d zones, %d stiffeners): run it with\n"
+          "#   demorph simulate -options_file design.yaml\n"
+          "# from the folder demorph design ran in (stiffeners_file and electrodes_zone_masks\n"
+          "# are relative to it). The electrode zones are the polygons of electrode_zones.csv\n"
+          "# (the masks of electrodes_<k>.svg), one voltage channel per zone%s.\n",
+          DEMORPH_VERSION, d->vars == DM_DESIGN_LAYERS ? "layers" : "voltages", s->nmask,
+          d->pattern.n,
+          s->refined ? " at the FE-refined voltages" : " at the closed form's voltages");
+  dm_options_write_yaml(f.f, &dm_actuator_options, b, NULL);
+  dm_options_write_yaml(f.f, &dm_voltage_options, b, NULL);
+  fprintf(f.f, "dimension: 3\nsymmetry: %s\nsupport: centre\nstiffeners_file: %s/stiffeners.yaml\n",
+          mo->symmetry, dir);
+  if (mo->inplane_size > 0) fprintf(f.f, "mesh_inplane_size: %.17g\n", mo->inplane_size);
+  free(b);
+  return dm_outfile_commit(&f);
+}
 
 /* Read both pattern files back with demorph's readers: the same curves. */
 static dm_status readback(const char *yaml, const char *gcode, const dm_actuator *a,
@@ -218,32 +287,15 @@ static dm_status write_files(const char *dir, const dm_actuator *a, const dm_mes
     files[*nf] = names[*nf];
     (*nf)++;
   }
-  /* design.yaml: the actuator with the stiffeners and annular zones */
-  dm_actuator *b = malloc(sizeof *b);
-  if (!b) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
-  *b = *a;
-  dm_design3d_annular(d, a, o->annular, b);
-  b->voltage_max = d->voltage, b->voltage_report.n = 1, b->voltage_report.v[0] = d->voltage;
-  if ((st = dm_outfile_open(&f, dir, "design.yaml", 1))) {
-    free(b);
-    return st;
-  }
-  fprintf(f.f,
-          "# demorph %s 3D design (%s, %d zones, %d stiffeners): run it with\n"
-          "#   demorph simulate -options_file design.yaml\n"
-          "# from the folder demorph design ran in (stiffeners_file is relative to it).\n"
-          "# The electrode zones here are ANNULAR (%d rings, the azimuthal mean of the field the\n"
-          "# design needs): the 3D solver takes annular electrodes only. The design's zones are\n"
-          "# the polygons of electrodes_<k>.svg; for a target that is not axisymmetric the FE\n"
-          "# of this file is an approximation of the design, not its verification.\n",
-          DEMORPH_VERSION, d->vars == DM_DESIGN_LAYERS ? "layers" : "voltages", d->nz, d->pattern.n,
-          o->annular);
-  dm_options_write_yaml(f.f, &dm_actuator_options, b, NULL);
-  dm_options_write_yaml(f.f, &dm_voltage_options, b, NULL);
-  fprintf(f.f, "dimension: 3\nsymmetry: none\nstiffeners_file: %s/stiffeners.yaml\n", dir);
-  if (mo->inplane_size > 0) fprintf(f.f, "mesh_inplane_size: %.17g\n", mo->inplane_size);
-  free(b);
+  /* the zones as polygons (design.yaml's electrodes) */
+  if ((st = dm_outfile_open(&f, dir, "electrode_zones.csv", 1))) return st;
+  dm_design3d_write_masks(f.f, d, s->map, &s->nmask);
   if ((st = dm_outfile_commit(&f))) return st;
+  snprintf(s->mask_path, sizeof s->mask_path, "%s", f.path);
+  files[(*nf)++] = "electrode_zones.csv";
+  for (int z = 1; z <= d->nz; z++)
+    if (s->map[z]) s->volts[s->map[z] - 1] = zone_volts(d, z);
+  if ((st = write_yaml(dir, a, mo, d, o, s))) return st;
   files[(*nf)++] = "design.yaml";
   if (plots) {
     double *zf = malloc(sizeof(double) * N), *zl = malloc(sizeof(double) * N);
@@ -266,6 +318,214 @@ static dm_status write_files(const char *dir, const dm_actuator *a, const dm_mes
   }
   s->t_files = dm_cli_wtime() - t0;
   return st;
+}
+
+/* the FE height map on a 0.25 mm grid (mm), nodes beyond the deformed
+ * outline empty */
+static dm_status fe_grid(PetscInt n, const PetscReal *xyz, dm_grid *g)
+{
+  double *x = calloc((size_t)(3 * (n + 1)), sizeof(double));
+  if (!x) return dm_error_set(DM_ERR_SYSTEM, "out of memory");
+  double *y = x + n, *z = y + n, rmax = 0;
+  for (PetscInt i = 0; i < n; i++)
+    x[i] = 1e3 * xyz[3 * i], y[i] = 1e3 * xyz[3 * i + 1],
+    z[i] = DM_DESIGN3D_UP * 1e3 * xyz[3 * i + 2], /* the design's heights */
+        rmax = fmax(rmax, hypot(x[i], y[i]));
+  dm_status st = dm_grid_from_points((size_t)n, x, y, z, 0.25, g, NULL);
+  free(x);
+  for (int j = 0; !st && j < g->ny; j++)
+    for (int i = 0; i < g->nx; i++)
+      if (hypot(g->x0 + i * g->h, g->y0 + j * g->h) > rmax) g->z[j * g->nx + i] = NAN;
+  return st;
+}
+
+static dm_status grid_csv(const char *dir, const char *name, const char *col, const dm_grid *g,
+                          const double *v)
+{
+  dm_outfile f;
+  dm_status st = dm_outfile_open(&f, dir, name, 1);
+  if (st) return st;
+  fprintf(f.f, "x_mm,y_mm,%s\n", col);
+  for (int j = 0; j < g->ny; j++)
+    for (int i = 0; i < g->nx; i++)
+      if (isfinite(v[j * g->nx + i]))
+        fprintf(f.f, "%.6f,%.6f,%.6f\n", g->x0 + i * g->h, g->y0 + j * g->h, v[j * g->nx + i]);
+  return dm_outfile_commit(&f);
+}
+
+/* Stage 2 and 3: the 3D solver on the design (polygon zones at the
+ * closed form's voltages, the rim free), TAO over the zone voltages, the
+ * result re-solved from 0 V; design_heightmap.csv, error.csv, figures. */
+static PetscErrorCode fe_stage(const dm_actuator *a, const dm_meshopts *mo, const dm_design3d *d,
+                               const d3_opts *o, const dm_design3d_common *c, const char *dir,
+                               int plots, d3_stats *s, const char **files, int *nf)
+{
+  dm_actuator *b;
+  dm_meshopts m = *mo;
+  dm_status st;
+  int nseg = 0;
+  dm_segment *seg = NULL;
+  PetscFunctionBeginUser;
+  PetscCall(PetscCalloc1(1, &b));
+  *b = *a;
+  b->voltage_max = d->voltage, b->rings_count = 0, b->rings_radii.n = 0;
+  b->zone_radii.n = 0, b->zone_layers.n = 0, b->zone_scale.n = s->nmask;
+  for (int z = 1; z <= d->nz; z++)
+    if (s->map[z]) {
+      const int k = s->map[z] - 1;
+      b->zone_scale.v[k] = s->volts[k] / d->voltage;
+      if (d->vars == DM_DESIGN_LAYERS)
+        b->zone_layers.v[k] = d->layers[z], b->zone_layers.n = s->nmask;
+    }
+  snprintf(b->zone_masks, sizeof b->zone_masks, "%s", s->mask_path);
+  snprintf(m.support, sizeof m.support, "centre");
+  /* the design's pattern, checked against the symmetry asked for */
+  st = dm_actuator_build(b);
+  if (!st) st = dm_meshopts_choose_model(b, &m);
+  if (!st) st = dm_pattern_check_symmetry(&d->pattern, m.symmetry, 1e-6 * a->radius);
+  if (!st) st = dm_pattern_segments(&d->pattern, 0.25 * m.inplane_size, &nseg, &seg);
+  if (st) {
+    s->fe_input = 1;
+    snprintf(s->fe_msg, sizeof s->fe_msg, "%s", dm_error_message());
+    PetscCall(PetscFree(b));
+    SETERRQ(PETSC_COMM_SELF, PETSC_ERR_USER_INPUT, "%s", s->fe_msg);
+  }
+  dm_design3d_fe F;
+  const double H = 1e-3 * d->height;
+  PetscCall(DemorphDesign3DFECreate(b, &m, nseg, seg, &d->g, H, s->nmask, o->fe_steps, &F));
+  free(seg);
+  F.fe.progress = 1, F.fe.t0 = dm_cli_wtime();
+  F.J_accept = o->accept * o->accept;
+  double p[DM_LIST_MAX], lo[DM_LIST_MAX], hi[DM_LIST_MAX], J;
+  PetscBool ok;
+  for (int k = 0; k < s->nmask; k++) p[k] = s->volts_cf[k] = s->volts[k];
+  /* stage 2: the closed form from 0 V */
+  PetscCall(DemorphDesignFESolve(&F.fe, p, &ok));
+  PetscCheck(ok, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED,
+             "the closed-form design has no FE equilibrium");
+  PetscCall(DemorphDesign3DFEObjective(&F, &J, NULL));
+  s->rms_cf = F.rms, s->max_cf = F.maxerr, s->fe_done = 1, s->fe_ok = 1;
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "FE of the closed form: RMS %.4f mm (%.2f %% of H)\n",
+                        1e3 * F.rms, 100 * F.rms / H));
+  if (!strcmp(o->fe, "refine") && F.rms > o->accept * H) {
+    /* stage 3: bounds 0..the design voltage, tightened by the breakdown
+     * limit of each zone's closed-form stretch */
+    for (int z = 1; z <= d->nz; z++)
+      if (s->map[z]) {
+        const int k = s->map[z] - 1;
+        lo[k] = 0, hi[k] = c->voltage;
+        if (c->bd->Eb > 0) hi[k] = fmin(hi[k], dm_design3d_zone_vmax(a, d, z, c->bd, c->bmargin));
+        s->vmax[k] = hi[k];
+      }
+    PetscCall(DemorphDesign3DFEOptimise(&F, p, lo, hi, c->max_it, &ok));
+    s->tao_reason = F.fe.tao_reason, s->fe_ok = ok, s->refined = 1;
+    for (int k = 0; k < s->nmask; k++) s->volts[k] = p[k];
+    /* re-verified from 0 V */
+    F.fe.sigma = 0;
+    PetscCall(DemorphDesignFESolve(&F.fe, p, &ok));
+    PetscCheck(ok, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED,
+               "the refined design has no FE equilibrium from 0 V");
+  }
+  PetscCall(DemorphDesign3DFEObjective(&F, &J, NULL));
+  s->rms_fe = F.rms, s->max_fe = F.maxerr, s->nvert = F.npts;
+  s->nsolves = F.fe.nsolves, s->nnewton = F.fe.nnewton, s->ngrad = F.fe.ngrad;
+  s->t_solve = F.fe.t_solve, s->t_grad = F.fe.t_grad;
+  PetscInt n;
+  PetscReal *xyz, apex[3];
+  PetscCall(DemorphSimTopPoints(&F.fe.sim, &n, &xyz, apex));
+  if (!dm_cli_rank()) {
+    dm_grid g = {0}, t = {0};
+    dm_register_out r = {0};
+    st = fe_grid(n, xyz, &g);
+    /* the target over the electrode, and the FE map registered onto it */
+    if (!st) st = dm_grid_alloc(&t, d->g.nx, d->g.ny, d->g.x0, d->g.y0, d->g.h);
+    for (size_t k = 0; !st && k < (size_t)t.nx * t.ny; k++)
+      t.z[k] = d->zone[k] >= 0 ? d->g.z[k] : NAN;
+    if (!st) st = dm_grid_register(&t, &g, 1, &r);
+    if (!st) {
+      s->reg_rms = r.rms, s->reg_max = r.max, s->reg_pct = 100 * r.rms / d->height;
+      s->reg_angle = r.angle_deg;
+      for (int i = 0; i < 3; i++) s->reg_t[i] = r.t[i];
+    }
+    if (!st && !(st = grid_csv(dir, "design_heightmap.csv", "z_mm", &g, g.z)))
+      files[(*nf)++] = "design_heightmap.csv";
+    if (!st && !(st = grid_csv(dir, "error.csv", "error_mm", &t, r.diff)))
+      files[(*nf)++] = "error.csv";
+    if (!st && (st = write_yaml(dir, a, mo, d, o, s)) == DM_OK) {
+    }
+    if (!st && plots) {
+      const dm_mapopts hz = {NAN, NAN, 1, 1}, ez = {NAN, NAN, 0, 1};
+      char title[160];
+      snprintf(title, sizeof title, "FE of the %s design (rim free, aligned): height",
+               s->refined ? "refined" : "closed-form");
+      if (!(st = map_png(dir, "design_heightmap.png", title, "z (mm)", &g, g.z, &hz)))
+        files[(*nf)++] = "design_heightmap.png";
+      snprintf(title, sizeof title,
+               "FE - target after rigid alignment: RMS %.3f mm (%.1f %% of %.2f mm)", r.rms,
+               s->reg_pct, d->height);
+      if (!st && !(st = map_png(dir, "error.png", title, "error (mm)", &t, r.diff, &ez)))
+        files[(*nf)++] = "error.png";
+    }
+    dm_register_free(&r);
+    dm_grid_free(&g), dm_grid_free(&t);
+  }
+  PetscCall(PetscFree(xyz));
+  PetscCall(DemorphDesign3DFEDestroy(&F));
+  PetscCall(PetscFree(b));
+  {
+    int e = st != DM_OK;
+    MPI_Bcast(&e, 1, MPI_INT, 0, PETSC_COMM_WORLD);
+    PetscCheck(!e, PETSC_COMM_WORLD, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
+  }
+  PetscFunctionReturn(0);
+}
+
+static void fe_summary(FILE *f, const dm_design3d *d, const d3_opts *o, const dm_design3d_common *c,
+                       const d3_stats *s)
+{
+  if (!s->fe_done) {
+    fprintf(
+        f,
+        "stage_2_fe_verification: not done (-design_fe none)\nstage_3_fe_refinement: not done\n");
+    return;
+  }
+  const double H = d->height;
+  fprintf(
+      f,
+      "stage_2_fe_verification: done (3D solver, polygon zones of electrode_zones.csv, "
+      "support centre: rim free)\nfe_closed_form_rms_mm: %.6g\nfe_closed_form_rms_percent: %.4g\n"
+      "fe_closed_form_max_mm: %.6g\n",
+      1e3 * s->rms_cf, 100e3 * s->rms_cf / H, 1e3 * s->max_cf);
+  fprintf(f, "stage_3_fe_refinement: %s\n",
+          s->refined ? (s->fe_ok ? "done (TAO BLMVM over the zone voltages, adjoint gradients)"
+                                 : "STOPPED (TAO did not converge; the best design evaluated)")
+          : !strcmp(o->fe, "refine") ? "not needed (the closed form meets -design_accept)"
+                                     : "not done (-design_fe verify)");
+  if (s->refined) {
+    fprintf(f, "tao_reason: %d\ndesign_accept: %g\n", s->tao_reason, o->accept);
+    for (int z = 1; z <= d->nz; z++)
+      if (s->map[z])
+        fprintf(f, "zone_%d_voltage_V: closed_form %.6g refined %.6g bound %.6g\n", z,
+                s->volts_cf[s->map[z] - 1], s->volts[s->map[z] - 1], s->vmax[s->map[z] - 1]);
+  }
+  if (c->bd->Eb > 0) {
+    fprintf(f, "breakdown_limit: %g x Eb, Eb = %g V/m (exponent %g)\n", c->bmargin, c->bd->Eb,
+            c->bd->exponent);
+    int at = 0;
+    for (int k = 0; k < s->nmask; k++) at += s->refined && s->volts[k] >= s->vmax[k] * (1 - 1e-6);
+    fprintf(f, "breakdown_zones_at_bound: %d\n", at);
+  }
+  fprintf(
+      f,
+      "fe_final_from_0V_rms_mm: %.6g\nfe_final_from_0V_rms_percent: %.4g\nfe_final_max_mm: %.6g\n"
+      "fe_top_vertices: %d\n"
+      "registered_rms_mm: %.6g\nregistered_rms_percent_of_height: %.4g\nregistered_max_mm: %.6g\n"
+      "registered_rotation_deg: %.4g\nregistered_translation_mm: %.4g %.4g %.4g\n"
+      "fe_solves: %d\nfe_newton_iterations: %d\nfe_gradients: %d\ntime_fe_solves_s: %.3f\n"
+      "time_fe_gradients_s: %.3f\ntime_per_gradient_s: %.3f\n",
+      1e3 * s->rms_fe, 100e3 * s->rms_fe / H, 1e3 * s->max_fe, s->nvert, s->reg_rms, s->reg_pct,
+      s->reg_max, s->reg_angle, s->reg_t[0], s->reg_t[1], s->reg_t[2], s->nsolves, s->nnewton,
+      s->ngrad, s->t_solve, s->t_grad, s->ngrad ? s->t_grad / s->ngrad : 0.0);
 }
 
 int dm_cli_design3d(dm_actuator *a, const dm_meshopts *mo, const dm_design3d_common *c,
@@ -346,15 +606,45 @@ int dm_cli_design3d(dm_actuator *a, const dm_meshopts *mo, const dm_design3d_com
   }
   s.t_closed = dm_cli_wtime() - tt;
   int code = 0;
+  /* breakdown: every zone's closed-form true field below margin x Eb, else
+   * exit 2 before any file or FE solve */
+  st = dm_design3d_breakdown_check(a, d, c->bd, c->bmargin);
+  if (st) {
+    dm_design3d_free(d);
+    free(d);
+    return dm_cli_fail(cmd, st);
+  }
+  const char *files[DM_LIST_MAX + 40];
+  static char names[DM_LIST_MAX + 40][32];
+  int nf = 0;
+  const char *dir = out->output_dir;
   if (!dm_cli_rank()) {
-    const char *files[DM_LIST_MAX + 32];
-    static char names[DM_LIST_MAX + 32][32];
-    int nf = 0;
-    const char *dir = out->output_dir;
-    dm_summary sm;
     if ((st = dm_output_mkdir(dir)) ||
-        (st = write_files(dir, a, mo, d, &o, out->plots, &s, files, &nf, names)) ||
-        (st = dm_summary_begin(&sm, dir, cmd,
+        (st = write_files(dir, a, mo, d, &o, out->plots, &s, files, &nf, names)))
+      code = dm_cli_fail(cmd, st);
+  }
+  MPI_Bcast(&code, 1, MPI_INT, 0, PETSC_COMM_WORLD);
+  MPI_Bcast(&s, (int)sizeof s, MPI_BYTE, 0, PETSC_COMM_WORLD);
+  if (code) {
+    dm_design3d_free(d);
+    free(d);
+    return code;
+  }
+  /* FE: verification of the closed form, refinement, re-verification */
+  if (strcmp(o.fe, "none")) {
+    tt = dm_cli_wtime();
+    const PetscErrorCode ierr = fe_stage(a, mo, d, &o, c, dir, out->plots, &s, files, &nf);
+    s.t_fe = dm_cli_wtime() - tt;
+    if (ierr) {
+      dm_design3d_free(d);
+      free(d);
+      return dm_cli_fail(cmd, dm_error_set(s.fe_input ? DM_ERR_INPUT : DM_ERR_SYSTEM,
+                                           "FE stage: %s", s.fe_input ? s.fe_msg : "PETSc error"));
+    }
+  }
+  if (!dm_cli_rank()) {
+    dm_summary sm;
+    if ((st = dm_summary_begin(&sm, dir, cmd,
                                "3D metric design: contour-line stiffeners, "
                                "electrode zones as level sets of the stretch")))
       code = dm_cli_fail(cmd, st);
@@ -406,15 +696,27 @@ int dm_cli_design3d(dm_actuator *a, const dm_meshopts *mo, const dm_design3d_com
               "readback_gcode_curves: %d\nreadback_gcode_length_rel_err: %.3g\n"
               "readback_gcode_max_point_err_m: %.3g\n",
               s.yaml_n, s.yaml_len_err, s.gcode_n, s.gcode_len_err, s.gcode_pt_err);
-      fprintf(sm.f,
-              "stage_2_fe_verification: not done (the 3D solver takes annular electrodes only; "
-              "design.yaml holds an annular approximation)\nstage_3_fe_refinement: not done\n"
-              "time_target_s: %.3f\ntime_closed_form_s: %.3f\ntime_files_s: %.3f\n",
-              s.t_target, s.t_closed, s.t_files);
-      st = dm_summary_end(&sm, nf, files, 0, NULL, dm_cli_wtime() - t0);
+      fe_summary(sm.f, d, &o, c, &s);
+      fprintf(
+          sm.f,
+          "time_target_s: %.3f\ntime_closed_form_s: %.3f\ntime_files_s: %.3f\ntime_fe_s: %.3f\n",
+          s.t_target, s.t_closed, s.t_files, s.t_fe);
+      st = dm_summary_end(&sm, nf, files, s.fe_done && !s.fe_ok ? 3 : 0,
+                          s.fe_done && !s.fe_ok ? "FE refinement did not converge" : NULL,
+                          dm_cli_wtime() - t0);
       if (st) code = dm_cli_fail(cmd, st);
     }
-    if (!code) {
+    if (!code && s.fe_done && !s.fe_ok)
+      code = dm_cli_fail(cmd, dm_error_set(DM_ERR_SOLVE,
+                                           "FE refinement: TAO stopped without converging "
+                                           "(reason %d; the best design is written, flagged in "
+                                           "summary.txt)",
+                                           s.tao_reason));
+    if (!code || (s.fe_done && !s.fe_ok)) {
+      if (s.fe_done)
+        printf("FE (3D solver, polygon zones, rim free): closed form RMS %.4f mm, %s RMS %.4f "
+               "mm = %.2f %% of the height after rigid alignment (max %.4f mm)\n",
+               1e3 * s.rms_cf, s.refined ? "refined" : "verified", s.reg_rms, s.reg_pct, s.reg_max);
       printf("3D closed-form design: target height %.4g mm, largest stretch %.4f (reachable "
              "%.4f at %g V)\n",
              d->height, d->lam_max_target, d->lam_max_reach, c->voltage);

@@ -17,6 +17,7 @@
 
 #include "demorph/contour.h"
 #include "demorph/design.h"
+#include "demorph/field.h"
 #include "demorph/stiffeners.h"
 
 #ifdef __cplusplus
@@ -99,6 +100,60 @@ void dm_design3d_write_svg(FILE *f, const dm_design3d *d, const dm_actuator *a, 
  * over nann equal rings of the electrode), as the axisymmetric zone options
  * of the actuator: the only electrode layout the 3D solver takes. */
 void dm_design3d_annular(const dm_design3d *d, const dm_actuator *a, int nann, dm_actuator *out);
+
+/* The zones as polygon masks for -electrodes_zone_masks: rows
+ * zone,loop,x_m,y_m of the zones that have loops, renumbered 1..*nmask in
+ * order; map[z] = mask number of design zone z (0: none). */
+void dm_design3d_write_masks(FILE *f, const dm_design3d *d, int map[DM_LIST_MAX + 1], int *nmask);
+/* The largest voltage of zone z whose closed-form true field (pure shear,
+ * V lambda / t0 at the zone's largest stretch) stays below margin x
+ * Eb(lambda); DM_ERR_INPUT from dm_design3d_breakdown_check naming the first
+ * zone that needs more, with the field it needs (nothing without Eb). */
+double dm_design3d_zone_vmax(const dm_actuator *a, const dm_design3d *d, int z,
+                             const dm_breakdown_opts *o, double margin);
+dm_status dm_design3d_breakdown_check(const dm_actuator *a, const dm_design3d *d,
+                                      const dm_breakdown_opts *o, double margin);
+
+/* The design's heights in the solver's frame: h = DM_DESIGN3D_UP z. The
+ * sheet bends away from the face its stiffeners lie on (top-face lines
+ * restrain the top, which ends up concave: the centre sinks below the rim,
+ * -z), so the direction top-face lines bend the sheet to, in which the
+ * design's heights are positive, is -z of the solver. */
+#define DM_DESIGN3D_UP (-1.0)
+
+/* FE of a 3D design (PETSc layer, src/design/fe3d.c): the 3D solver on the
+ * design's actuator (polygon zones, one channel per zone, the contour-line
+ * stiffeners as segments), the rim free (-support centre). The objective
+ * is J = (RMS / H)^2 of the top-face vertices' heights against the target
+ * at their deformed (x, y), after the least-squares fit of a height offset
+ * and the tilts the model's mirrors leave free (the rigid alignment to
+ * first order: offset only on a quarter, offset and x-tilt on a half,
+ * offset and both tilts on the whole disk), every vertex weighted alike.
+ * The gradient in the zone voltages is adjoint: one solve with the
+ * transposed tangent, and dR/dV_k the exact central difference of two
+ * residual assemblies (the residual is quadratic in the zone potentials). */
+typedef struct {
+  dm_design_fe fe;            /* the solver, parameters (zone voltages, V) and counters */
+  const dm_grid *tg;          /* the target (mm) */
+  int nv, *voff;              /* owned top vertices: local offsets of u */
+  double *XY;                 /* their reference x, y (nondimensional) */
+  int nfit;                   /* alignment terms 1..3 */
+  double H;                   /* target height range, m */
+  double rms, maxerr, fit[3]; /* of the last evaluation (m), the alignment */
+  double J_accept;            /* TAO stops when J falls to it (the acceptance RMS) */
+  int npts;                   /* vertices of the last evaluation (all ranks) */
+} dm_design3d_fe;
+
+PetscErrorCode DemorphDesign3DFECreate(const dm_actuator *b, const dm_meshopts *mo, int nseg,
+                                       const dm_segment *seg, const dm_grid *tg, double H, int np,
+                                       int steps, dm_design3d_fe *f);
+PetscErrorCode DemorphDesign3DFEDestroy(dm_design3d_fe *f);
+/* J of the state held and, if grad != NULL, dJ/dp (1/V) by the adjoint. */
+PetscErrorCode DemorphDesign3DFEObjective(dm_design3d_fe *f, double *J, double *grad);
+/* TAO BLMVM over p in [lo, hi] (V) from p; p gets the best point evaluated,
+ * the state is left there. *ok: TAO converged (or stopped at J_accept). */
+PetscErrorCode DemorphDesign3DFEOptimise(dm_design3d_fe *f, double *p, const double *lo,
+                                         const double *hi, int max_it, PetscBool *ok);
 
 #ifdef __cplusplus
 }

@@ -593,3 +593,57 @@ void dm_design3d_annular(const dm_design3d *d, const dm_actuator *a, int nann, d
     }
   }
 }
+
+void dm_design3d_write_masks(FILE *f, const dm_design3d *d, int map[DM_LIST_MAX + 1], int *nmask)
+{
+  fprintf(f, "zone,loop,x_m,y_m\n");
+  *nmask = 0;
+  for (int z = 0; z <= d->nz; z++) map[z] = 0;
+  for (int z = 1; z <= d->nz; z++) {
+    const dm_polylines *L = &d->zone_loops[z];
+    int any = 0;
+    for (int l = 0; l < L->n; l++) any |= L->lines[l].n >= 3;
+    if (!any || !(d->area[z] > 0)) continue;
+    map[z] = ++*nmask;
+    for (int l = 0, k = 0; l < L->n; l++) {
+      const dm_polyline *p = &L->lines[l];
+      if (p->n < 3) continue;
+      k++;
+      for (int q = 0; q < p->n; q++)
+        fprintf(f, "%d,%d,%.9e,%.9e\n", map[z], k, 1e-3 * p->xy[2 * q], 1e-3 * p->xy[2 * q + 1]);
+    }
+  }
+}
+
+/* the closed form's voltage of zone z and its largest stretch */
+static double zone_volts(const dm_design3d *d, int z)
+{
+  return d->vars == DM_DESIGN_LAYERS ? (d->layers[z] > 0 ? d->voltage : 0.0) : d->volts[z];
+}
+
+double dm_design3d_zone_vmax(const dm_actuator *a, const dm_design3d *d, int z,
+                             const dm_breakdown_opts *o, double margin)
+{
+  return dm_design_zone_vmax(a, d->lam_hi[z], o, margin);
+}
+
+dm_status dm_design3d_breakdown_check(const dm_actuator *a, const dm_design3d *d,
+                                      const dm_breakdown_opts *o, double margin)
+{
+  if (!(o->Eb > 0)) return DM_OK;
+  for (int z = 1; z <= d->nz; z++) {
+    if (!(d->area[z] > 0)) continue;
+    const double l = isfinite(d->lam_hi[z]) && d->lam_hi[z] > 0 ? d->lam_hi[z] : 1.0;
+    const double V = zone_volts(d, z), E = V * l / a->layer_thickness,
+                 lim = margin * dm_breakdown_field(o, l);
+    if (E > lim * (1 + 1e-12))
+      return dm_error_set(DM_ERR_INPUT,
+                          "option -elastomer_breakdown_field: zone %d (stretch %.4f..%.4f, "
+                          "%.1f V) needs a true field of %.4g V/m across a layer thinned to "
+                          "lambda_3 = %.4f for the target, above -design_breakdown_margin x Eb = "
+                          "%g x %.4g V/m = %.4g V/m; lower the target's height, use more "
+                          "channels or a thinner layer",
+                          z, d->lam_lo[z], l, V, E, 1 / l, margin, dm_breakdown_field(o, l), lim);
+  }
+  return DM_OK;
+}

@@ -8,7 +8,7 @@
 # scale and pixel-checked against the zones; targets out of reach and bad
 # targets exit 2 with nothing written.
 source "$(dirname "$0")/lib.sh" "$@"
-P="-options_file $SRC/examples/paper.yaml -dimension 3"
+P="-options_file $SRC/examples/paper.yaml -dimension 3 -design_fe none"
 key() { awk -v k="$2:" '$1 == k {print $2}' "$1/summary.txt"; }
 "$BIN" design $P -target_shape elliptic_cone -target_height 4e-3 -target_width 15e-3 -target_width_y 10e-3 -output_dir "$WORK/cone" > "$WORK/cone.log" 2>&1 || fail "cone: $(tail -3 "$WORK/cone.log")"
 expect_close cone_stretch_max "$(key "$WORK/cone" stretch_max_target)" 1.077033 2e-3
