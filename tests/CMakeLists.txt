@@ -12,7 +12,7 @@ add_executable(test_models test_models.c)
 target_link_libraries(test_models PRIVATE demorph_models PkgConfig::GSL)
 add_test(NAME models COMMAND test_models)
 
-foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook fem_snap design design3d path fem3d contact locate field)
+foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook fem_snap design design3d design3d_grad path fem3d contact locate field)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE demorph)
   add_test(NAME ${t} COMMAND test_${t})

@@ -77,4 +77,7 @@ awk -F, 'NR == 1 {print; next} {x = $1 / 1; if (x == int(x) && $2 == int($2)) pr
 expect_reject 2 "coarser than half the ring spacing" design $P -target_heightmap "$WORK/coarse.csv"
 expect_reject 2 "with -dimension 3 give -target_heightmap" design $P -target_profile "$WORK/bad.csv"
 expect_reject 2 "give one of -target_heightmap" design $P
+# the breakdown field as a bound (issue 30 in 3D): the cap's zone 3 needs
+# 1518 V at stretch 1.0355, 25.8 V/um: above 25 V/um, exit 2 before any file
+expect_reject 2 "zone 3 (stretch .*) needs a true field of 2.5" design $P -target_shape cap -target_height 2e-3 -target_width 14e-3 -elastomer_breakdown_field 25e6
 finish
