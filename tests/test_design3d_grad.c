@@ -26,7 +26,8 @@ static PetscErrorCode test_gradient(void)
   FILE *m = fdopen(fd, "w");
   fprintf(m, "zone,loop,x_m,y_m\n1,1,-5e-3,-5e-3\n1,1,5e-3,-5e-3\n1,1,5e-3,5e-3\n1,1,-5e-3,5e-3\n");
   for (int k = 0; k < 720; k++)
-    fprintf(m, "2,1,%.12e,%.12e\n", 15e-3 * cos(2 * M_PI * k / 720), 15e-3 * sin(2 * M_PI * k / 720));
+    fprintf(m, "2,1,%.12e,%.12e\n", 15e-3 * cos(2 * M_PI * k / 720),
+            15e-3 * sin(2 * M_PI * k / 720));
   fprintf(m, "2,2,-5e-3,-5e-3\n2,2,5e-3,-5e-3\n2,2,5e-3,5e-3\n2,2,-5e-3,5e-3\n");
   fclose(m);
   dm_actuator_defaults(&a);
