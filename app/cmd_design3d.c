@@ -291,7 +291,12 @@ static dm_status write_files(const char *dir, const dm_actuator *a, const dm_mes
   if ((st = dm_outfile_open(&f, dir, "electrode_zones.csv", 1))) return st;
   dm_design3d_write_masks(f.f, d, s->map, &s->nmask);
   if ((st = dm_outfile_commit(&f))) return st;
-  snprintf(s->mask_path, sizeof s->mask_path, "%s", f.path);
+  if (strlen(f.path) >= sizeof s->mask_path)
+    return dm_error_set(DM_ERR_INPUT,
+                        "option -output_dir: the path of electrode_zones.csv is "
+                        "longer than %d characters",
+                        (int)sizeof s->mask_path - 1);
+  snprintf(s->mask_path, sizeof s->mask_path, "%.255s", f.path);
   files[(*nf)++] = "electrode_zones.csv";
   for (int z = 1; z <= d->nz; z++)
     if (s->map[z]) s->volts[s->map[z] - 1] = zone_volts(d, z);
