@@ -461,7 +461,7 @@ static PetscErrorCode fe_stage(const dm_actuator *a, const dm_meshopts *mo, cons
     if (!st && plots) {
       const dm_mapopts hz = {NAN, NAN, 1, 1}, ez = {NAN, NAN, 0, 1};
       char title[160];
-      snprintf(title, sizeof title, "FE of the %s design (rim free, aligned): height",
+      snprintf(title, sizeof title, "FE of the %s design (rim free): height",
                s->refined ? "refined" : "closed-form");
       if (!(st = map_png(dir, "design_heightmap.png", title, "z (mm)", &g, g.z, &hz)))
         files[(*nf)++] = "design_heightmap.png";
