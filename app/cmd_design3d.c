@@ -11,6 +11,7 @@
 
 #include <math.h>
 #include <petscsys.h>
+#include <petsctao.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -506,8 +507,12 @@ static void fe_summary(FILE *f, const dm_design3d *d, const d3_opts *o, const dm
                                  : "STOPPED (TAO did not converge; the best design evaluated)")
           : !strcmp(o->fe, "refine") ? "not needed (the closed form meets -design_accept)"
                                      : "not done (-design_fe verify)");
+  fprintf(f, "design_accept: %g\naccepted: %s\n", o->accept,
+          s->reg_pct <= 100 * o->accept ? "yes (registered RMS within -design_accept)"
+                                        : "no (registered RMS above -design_accept)");
   if (s->refined) {
-    fprintf(f, "tao_reason: %d\ndesign_accept: %g\n", s->tao_reason, o->accept);
+    fprintf(f, "tao_reason: %d (%s)\n", s->tao_reason,
+            TaoConvergedReasons ? TaoConvergedReasons[s->tao_reason] : "?");
     for (int z = 1; z <= d->nz; z++)
       if (s->map[z])
         fprintf(f, "zone_%d_voltage_V: closed_form %.6g refined %.6g bound %.6g\n", z,

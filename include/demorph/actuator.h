@@ -32,8 +32,8 @@ typedef struct {
 dm_params dm_material_params(const dm_material *m);
 
 /* An electrode on a layer interface: an annulus, or (mask_zone > 0) the
- * region of zone mask_zone of the actuator's polygon masks, which the radii
- * then bound. interface 0 is the bottom face, `layers` the top face. */
+ * region of zone mask_zone of the actuator's polygon masks within r_outer
+ * (at most the electrode radius; the radii bound the zone). interface 0 is the bottom face, `layers` the top face. */
 typedef struct {
   int interface;
   double r_inner, r_outer; /* m, reference state */
@@ -47,8 +47,9 @@ typedef struct {
  * is a loop inside another). Read once per file and shared, immutable, by
  * every copy of the actuator. */
 typedef struct dm_zonemask dm_zonemask;
-/* Read (or find already read) the masks of path; points beyond radius (m)
- * are an input error naming the line. */
+/* Read (or find already read) the masks of path; points beyond radius (m,
+ * the disk's: the actuator clips the electrodes to its electrode radius)
+ * by more than 1e-4 of it are an input error naming the line. */
 dm_status dm_zonemask_load(const char *path, double radius, const dm_zonemask **m);
 /* The zone (1..) holding the reference point (x, y) (m), 0 for none. */
 int dm_zonemask_zone(const dm_zonemask *m, double x, double y);

@@ -307,6 +307,17 @@ static dm_status stiffeners(dm_design3d *d, const dm_actuator *a, double sp_mm)
   /* the curvature scale of the target: a Laplacian below 1 % of it (a
    * saddle's, round-off) leaves the default, the top face */
   const double lapscale = 10 * d->height / (Re * Re);
+  /* the rim's level: the target's mean height along the electrode edge */
+  double zrim = 0, zspan = d->height > 0 ? d->height : 1;
+  {
+    int nr = 0;
+    for (int j = 0; j < g->ny; j++)
+      for (int i = 0; i < g->nx; i++) {
+        const double r = hypot(NODE_X(g, i), NODE_Y(g, j)), z = g->z[(size_t)j * g->nx + i];
+        if (fabs(r - Re) < g->h && isfinite(z)) zrim += z, nr++;
+      }
+    zrim = nr ? zrim / nr : 0;
+  }
   for (int l = 0; l < d->nlevels && !st; l++) {
     dm_polylines pl = {0};
     if ((st = dm_grid_contours(g, v, lev[l], &pl))) break;
@@ -358,8 +369,16 @@ static dm_status stiffeners(dm_design3d *d, const dm_actuator *a, double sp_mm)
           dm_polyline_simplify(&piece, 1e-6);
           const double L = dm_polyline_length(&piece);
           if (piece.n >= 2 && (closed || L >= 2 * sp_mm)) {
-            const double lap = along(g, d->lap, &piece);
-            const dm_face face = lap > 1e-3 * lapscale ? DM_FACE_BOTTOM : DM_FACE_TOP;
+            /* the face: a line on a raised region (above the rim's level)
+             * curls the sheet up, on a sunk one down (a saddle's arms too);
+             * the Laplacian's sign decides only where the line lies at the
+             * rim's level (the flank of a Gaussian bump is concave up, but
+             * its lines on the bottom face turned the whole bump over in
+             * the FE: 21 % RMS, 5 % with the height's sign) */
+            const double lap = along(g, d->lap, &piece), zl = along(g, g->z, &piece) - zrim;
+            const dm_face face = fabs(zl) > 0.01 * zspan ? (zl < 0 ? DM_FACE_BOTTOM : DM_FACE_TOP)
+                                 : lap > 1e-3 * lapscale ? DM_FACE_BOTTOM
+                                                         : DM_FACE_TOP;
             double *xy = malloc(sizeof(double) * 2 * (size_t)piece.n);
             if (!xy) {
               st = dm_error_set(DM_ERR_SYSTEM, "out of memory");

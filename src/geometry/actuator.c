@@ -148,7 +148,10 @@ static dm_status build_zones(dm_actuator *a, int pb)
     if (a->zone_radii.n)
       return dm_error_set(DM_ERR_INPUT, "options -electrodes_zone_masks and "
                                         "-electrodes_zone_radii: give one zone layout");
-    dm_status st = dm_zonemask_load(a->zone_masks, a->electrode_radius, &a->masks);
+    /* loops closed along the electrode's edge may cut a corner outside it
+     * (a design grid's cell): points anywhere on the disk, the electrodes
+     * clipped to the electrode radius */
+    dm_status st = dm_zonemask_load(a->zone_masks, a->radius, &a->masks);
     if (st) return dm_error_prefix(st, "option -electrodes_zone_masks: ");
   }
   const int nz = a->masks ? dm_zonemask_count(a->masks) : a->zone_radii.n ? a->zone_radii.n : 1;
@@ -213,6 +216,7 @@ static dm_status build_zones(dm_actuator *a, int pb)
                               "electrodes",
                               DM_MAX_ELECTRODES);
         dm_zonemask_bounds(a->masks, i + 1, &r0, &r1);
+        r1 = fmin(r1, a->electrode_radius);
         a->electrodes[a->n_electrodes++] = (dm_electrode){pb + k, r0, r1, ch, i + 1};
         continue;
       }

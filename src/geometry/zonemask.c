@@ -133,7 +133,8 @@ dm_status dm_zonemask_load(const char *path, double radius, const dm_zonemask **
     ml->bb[0] = ml->bb[2] = INFINITY, ml->bb[1] = ml->bb[3] = -INFINITY;
     for (size_t i = r; i < e; i++) {
       const double x = dm_csv_at(&t, i, cx), y = dm_csv_at(&t, i, cy);
-      if (!isfinite(x) || !isfinite(y) || hypot(x, y) > radius * (1 + 1e-9)) {
+      /* loops closed along the electrode's edge lie on it to round-off */
+      if (!isfinite(x) || !isfinite(y) || hypot(x, y) > radius * (1 + 1e-4)) {
         st = dm_error_set(DM_ERR_INPUT, "%s:%zu: point (%g, %g) m is not on the disk (radius %g m)",
                           path, t.lines[i], x, y, radius);
         break;

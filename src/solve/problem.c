@@ -63,7 +63,9 @@ static PetscErrorCode field_channels(const PetscReal X[], void *ctx, PetscInt ch
   ch[0] = ch[1] = -1;
   for (int k = 0; k < a->n_electrodes; k++) {
     const dm_electrode *e = &a->electrodes[k];
-    if (e->mask_zone ? e->mask_zone != zone : r > e->r_outer || r < e->r_inner) continue;
+    /* a mask zone within its outer bound, the electrode radius */
+    if (e->mask_zone ? e->mask_zone != zone || r > e->r_outer : r > e->r_outer || r < e->r_inner)
+      continue;
     if (e->interface == layer) ch[0] = e->channel;
     if (e->interface == layer + 1) ch[1] = e->channel;
   }

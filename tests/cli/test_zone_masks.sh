@@ -55,7 +55,7 @@ printf 'zone,loop,x_m\n1,1,0\n' > "$WORK/cols.csv"
 # shellcheck disable=SC2086
 expect_reject 2 "two.csv:2: loop 1 of zone 1 has 2 points" simulate $a3 -electrodes_zone_masks "$WORK/two.csv"
 # shellcheck disable=SC2086
-expect_reject 2 "far.csv:4: point (0, 0.1) m is not on the disk" simulate $a3 -electrodes_zone_masks "$WORK/far.csv"
+expect_reject 2 "far.csv:4: point (0, 0.1) m is not on the disk (radius 0.0155 m)" simulate $a3 -electrodes_zone_masks "$WORK/far.csv"
 # shellcheck disable=SC2086
 expect_reject 2 "needs the columns zone,loop,x_m,y_m" simulate $a3 -electrodes_zone_masks "$WORK/cols.csv"
 expect_reject 2 "polygon electrode zones need -dimension 3" simulate -electrodes_zone_masks "$WORK/ann.csv" -plots 0
