@@ -97,9 +97,11 @@ set_tests_properties(design_mpi PROPERTIES LABELS long)
 demorph_long_test(design_targets test_design_targets.sh)
 # the breakdown field as a design constraint (about 10 s, minutes under ASan)
 demorph_long_test(design_breakdown test_design_breakdown.sh)
-# the 3D closed-form design's design.yaml through the 3D solver, compared
-# with its target (a coarse quarter disk, under a minute)
+# the 3D design's FE stage on a centred cap (refined to the acceptance),
+# its design.yaml through simulate, the breakdown bounds (about a minute)
 demorph_long_test(design3d_fe test_design3d_fe.sh)
+# the FE-verified 3D designs of a saddle, a bump and dip, an off-centre cap (about 3 minutes)
+demorph_long_test(design3d_targets test_design3d_targets.sh)
 # several simulate runs each (about 40 s, minutes under ASan on a loaded box)
 set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 
