@@ -100,7 +100,7 @@ demorph_long_test(design_breakdown test_design_breakdown.sh)
 # the 3D design's FE stage on a centred cap (refined to the acceptance),
 # its design.yaml through simulate, the breakdown bounds (about a minute)
 demorph_long_test(design3d_fe test_design3d_fe.sh)
-# the FE-verified 3D designs of a saddle, a bump and dip, an off-centre cap (about 3 minutes)
+# the FE-verified 3D designs of a saddle, a bump and dip, an off-centre cap (3 minutes alone, 9 on the loaded box)
 demorph_long_test(design3d_targets test_design3d_targets.sh)
 # several simulate runs each (about 40 s, minutes under ASan on a loaded box)
 set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)

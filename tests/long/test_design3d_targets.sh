@@ -6,6 +6,7 @@
 # needed), the bump and dip on the half model 4.3 %, the off-centre cap
 # (2 mm over 10 mm at (3, 0) mm, half model) 18.1 % -> 8.4 % after the
 # refinement (TAO converged): asserted with margins a wrong design breaks.
+# 546 s wall when run beside two other 3D runs on the shared box.
 source "$(dirname "$0")/../cli/lib.sh" "$@"
 key() { awk -v k="$2:" '$1 == k {print $2}' "$1/summary.txt"; }
 cd "$WORK" || exit 1
