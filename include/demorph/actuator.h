@@ -33,7 +33,8 @@ dm_params dm_material_params(const dm_material *m);
 
 /* An electrode on a layer interface: an annulus, or (mask_zone > 0) the
  * region of zone mask_zone of the actuator's polygon masks within r_outer
- * (at most the electrode radius; the radii bound the zone). interface 0 is the bottom face, `layers` the top face. */
+ * (at most the electrode radius; the radii bound the zone). interface 0 is the bottom face,
+ * `layers` the top face. */
 typedef struct {
   int interface;
   double r_inner, r_outer; /* m, reference state */
