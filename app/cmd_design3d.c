@@ -146,7 +146,9 @@ typedef struct {
   int fe_done, refined, tao_reason, fe_ok, nsolves, nnewton, ngrad, nvert;
   double rms_cf, max_cf, rms_fe, max_fe, reg_rms, reg_max, reg_pct, reg_angle, reg_t[3];
   double t_solve, t_grad, t_factor;
-  int fe_input; /* the FE stage refused its input (exit 2) */
+  int fe_input;    /* the FE stage refused its input (exit 2) */
+  int branch;      /* the re-verification from 0 V found another state */
+  double rms_best; /* m: TAO's best, when branch */
   char fe_msg[512];
 } d3_stats;
 
@@ -434,6 +436,11 @@ static PetscErrorCode fe_stage(const dm_actuator *a, const dm_meshopts *mo, cons
   }
   PetscCall(DemorphDesign3DFEObjective(&F, &J, NULL));
   s->rms_fe = F.rms, s->max_fe = F.maxerr, s->nvert = F.npts;
+  /* the ramp from 0 V may reach another equilibrium than the one TAO
+   * walked to (the oblique round trip: 2.6 % there, 25 % from 0 V): not
+   * a refined design, a stop (exit 3) */
+  if (s->refined && F.rms > 1.5 * F.fe.best_rms && F.rms > o->accept * H)
+    s->fe_ok = 0, s->branch = 1, s->rms_best = F.fe.best_rms;
   s->nsolves = F.fe.nsolves, s->nnewton = F.fe.nnewton, s->ngrad = F.fe.ngrad;
   s->t_solve = F.fe.t_solve, s->t_grad = F.fe.t_grad;
   PetscInt n;
@@ -510,6 +517,12 @@ static void fe_summary(FILE *f, const dm_design3d *d, const d3_opts *o, const dm
   fprintf(f, "design_accept: %g\naccepted: %s\n", o->accept,
           s->reg_pct <= 100 * o->accept ? "yes (registered RMS within -design_accept)"
                                         : "no (registered RMS above -design_accept)");
+  if (s->branch)
+    fprintf(f,
+            "reverification: the ramp from 0 V reached another equilibrium (%.4g %% of the "
+            "height, against %.4g %% where TAO stopped): the refined voltages' state depends on "
+            "the path\n",
+            100e3 * s->rms_fe / H, 100e3 * s->rms_best / H);
   if (s->refined) {
     fprintf(f, "tao_reason: %d (%s)\n", s->tao_reason,
             TaoConvergedReasons ? TaoConvergedReasons[s->tao_reason] : "?");
@@ -718,10 +731,11 @@ int dm_cli_design3d(dm_actuator *a, const dm_meshopts *mo, const dm_design3d_com
     }
     if (!code && s.fe_done && !s.fe_ok)
       code = dm_cli_fail(cmd, dm_error_set(DM_ERR_SOLVE,
-                                           "FE refinement: TAO stopped without converging "
-                                           "(reason %d; the best design is written, flagged in "
-                                           "summary.txt)",
-                                           s.tao_reason));
+                                           "FE refinement: %s (the best design is written, "
+                                           "flagged in summary.txt)",
+                                           s.branch ? "the refined design's state is not reached "
+                                                      "from 0 V (another equilibrium)"
+                                                    : "TAO stopped without converging"));
     if (!code || (s.fe_done && !s.fe_ok)) {
       if (s.fe_done)
         printf("FE (3D solver, polygon zones, rim free): closed form RMS %.4f mm, %s RMS %.4f "
