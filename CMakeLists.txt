@@ -81,7 +81,10 @@ set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c app/cmd_fit_material.c
   app/cmd_fit_permittivity.c app/cmd_curvature.c app/cmd_compare.c
   app/cmd_simulate.c app/cmd_forcemap.c app/cmd_design.c app/cmd_design3d.c app/cmd_sweep.c app/compare.c
-  app/cmd_export_abaqus.c app/cmd_run_inp.c)
+  app/cmd_export_abaqus.c app/cmd_run_inp.c app/cmd_paper.c)
+# demorph paper: the Fig. 6 stiffener patterns (-paper_patterns_dir default)
+set_source_files_properties(app/cmd_paper.c PROPERTIES COMPILE_DEFINITIONS
+  DEMORPH_EXAMPLES_DIR="${CMAKE_SOURCE_DIR}/examples")
 set_target_properties(demorph_cli PROPERTIES OUTPUT_NAME demorph
   INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 target_link_libraries(demorph_cli PRIVATE demorph PkgConfig::YAML)

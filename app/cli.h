@@ -90,6 +90,7 @@ extern const dm_command dm_cmd_simulate;
 extern const dm_command dm_cmd_forcemap;
 extern const char dm_simulate_notes[]; /* simulate -help: the PETSc options that matter */
 extern const dm_command dm_cmd_sweep;
+extern const dm_command dm_cmd_paper;
 extern const dm_command dm_cmd_design;
 extern const dm_command dm_cmd_export_abaqus;
 extern const dm_command dm_cmd_run_inp;
