@@ -8,7 +8,7 @@ CMAKE_ARGS ?=
 export OMPI_ALLOW_RUN_AS_ROOT ?= 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM ?= 1
 
-.PHONY: all deps build demo check check-asan bench install format lint clean
+.PHONY: all deps build demo check check-asan bench install format lint clean paper
 
 all: build
 
@@ -31,6 +31,11 @@ check-asan: deps
 	cmake -S . -B $(BUILD_ASAN) -DCMAKE_C_COMPILER=mpicc -DDEMORPH_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug
 	cmake --build $(BUILD_ASAN) -j $(JOBS)
 	cd $(BUILD_ASAN) && ctest --output-on-failure -j $(JOBS) -LE long
+
+# the paper's figures and report (docs/paper.md); PAPER_QUALITY=quick for coarse meshes
+PAPER_QUALITY ?= full
+paper: build
+	nice $(BUILD)/demorph paper -paper_quality $(PAPER_QUALITY) -output_dir results/paper
 
 bench: build
 	@bash bench/run $(BUILD)

@@ -160,7 +160,7 @@ static void plan(pp_run *r, int groups)
   yaml_add(j, "voltage_max: 3000\nvoltage_steps: 30\nvoltage_report: 1000,2000,3000\n");
   if (groups & (G_4 | G_FIT)) {
     j = add_job(r, "fig4_15rings", "simulate", "Fig. 4b-d");
-    yaml_add(j, "voltage_max: 3000\nvoltage_steps: 30\nvoltage_report: 500,1000,2000,3000\n");
+    yaml_add(j, "voltage_max: 3000\nvoltage_steps: 30\nvoltage_report: 1000,2000,3000\n");
     mesh2d(j, q);
   }
   if (groups & G_4)
@@ -312,13 +312,19 @@ static const pp_job *find_job(const pp_run *r, const char *id)
   return NULL;
 }
 
+/* root/a[/b] into buf; 1 if it does not fit (the file then counts as missing) */
+static int join(char *buf, size_t n, const char *root, const char *a, const char *b)
+{
+  const int k = b ? snprintf(buf, n, "%s/%s/%s", root, a, b) : snprintf(buf, n, "%s/%s", root, a);
+  return k < 0 || (size_t)k >= n;
+}
+
 /* "key: number" from a run's text file; NaN if absent */
 static double read_key(const pp_run *r, const char *id, const char *file, const char *key)
 {
   char path[PATH_MAX], line[1024];
-  snprintf(path, sizeof path, "%s/%s/%s", r->root, id, file);
-  FILE *f = fopen(path, "r");
   double v = NAN;
+  FILE *f = join(path, sizeof path, r->root, id, file) ? NULL : fopen(path, "r");
   if (!f) return v;
   const size_t kl = strlen(key);
   while (fgets(line, sizeof line, f))
@@ -337,8 +343,7 @@ static int read_row(const pp_run *r, const char *id, const char *file, const cha
                     double *v, int max)
 {
   char path[PATH_MAX], line[1024];
-  snprintf(path, sizeof path, "%s/%s/%s", r->root, id, file);
-  FILE *f = fopen(path, "r");
+  FILE *f = join(path, sizeof path, r->root, id, file) ? NULL : fopen(path, "r");
   int n = 0;
   if (!f) return 0;
   const size_t fl = strlen(first);
@@ -361,10 +366,10 @@ static size_t read_cols(const pp_run *r, const char *id, const char *file, int n
                         const char *const names[], double **cols)
 {
   char path[PATH_MAX];
-  snprintf(path, sizeof path, "%s/%s/%s", r->root, id, file);
   dm_csv t;
   for (int c = 0; c < nc; c++) cols[c] = NULL;
-  if (dm_csv_read(path, DM_CSV_ALLOW_NAN, &t)) return 0;
+  if (join(path, sizeof path, r->root, id, file) || dm_csv_read(path, DM_CSV_ALLOW_NAN, &t))
+    return 0;
   size_t n = t.nrow;
   for (int c = 0; c < nc && n; c++) {
     int col = -1;
@@ -494,7 +499,8 @@ static void rows_fig2(const pp_run *r, pp_rows *t)
   w = add_row(t, "2d", "share of the Gaussian curvature (r < 13 mm) within 3 mm of the apex",
               "large positive at the centre, negligible elsewhere (Fig. 2d)", "%", share);
   dev_check(w, share > 80, "> 80 %");
-  note(w, "from curvature.csv of `demorph curvature` (2 mm window)");
+  note(w, "from curvature.csv of `demorph curvature` (2 mm window); the rest lies near the rim "
+          "(r > 12 mm), where the sheet bends down to its support");
   const double gb = okk ? read_key(r, "fig2_curvature", "fit.txt", "gauss_bonnet_integral") : NAN;
   const double ge = okk ? read_key(r, "fig2_curvature", "fit.txt", "gauss_bonnet_expected") : NAN;
   w = add_row(t, "2d", "total Gaussian curvature of the disk (Gauss-Bonnet)",
@@ -502,7 +508,8 @@ static void rows_fig2(const pp_run *r, pp_rows *t)
   if (isfinite(gb) && isfinite(ge))
     snprintf(w->dev, sizeof w->dev, "%+.1f %% from the fitted cone's %.4f", 100 * (gb / ge - 1),
              ge);
-  note(w, "gauss_bonnet_integral against gauss_bonnet_expected of fit.txt");
+  note(w, "gauss_bonnet_integral against gauss_bonnet_expected of fit.txt: the disk (r < 13.8 "
+          "mm) takes in the bend towards the rim, which adds to the apex's share");
 }
 
 static void rows_fig3(const pp_run *r, pp_rows *t)
@@ -566,8 +573,13 @@ static void rows_fig4(const pp_run *r, pp_rows *t)
     w = add_row(t, "4a", q[k], "0 (p. 4: profiles independent of the spacing, FE and experiment)",
                 "%", 100 * (a / fe3 - 1));
     dev_abs(w, 0);
-    note(w, "as Fig. 3: the hoop growth between wide gaps (" VAL
-            "#ring-count-where-the-fe-and-the-paper-differ)");
+    if (spacings_mm[k] == 4)
+      note(w, "the last ring at 12 mm leaves 3 mm of electrode outside it, free to grow in every "
+              "direction (the profile runs out past the rim); and the hoop growth between wide "
+              "gaps as Fig. 3 (" VAL "#ring-count-where-the-fe-and-the-paper-differ)");
+    else
+      note(w, "as Fig. 3: the hoop growth between wide gaps (" VAL
+              "#ring-count-where-the-fe-and-the-paper-differ)");
     double *p[2];
     const size_t np = oks && n1 ? read_cols(r, id, "profile_3000V.csv", 2, pn, p) : 0;
     if (!np) worst = NAN;
@@ -932,10 +944,10 @@ static dm_status write_report(const pp_run *r, const char *dir, const pp_rows *t
     html_text(f.f, figs[k].caption);
     fprintf(f.f, "</figcaption>\n");
     char path[PATH_MAX];
-    snprintf(path, sizeof path, "%s/%s", r->root, figs[k].path);
     char *data = NULL;
     size_t n = 0;
-    if (figs[k].present && !dm_input_slurp(path, 64u << 20, &data, &n)) {
+    if (figs[k].present && !join(path, sizeof path, r->root, figs[k].path, NULL) &&
+        !dm_input_slurp(path, 64u << 20, &data, &n)) {
       fprintf(f.f, "<img alt=\"%s\" src=\"data:image/png;base64,", figs[k].path);
       b64(f.f, (const unsigned char *)data, n);
       fprintf(f.f, "\">");
@@ -957,8 +969,7 @@ static int file_exists(const char *root, const char *rel)
 {
   char path[PATH_MAX];
   struct stat sb;
-  snprintf(path, sizeof path, "%s/%s", root, rel);
-  return !stat(path, &sb) && S_ISREG(sb.st_mode) && sb.st_size > 0;
+  return !join(path, sizeof path, root, rel, NULL) && !stat(path, &sb) && S_ISREG(sb.st_mode) && sb.st_size > 0;
 }
 
 static int parse_figures(const char *s, int *groups)
@@ -1076,6 +1087,7 @@ static int run_paper(int npos, char **pos)
     PetscPrintf(PETSC_COMM_WORLD, "paper [%d/%d] %-26s %s in %.1f s (elapsed %.1f s)%s\n", k + 1,
                 r->njob, j->id, j->code ? "FAILED" : "done", j->seconds, dm_cli_wtime() - t0,
                 j->code ? " (see its .log)" : "");
+    fflush(stdout); /* progress as it happens, also into a file */
   }
   if (st) {
     free(a), free(r);

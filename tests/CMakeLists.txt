@@ -77,6 +77,8 @@ demorph_long_test(reliability_fe test_reliability_fe.sh)
 demorph_long_test(fe_checks test_fe_checks.sh)
 # the paper's Fig. 6 designs in 3D, coarse (about a minute of CPU)
 demorph_long_test(fig6_designs test_fig6.sh)
+# demorph paper -paper_quality quick: every figure, the report checked, report.html in Chromium
+demorph_long_test(paper_report test_paper_report.sh)
 # the ring-free paper disk's bifurcation, dome branch and limit points (about a minute of CPU)
 demorph_long_test(bifurcation_long test_bifurcation_long.sh)
 # a slicer-sized G-code loop (1e5 segments) through the 3D solver (issue 27)
