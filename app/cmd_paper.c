@@ -149,7 +149,7 @@ static void mesh3d(pp_job *j, int quick)
     yaml_add(j, "mesh_inplane_size: 3e-3\nmesh_edge_size: 1e-3\nmesh_stack_elements: 2\n");
 }
 
-static const char *const fig6_designs[3] = {"oblique", "anticone", "segments"};
+static const char *const fig6_designs[4] = {"oblique", "anticone", "segments", "anticone_both"};
 static const char *const fig6_symmetry[3] = {"half", "quarter", "quarter"};
 static const int spacings_mm[4] = {2, 3, 4, 5}; /* Fig. 4a; 1 mm is the fig4 run */
 
@@ -211,6 +211,20 @@ static void plan(pp_run *r, int groups)
       j = add_job(r, id, "curvature", "Fig. 6");
       snprintf(j->input, sizeof j->input, "fig6_%s/heightmap_2500V.csv", fig6_designs[k]);
     }
+  if (groups & G_6) {
+    /* the anticone the paper shows needs radial growth blocked through the
+     * thickness: the same ribs on both faces, and a 4-wave seed of 5 um to
+     * pick the stable buckled state (docs/validation.md); the 3 mm / 1 mm
+     * mesh in both qualities (the waves need it) */
+    j = add_job(r, "fig6_anticone_both", "simulate", "Fig. 6");
+    yaml_add(j, "stiffeners_file: fig6_anticone_both_pattern.yaml\nsymmetry: quarter\n"
+                "voltage_max: 3000\nvoltage_steps: 12\nvoltage_report: 3000\n"
+                "imperfection_amplitude: 5e-6\nimperfection_mode: 4\ndimension: 3\n"
+                "mesh_inplane_size: 3e-3\nmesh_edge_size: 1e-3\nmesh_stack_elements: 2\n");
+    j = add_job(r, "fig6_anticone_both_curvature", "curvature", "Fig. 6");
+    snprintf(j->input, sizeof j->input, "fig6_anticone_both/heightmap_3000V.csv");
+    yaml_add(j, "gauss_bonnet_radius: 10e-3\n");
+  }
   if (groups & G_FIT) {
     /* the round trip: the FE apex curve of fig4 (eps_r = 8) fitted from 6
      * with the FE behind the fit, on the same mesh */
@@ -716,6 +730,17 @@ static void rows_fig6(const pp_run *r, pp_rows *t)
   note(w, "ribs on one face let the sheet curl along them: a wavy dome; ribs on both faces and a "
           "4-wave seed give the anticone (total curvature -0.9 at 3 kV): " VAL
           "#anticone-a-dome-with-the-ribs-on-one-face-a-wavy-anticone-with-them-on-both");
+  const double gb2 =
+      find_job(r, "fig6_anticone_both_curvature")
+          ? read_key(r, "fig6_anticone_both_curvature", "fit.txt", "gauss_bonnet_integral")
+          : NAN;
+  w = add_row(t, "6 anticone",
+              "total Gaussian curvature r < 10 mm, the ribs on both faces, 4-wave seed, 3 kV",
+              "negative: a saddle-like anticone (p. 7)", "-", gb2);
+  dev_check(w, gb2 < 0, "< 0");
+  note(w, "demorph's anticone: 4 waves, not the two-fold saddle, because the held rim must stay "
+          "flat (-0.90 on the 3 mm mesh): " VAL
+          "#anticone-a-dome-with-the-ribs-on-one-face-a-wavy-anticone-with-them-on-both");
   const double nm = find_job(r, "fig6_segments_curvature")
                         ? read_key(r, "fig6_segments_curvature", "fit.txt", "height_maxima")
                         : NAN;
@@ -797,14 +822,17 @@ static dm_status pattern_png(const char *dir, const char *name, const char *titl
       y[m++] = 1e3 * seg[k].x1[1];
     }
     used += 2 * (size_t)n;
-    s[ns++] = (dm_series){n, x, y, ns ? NULL : "stiffener (top face)", 1, DM_LINE_SOLID};
+    const char *label = ns ? NULL : "stiffener line";
+    s[ns] = (dm_series){n, x, y, label, 1, DM_LINE_SOLID};
+    ns++;
   }
   if (!st) {
     double *cx = xy + used, *cy = cx + 181;
     for (int k = 0; k < 181; k++)
       cx[k] = 1e3 * a->electrode_radius * cos(2 * M_PI * k / 180.0),
       cy[k] = 1e3 * a->electrode_radius * sin(2 * M_PI * k / 180.0);
-    s[ns++] = (dm_series){181, cx, cy, "electrode edge", 0, DM_LINE_DASHED};
+    s[ns] = (dm_series){181, cx, cy, "electrode edge", 0, DM_LINE_DASHED};
+    ns++;
     st = dm_plot_xy_equal(dir, name, title, "x (mm)", "y (mm)", DM_LEGEND_TOP_LEFT, ns, s);
   }
   free(s), free(xy), free(seg);
@@ -1022,8 +1050,8 @@ static int run_paper(int npos, char **pos)
     st = dm_error_set(DM_ERR_INPUT, "option -paper_quality: '%s' is not one of quick|full",
                       o.quality);
   if (!st) st = parse_figures(o.figures, &groups);
-  char pat[3][PATH_MAX];
-  for (int k = 0; k < 3 && !st && (groups & G_6); k++) {
+  char pat[4][PATH_MAX];
+  for (int k = 0; k < 4 && !st && (groups & G_6); k++) {
     snprintf(pat[k], sizeof pat[k], "%s/%s.yaml", o.patterns, fig6_designs[k]);
     if (access(pat[k], R_OK))
       st = dm_error_set(DM_ERR_INPUT,
@@ -1049,7 +1077,7 @@ static int run_paper(int npos, char **pos)
   plan(r, groups);
 
   /* the Fig. 6 patterns beside their YAML, so that the folder reruns alone */
-  for (int k = 0; k < 3 && !st && (groups & G_6); k++) {
+  for (int k = 0; k < 4 && !st && (groups & G_6); k++) {
     char name[64], *text = NULL;
     size_t n = 0;
     snprintf(name, sizeof name, "fig6_%s_pattern.yaml", fig6_designs[k]);
@@ -1136,8 +1164,18 @@ static int run_paper(int npos, char **pos)
       FIG("Fig. 6", "Gaussian curvature at 2.5 kV", "fig6_%s/curvature_2500V.png",
           fig6_designs[k]);
     }
+  if (groups & G_6) {
+    pattern_png(out.output_dir, "fig6_anticone_both_pattern.png",
+                "Fig. 6: radial ribs on both faces", pat[3], a);
+    FIG("Fig. 6", "radial ribs on both faces (demorph's anticone)",
+        "fig6_anticone_both_pattern.png");
+    FIG("Fig. 6", "height at 3 kV, ribs on both faces, 4-wave seed",
+        "fig6_anticone_both/heightmap_3000V.png");
+    FIG("Fig. 6", "Gaussian curvature at 3 kV, ribs on both faces",
+        "fig6_anticone_both/curvature_3000V.png");
+  }
   if (groups & G_FIT)
-    FIG("Permittivity fit", "FE apex curve and the fitted FE model", "fit_permittivity/fit_apex.png");
+    FIG("Permittivity fit", "the Fig. 4 FE apex curve (as the measured data) and the fitted FE model", "fit_permittivity/fit_apex.png");
 #undef FIG
   int missing = 0;
   for (int k = 0; k < nfig; k++) missing += !(figs[k].present = file_exists(r->root, figs[k].path));

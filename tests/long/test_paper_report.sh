@@ -9,7 +9,7 @@ source "$(dirname "$0")/../cli/lib.sh" "$@"
 out="$WORK/paper"
 (cd "$WORK" && "$BIN" paper -paper_quality quick -output_dir "$out" > "$WORK/log" 2>&1) || fail "paper exited $?: $(tail -5 "$WORK/log")"
 # progress per figure with the elapsed time
-[ "$(grep -c '^paper \[[0-9]*/17\] .* done in [0-9.]* s (elapsed [0-9.]* s)$' "$WORK/log")" -eq 17 ] && pass || fail "progress lines: $(grep -c 'done in' "$WORK/log") of 17"
+[ "$(grep -c '^paper \[[0-9]*/19\] .* done in [0-9.]* s (elapsed [0-9.]* s)$' "$WORK/log")" -eq 19 ] && pass || fail "progress lines: $(grep -c 'done in' "$WORK/log") of 19"
 for f in report.md report.html paper.csv summary.txt; do [ -s "$out/$f" ] && pass || fail "$f missing"; done
 grep -q "^figures_missing: 0$" "$out/summary.txt" && pass || fail "figures missing: $(grep figures_missing "$out/summary.txt")"
 grep -q "^rows_not_computed: 0$" "$out/summary.txt" && pass || fail "rows: $(grep rows_not "$out/summary.txt")"
@@ -44,6 +44,7 @@ awk -v d="$(val 5b 'plate position')" 'BEGIN {exit !(d > 0.1)}' && pass || fail 
 awk -v f="$(val 5c 'largest closed-form')" 'BEGIN {exit !(f > 0.5)}' && pass || fail "closed-form force $(val 5c 'largest closed-form') N"
 awk -v x="$(val '6 oblique' 'highest point')" 'BEGIN {exit !(x > 1.5 && x < 4)}' && pass || fail "oblique apex offset $(val '6 oblique' 'highest point') mm"
 expect_close lobes "$(val '6 segments' 'local maxima')" 4 0
+awk -v k="$(val '6 anticone' 'total Gaussian curvature r < 10 mm')" 'BEGIN {exit !(k < -0.5)}' && pass || fail "anticone (both faces) total curvature $(val '6 anticone' 'total Gaussian curvature r < 10 mm'), want < -0.5"
 awk -v k="$(val 2d 'share of the Gaussian')" 'BEGIN {exit !(k > 50)}' && pass || fail "2d curvature share $(val 2d 'share of the Gaussian') %"
 # each figure's YAML reruns it alone: the cone's, in the report's folder
 grep -q "^#   demorph cone -options_file cone.yaml -output_dir cone$" "$out/cone.yaml" && pass || fail "cone.yaml rerun line"
