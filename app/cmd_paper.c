@@ -36,10 +36,10 @@
 #include "demorph/summary.h"
 
 #include <errno.h>
-#include <stdarg.h>
 #include <fcntl.h>
 #include <math.h>
 #include <petscsys.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -73,24 +73,23 @@ static const dm_optgroup *const pp_groups[] = {&pp_options, &dm_output_options, 
 
 /* The paper's actuator (its section 2 and Methods; the same as
  * examples/paper.yaml): every figure's YAML starts with it. */
-static const char paper_actuator[] =
-    "actuator:\n"
-    "  radius: 15.5e-3\n"
-    "  electrode_radius: 15.0e-3\n"
-    "  layers: 12\n"
-    "  active_layers: 10\n"
-    "  layer_thickness: 61e-6\n"
-    "elastomer:\n"
-    "  model: neohookean\n"
-    "  shear_modulus: 327e3\n"
-    "  bulk_ratio: 100\n"
-    "  jlim: 5.7\n"
-    "  permittivity: %g\n"
-    "rings:\n"
-    "  width: 200e-6\n"
-    "  height: 50e-6\n"
-    "  profile: segment\n"
-    "  shear_modulus: 136e6\n";
+static const char paper_actuator[] = "actuator:\n"
+                                     "  radius: 15.5e-3\n"
+                                     "  electrode_radius: 15.0e-3\n"
+                                     "  layers: 12\n"
+                                     "  active_layers: 10\n"
+                                     "  layer_thickness: 61e-6\n"
+                                     "elastomer:\n"
+                                     "  model: neohookean\n"
+                                     "  shear_modulus: 327e3\n"
+                                     "  bulk_ratio: 100\n"
+                                     "  jlim: 5.7\n"
+                                     "  permittivity: %g\n"
+                                     "rings:\n"
+                                     "  width: 200e-6\n"
+                                     "  height: 50e-6\n"
+                                     "  profile: segment\n"
+                                     "  shear_modulus: 136e6\n";
 
 enum { G_2 = 1, G_3 = 2, G_4 = 4, G_5 = 8, G_6 = 16, G_FIT = 32, G_ALL = 63 };
 
@@ -193,8 +192,7 @@ static void plan(pp_run *r, int groups)
   }
   if (groups & G_5) {
     j = add_job(r, "fig5_forcemap", "forcemap", "Fig. 5b-c");
-    if (q)
-      yaml_add(j, "forcemap_voltage_steps: 5\nforcemap_displacement_steps: 12\n");
+    if (q) yaml_add(j, "forcemap_voltage_steps: 5\nforcemap_displacement_steps: 12\n");
     mesh2d(j, q);
   }
   if (groups & G_6)
@@ -242,8 +240,9 @@ static void plan(pp_run *r, int groups)
  * that saw them would try to join the parent's MPI job. */
 static int mpi_variable(const char *e)
 {
-  static const char *const pre[] = {"OMPI_", "PMIX_", "PMI_", "OPAL_", "PRTE_", "ORTE_", "HYDRA_",
-                                    "MPI_LOCALRANKID", "MPI_LOCALNRANKS"};
+  static const char *const pre[] = {"OMPI_",  "PMIX_",           "PMI_",
+                                    "OPAL_",  "PRTE_",           "ORTE_",
+                                    "HYDRA_", "MPI_LOCALRANKID", "MPI_LOCALNRANKS"};
   if (!strncmp(e, "OMPI_ALLOW_RUN_AS_ROOT", 22) || !strncmp(e, "OMPI_MCA_", 9)) return 0;
   for (size_t k = 0; k < sizeof pre / sizeof pre[0]; k++)
     if (!strncmp(e, pre[k], strlen(pre[k]))) return 1;
@@ -353,8 +352,8 @@ static double read_key(const pp_run *r, const char *id, const char *file, const 
 }
 
 /* the numbers of the line of a summary table that starts with "first " */
-static int read_row(const pp_run *r, const char *id, const char *file, const char *first,
-                    double *v, int max)
+static int read_row(const pp_run *r, const char *id, const char *file, const char *first, double *v,
+                    int max)
 {
   char path[PATH_MAX], line[1024];
   FILE *f = join(path, sizeof path, r->root, id, file) ? NULL : fopen(path, "r");
@@ -478,11 +477,12 @@ static void rows_fig2(const pp_run *r, pp_rows *t)
 {
   const int ok = find_job(r, "fig2_3d") != NULL, okk = find_job(r, "fig2_curvature") != NULL;
   pp_row *w = add_row(t, "2c", "apex at 3 kV, 3D model, 15 rings",
-                      "about 8 (p. 3: 'as high as 8 mm under 3 kV')", "mm",
+                      "about 8 (Sec. 4: 'as high as 8 mm' at 3 kV)", "mm",
                       ok ? apex_at(r, "fig2_3d", 3000) : NAN);
   dev_rel(w, 8.0);
-  note(w, "3D model: embedded rings; within 1 %% of the 2D resolved rings (" VAL
-          "#the-3d-model-simulate--dimension-3)%s",
+  note(w,
+       "3D model: embedded rings; within 1 %% of the 2D resolved rings (" VAL
+       "#the-3d-model-simulate--dimension-3)%s",
        r->quick ? "; quick mesh" : "");
   const double rms = okk ? read_key(r, "fig2_curvature", "fit.txt", "cone_rms_mm") : NAN;
   const double hr = okk ? read_key(r, "fig2_curvature", "fit.txt", "height_range_mm") : NAN;
@@ -546,7 +546,7 @@ static void rows_fig3(const pp_run *r, pp_rows *t)
                                    "apex at 3 kV, 5 rings (3 mm apart), against 15 rings",
                                    "apex at 3 kV, 3 rings (5 mm apart), against 15 rings"};
   for (int k = 0; k < 3; k++) {
-    pp_row *w = add_row(t, "3b-c", q[k], "0 (p. 3: 'no significant differences')", "%",
+    pp_row *w = add_row(t, "3b-c", q[k], "0 (Sec. 4: 'no significant differences')", "%",
                         100 * (a3[rings[k]] / a3[15] - 1));
     dev_abs(w, 0);
     note(w,
@@ -565,10 +565,11 @@ static void rows_fig4(const pp_run *r, pp_rows *t)
   const int ok = find_job(r, "fig4_15rings") != NULL, okc = find_job(r, "cone") != NULL;
   const double fe3 = ok ? apex_at(r, "fig4_15rings", 3000) : NAN;
   pp_row *w = add_row(t, "4c", "FE apex at 3 kV, 15 rings (1 mm apart)",
-                      "about 8 (p. 3; Fig. 4c experiment)", "mm", fe3);
+                      "about 8 (Sec. 4; Fig. 4c experiment)", "mm", fe3);
   dev_rel(w, 8.0);
-  note(w, "the experiment's value; demorph's FE and mesh convergence: " VAL
-          "#the-papers-actuator-15-rings-0-3-kv%s",
+  note(w,
+       "the experiment's value; demorph's FE and mesh convergence: " VAL
+       "#the-papers-actuator-15-rings-0-3-kv%s",
        r->quick ? " (quick mesh)" : "");
   /* Fig. 4a: spacings 2..5 mm against 1 mm */
   const char *pn[2] = {"r_mm", "z_mm"};
@@ -584,7 +585,7 @@ static void rows_fig4(const pp_run *r, pp_rows *t)
     snprintf(id, sizeof id, "fig4a_spacing_%dmm", spacings_mm[k]);
     const int oks = find_job(r, id) != NULL;
     const double a = oks ? apex_at(r, id, 3000) : NAN;
-    w = add_row(t, "4a", q[k], "0 (p. 4: profiles independent of the spacing, FE and experiment)",
+    w = add_row(t, "4a", q[k], "0 (Sec. 4: profiles independent of the spacing, FE and experiment)",
                 "%", 100 * (a / fe3 - 1));
     dev_abs(w, 0);
     if (spacings_mm[k] == 4)
@@ -604,7 +605,7 @@ static void rows_fig4(const pp_run *r, pp_rows *t)
     free(p[0]), free(p[1]);
   }
   w = add_row(t, "4a", "largest height difference of the 2-5 mm profiles from the 1 mm one at 3 kV",
-              "0 (p. 4: one curve)", "mm", worst);
+              "0 (Sec. 4: one curve)", "mm", worst);
   dev_abs(w, 0);
   note(w, "the 5 mm spacing's lower apex; 1-3 mm agree within a few %% (" VAL
           "#ring-count-where-the-fe-and-the-paper-differ)");
@@ -617,7 +618,7 @@ static void rows_fig4(const pp_run *r, pp_rows *t)
   for (int k = 0; k < 3; k++) {
     const double fe = ok ? apex_at(r, "fig4_15rings", vq[k]) : NAN;
     const double cf = okc ? apex_at(r, "cone", vq[k]) : NAN;
-    w = add_row(t, "4b-c", qc[k], "close agreement (p. 6: 'close agreement' of the models)", "%",
+    w = add_row(t, "4b-c", qc[k], "close agreement (Sec. 4: 'close agreement' of the models)", "%",
                 100 * (cf / fe - 1));
     dev_check(w, fabs(cf / fe - 1) < 0.15, "within 15 %");
     note(w, "the closed form is linear in E^2 from 0 V; the FE sheet stays flat first, so the two "
@@ -661,16 +662,16 @@ static void rows_fig4(const pp_run *r, pp_rows *t)
     for (int k = 0; k < 4; k++) free(sc[k]);
   }
   w = add_row(t, "4d", "first principal (radial) strain at 3 kV, mean over r = 5..12 mm",
-              "about +15 (p. 4)", "%", mean[0]);
+              "about +15 (Sec. 4)", "%", mean[0]);
   dev_rel(w, 15);
   note(w, "logarithmic strain over the section's samples (strain_section_3000V.csv)");
   w = add_row(t, "4d", "second principal (hoop) strain at 3 kV, mean over r = 5..12 mm",
-              "about 0, negligible (p. 4)", "%", mean[1]);
+              "about 0, negligible (Sec. 4)", "%", mean[1]);
   dev_abs(w, 0);
   note(w, "rings of finite stiffness 1 mm apart let the hoop strain reach a few %% (" VAL
           "#ring-count-where-the-fe-and-the-paper-differ, hoop column)");
   w = add_row(t, "4d", "third principal (thickness) strain at 3 kV, mean over r = 5..12 mm",
-              "about -15 (p. 4)", "%", mean[2]);
+              "about -15 (Sec. 4)", "%", mean[2]);
   dev_rel(w, -15);
   note(w, "near incompressibility: thickness = -(radial + hoop) in log strain, so the hoop "
           "strain adds to it (" VAL "#the-papers-actuator-15-rings-0-3-kv)");
@@ -682,19 +683,19 @@ static void rows_fig5(const pp_run *r, pp_rows *t)
   double v[4] = {NAN, NAN, NAN, NAN};
   if (ok && read_row(r, "fig5_forcemap", "summary.txt", "2500", v, 4) < 4) v[2] = v[3] = NAN;
   pp_row *w = add_row(t, "5a-b", "largest FE force at 2.5 kV",
-                      "above 0.5 (p. 6: 'half a Newton', measured)", "N", v[2]);
+                      "above 0.5 (Sec. 4: 'half a Newton', measured)", "N", v[2]);
   dev_rel(w, 0.5);
-  note(w, "the model neglects friction and electro-adhesion at the plates (p. 6); past a fold of "
+  note(w, "the model neglects friction and electro-adhesion at the plates (Sec. 4); past a fold of "
           "the pressed equilibrium part of the map has no stable state: " VAL
           "#rigid-plate-contact-demorph-forcemap");
   w = add_row(t, "5b", "plate position of the largest FE force at 2.5 kV",
-              "about 1, not at 0 (p. 6)", "mm", v[3]);
+              "about 1, not at 0 (Sec. 4)", "mm", v[3]);
   dev_check(w, v[3] > 0.1, "maximum away from the flat position");
   note(w, "position = apex height the plate holds; on the map's grid%s",
        r->quick ? " (quick: 0.5 mm grid)" : "");
   const double cm = ok ? read_key(r, "fig5_forcemap", "summary.txt", "cone_max_force_N") : NAN;
   w = add_row(t, "5c", "largest closed-form force (0-2.5 kV)",
-              "above the measured (p. 7: the cone assumed to stay a cone under load)", "N", cm);
+              "above the measured (Sec. 4: the cone assumed to stay a cone under load)", "N", cm);
   dev_check(w, cm > 0.5, "> 0.5 N");
   note(w, "docs/cone.md: the cone's force map; the FE sheet dimples under the plate instead");
 }
@@ -717,7 +718,7 @@ static void rows_fig6(const pp_run *r, pp_rows *t)
     for (int k = 0; k < 3; k++) free(c[k]);
   }
   pp_row *w = add_row(t, "6 oblique", "highest point from the centre towards the dense rings (+x)",
-                      "off-centre: an oblique circular cone (p. 7)", "mm", off);
+                      "off-centre: an oblique circular cone (Sec. 4)", "mm", off);
   dev_check(w, off > 0.5, "> 0.5 mm towards +x");
   note(w, "the rings' vanishing point is at about 4.4 mm; the rings tilt, which puts the highest "
           "point at 2.6-2.8 mm (" VAL "#oblique-cone)");
@@ -725,7 +726,7 @@ static void rows_fig6(const pp_run *r, pp_rows *t)
                         ? read_key(r, "fig6_anticone_curvature", "fit.txt", "gauss_bonnet_integral")
                         : NAN;
   w = add_row(t, "6 anticone", "total Gaussian curvature of the disk (radial ribs on the top face)",
-              "negative: a saddle-like anticone (p. 7)", "-", gb);
+              "negative: a saddle-like anticone (Sec. 4)", "-", gb);
   dev_check(w, gb < 0, "< 0");
   note(w, "ribs on one face let the sheet curl along them: a wavy dome; ribs on both faces and a "
           "4-wave seed give the anticone (total curvature -0.9 at 3 kV): " VAL
@@ -736,7 +737,7 @@ static void rows_fig6(const pp_run *r, pp_rows *t)
           : NAN;
   w = add_row(t, "6 anticone",
               "total Gaussian curvature r < 10 mm, the ribs on both faces, 4-wave seed, 3 kV",
-              "negative: a saddle-like anticone (p. 7)", "-", gb2);
+              "negative: a saddle-like anticone (Sec. 4)", "-", gb2);
   dev_check(w, gb2 < 0, "< 0");
   note(w, "demorph's anticone: 4 waves, not the two-fold saddle, because the held rim must stay "
           "flat (-0.90 on the 3 mm mesh): " VAL
@@ -755,9 +756,10 @@ static void rows_fit(const pp_run *r, pp_rows *t)
   const double e = find_job(r, "fit_permittivity")
                        ? read_key(r, "fit_permittivity", "permittivity.txt", "permittivity")
                        : NAN;
-  pp_row *w = add_row(t, "fit", "relative permittivity fitted to the FE apex curve (from 6, FE "
-                                "backend)",
-                      "8 (p. 4: 'a value of 8 is used, as a fitting parameter')", "-", e);
+  pp_row *w = add_row(t, "fit",
+                      "relative permittivity fitted to the FE apex curve (from 6, FE "
+                      "backend)",
+                      "8 (Sec. 4: 'a value of 8 is used, as a fitting parameter')", "-", e);
   dev_rel(w, 8);
   note(w, "round trip: the Fig. 4 run (eps_r = 8) fitted back (docs/fit.md)");
 }
@@ -794,8 +796,8 @@ static dm_status fig4a_png(const pp_run *r, const char *dir)
 }
 
 /* Fig. 6 first row: the pattern (stiffener lines, electrode edge) */
-static dm_status pattern_png(const char *dir, const char *name, const char *title,
-                             const char *path, const dm_actuator *a)
+static dm_status pattern_png(const char *dir, const char *name, const char *title, const char *path,
+                             const dm_actuator *a)
 {
   dm_pattern p;
   dm_pattern_init(&p);
@@ -916,8 +918,8 @@ static dm_status write_report(const pp_run *r, const char *dir, const pp_rows *t
           r->quick ? "quick" : "full", wall);
   fprintf(f.f, "## Runs\n\n| run | command | figure | exit | time (s) |\n|---|---|---|---|---|\n");
   for (int k = 0; k < r->njob; k++)
-    fprintf(f.f, "| `%s` | %s | %s | %d | %.1f |\n", r->job[k].id, r->job[k].cmd,
-            r->job[k].figure, r->job[k].code, r->job[k].seconds);
+    fprintf(f.f, "| `%s` | %s | %s | %d | %.1f |\n", r->job[k].id, r->job[k].cmd, r->job[k].figure,
+            r->job[k].code, r->job[k].seconds);
   fprintf(f.f, "\n## The paper's statements against demorph (paper.csv)\n\n"
                "| figure | quantity | paper | demorph | unit | deviation | note |\n"
                "|---|---|---|---|---|---|---|\n");
@@ -934,8 +936,8 @@ static dm_status write_report(const pp_run *r, const char *dir, const pp_rows *t
       fprintf(f.f, "**%s** %s\n\n![%s](%s)\n\n", figs[k].figure, figs[k].caption, figs[k].figure,
               figs[k].path);
     else
-      fprintf(f.f, "**%s** %s: not produced (`%s` missing, see the run's log)\n\n",
-              figs[k].figure, figs[k].caption, figs[k].path);
+      fprintf(f.f, "**%s** %s: not produced (`%s` missing, see the run's log)\n\n", figs[k].figure,
+              figs[k].caption, figs[k].path);
   if ((st = dm_outfile_commit(&f))) return st;
 
   /* report.html: the same, figures embedded (one file to take elsewhere) */
@@ -947,8 +949,9 @@ static dm_status write_report(const pp_run *r, const char *dir, const pp_rows *t
                "figure{display:inline-block;margin:0.5em;vertical-align:top}"
                "img{max-width:520px;border:1px solid #ccc}</style>\n</head><body>\n"
                "<h1>demorph reproduces the paper</h1>\n<p>Quality <code>");
-  fprintf(f.f, "%s</code>, %.0f s of wall time. Every number is computed by this run; each "
-               "<code>&lt;figure&gt;.yaml</code> beside this file reruns its figure.</p>\n",
+  fprintf(f.f,
+          "%s</code>, %.0f s of wall time. Every number is computed by this run; each "
+          "<code>&lt;figure&gt;.yaml</code> beside this file reruns its figure.</p>\n",
           r->quick ? "quick" : "full", wall);
   fprintf(f.f, "<h2>The paper's statements against demorph</h2>\n<table id=\"paper\">\n<tr>"
                "<th>figure</th><th>quantity</th><th>paper</th><th>demorph</th><th>unit</th>"
@@ -957,11 +960,11 @@ static dm_status write_report(const pp_run *r, const char *dir, const pp_rows *t
     const pp_row *w = &t->row[i];
     char v[32];
     value_text(v, sizeof v, w->value);
-    const char *cells[7] = {w->figure, w->quantity, w->paper,
-                            v,         w->unit,     w->dev[0] ? w->dev : "not computed",
-                            w->note};
+    const char *cells[7] = {
+        w->figure, w->quantity, w->paper, v, w->unit, w->dev[0] ? w->dev : "not computed", w->note};
     fprintf(f.f, "<tr>");
-    for (int c = 0; c < 7; c++) fprintf(f.f, "<td>"), html_text(f.f, cells[c]), fprintf(f.f, "</td>");
+    for (int c = 0; c < 7; c++)
+      fprintf(f.f, "<td>"), html_text(f.f, cells[c]), fprintf(f.f, "</td>");
     fprintf(f.f, "</tr>\n");
   }
   fprintf(f.f, "</table>\n<h2>Figures</h2>\n");
@@ -997,7 +1000,8 @@ static int file_exists(const char *root, const char *rel)
 {
   char path[PATH_MAX];
   struct stat sb;
-  return !join(path, sizeof path, root, rel, NULL) && !stat(path, &sb) && S_ISREG(sb.st_mode) && sb.st_size > 0;
+  return !join(path, sizeof path, root, rel, NULL) && !stat(path, &sb) && S_ISREG(sb.st_mode) &&
+         sb.st_size > 0;
 }
 
 static int parse_figures(const char *s, int *groups)
@@ -1042,8 +1046,9 @@ static int run_paper(int npos, char **pos)
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
   if (npos) st = dm_error_set(DM_ERR_INPUT, "unexpected argument '%s'", pos[0]);
   if (!st && size > 1)
-    st = dm_error_set(DM_ERR_INPUT, "run demorph paper as one process (its figures are serial "
-                                    "runs of this binary), not under mpiexec -n %d",
+    st = dm_error_set(DM_ERR_INPUT,
+                      "run demorph paper as one process (its figures are serial "
+                      "runs of this binary), not under mpiexec -n %d",
                       (int)size);
   if (!st) st = dm_options_read(&pp_options, &o);
   if (!st && strcmp(o.quality, "quick") && strcmp(o.quality, "full"))
@@ -1132,7 +1137,8 @@ static int run_paper(int npos, char **pos)
     nfig++;                                                                                        \
   } while (0)
   if (groups & G_2) {
-    FIG("Fig. 2c", "15 rings at 3 kV (3D): height with contour lines", "fig2_3d/heightmap_3000V.png");
+    FIG("Fig. 2c", "15 rings at 3 kV (3D): height with contour lines",
+        "fig2_3d/heightmap_3000V.png");
     FIG("Fig. 2d", "Gaussian curvature at 3 kV", "fig2_3d/curvature_3000V.png");
   }
   if (groups & G_3) {
@@ -1161,8 +1167,7 @@ static int run_paper(int npos, char **pos)
       pattern_png(out.output_dir, name, title, pat[k], a);
       FIG("Fig. 6", cap[k], "%s", name);
       FIG("Fig. 6", "height at 2.5 kV", "fig6_%s/heightmap_2500V.png", fig6_designs[k]);
-      FIG("Fig. 6", "Gaussian curvature at 2.5 kV", "fig6_%s/curvature_2500V.png",
-          fig6_designs[k]);
+      FIG("Fig. 6", "Gaussian curvature at 2.5 kV", "fig6_%s/curvature_2500V.png", fig6_designs[k]);
     }
   if (groups & G_6) {
     pattern_png(out.output_dir, "fig6_anticone_both_pattern.png",
@@ -1175,7 +1180,9 @@ static int run_paper(int npos, char **pos)
         "fig6_anticone_both/curvature_3000V.png");
   }
   if (groups & G_FIT)
-    FIG("Permittivity fit", "the Fig. 4 FE apex curve (as the measured data) and the fitted FE model", "fit_permittivity/fit_apex.png");
+    FIG("Permittivity fit",
+        "the Fig. 4 FE apex curve (as the measured data) and the fitted FE model",
+        "fit_permittivity/fit_apex.png");
 #undef FIG
   int missing = 0;
   for (int k = 0; k < nfig; k++) missing += !(figs[k].present = file_exists(r->root, figs[k].path));
@@ -1197,8 +1204,9 @@ static int run_paper(int npos, char **pos)
   if (!st && !(st = dm_summary_begin(&s, out.output_dir, cmd, "the paper's figures"))) {
     fprintf(s.f, "paper_quality: %s\npaper_figures: %s\n", o.quality, o.figures);
     dm_summary_section(&s, "result");
-    fprintf(s.f, "runs: %d\nruns_failed: %d\nfigures: %d\nfigures_missing: %d\nrows: %d\n"
-                 "rows_not_computed: %d\n",
+    fprintf(s.f,
+            "runs: %d\nruns_failed: %d\nfigures: %d\nfigures_missing: %d\nrows: %d\n"
+            "rows_not_computed: %d\n",
             r->njob, failed, nfig, missing, t->n, blank);
     fprintf(s.f, "# run command exit_code seconds\n");
     for (int k = 0; k < r->njob; k++)

@@ -20,7 +20,7 @@ static const dm_command *const commands[] = {
     &dm_cmd_cone,          &dm_cmd_simulate,         &dm_cmd_forcemap,
     &dm_cmd_fit_material,  &dm_cmd_fit_permittivity, &dm_cmd_curvature,
     &dm_cmd_compare,       &dm_cmd_design,           &dm_cmd_sweep,
-    &dm_cmd_export_abaqus, &dm_cmd_run_inp,       &dm_cmd_paper};
+    &dm_cmd_export_abaqus, &dm_cmd_run_inp,          &dm_cmd_paper};
 #define NCMD (sizeof commands / sizeof commands[0])
 
 static void list_commands(FILE *out)
