@@ -42,6 +42,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -102,6 +103,7 @@ typedef struct {
   const char *figure; /* for the progress lines */
   int code;           /* exit code (-1: not run) */
   double seconds;
+  double cpu; /* the child's user + system time, s */
 } pp_job;
 
 typedef struct {
@@ -270,7 +272,7 @@ static dm_status write_yaml(const pp_run *r, const pp_job *j)
 
 /* Run `demorph CMD [input] -options_file ID.yaml -output_dir ID` in the
  * report's staging folder, its output in ID.log; the exit code. */
-static int spawn(const pp_run *r, const pp_job *j)
+static int spawn(const pp_run *r, pp_job *j)
 {
   char yaml[96], log[96];
   snprintf(yaml, sizeof yaml, "%s.yaml", j->id);
@@ -310,8 +312,13 @@ static int spawn(const pp_run *r, const pp_job *j)
   }
   free(env);
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  struct rusage ru;
+  memset(&ru, 0, sizeof ru);
+  while (wait4(pid, &status, 0, &ru) < 0 && errno == EINTR) {
   }
+  /* CPU time: on a shared machine the wall time says little */
+  j->cpu = (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+           (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
@@ -916,10 +923,11 @@ static dm_status write_report(const pp_run *r, const char *dir, const pp_rows *t
           "(`demorph <command> -options_file <figure>.yaml -output_dir <figure>`, the command in "
           "its first line; its console output is `<figure>.log`).\n\n",
           r->quick ? "quick" : "full", wall);
-  fprintf(f.f, "## Runs\n\n| run | command | figure | exit | time (s) |\n|---|---|---|---|---|\n");
+  fprintf(f.f, "## Runs\n\n| run | command | figure | exit | wall time (s) | CPU time (s) |\n"
+               "|---|---|---|---|---|---|\n");
   for (int k = 0; k < r->njob; k++)
-    fprintf(f.f, "| `%s` | %s | %s | %d | %.1f |\n", r->job[k].id, r->job[k].cmd, r->job[k].figure,
-            r->job[k].code, r->job[k].seconds);
+    fprintf(f.f, "| `%s` | %s | %s | %d | %.1f | %.1f |\n", r->job[k].id, r->job[k].cmd,
+            r->job[k].figure, r->job[k].code, r->job[k].seconds, r->job[k].cpu);
   fprintf(f.f, "\n## The paper's statements against demorph (paper.csv)\n\n"
                "| figure | quantity | paper | demorph | unit | deviation | note |\n"
                "|---|---|---|---|---|---|---|\n");
@@ -1117,8 +1125,9 @@ static int run_paper(int npos, char **pos)
     j->code = spawn(r, j);
     j->seconds = dm_cli_wtime() - t1;
     failed |= j->code != 0;
-    PetscPrintf(PETSC_COMM_WORLD, "paper [%d/%d] %-26s %s in %.1f s (elapsed %.1f s)%s\n", k + 1,
-                r->njob, j->id, j->code ? "FAILED" : "done", j->seconds, dm_cli_wtime() - t0,
+    PetscPrintf(PETSC_COMM_WORLD,
+                "paper [%d/%d] %-26s %s in %.1f s (elapsed %.1f s; CPU %.1f s)%s\n", k + 1, r->njob,
+                j->id, j->code ? "FAILED" : "done", j->seconds, dm_cli_wtime() - t0, j->cpu,
                 j->code ? " (see its .log)" : "");
     fflush(stdout); /* progress as it happens, also into a file */
   }
@@ -1208,10 +1217,12 @@ static int run_paper(int npos, char **pos)
             "runs: %d\nruns_failed: %d\nfigures: %d\nfigures_missing: %d\nrows: %d\n"
             "rows_not_computed: %d\n",
             r->njob, failed, nfig, missing, t->n, blank);
-    fprintf(s.f, "# run command exit_code seconds\n");
+    double cpu = 0;
+    for (int k = 0; k < r->njob; k++) cpu += r->job[k].cpu;
+    fprintf(s.f, "cpu_time_s: %.1f\n# run command exit_code wall_s cpu_s\n", cpu);
     for (int k = 0; k < r->njob; k++)
-      fprintf(s.f, "%s %s %d %.1f\n", r->job[k].id, r->job[k].cmd, r->job[k].code,
-              r->job[k].seconds);
+      fprintf(s.f, "%s %s %d %.1f %.1f\n", r->job[k].id, r->job[k].cmd, r->job[k].code,
+              r->job[k].seconds, r->job[k].cpu);
     const char *files[] = {"report.md", "report.html", "paper.csv"};
     st = dm_summary_end(&s, 3, files, failed || missing || blank,
                         failed ? "a run failed (its .log)" : "figures or rows missing",

@@ -9,7 +9,7 @@ source "$(dirname "$0")/../cli/lib.sh" "$@"
 out="$WORK/paper"
 (cd "$WORK" && "$BIN" paper -paper_quality quick -output_dir "$out" > "$WORK/log" 2>&1) || fail "paper exited $?: $(tail -5 "$WORK/log")"
 # progress per figure with the elapsed time
-[ "$(grep -c '^paper \[[0-9]*/19\] .* done in [0-9.]* s (elapsed [0-9.]* s)$' "$WORK/log")" -eq 19 ] && pass || fail "progress lines: $(grep -c 'done in' "$WORK/log") of 19"
+[ "$(grep -c '^paper \[[0-9]*/19\] .* done in [0-9.]* s (elapsed [0-9.]* s; CPU [0-9.]* s)$' "$WORK/log")" -eq 19 ] && pass || fail "progress lines: $(grep -c 'done in' "$WORK/log") of 19"
 for f in report.md report.html paper.csv summary.txt; do [ -s "$out/$f" ] && pass || fail "$f missing"; done
 grep -q "^figures_missing: 0$" "$out/summary.txt" && pass || fail "figures missing: $(grep figures_missing "$out/summary.txt")"
 grep -q "^rows_not_computed: 0$" "$out/summary.txt" && pass || fail "rows: $(grep rows_not "$out/summary.txt")"
