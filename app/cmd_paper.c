@@ -469,7 +469,9 @@ static void dev_rel(pp_row *w, double paper)
 /* difference from a paper number (when the paper's value is 0) */
 static void dev_abs(pp_row *w, double paper)
 {
-  if (isfinite(w->value)) snprintf(w->dev, sizeof w->dev, "%+.3g %s", w->value - paper, w->unit);
+  if (isfinite(w->value))
+    snprintf(w->dev, sizeof w->dev, "%+.3g%s%s", w->value - paper, strcmp(w->unit, "-") ? " " : "",
+             strcmp(w->unit, "-") ? w->unit : "");
 }
 /* a qualitative statement: does demorph's number meet the criterion */
 static void dev_check(pp_row *w, int holds, const char *criterion)
