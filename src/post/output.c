@@ -151,8 +151,22 @@ static void remove_tree(const char *dir, int depth)
   rmdir(dir);
 }
 
+/* 1 if dir holds a summary.txt whose first line is "demorph ...": a run's
+ * own output folder */
+static int demorph_folder(const char *dir)
+{
+  char sp[PATH_MAX], line[16] = "";
+  FILE *f = pjoin(sp, sizeof sp, dir, "summary.txt") ? NULL : fopen(sp, "r");
+  if (!f) return 0;
+  const int ours = fgets(line, sizeof line, f) && !strncmp(line, "demorph ", 8);
+  fclose(f);
+  return ours;
+}
+
 /* 0 if every entry of dir is a file that the previous demorph run there
- * says it wrote (summary.txt: first line "demorph ...", [run] files:), else
+ * says it wrote (summary.txt: first line "demorph ...", [run] files:), or a
+ * folder it says it wrote that is itself a demorph run's folder (the
+ * per-figure runs of `demorph paper`), else
  * the first other entry in *bad. A file of a kind demorph writes (.csv,
  * .txt) is not enough: a user's measurements in the folder would be deleted
  * with it (issue 27: `-output_dir .` in a data folder emptied it). */
@@ -194,7 +208,8 @@ static int foreign_entry(const char *dir, char *bad, size_t nbad)
     char word[NAME_MAX + 3];
     snprintf(word, sizeof word, " %s ", e->d_name);
     const int was_listed = listed && strstr(listed, word);
-    if (S_ISDIR(sb.st_mode) || (e->d_name[0] != '.' && !was_listed) ||
+    if ((S_ISDIR(sb.st_mode) && !(was_listed && demorph_folder(p))) ||
+        (!S_ISDIR(sb.st_mode) && e->d_name[0] != '.' && !was_listed) ||
         (e->d_name[0] == '.' && !strstr(e->d_name, ".tmp"))) {
       snprintf(bad, nbad, "%s", e->d_name);
       found = 1;
