@@ -576,10 +576,9 @@ static void rows_fig4(const pp_run *r, pp_rows *t)
   pp_row *w = add_row(t, "4c", "FE apex at 3 kV, 15 rings (1 mm apart)",
                       "about 8 (Sec. 4; Fig. 4c experiment)", "mm", fe3);
   dev_rel(w, 8.0);
-  note(w,
-       "the experiment's value; demorph's FE and mesh convergence: " VAL
-       "#the-papers-actuator-15-rings-0-3-kv%s",
-       r->quick ? " (quick mesh)" : "");
+  note(w, "the experiment's value; demorph's FE and mesh convergence: " VAL
+          "#the-papers-actuator-15-rings-0-3-kv (15 rings set the 2D cells: the same mesh in "
+          "both qualities)");
   /* Fig. 4a: spacings 2..5 mm against 1 mm */
   const char *pn[2] = {"r_mm", "z_mm"};
   double *p1[2];
