@@ -3,6 +3,7 @@
 #define DEMORPH_APP_CLI_H
 
 #include "demorph/error.h"
+#include "demorph/field.h"
 #include "demorph/mesh.h"
 #include "demorph/options.h"
 #include "demorph/scan.h"
@@ -76,6 +77,9 @@ dm_status dm_cli_load_heightmap(const char *path, double h, dm_grid *g, char *ki
 typedef struct {
   const char *shape, *profile, *vars;
   double height, width, voltage;
+  int max_it;                  /* -design_max_it: TAO iterations of the FE refinement */
+  const dm_breakdown_opts *bd; /* -elastomer_breakdown_field (Eb = 0: none) */
+  double bmargin;              /* -design_breakdown_margin */
 } dm_design3d_common;
 extern const dm_optgroup dm_design3d_options;
 int dm_cli_design3d(dm_actuator *a, const dm_meshopts *mo, const dm_design3d_common *c,
@@ -90,6 +94,7 @@ extern const dm_command dm_cmd_simulate;
 extern const dm_command dm_cmd_forcemap;
 extern const char dm_simulate_notes[]; /* simulate -help: the PETSc options that matter */
 extern const dm_command dm_cmd_sweep;
+extern const dm_command dm_cmd_paper;
 extern const dm_command dm_cmd_design;
 extern const dm_command dm_cmd_export_abaqus;
 extern const dm_command dm_cmd_run_inp;
