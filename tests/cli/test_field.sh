@@ -35,8 +35,9 @@ expect_reject 2 "field_edge_distance" simulate $args -field_edge_distance -1e-6
 small="-electrostatics coupled -rings_count 3 -mesh_radial_size 1.5e-3 -voltage_steps 6 -actuator_layers 6 -actuator_active_layers 4"
 expect_reject 2 "zone 1 (0.000..5.200 mm) needs a true field of 2.328e+07 V/m" design -target_shape cone -target_height 3e-3 -design_zones 3 $small -elastomer_breakdown_field 25e6 -design_breakdown_margin 0.9
 expect_reject 2 "design_breakdown_margin" design -target_shape cone -target_height 3e-3 -design_zones 3 $small -elastomer_breakdown_field 25e6 -design_breakdown_margin 1.5
-# the 3D design does not apply the constraint: refused, not ignored
-expect_reject 2 "applied by the axisymmetric design only" design -dimension 3 -target_shape cone -target_height 3e-3 -elastomer_breakdown_field 25e6
+# the 3D design applies the constraint too (since main's 3D design work): a
+# target needing more than margin x Eb is refused naming the zone
+expect_reject 2 "zone 2 (stretch 1.0272..1.0476, 1673.7 V) needs a true field of 2.874e+07 V/m" design -dimension 3 -target_shape cap -target_height 3e-3 -target_width 15e-3 -elastomer_breakdown_field 25e6
 # the main VTU carries the true field per cell (the cell's largest |E|,
 # lambda_3 there, the margin), read back by VTK's XML reader: its largest
 # value is the summary's raw peak (coupled) and maximum (prescribed)
