@@ -115,6 +115,8 @@ demorph_long_test(forcemap_vstart test_forcemap_vstart.sh)
 # -solver iterative along the coarse 3D quarter's 0-3 kV sweep against the
 # direct solver (about 2 minutes of CPU)
 demorph_long_test(iterative_sweep test_iterative_sweep.sh)
+# the iterative apex against MUMPS's on the Fig. 6 oblique full disk (500 V)
+demorph_long_test(iterative_fulldisk test_iterative_fulldisk.sh)
 # MUMPS out of workspace on 2 ranks (the full disk, simple partitioner):
 # reported as such after the relaxation is doubled (about a minute)
 demorph_long_test(mumps_workspace test_mumps_workspace.sh)

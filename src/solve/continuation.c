@@ -3,6 +3,7 @@
 
 #include <petscdm.h>
 #include <petscsection.h>
+#include <string.h>
 
 void dm_continuation_defaults(dm_continuation *c, PetscReal step)
 {
@@ -40,6 +41,9 @@ typedef struct {
   PetscBool chord;    /* the next iteration keeps the last factorisation */
   dm_continuation_stats *stats;
   PetscInt nfact;
+  PetscReal f0;      /* residual at the start of this Newton solve */
+  PetscReal eta_min; /* the KSP's own rtol (set up once) */
+  PetscReal eta_max; /* -demorph_ksp_rtol_max: 0 for a direct solver */
 } work_ctx;
 
 static PetscErrorCode counted_j(SNES snes, Vec x, Mat J, Mat P, void *ctx)
@@ -50,6 +54,39 @@ static PetscErrorCode counted_j(SNES snes, Vec x, Mat J, Mat P, void *ctx)
   wc->nfact++;
   wc->factored = PETSC_TRUE;
   if (wc->stats) wc->stats->factorizations++;
+  PetscFunctionReturn(0);
+}
+
+/* The linear tolerance of the next Newton step with a Krylov solver
+ * (-demorph_ksp_rtol_max > 0, set by -solver iterative in 3D): solve only as
+ * accurately as this Newton iteration needs. An inexact step leaves about
+ * eta |F| of residual, so eta = 0.1 ftol / |F| (ftol: the Newton tolerance
+ * this solve must reach, unchanged) makes the step that could end Newton
+ * end it, as an exact one would; earlier steps take eta_max, between the
+ * KSP's own rtol and eta_max. A fixed 1e-4 cut the GMRES iterations of the
+ * coarse-quarter sweep 2.5x but took 125 Newton iterations instead of 103
+ * (each step's last solve was 1e-4 short); with this rule the Newton count
+ * is the direct solver's (docs/performance.md). */
+static PetscErrorCode newton_forcing(SNES snes, work_ctx *wc, PetscInt it, PetscReal fnorm,
+                                     SNESConvergedReason reason)
+{
+  KSP ksp;
+  PetscReal rtol, atol, dtol, satol, srtol, sstol;
+  PetscInt maxit, smaxit, smaxf;
+  PetscFunctionBeginUser;
+  if (!(wc->eta_max > 0)) PetscFunctionReturn(0);
+  PetscCall(SNESGetKSP(snes, &ksp));
+  PetscCall(KSPGetTolerances(ksp, &rtol, &atol, &dtol, &maxit));
+  if (!(wc->eta_min > 0)) wc->eta_min = rtol;
+  if (it == 0) wc->f0 = fnorm;
+  PetscReal eta = wc->eta_min;
+  if (!reason && fnorm > 0) {
+    PetscCall(SNESGetTolerances(snes, &satol, &srtol, &sstol, &smaxit, &smaxf));
+    PetscReal ftol = PetscMax(satol, srtol * wc->f0);
+    if (wc->fref > 0) ftol = PetscMax(ftol, srtol * wc->fref);
+    eta = PetscMin(wc->eta_max, PetscMax(wc->eta_min, 0.01 * ftol / fnorm));
+  }
+  PetscCall(KSPSetTolerances(ksp, eta, atol, dtol, maxit));
   PetscFunctionReturn(0);
 }
 
@@ -90,6 +127,7 @@ static PetscErrorCode reuse_test(SNES snes, PetscInt it, PetscReal xnorm, PetscR
    * resolves the load increment, and the previous state's factorisation at
    * the predicted state made steps fail. The iterates stay undamped and the
    * tolerances are unchanged. */
+  PetscCall(newton_forcing(snes, wc, it, fnorm, *reason));
   PetscBool reuse = wc->active && wc->rate > 0 && wc->factored && it >= 2 &&
                     fnorm <= (wc->chord ? 0.25 : wc->rate) * wc->fprev;
   PetscCall(SNESSetLagJacobian(snes, reuse ? -1 : -2));
@@ -222,6 +260,33 @@ PetscErrorCode DemorphPseudoTransientSolve(SNES snes, Vec u, PetscInt mask_field
   PetscFunctionReturn(ierr);
 }
 
+/* A predictor solve (tangent, curvature) with the Newton step's KSP. With
+ * a Krylov solver it only needs the accuracy of a predictor: its error
+ * moves Newton's start, not the converged state, and at the Newton steps'
+ * rtol these solves were the longest of the sweep (228 GMRES iterations
+ * against 84-112 for Newton's on the 28k-unknown full disk:
+ * docs/performance.md), so -demorph_predictor_rtol (default 1e-4) applies
+ * there; a direct solve (preonly) is unchanged. */
+static PetscErrorCode predictor_solve(KSP ksp, Vec b, Vec x)
+{
+  KSPType kt;
+  PetscReal rtol, atol, dtol, prtol = 1e-4;
+  PetscInt maxit;
+  PetscFunctionBeginUser;
+  PetscCall(KSPGetType(ksp, &kt));
+  PetscCall(PetscOptionsGetReal(NULL, NULL, "-demorph_predictor_rtol", &prtol, NULL));
+  if (!kt || !strcmp(kt, KSPPREONLY) || prtol <= 0) {
+    PetscCall(KSPSolve(ksp, b, x));
+    PetscFunctionReturn(0);
+  }
+  PetscCall(KSPGetTolerances(ksp, &rtol, &atol, &dtol, &maxit));
+  PetscCall(KSPSetTolerances(ksp, PetscMax(rtol, prtol), atol, dtol, maxit));
+  PetscErrorCode ierr = KSPSolve(ksp, b, x);
+  PetscCall(KSPSetTolerances(ksp, rtol, atol, dtol, maxit));
+  PetscCall(ierr);
+  PetscFunctionReturn(0);
+}
+
 /* du/dload at a converged state from the KSP's factorisation of J there:
  * J du/dload = -dR/dload; *rlnorm = |dR/dload| */
 static PetscErrorCode tangent_solve(SNES snes, KSP ksp, Vec u, PetscReal load,
@@ -232,7 +297,7 @@ static PetscErrorCode tangent_solve(SNES snes, KSP ksp, Vec u, PetscReal load,
   PetscFunctionBeginUser;
   PetscCall(DemorphLoadDerivative(snes, u, load, setload, ctx, t));
   PetscCall(VecNorm(t, NORM_2, rlnorm));
-  PetscCall(KSPSolve(ksp, t, t));
+  PetscCall(predictor_solve(ksp, t, t));
   PetscCall(KSPGetConvergedReason(ksp, &kr));
   PetscCall(VecScale(t, -1.0));
   *ok = kr >= 0 ? PETSC_TRUE : PETSC_FALSE;
@@ -263,7 +328,7 @@ static PetscErrorCode curvature(SNES snes, KSP ksp, Vec u, PetscReal load, Vec t
   PetscCall(SNESComputeFunction(snes, u, F));
   PetscCall(VecAXPY(a, -2.0, F));
   PetscCall(VecScale(a, -1.0 / (e * e)));
-  PetscCall(KSPSolve(ksp, a, a));
+  PetscCall(predictor_solve(ksp, a, a));
   PetscCall(KSPGetConvergedReason(ksp, &kr));
   *ok = kr >= 0 ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(VecDestroy(&x));
@@ -427,6 +492,13 @@ static PetscErrorCode continuation_body(work_ctx *wc, const cont_work *w, SNES s
   }
   PetscCall(SNESSetJacobian(snes, NULL, NULL, counted_j, wc));
   PetscCall(SNESSetConvergenceTest(snes, reuse_test, wc, NULL));
+  wc->eta_max = 0, wc->eta_min = 0;
+  {
+    KSPType kt;
+    PetscCall(KSPGetType(ksp, &kt));
+    if (kt && strcmp(kt, KSPPREONLY))
+      PetscCall(PetscOptionsGetReal(NULL, NULL, "-demorph_ksp_rtol_max", &wc->eta_max, NULL));
+  }
   if (tangent && c->start_factored) {
     /* the start's tangent and curvature with its factorisation (from rest
      * the tangent is zero and the curvature is the whole predictor) */

@@ -48,6 +48,11 @@ static PetscErrorCode sim_iterative(dm_sim *s)
    * sheet's soft modes); Newton still converges in the direct solver's
    * iterations */
   PetscCall(DemorphOptionsSetDefault("-ksp_rtol", s->colbs > 0 ? "1e-8" : "1e-10"));
+  /* the continuation's Newton steps solve only as accurately as each
+   * iteration needs, between 1e-8 and this (newton_forcing in
+   * src/solve/continuation.c): 2.5-3x fewer GMRES iterations, the same
+   * Newton iterations and apex (docs/performance.md) */
+  if (s->colbs > 0) PetscCall(DemorphOptionsSetDefault("-demorph_ksp_rtol_max", "1e-4"));
   PetscCall(DemorphOptionsSetDefault("-ksp_atol", "1e-14"));
   PetscCall(DemorphOptionsSetDefault("-ksp_max_it", "1000"));
   PetscCall(DMGetNumFields(s->dm, &nf));
@@ -223,6 +228,13 @@ PetscErrorCode DemorphSimSolverSetUp(MPI_Comm comm, dm_sim *s)
   PetscCall(SNESCreate(comm, &s->snes));
   PetscCall(SNESSetDM(s->snes, s->dm));
   PetscCall(SNESSetFromOptions(s->snes));
+  {
+    /* read by the continuation's solves (src/solve/continuation.c), after
+     * the check for unknown options */
+    PetscBool set;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-demorph_ksp_rtol_max", &set));
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-demorph_predictor_rtol", &set));
+  }
   if (s->colbs > 0) {
     /* the Jacobian with the node columns as its blocks */
     Mat J;
