@@ -1,7 +1,7 @@
 # -solver iterative (GMRES + GAMG with column smoothing) along the whole
 # 0-3 kV sweep of the paper actuator on the coarse 3D quarter (30 steps):
 # every linear solve converges, the voltage path takes the direct solver's
-# Newton iterations, and the apex at every voltage is the direct one to
+# Newton iterations (to 3 %), and the apex at every voltage is the direct one to
 # 1e-6 (about 2 minutes of CPU; the direct run takes 8 s).
 source "$(dirname "$0")/../cli/lib.sh" "$@"
 q="-options_file $SRC/examples/paper.yaml -dimension 3 -symmetry quarter -mesh_inplane_size 4e-3 -mesh_edge_size 2e-3 -mesh_stack_layout layered -mesh_stack_elements 1 -plots 0"
@@ -16,7 +16,11 @@ expect_close apex_rel_difference "$worst" 0 1e-6
 nd=$(awk -F, 'NR > 1 {s += $3} END {print s}' "$WORK/d/apex.csv")
 ni=$(awk -F, 'NR > 1 {s += $3} END {print s}' "$WORK/i/apex.csv")
 [ "$(wc -l < "$WORK/i/apex.csv")" -eq 32 ] && pass || fail "iterative apex.csv has $(wc -l < "$WORK/i/apex.csv") lines, want 32"
-[ "$nd" -eq "$ni" ] && pass || fail "Newton iterations: direct $nd, iterative $ni"
+# the Newton steps' linear tolerance is chosen per iteration (1e-4 until the
+# step that can end Newton, docs/performance.md): 104 Newton iterations
+# against the direct 103 measured (one step at 2.8 kV takes one more), 125
+# with a fixed 1e-4; at most 3 % more
+[ "$ni" -ge "$nd" ] && [ $((100 * ni)) -le $((103 * nd)) ] && pass || fail "Newton iterations: direct $nd, iterative $ni (want at most 3 % more)"
 bad=$(grep -c "Linear solve did not converge" "$WORK/i.log")
 maxit=$(awk '/Linear solve converged/ {if ($NF > m) m = $NF} END {print m + 0}' "$WORK/i.log")
 [ "$bad" -eq 0 ] && [ "$maxit" -le 400 ] && pass || fail "linear solves: $bad did not converge, most iterations $maxit"
