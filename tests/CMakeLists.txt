@@ -12,7 +12,7 @@ add_executable(test_models test_models.c)
 target_link_libraries(test_models PRIVATE demorph_models PkgConfig::GSL)
 add_test(NAME models COMMAND test_models)
 
-foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook fem_snap design design3d path fem3d contact locate field)
+foreach(t cone actuator fit scan fem_axisym fem_planestrain fem_locking fem_cook fem_snap design design3d design3d_grad path fem3d contact locate field)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE demorph)
   add_test(NAME ${t} COMMAND test_${t})
@@ -89,6 +89,8 @@ set_tests_properties(fem_locking PROPERTIES LABELS long)
 set_tests_properties(cli_test_simulate3d PROPERTIES LABELS long)
 # eight coarse 3D runs (rings as circles, arcs, toolpath, polygons; the oblique profile): 40 s
 set_tests_properties(cli_test_ring_polygon PROPERTIES LABELS long)
+# seven coarse 3D runs with polygon electrode zones and the free rim: 40 s on the loaded box
+set_tests_properties(cli_test_zone_masks PROPERTIES LABELS long)
 demorph_long_test(design_checks test_design_checks.sh)
 # the adjoint gradient against FD on 2 ranks (owned-vertex sums, TAO on rank 0)
 add_test(NAME design_mpi COMMAND mpiexec -n 2 $<TARGET_FILE:test_design>)
@@ -97,9 +99,11 @@ set_tests_properties(design_mpi PROPERTIES LABELS long)
 demorph_long_test(design_targets test_design_targets.sh)
 # the breakdown field as a design constraint (about 10 s, minutes under ASan)
 demorph_long_test(design_breakdown test_design_breakdown.sh)
-# the 3D closed-form design's design.yaml through the 3D solver, compared
-# with its target (a coarse quarter disk, under a minute)
+# the 3D design's FE stage on a centred cap (refined to the acceptance),
+# its design.yaml through simulate, the breakdown bounds (about a minute)
 demorph_long_test(design3d_fe test_design3d_fe.sh)
+# the FE-verified 3D designs of a saddle, a bump and dip, an off-centre cap (3 minutes alone, 9 on the loaded box)
+demorph_long_test(design3d_targets test_design3d_targets.sh)
 # several simulate runs each (about 40 s, minutes under ASan on a loaded box)
 set_tests_properties(cli_test_sweep cli_test_fit_bounds PROPERTIES LABELS long)
 
