@@ -58,7 +58,7 @@ set_source_files_properties(src/fem/assemble.c PROPERTIES COMPILE_OPTIONS "-O3")
 add_library(demorph SHARED
   src/util/options.c src/util/csv.c src/util/blas.c
   src/fit/nlls.c src/fit/material.c src/fit/permittivity.c
-  src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c src/scan/register.c src/scan/contour.c
+  src/scan/heightmap.c src/scan/curvature.c src/scan/shapefit.c src/scan/register.c src/scan/contour.c src/scan/waves.c
   src/mesh/meshopts.c src/mesh/stack.c src/mesh/axisym_mesh.c src/mesh/disk3d_mesh.c src/fem/fields.c src/fem/kernels_axisym.c src/fem/assemble.c
   src/solve/continuation.c src/solve/arclength.c src/solve/bifurcation.c src/solve/problem.c
   src/solve/solver_setup.c src/solve/apex_curve.c src/solve/forcemap.c

@@ -27,7 +27,7 @@ typedef struct {
   int profile_every;
   char continuation[DM_STR_MAX], control[DM_STR_MAX], predictor[DM_STR_MAX], cswitch[DM_STR_MAX];
   double reuse_rate, arc_step, arc_max_step, charge_max;
-  int arc_max_steps, charge_steps, bisections;
+  int arc_max_steps, charge_steps, bisections, locate_modes, arc_target_its;
   char vtu_format[DM_STR_MAX];
 } sim_opts;
 
@@ -55,6 +55,9 @@ static const dm_optspec sim_specs[] = {
      "first arclength step (nondimensional; 0: the voltage step over t0 sqrt(mu/eps))"},
     {"arclength_max_step", DM_OPT_REAL, OFF(arc_max_step), "0", "-", NULL,
      "largest arclength step (0: 50 x the first)"},
+    {"arclength_target_iterations", DM_OPT_INT, OFF(arc_target_its), "4", "-", NULL,
+     "Newton iterations per arclength step the step length aims at (fewer: the step grows, "
+     "more: it shrinks; a buckled branch whose corrector needs 4 keeps its step at 4)"},
     {"arclength_max_steps", DM_OPT_INT, OFF(arc_max_steps), "400", "-", NULL,
      "most accepted steps of a path (arclength or charge control)"},
     {"charge_max", DM_OPT_REAL, OFF(charge_max), "0", "C", NULL,
@@ -64,9 +67,14 @@ static const dm_optspec sim_specs[] = {
     {"path_bisections", DM_OPT_INT, OFF(bisections), "8", "-", NULL,
      "locate each change of stability on a path (0: no location; the location takes at most 10 "
      "factorisations, docs/bifurcation.md)"},
-    {"continuation_switch", DM_OPT_STRING, OFF(cswitch), "none", "-", "auto|N|none",
+    {"path_locate_modes", DM_OPT_INT, OFF(locate_modes), "2", "-", NULL,
+     "locate a change of the unstable-mode count also while both counts are at most this (a "
+     "change of stability is always located; higher counts of a compressed membrane are "
+     "mesh-limited wrinkles)"},
+    {"continuation_switch", DM_OPT_STRING, OFF(cswitch), "none", "-", "auto|all|N|none",
      "-continuation arclength: after the path, follow the branch bifurcating at the first "
-     "located bifurcation (auto) or at the N-th critical point, on both sides (branches 1, 2)"},
+     "located bifurcation (auto), at every located bifurcation of the path (all), or at the "
+     "N-th critical point, on both sides (branches 2k - 1, 2k for the k-th point switched at)"},
 };
 static const dm_optgroup sim_options = {"Continuation", sim_specs,
                                         sizeof sim_specs / sizeof sim_specs[0]};
@@ -96,6 +104,13 @@ static const dm_optgroup *const sim_groups[] = {&dm_actuator_options,
                                                 &vtu_options,
                                                 &dm_output_options,
                                                 NULL};
+
+/* at most this many critical points are switched at (-continuation_switch all) */
+enum { DM_SWITCH_MAX = 8, DM_MAX_CRITICAL_SHAPES = 64 };
+/* circles (mm, about the footprint's centre) on which a branch's waves are
+ * measured, and the radius of the disk whose total curvature is given */
+static const double SHAPE_RADII[2] = {8.0, 12.0};
+#define SHAPE_TOTAL_R 10.0
 
 /* files a run lists: per reported voltage (at most DM_LIST_MAX) a profile, a
  * strain or height-map table, a VTU, and in 3D two PNGs */
@@ -130,11 +145,25 @@ typedef struct {
   dm_path_log path;
   int branch;            /* the branch being traced (0: from rest) */
   int nphi;              /* potential unknowns (negative eigenvalues of a stable state) */
-  int sw_want, sw_found; /* the critical point to switch at (-1 auto), 1 when stored */
+  int sw_want;  /* the critical point to switch at (-1 auto, -2 all bifurcations) */
+  int sw_found; /* the points stored to switch at */
   int ncritical;
-  int bend[3];    /* branch 1, 2: traced to the end of its range */
-  Vec sw_u, sw_z; /* its state and null vector */
-  double sw_load; /* its nondimensional load */
+  int bend[2 * DM_SWITCH_MAX + 1]; /* branch b: traced to the end of its range */
+  Vec sw_u[DM_SWITCH_MAX], sw_z[DM_SWITCH_MAX]; /* their states and null vectors */
+  double sw_load[DM_SWITCH_MAX];                /* their nondimensional loads */
+  int sw_crit[DM_SWITCH_MAX];                   /* their numbers among the critical points */
+  /* 3D: the shape at each branch's end (0 the path from rest): waves on
+   * the circles SHAPE_RADII, the total curvature of r < SHAPE_TOTAL_R */
+  int nshape[2 * DM_SWITCH_MAX + 1];
+  dm_circle_waves waves[2 * DM_SWITCH_MAX + 1][2];
+  dm_sheet_shape shape[2 * DM_SWITCH_MAX + 1];
+  /* the same of the critical points' modes (the sheet displaced by the
+   * mode, scaled to a largest entry of one thickness) */
+  int nmshape[DM_MAX_CRITICAL_SHAPES];
+  dm_circle_waves mwaves[DM_MAX_CRITICAL_SHAPES][2];
+  dm_sheet_shape mshape[DM_MAX_CRITICAL_SHAPES];
+  double mvolt[DM_MAX_CRITICAL_SHAPES];
+  int mbranch[DM_MAX_CRITICAL_SHAPES];
   double *pemax;  /* the largest true field of each path row (V/m) */
   int pecap;
   double qscale; /* C per nondimensional charge */
@@ -567,6 +596,9 @@ static PetscErrorCode write_state(run_ctx *r, const char *prefix, double v)
   PetscFunctionReturn(0);
 }
 
+static PetscErrorCode sheet_shape(run_ctx *r, dm_circle_waves *waves, dm_sheet_shape *shape,
+                                  int *have);
+
 /* A critical point's files: its null vector as the displacement of the
  * sheet (VTU; scaled to a largest entry of 1, i.e. t0) and the top surface
  * it gives (profile CSV) */
@@ -581,6 +613,10 @@ static PetscErrorCode write_mode(run_ctx *r, Vec z, double v, int k)
   PetscCall(VecScale(r->sim.u, 1.0 / PetscMax(zmax, -zmin)));
   snprintf(name, sizeof name, "mode%d", k);
   PetscCall(write_state(r, name, v));
+  if (r->sim.dim == 3 && k >= 1 && k <= DM_MAX_CRITICAL_SHAPES) {
+    r->mvolt[k - 1] = v, r->mbranch[k - 1] = r->branch;
+    PetscCall(sheet_shape(r, r->mwaves[k - 1], &r->mshape[k - 1], &r->nmshape[k - 1]));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -591,6 +627,42 @@ static PetscErrorCode write_branch_end(run_ctx *r, int b, double v)
   PetscFunctionBeginUser;
   snprintf(name, sizeof name, "branch%d", b);
   PetscCall(write_state(r, name, v));
+  PetscFunctionReturn(0);
+}
+
+/* 3D: the shape of branch b's last state (the simulation's vector): its
+ * waves (cos / sin m theta of the height on circles about the footprint's
+ * centre) and total curvature, for the summary; the heights upwards (z),
+ * so that the mirror branch shows its waves turned */
+static PetscErrorCode sheet_shape(run_ctx *r, dm_circle_waves *waves, dm_sheet_shape *shape,
+                                  int *have)
+{
+  PetscInt n3 = 0;
+  PetscReal *xyz = NULL, ap3[3];
+  PetscFunctionBeginUser;
+  PetscCall(DemorphSimTopPoints(&r->sim, &n3, &xyz, ap3));
+  if (!dm_cli_rank() && n3 > 0) {
+    double *x = malloc(sizeof(double) * 3 * (size_t)n3);
+    PetscCheck(x, PETSC_COMM_SELF, PETSC_ERR_MEM, "out of memory");
+    double *y = x + n3, *z = y + n3;
+    for (PetscInt i = 0; i < n3; i++)
+      x[i] = 1e3 * xyz[3 * i], y[i] = 1e3 * xyz[3 * i + 1], z[i] = 1e3 * xyz[3 * i + 2];
+    const dm_status st =
+        dm_sheet_waves((size_t)n3, x, y, z, 1e-3 * HMAP_STEP_UM, 2.0, 2, SHAPE_RADII, 8,
+                       waves, SHAPE_TOTAL_R, shape, NULL);
+    free(x);
+    if (st) dm_error_clear(); /* no shape: the summary says so */
+    *have = st ? 0 : 1;
+  }
+  if (xyz) PetscCall(PetscFree(xyz));
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode branch_shape(run_ctx *r, int b)
+{
+  PetscFunctionBeginUser;
+  if (r->sim.dim != 3 || b > 2 * DM_SWITCH_MAX) PetscFunctionReturn(0);
+  PetscCall(sheet_shape(r, r->waves[b], &r->shape[b], &r->nshape[b]));
   PetscFunctionReturn(0);
 }
 
@@ -633,13 +705,16 @@ static PetscErrorCode path_accept(void *ctx, const dm_path_point *p, Vec u)
   if (p->critical) {
     const int k = ++r->ncritical;
     /* the point to switch branches at: its state and null vector */
-    if (!r->branch && !r->sw_found &&
-        (r->sw_want == k || (r->sw_want < 0 && p->kind == DM_CRITICAL_BIFURCATION))) {
-      PetscCall(VecDuplicate(u, &r->sw_u));
-      PetscCall(VecDuplicate(u, &r->sw_z));
-      PetscCall(VecCopy(u, r->sw_u));
-      PetscCall(VecCopy(p->mode, r->sw_z));
-      r->sw_load = p->load, r->sw_found = 1;
+    const int want = r->sw_want == k ||
+                     (r->sw_want == -1 && !r->sw_found && p->kind == DM_CRITICAL_BIFURCATION) ||
+                     (r->sw_want == -2 && p->kind == DM_CRITICAL_BIFURCATION);
+    if (!r->branch && want && p->mode && r->sw_found < DM_SWITCH_MAX) {
+      const int j = r->sw_found++;
+      PetscCall(VecDuplicate(u, &r->sw_u[j]));
+      PetscCall(VecDuplicate(u, &r->sw_z[j]));
+      PetscCall(VecCopy(u, r->sw_u[j]));
+      PetscCall(VecCopy(p->mode, r->sw_z[j]));
+      r->sw_load[j] = p->load, r->sw_crit[j] = k;
     }
     if (p->mode) PetscCall(write_mode(r, p->mode, v, k));
   }
@@ -726,19 +801,24 @@ static int run_simulate(int npos, char **pos)
   if (!st && !(so.arc_step >= 0 && so.arc_max_step >= 0))
     st = dm_error_set(DM_ERR_INPUT, "options -arclength_step, -arclength_max_step: must be >= 0");
   if (!st &&
-      (so.arc_max_steps < 1 || so.charge_steps < 1 || so.bisections < 0 || so.bisections > 50))
+      (so.arc_max_steps < 1 || so.charge_steps < 1 || so.bisections < 0 || so.bisections > 50 ||
+       so.locate_modes < 0 || so.locate_modes > 1000 || so.arc_target_its < 1 ||
+       so.arc_target_its > 20))
     st = dm_error_set(DM_ERR_INPUT, "options -arclength_max_steps, -charge_steps: must be >= 1; "
-                                    "-path_bisections: 0..50");
+                                    "-path_bisections: 0..50; -path_locate_modes: 0..1000; "
+                                    "-arclength_target_iterations: 1..20");
   if (!st && strcmp(so.cswitch, "none")) {
     char *end = NULL;
     const long k = strtol(so.cswitch, &end, 10);
     if (!strcmp(so.cswitch, "auto"))
       r->sw_want = -1;
+    else if (!strcmp(so.cswitch, "all"))
+      r->sw_want = -2;
     else if (end != so.cswitch && !*end && k >= 1 && k <= 1000)
       r->sw_want = (int)k;
     else
       st = dm_error_set(DM_ERR_INPUT,
-                        "option -continuation_switch: '%s' is not auto, none or a critical point's "
+                        "option -continuation_switch: '%s' is not auto, all, none or a critical point's "
                         "number 1..1000",
                         so.cswitch);
     if (!st && (!arc || charge))
@@ -823,23 +903,28 @@ static int run_simulate(int npos, char **pos)
     path.q_to = so.charge_max / r->qscale;
     path.max_steps = so.arc_max_steps;
     path.bisections = so.bisections;
+    path.locate_modes = so.locate_modes;
+    path.target_its = so.arc_target_its;
     path.reuse_rate = so.reuse_rate;
     path.stats = &stats;
     r->quiet = 1;
     ierr = DemorphPathRun(r->sim.snes, r->sim.u, &path, 0.0, a->voltage_max / r->sim.V0, set_vhat,
                           path_accept, r, &reached, &ok);
     reached *= r->sim.V0;
-    /* the bifurcating branch, both sides; a branch that does not get far
-     * (its corrector failed) is reported, not an error of the run */
-    for (int b = 1; !ierr && r->sw_found && b <= 2; b++) {
+    if (!ierr) ierr = branch_shape(r, 0);
+    /* the bifurcating branches, both sides of each; a branch that does not
+     * get far (its corrector failed) is reported, not an error of the run */
+    for (int b = 1; !ierr && b <= 2 * r->sw_found; b++) {
       PetscReal rb;
       PetscBool okb;
+      const int j = (b - 1) / 2;
       r->branch = b;
-      ierr = DemorphBranchSwitch(r->sim.snes, r->sim.u, r->sw_u, r->sw_load, r->sw_z,
-                                 b == 1 ? 1.0 : -1.0, &path, a->voltage_max / r->sim.V0, 0.0,
+      ierr = DemorphBranchSwitch(r->sim.snes, r->sim.u, r->sw_u[j], r->sw_load[j], r->sw_z[j],
+                                 b % 2 ? 1.0 : -1.0, &path, a->voltage_max / r->sim.V0, 0.0,
                                  set_vhat, path_accept, r, &rb, &okb);
       r->bend[b] = okb ? 1 : 0;
       if (!ierr) ierr = write_branch_end(r, b, rb * r->sim.V0);
+      if (!ierr) ierr = branch_shape(r, b);
     }
   } else {
     /* the state at 0 V, factorised for its inertia */
@@ -1054,9 +1139,10 @@ static int run_simulate(int npos, char **pos)
                     r->path.rows[k].modes, r->path.rows[k].stable ? "stable" : "unstable");
         if (!ncrit) fprintf(sm.f, "critical_points: none\n");
         /* the branches' end states, and the lowest enthalpy at the last voltage */
-        int nb = 0, low = -1, atend[3] = {0, 0, 0};
-        double elow = 0, eend[3] = {0, 0, 0};
-        for (int b = 0; b <= 2; b++) {
+        enum { NB = 2 * DM_SWITCH_MAX + 1 };
+        int nb = 0, low = -1, lows = -1, atend[NB] = {0};
+        double elow = 0, elows = 0, eend[NB] = {0};
+        for (int b = 0; b < NB; b++) {
           int last = -1;
           double vmax = -1;
           for (int k = 0; k < r->path.n; k++)
@@ -1067,22 +1153,65 @@ static int run_simulate(int npos, char **pos)
           if (last < 0) continue;
           if (!nb++)
             fprintf(sm.f, "# branches: id end_voltage_V max_voltage_V apex_mm stable "
-                          "unstable_modes enthalpy_J\n");
+                          "unstable_modes enthalpy_J from_voltage_V\n");
           const dm_path_row *w = &r->path.rows[last];
-          fprintf(sm.f, "%d %.6f %.6f %.6f %d %d %.10e\n", b, w->V, vmax, 1e3 * w->apex, w->stable,
-                  w->modes, w->enthalpy);
+          fprintf(sm.f, "%d %.6f %.6f %.6f %d %d %.10e %.6f\n", b, w->V, vmax, 1e3 * w->apex,
+                  w->stable, w->modes, w->enthalpy,
+                  b ? r->sw_load[(b - 1) / 2] * r->sim.V0 : 0.0);
           if (fabs(w->V - a->voltage_max) <= 1e-6 * a->voltage_max && isfinite(w->enthalpy)) {
             eend[b] = w->enthalpy, atend[b] = 1;
             if (low < 0 || w->enthalpy < elow) low = b, elow = w->enthalpy;
+            if (w->stable == 1 && (lows < 0 || w->enthalpy < elows)) lows = b, elows = w->enthalpy;
           }
         }
+        /* 3D: the end states' shapes (heights upwards, about the
+         * footprint's centre): which waves each branch carries */
+        int nsh = 0;
+        for (int b = 0; b < NB; b++)
+          for (int c = 0; c < 2 && r->nshape[b]; c++) {
+            const dm_circle_waves *cw = &r->waves[b][c];
+            if (!nsh++)
+              fprintf(sm.f, "# branch_waves: id r_mm m_dominant half_crest_to_trough_mm "
+                            "amplitude_mm_m1..m8 crest_deg_of_m_dominant "
+                            "total_curvature_r<%g_mm\n",
+                      SHAPE_TOTAL_R);
+            if (!cw->valid) {
+              fprintf(sm.f, "%d %g outside_the_sheet\n", b, SHAPE_RADII[c]);
+              continue;
+            }
+            fprintf(sm.f, "%d %g %d %.4f", b, cw->radius, cw->m_dominant, cw->half_range);
+            for (int m = 1; m <= 8; m++) fprintf(sm.f, " %.4f", cw->amp[m]);
+            fprintf(sm.f, " %.1f %.4f\n", cw->m_dominant ? cw->phase[cw->m_dominant] : 0.0,
+                    r->shape[b].total);
+          }
+        int nms = 0;
+        for (int k = 0; k < DM_MAX_CRITICAL_SHAPES; k++)
+          for (int c = 0; c < 2 && r->nmshape[k]; c++) {
+            const dm_circle_waves *cw = &r->mwaves[k][c];
+            if (!nms++)
+              fprintf(sm.f, "# critical_modes: point branch voltage_V r_mm m_dominant "
+                            "amplitude_mm_m1..m8 (the mode scaled to one thickness)\n");
+            fprintf(sm.f, "%d %d %.6f %g", k + 1, r->mbranch[k], r->mvolt[k], SHAPE_RADII[c]);
+            if (!cw->valid) {
+              fprintf(sm.f, " outside_the_sheet\n");
+              continue;
+            }
+            fprintf(sm.f, " %d", cw->m_dominant);
+            for (int m = 1; m <= 8; m++) fprintf(sm.f, " %.4f", cw->amp[m]);
+            fprintf(sm.f, "\n");
+          }
         if (nb > 1 && low >= 0) {
           fprintf(sm.f, "lowest_branch_at_last_voltage: %d", low);
           /* mirror images tie */
-          for (int b = 0; b <= 2; b++)
+          for (int b = 0; b < NB; b++)
             if (b != low && atend[b] && fabs(eend[b] - elow) <= 1e-8 * fabs(elow))
               fprintf(sm.f, " and %d (equal enthalpy)", b);
           fprintf(sm.f, " (enthalpy %.10e J)\n", elow);
+          if (lows >= 0)
+            fprintf(sm.f, "lowest_stable_branch_at_last_voltage: %d (enthalpy %.10e J)\n", lows,
+                    elows);
+          else
+            fprintf(sm.f, "lowest_stable_branch_at_last_voltage: none (no branch ends stable there)\n");
         }
       }
       if (r->nrows)
@@ -1153,8 +1282,7 @@ static int run_simulate(int npos, char **pos)
   free(r->V), free(r->apex), free(r->capex), free(r->its), dm_path_log_free(&r->path), free(r->ax),
       free(r->ay), free(r->en), free(r->emax), free(r->emargin), free(r->pemax), free(r->ovl),
       free(r->ovl_brk);
-  if (r->sw_u) VecDestroy(&r->sw_u);
-  if (r->sw_z) VecDestroy(&r->sw_z);
+  for (int j = 0; j < r->sw_found; j++) VecDestroy(&r->sw_u[j]), VecDestroy(&r->sw_z[j]);
   dm_compare_free(&r->cmp);
   free(r), free(a);
   return code;

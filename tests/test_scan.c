@@ -243,8 +243,70 @@ static void test_lattice(void)
   CHECK(dm_grid_check_size(1000, 1000, 0.03) == DM_OK);
 }
 
+/* dm_circle_waves_compute and dm_sheet_waves on known waves: a two-fold
+ * saddle z = 0.3 r cos 2 theta plus 0.05 r sin(4 theta) on a 15 mm disk
+ * (points scattered as a mesh's top face would be), and the saddle's total
+ * curvature against the closed form of a cone z = s A cos(2 theta):
+ * 2 pi - (length of the unit direction curve) */
+static void test_waves(void)
+{
+  const int nr = 61, nt = 240;
+  const size_t n = (size_t)nr * nt + 1;
+  double *x = malloc(sizeof(double) * 3 * n), *y = x + n, *z = y + n;
+  size_t k = 0;
+  x[k] = y[k] = z[k] = 0, k++;
+  for (int i = 1; i <= nr; i++)
+    for (int j = 0; j < nt; j++) {
+      const double r = 15.0 * i / nr, t = 2 * M_PI * (j + 0.5 * (i % 2)) / nt;
+      x[k] = r * cos(t), y[k] = r * sin(t);
+      z[k++] = r * (0.3 * cos(2 * t) + 0.05 * sin(4 * t)) + 0.2;
+    }
+  const double radii[3] = {8.0, 12.0, 16.0};
+  dm_circle_waves w[3];
+  dm_sheet_shape sh;
+  CHECK(dm_sheet_waves(k, x, y, z, 0.25, 2.0, 3, radii, 8, w, 10.0, &sh, NULL) == DM_OK);
+  CHECK_CLOSE(sh.cx, 0, 0.02);
+  CHECK_CLOSE(sh.cy, 0, 0.02);
+  CHECK(w[0].valid && w[1].valid && !w[2].valid); /* 16 mm leaves the disk */
+  for (int c = 0; c < 2; c++) {
+    const double r = radii[c];
+    CHECK(w[c].m_dominant == 2);
+    CHECK_CLOSE(w[c].amp[2], 0.3 * r, 2e-3 * r);
+    CHECK_CLOSE(w[c].c[2], 0.3 * r, 2e-3 * r);
+    CHECK_CLOSE(w[c].s[4], 0.05 * r, 2e-3 * r);
+    CHECK_CLOSE(w[c].amp[1], 0, 2e-3 * r);
+    CHECK_CLOSE(w[c].amp[3], 0, 2e-3 * r);
+    CHECK_CLOSE(w[c].mean, 0.2, 2e-3);
+    CHECK_CLOSE(w[c].phase[2], 0, 0.5);      /* crest on +x */
+    CHECK_CLOSE(w[c].phase[4], 90.0 / 4, 0.5); /* sin 4t: crest at 22.5 deg */
+  }
+  /* the saddle's total curvature: 2 pi - length of the curve of unit
+   * directions (cos t, sin t, a(t)) / |.|, a(t) = 0.3 cos 2t + 0.05 sin 4t */
+  double L = 0;
+  const int M = 20000;
+  for (int j = 0; j < M; j++) {
+    double p[2][3];
+    for (int e = 0; e < 2; e++) {
+      const double t = 2 * M_PI * (j + e) / M, a = 0.3 * cos(2 * t) + 0.05 * sin(4 * t),
+                   nn = sqrt(1 + a * a);
+      p[e][0] = cos(t) / nn, p[e][1] = sin(t) / nn, p[e][2] = a / nn;
+    }
+    L += sqrt(pow(p[1][0] - p[0][0], 2) + pow(p[1][1] - p[0][1], 2) + pow(p[1][2] - p[0][2], 2));
+  }
+  printf("waves: amp2(8 mm) %.4f, total curvature r < 10 mm %.4f (closed form %.4f)\n",
+         w[0].amp[2], sh.total, 2 * M_PI - L);
+  CHECK_CLOSE(sh.total, 2 * M_PI - L, 0.02 * fabs(2 * M_PI - L));
+  /* a flat sheet: no dominant wave */
+  for (size_t i = 0; i < k; i++) z[i] = 0.1;
+  CHECK(dm_sheet_waves(k, x, y, z, 0.25, 2.0, 1, radii, 8, w, 0, &sh, NULL) == DM_OK);
+  CHECK(w[0].valid && w[0].m_dominant == 0 && w[0].half_range < 1e-9);
+  CHECK(dm_circle_waves_compute(NULL, NULL, 0, 0, 1.0, 0, &w[0]) == DM_ERR_INPUT);
+  free(x);
+}
+
 int main(void)
 {
+  test_waves();
   test_nonconical();
   test_level_cone();
   test_lattice();

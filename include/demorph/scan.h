@@ -142,6 +142,49 @@ dm_status dm_fit_sphere_surface(const dm_grid *g, size_t max_pts, dm_spherefit *
 /* Plane z = c0 + c1 x + c2 y; rms of orthogonal distances. */
 dm_status dm_fit_plane_surface(const dm_grid *g, double c[3], double *rms);
 
+/* Waves of a height map on a circle: z(theta) on the circle of radius rad
+ * (mm) around (cx, cy), sampled at half a spacing (bilinear), as
+ * mean + sum_m c_m cos(m theta) + s_m sin(m theta), theta from +x. The
+ * buckled states of a disk are told apart by these (a two-fold saddle has
+ * m = 2, the waves of a held rim m = 4); m = 1 of a sheet held at its
+ * centre is a tilt (a rigid rotation where nothing else holds it), so the
+ * dominant wave is the largest m >= 2. valid = 0 when the circle leaves
+ * the map (then nothing else is set). */
+#define DM_WAVES_MMAX 16
+typedef struct {
+  int valid;
+  double cx, cy, radius; /* mm */
+  int mmax;
+  double mean;                      /* mm */
+  double c[DM_WAVES_MMAX + 1];      /* cos(m theta) coefficients, mm (c[0] unused) */
+  double s[DM_WAVES_MMAX + 1];      /* sin(m theta) */
+  double amp[DM_WAVES_MMAX + 1];    /* sqrt(c^2 + s^2), mm */
+  double phase[DM_WAVES_MMAX + 1];  /* crest of wave m nearest +x, degrees in [0, 360/m) */
+  int m_dominant;                   /* m >= 2 of the largest amplitude (0: all below 1 um) */
+  double half_range;                /* half of max - min on the circle, mm */
+  double hoop_excess;               /* length of the height curve / (2 pi rad) - 1 */
+} dm_circle_waves;
+dm_status dm_circle_waves_compute(const dm_grid *g, const double *f, double cx, double cy,
+                                  double rad, int mmax, dm_circle_waves *w);
+
+/* The shape of a buckled sheet from points of its top face (mm; z positive
+ * where the sheet bends): the points on a grid of spacing h, its
+ * footprint's centre (the mean of the valid nodes), the waves on each of
+ * the nr circles radii[] about it (mmax <= DM_WAVES_MMAX), and the total
+ * curvature (Gauss-Bonnet, 2 pi - int k_g ds, slopes from a quadric over a
+ * `window` mm square) of the disk r < total_radius. g (may be NULL) gets
+ * the grid (free with dm_grid_free). */
+typedef struct {
+  double cx, cy;        /* footprint centre, mm */
+  double range;         /* height range, mm */
+  double total_radius;  /* mm */
+  double total;         /* total curvature of that disk (NaN if its edge leaves the map) */
+} dm_sheet_shape;
+dm_status dm_sheet_waves(size_t n, const double *x, const double *y, const double *z, double h,
+                         double window, int nr, const double *radii, int mmax,
+                         dm_circle_waves *waves, double total_radius, dm_sheet_shape *shape,
+                         dm_grid *g);
+
 #ifdef __cplusplus
 }
 #endif

@@ -196,7 +196,8 @@ static void merge_quadrants(int nquad, const double *qx, int nq, double **xy2p, 
 
 /* Labels from the flat geometry: bc (1 mirror x = 0, 2 mirror y = 0, 3 the
  * rim's bottom edge, 4 the rim, 5 the bottom centre, 6 the bottom rim on
- * +x of y = 0, 100 + k electrode k), top and bottom face vertices, the
+ * +x of y = 0, 7 and 8 the bottom vertices nearest the centre on +x and +y,
+ * 100 + k electrode k), top and bottom face vertices, the
  * material (0 everywhere: the stiffeners are embedded lines). */
 static PetscErrorCode label_disk(DM dm, const dm_actuator *a, int nquad, double length)
 {
@@ -227,6 +228,18 @@ static PetscErrorCode label_disk(DM dm, const dm_actuator *a, int nquad, double 
   for (PetscInt p = cs; p < ce; p++) PetscCall(DMLabelSetValue(lmat, p, 0));
   PetscCall(VecGetArrayRead(coords, &X));
   const double tol = 1e-6 * t / length, Rn = R / length, zt = a->layers * t / length;
+  /* the bottom vertices nearest the centre on +x (y = 0) and on +y (x = 0):
+   * with the rim free (-support centre) their heights fix the tilts that
+   * no mirror plane holds (labels 7, 8) */
+  double xnear = PETSC_MAX_REAL, ynear = PETSC_MAX_REAL;
+  for (PetscInt v = vs; v < ve; v++) {
+    PetscInt off;
+    PetscCall(PetscSectionGetOffset(csec, v, &off));
+    const double x = X[off], y = X[off + 1], z = X[off + 2];
+    if (fabs(z) >= tol) continue;
+    if (fabs(y) < tol && x > tol) xnear = PetscMin(xnear, x);
+    if (fabs(x) < tol && y > tol) ynear = PetscMin(ynear, y);
+  }
   for (PetscInt p = pstart; p < pend; p++) {
     if (p >= cs && p < ce) continue;
     PetscInt ncl, *cl = NULL;
@@ -271,6 +284,13 @@ static PetscErrorCode label_disk(DM dm, const dm_actuator *a, int nquad, double 
       PetscInt off;
       PetscCall(PetscSectionGetOffset(csec, p, &off));
       if (X[off] > 0) PetscCall(DMLabelSetValue(lbc, p, 6)); /* bottom rim on +x */
+    }
+    if (p >= vs && p < ve && (onx || ony)) {
+      PetscInt off;
+      PetscCall(PetscSectionGetOffset(csec, p, &off));
+      const double x = X[off], y = X[off + 1], z = X[off + 2];
+      if (fabs(z) < tol && ony && fabs(x - xnear) < tol) PetscCall(DMLabelSetValue(lbc, p, 7));
+      if (fabs(z) < tol && onx && fabs(y - ynear) < tol) PetscCall(DMLabelSetValue(lbc, p, 8));
     }
     for (int k = 0; k < a->n_electrodes; k++)
       if (el[k]) PetscCall(DMLabelSetValue(lbc, p, 100 + k));

@@ -24,8 +24,8 @@ static const dm_optspec mesh_specs[] = {
      "stress-free initial bump (1 - (r/R)^2) of this height, to pick a branch"},
     {"support", DM_OPT_STRING, OFF(support), "rim_z", "-", "rim_z|clamped|centre",
      "outer edge: bottom corner fixed in z (free to rotate and slide), or the whole edge "
-     "clamped; centre: the rim free, only the bottom centre held in z (3D quarter model: the "
-     "mirrors hold the rotations)"},
+     "clamped; centre: the rim free, only the bottom centre held (3D; the half and whole disk "
+     "also hold the heights of the bottom vertices next to it on +x and +y, i.e. the tilts)"},
 };
 const dm_optgroup dm_mesh_options = {"Mesh", mesh_specs, sizeof mesh_specs / sizeof mesh_specs[0]};
 
@@ -66,12 +66,12 @@ dm_status dm_meshopts_check(const dm_meshopts *o)
       return dm_error_set(DM_ERR_INPUT, "option -mesh_layer_elements: not with "
                                         "-mesh_stack_layout (use -mesh_stack_elements)");
   }
-  /* a free sheet held at one point: the quarter model's mirrors remove the
-   * tilts, nothing else would (read after the 3D model's options) */
-  if (!strcmp(o->support, "centre") && (o->dimension != 3 || strcmp(o->symmetry, "quarter")))
-    return dm_error_set(DM_ERR_INPUT,
-                        "option -support centre: only with -dimension 3 -symmetry quarter (the "
-                        "mirror planes hold the sheet's tilts)");
+  /* a free sheet held at its centre: 3D only (the quarter model's mirrors
+   * hold the tilts, the half and whole disk hold them by one or two bottom
+   * vertices next to the centre) */
+  if (!strcmp(o->support, "centre") && o->dimension != 3)
+    return dm_error_set(DM_ERR_INPUT, "option -support centre: only with -dimension 3 (the "
+                                      "axisymmetric section has no rigid motion to hold)");
   return DM_OK;
 }
 

@@ -167,6 +167,9 @@ void dm_path_defaults(dm_path *p, dm_path_control control, PetscReal ds)
 
 /* ---- the path follower ---- */
 
+/* most halvings of one step to separate eigenvalues crossing together */
+enum { MULTI_CUTS = 4 };
+
 typedef enum { C_ARC, C_LOAD, C_CHARGE } cmode;
 
 typedef struct {
@@ -510,6 +513,7 @@ static PetscErrorCode path_body(path_ws *wp, Vec u0, Vec unew, Vec ucrit, SNES s
   PetscInt stable = stable_flag(&w), ncrit = 0;
   PetscInt modes0 = w.negative < 0 ? -1 : w.negative - w.nphi;
   PetscReal tlsave = 0;
+  int cuts = 0; /* halvings of the present step for crossings one at a time */
 
   while (step < o->max_steps && (o->max_length <= 0 || s < o->max_length)) {
     if ((charge && w.q >= o->q_to * (1 - 1e-12)) ||
@@ -560,6 +564,25 @@ static PetscErrorCode path_body(path_ws *wp, Vec u0, Vec unew, Vec ucrit, SNES s
         (st != stable ||
          (!charge && modes != modes0 &&
           ((modes <= o->locate_modes && modes0 <= o->locate_modes) || turned_step)));
+    /* several eigenvalues through zero in one step: a location finds the
+     * first only, so the step is cut (at most MULTI_CUTS halvings) until the
+     * crossings come one per step; a pair that crosses together (a double
+     * eigenvalue of a rotationally symmetric sheet: cos and sin m theta)
+     * stays together and is located as one point */
+    if (changed && !charge && o->bisections > 0 && ncrit < o->max_critical && modes >= 0 &&
+        modes0 >= 0 && PetscAbsInt(modes - modes0) > 1 && cuts < MULTI_CUTS &&
+        !(o->start_tangent && !step) && ds > 4 * o->ds_min) {
+      cuts++;
+      PetscCall(VecCopy(u0, u));
+      load = l0;
+      ds *= 0.5;
+      w.have_factor = PETSC_FALSE;
+      if (o->stats) o->stats->rejected++;
+      PetscCall(PetscInfo(snes, "%d modes crossed in one step: step cut to %g\n",
+                          (int)PetscAbsInt(modes - modes0), (double)ds));
+      continue;
+    }
+    cuts = 0;
     /* not in the first step of a switched branch: it leaves the critical
      * state, whose own inertia is that of the crossing */
     if (changed && o->bisections > 0 && ncrit < o->max_critical && !(o->start_tangent && !step)) {

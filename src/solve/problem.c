@@ -373,8 +373,15 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
   }
   if (!strcmp(mo->support, "clamped"))
     PetscCall(zero_u(s, &ul, bc, "clamped_rim", 4, 0, NULL));
-  else if (!strcmp(mo->support, "centre"))
+  else if (!strcmp(mo->support, "centre")) {
+    /* the sheet held at its bottom centre; the tilts that no mirror holds
+     * by the heights of the nearest bottom vertices on +x (about y) and +y
+     * (about x): one constraint per rigid motion, no reaction on a
+     * self-equilibrated sheet, the centre's tangent plane level */
     PetscCall(zero_u(s, &ul, bc, "centre_z", 5, 1, &c2));
+    if (s->quadrants >= 2) PetscCall(zero_u(s, &ul, bc, "tilt_y", 7, 1, &c2));
+    if (s->quadrants == 4) PetscCall(zero_u(s, &ul, bc, "tilt_x", 8, 1, &c2));
+  }
   else
     PetscCall(zero_u(s, &ul, bc, "rim_z", 3, 1, &c2));
   if (!s->prescribed) PetscCall(electrode_bcs(s, bc, 1));

@@ -42,8 +42,7 @@ expect_reject 2 "imperfection_mode: 65" simulate $common $rep -imperfection_ampl
 # shellcheck disable=SC2086
 expect_reject 2 "imperfection_amplitude: must be" simulate $common $rep -imperfection_amplitude 2e-3
 expect_reject 2 "only with -dimension 3" simulate -options_file "$SRC/examples/paper.yaml" -imperfection_amplitude 1e-5
-# the free-rim support needs the quarter model's mirrors
-expect_reject 2 "support centre: only with -dimension 3 -symmetry quarter" simulate -options_file "$SRC/examples/paper.yaml" \
-  -dimension 3 -symmetry half -stiffeners_file "$SRC/examples/anticone_both.yaml" -support centre
-expect_reject 2 "support centre: only with" simulate -options_file "$SRC/examples/paper.yaml" -support centre
+# the free-rim support is 3D (the half and whole disk hold their tilts by
+# the bottom vertices next to the centre)
+expect_reject 2 "support centre: only with -dimension 3" simulate -options_file "$SRC/examples/paper.yaml" -support centre
 finish
