@@ -50,7 +50,7 @@ dm_status dm_circle_waves_compute(const dm_grid *g, const double *f, double cx, 
     double t0 = atan2(w->s[m], w->c[m]) / m * 180 / M_PI;
     const double per = 360.0 / m;
     t0 = fmod(fmod(t0, per) + per, per);
-    if (t0 > per - 1e-6) t0 = 0; /* a crest on +x, not one period on */
+    if (t0 > per - 1e-4) t0 = 0; /* a crest on +x, not one period on */
     w->phase[m] = t0;
     if (m >= 2 && w->amp[m] > amax && w->amp[m] > 1e-3) amax = w->amp[m], w->m_dominant = m;
   }

@@ -564,13 +564,14 @@ static PetscErrorCode path_body(path_ws *wp, Vec u0, Vec unew, Vec ucrit, SNES s
         (st != stable ||
          (!charge && modes != modes0 &&
           ((modes <= o->locate_modes && modes0 <= o->locate_modes) || turned_step)));
-    /* several eigenvalues through zero in one step: a location finds the
-     * first only, so the step is cut (at most MULTI_CUTS halvings) until the
-     * crossings come one per step; a pair that crosses together (a double
+    /* several eigenvalues through zero in one step, one of them within the
+     * counts located: a location finds the first only, so the step is cut
+     * (at most MULTI_CUTS halvings) until the crossings come one per step; a pair that crosses together (a double
      * eigenvalue of a rotationally symmetric sheet: cos and sin m theta)
      * stays together and is located as one point */
-    if (changed && !charge && o->bisections > 0 && ncrit < o->max_critical && modes >= 0 &&
-        modes0 >= 0 && PetscAbsInt(modes - modes0) > 1 && cuts < MULTI_CUTS &&
+    if (st >= 0 && stable >= 0 && !charge && o->bisections > 0 && ncrit < o->max_critical &&
+        modes >= 0 && modes0 >= 0 && PetscAbsInt(modes - modes0) > 1 &&
+        PetscMin(modes, modes0) < PetscMax(o->locate_modes, 1) && cuts < MULTI_CUTS &&
         !(o->start_tangent && !step) && ds > 4 * o->ds_min) {
       cuts++;
       PetscCall(VecCopy(u0, u));
