@@ -79,6 +79,8 @@ demorph_long_test(fe_checks test_fe_checks.sh)
 demorph_long_test(fig6_designs test_fig6.sh)
 # the ring-free paper disk's bifurcation, dome branch and limit points (about a minute of CPU)
 demorph_long_test(bifurcation_long test_bifurcation_long.sh)
+# the free-rim anticone study: every branch of the flat sheet (6.5 min of CPU)
+demorph_long_test(anticone_free test_anticone_free.sh)
 # a slicer-sized G-code loop (1e5 segments) through the 3D solver (issue 27)
 demorph_long_test(gcode_loop test_gcode_loop.sh)
 
