@@ -1207,10 +1207,13 @@ static int run_simulate(int npos, char **pos)
             if (b != low && atend[b] && fabs(eend[b] - elow) <= 1e-8 * fabs(elow))
               fprintf(sm.f, " and %d (equal enthalpy)", b);
           fprintf(sm.f, " (enthalpy %.10e J)\n", elow);
-          if (lows >= 0)
-            fprintf(sm.f, "lowest_stable_branch_at_last_voltage: %d (enthalpy %.10e J)\n", lows,
-                    elows);
-          else
+          if (lows >= 0) {
+            fprintf(sm.f, "lowest_stable_branch_at_last_voltage: %d", lows);
+            for (int b = 0; b < NB; b++)
+              if (b != lows && atend[b] && fabs(eend[b] - elows) <= 1e-8 * fabs(elows))
+                fprintf(sm.f, " and %d (equal enthalpy)", b);
+            fprintf(sm.f, " (enthalpy %.10e J)\n", elows);
+          } else
             fprintf(sm.f, "lowest_stable_branch_at_last_voltage: none (no branch ends stable there)\n");
         }
       }

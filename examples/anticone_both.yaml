@@ -20,8 +20,12 @@
 # 4 waves (above) the path is stable throughout and ends, at 3 kV, in the
 # lowest state found: 4 waves of 0.75 mm (half crest-to-trough on
 # r = 8 mm, mesh-converged), median K < 0 over 3 < r < 12 mm, total
-# curvature -0.9 to -1.0 over r < 10 mm. Symmetric about y = 0 and x = 0
-# (-symmetry quarter).
+# curvature -0.9 to -1.0 over r < 10 mm. With the rim free (-support
+# centre, -continuation arclength -continuation_switch auto, no
+# imperfection) the flat sheet buckles at 829 V into the paper's two-fold
+# saddle, stable and the lowest state at 3 kV (cos 2 theta of 2.6 mm on
+# r = 8 mm; docs/validation.md, "The free-rim anticone"). Symmetric about
+# y = 0 and x = 0 (-symmetry quarter).
 width: 200e-6
 height: 50e-6
 profile: segment
