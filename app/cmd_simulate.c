@@ -143,12 +143,12 @@ typedef struct {
   int quiet; /* path mode prints its own progress line */
   /* path.csv rows (every accepted state and critical point) */
   dm_path_log path;
-  int branch;            /* the branch being traced (0: from rest) */
-  int nphi;              /* potential unknowns (negative eigenvalues of a stable state) */
+  int branch;   /* the branch being traced (0: from rest) */
+  int nphi;     /* potential unknowns (negative eigenvalues of a stable state) */
   int sw_want;  /* the critical point to switch at (-1 auto, -2 all bifurcations) */
   int sw_found; /* the points stored to switch at */
   int ncritical;
-  int bend[2 * DM_SWITCH_MAX + 1]; /* branch b: traced to the end of its range */
+  int bend[2 * DM_SWITCH_MAX + 1];              /* branch b: traced to the end of its range */
   Vec sw_u[DM_SWITCH_MAX], sw_z[DM_SWITCH_MAX]; /* their states and null vectors */
   double sw_load[DM_SWITCH_MAX];                /* their nondimensional loads */
   int sw_crit[DM_SWITCH_MAX];                   /* their numbers among the critical points */
@@ -164,7 +164,7 @@ typedef struct {
   dm_sheet_shape mshape[DM_MAX_CRITICAL_SHAPES];
   double mvolt[DM_MAX_CRITICAL_SHAPES];
   int mbranch[DM_MAX_CRITICAL_SHAPES];
-  double *pemax;  /* the largest true field of each path row (V/m) */
+  double *pemax; /* the largest true field of each path row (V/m) */
   int pecap;
   double qscale; /* C per nondimensional charge */
   /* 3D: apex position per step (m) */
@@ -647,9 +647,8 @@ static PetscErrorCode sheet_shape(run_ctx *r, dm_circle_waves *waves, dm_sheet_s
     double *y = x + n3, *z = y + n3;
     for (PetscInt i = 0; i < n3; i++)
       x[i] = 1e3 * xyz[3 * i], y[i] = 1e3 * xyz[3 * i + 1], z[i] = 1e3 * xyz[3 * i + 2];
-    const dm_status st =
-        dm_sheet_waves((size_t)n3, x, y, z, 1e-3 * HMAP_STEP_UM, 2.0, 2, SHAPE_RADII, 8,
-                       waves, SHAPE_TOTAL_R, shape, NULL);
+    const dm_status st = dm_sheet_waves((size_t)n3, x, y, z, 1e-3 * HMAP_STEP_UM, 2.0, 2,
+                                        SHAPE_RADII, 8, waves, SHAPE_TOTAL_R, shape, NULL);
     free(x);
     if (st) dm_error_clear(); /* no shape: the summary says so */
     *have = st ? 0 : 1;
@@ -800,10 +799,9 @@ static int run_simulate(int npos, char **pos)
                       so.reuse_rate);
   if (!st && !(so.arc_step >= 0 && so.arc_max_step >= 0))
     st = dm_error_set(DM_ERR_INPUT, "options -arclength_step, -arclength_max_step: must be >= 0");
-  if (!st &&
-      (so.arc_max_steps < 1 || so.charge_steps < 1 || so.bisections < 0 || so.bisections > 50 ||
-       so.locate_modes < 0 || so.locate_modes > 1000 || so.arc_target_its < 1 ||
-       so.arc_target_its > 20))
+  if (!st && (so.arc_max_steps < 1 || so.charge_steps < 1 || so.bisections < 0 ||
+              so.bisections > 50 || so.locate_modes < 0 || so.locate_modes > 1000 ||
+              so.arc_target_its < 1 || so.arc_target_its > 20))
     st = dm_error_set(DM_ERR_INPUT, "options -arclength_max_steps, -charge_steps: must be >= 1; "
                                     "-path_bisections: 0..50; -path_locate_modes: 0..1000; "
                                     "-arclength_target_iterations: 1..20");
@@ -817,10 +815,11 @@ static int run_simulate(int npos, char **pos)
     else if (end != so.cswitch && !*end && k >= 1 && k <= 1000)
       r->sw_want = (int)k;
     else
-      st = dm_error_set(DM_ERR_INPUT,
-                        "option -continuation_switch: '%s' is not auto, all, none or a critical point's "
-                        "number 1..1000",
-                        so.cswitch);
+      st = dm_error_set(
+          DM_ERR_INPUT,
+          "option -continuation_switch: '%s' is not auto, all, none or a critical point's "
+          "number 1..1000",
+          so.cswitch);
     if (!st && (!arc || charge))
       st = dm_error_set(DM_ERR_INPUT, "option -continuation_switch: needs -continuation arclength "
                                       "(and voltage control)");
@@ -1156,8 +1155,7 @@ static int run_simulate(int npos, char **pos)
                           "unstable_modes enthalpy_J from_voltage_V\n");
           const dm_path_row *w = &r->path.rows[last];
           fprintf(sm.f, "%d %.6f %.6f %.6f %d %d %.10e %.6f\n", b, w->V, vmax, 1e3 * w->apex,
-                  w->stable, w->modes, w->enthalpy,
-                  b ? r->sw_load[(b - 1) / 2] * r->sim.V0 : 0.0);
+                  w->stable, w->modes, w->enthalpy, b ? r->sw_load[(b - 1) / 2] * r->sim.V0 : 0.0);
           if (fabs(w->V - a->voltage_max) <= 1e-6 * a->voltage_max && isfinite(w->enthalpy)) {
             eend[b] = w->enthalpy, atend[b] = 1;
             if (low < 0 || w->enthalpy < elow) low = b, elow = w->enthalpy;
@@ -1171,9 +1169,10 @@ static int run_simulate(int npos, char **pos)
           for (int c = 0; c < 2 && r->nshape[b]; c++) {
             const dm_circle_waves *cw = &r->waves[b][c];
             if (!nsh++)
-              fprintf(sm.f, "# branch_waves: id r_mm m_dominant half_crest_to_trough_mm "
-                            "amplitude_mm_m1..m8 crest_deg_of_m_dominant "
-                            "total_curvature_r<%g_mm\n",
+              fprintf(sm.f,
+                      "# branch_waves: id r_mm m_dominant half_crest_to_trough_mm "
+                      "amplitude_mm_m1..m8 crest_deg_of_m_dominant "
+                      "total_curvature_r<%g_mm\n",
                       SHAPE_TOTAL_R);
             if (!cw->valid) {
               fprintf(sm.f, "%d %g outside_the_sheet\n", b, SHAPE_RADII[c]);
@@ -1214,7 +1213,8 @@ static int run_simulate(int npos, char **pos)
                 fprintf(sm.f, " and %d (equal enthalpy)", b);
             fprintf(sm.f, " (enthalpy %.10e J)\n", elows);
           } else
-            fprintf(sm.f, "lowest_stable_branch_at_last_voltage: none (no branch ends stable there)\n");
+            fprintf(sm.f,
+                    "lowest_stable_branch_at_last_voltage: none (no branch ends stable there)\n");
         }
       }
       if (r->nrows)

@@ -277,7 +277,7 @@ static void test_waves(void)
     CHECK_CLOSE(w[c].amp[1], 0, 2e-3 * r);
     CHECK_CLOSE(w[c].amp[3], 0, 2e-3 * r);
     CHECK_CLOSE(w[c].mean, 0.2, 2e-3);
-    CHECK_CLOSE(w[c].phase[2], 0, 0.5);      /* crest on +x */
+    CHECK_CLOSE(w[c].phase[2], 0, 0.5);        /* crest on +x */
     CHECK_CLOSE(w[c].phase[4], 90.0 / 4, 0.5); /* sin 4t: crest at 22.5 deg */
   }
   /* the saddle's total curvature: 2 pi - length of the curve of unit
@@ -293,8 +293,8 @@ static void test_waves(void)
     }
     L += sqrt(pow(p[1][0] - p[0][0], 2) + pow(p[1][1] - p[0][1], 2) + pow(p[1][2] - p[0][2], 2));
   }
-  printf("waves: amp2(8 mm) %.4f, total curvature r < 10 mm %.4f (closed form %.4f)\n",
-         w[0].amp[2], sh.total, 2 * M_PI - L);
+  printf("waves: amp2(8 mm) %.4f, total curvature r < 10 mm %.4f (closed form %.4f)\n", w[0].amp[2],
+         sh.total, 2 * M_PI - L);
   CHECK_CLOSE(sh.total, 2 * M_PI - L, 0.02 * fabs(2 * M_PI - L));
   /* a flat sheet: no dominant wave */
   for (size_t i = 0; i < k; i++) z[i] = 0.1;

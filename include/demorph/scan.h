@@ -155,14 +155,14 @@ typedef struct {
   int valid;
   double cx, cy, radius; /* mm */
   int mmax;
-  double mean;                      /* mm */
-  double c[DM_WAVES_MMAX + 1];      /* cos(m theta) coefficients, mm (c[0] unused) */
-  double s[DM_WAVES_MMAX + 1];      /* sin(m theta) */
-  double amp[DM_WAVES_MMAX + 1];    /* sqrt(c^2 + s^2), mm */
-  double phase[DM_WAVES_MMAX + 1];  /* crest of wave m nearest +x, degrees in [0, 360/m) */
-  int m_dominant;                   /* m >= 2 of the largest amplitude (0: all below 1 um) */
-  double half_range;                /* half of max - min on the circle, mm */
-  double hoop_excess;               /* length of the height curve / (2 pi rad) - 1 */
+  double mean;                     /* mm */
+  double c[DM_WAVES_MMAX + 1];     /* cos(m theta) coefficients, mm (c[0] unused) */
+  double s[DM_WAVES_MMAX + 1];     /* sin(m theta) */
+  double amp[DM_WAVES_MMAX + 1];   /* sqrt(c^2 + s^2), mm */
+  double phase[DM_WAVES_MMAX + 1]; /* crest of wave m nearest +x, degrees in [0, 360/m) */
+  int m_dominant;                  /* m >= 2 of the largest amplitude (0: all below 1 um) */
+  double half_range;               /* half of max - min on the circle, mm */
+  double hoop_excess;              /* length of the height curve / (2 pi rad) - 1 */
 } dm_circle_waves;
 dm_status dm_circle_waves_compute(const dm_grid *g, const double *f, double cx, double cy,
                                   double rad, int mmax, dm_circle_waves *w);
@@ -175,10 +175,10 @@ dm_status dm_circle_waves_compute(const dm_grid *g, const double *f, double cx, 
  * `window` mm square) of the disk r < total_radius. g (may be NULL) gets
  * the grid (free with dm_grid_free). */
 typedef struct {
-  double cx, cy;        /* footprint centre, mm */
-  double range;         /* height range, mm */
-  double total_radius;  /* mm */
-  double total;         /* total curvature of that disk (NaN if its edge leaves the map) */
+  double cx, cy;       /* footprint centre, mm */
+  double range;        /* height range, mm */
+  double total_radius; /* mm */
+  double total;        /* total curvature of that disk (NaN if its edge leaves the map) */
 } dm_sheet_shape;
 dm_status dm_sheet_waves(size_t n, const double *x, const double *y, const double *z, double h,
                          double window, int nr, const double *radii, int mmax,

@@ -566,9 +566,9 @@ static PetscErrorCode path_body(path_ws *wp, Vec u0, Vec unew, Vec ucrit, SNES s
           ((modes <= o->locate_modes && modes0 <= o->locate_modes) || turned_step)));
     /* several eigenvalues through zero in one step, one of them within the
      * counts located: a location finds the first only, so the step is cut
-     * (at most MULTI_CUTS halvings) until the crossings come one per step; a pair that crosses together (a double
-     * eigenvalue of a rotationally symmetric sheet: cos and sin m theta)
-     * stays together and is located as one point */
+     * (at most MULTI_CUTS halvings) until the crossings come one per step; a pair that crosses
+     * together (a double eigenvalue of a rotationally symmetric sheet: cos and sin m theta) stays
+     * together and is located as one point */
     if (st >= 0 && stable >= 0 && !charge && o->bisections > 0 && ncrit < o->max_critical &&
         modes >= 0 && modes0 >= 0 && PetscAbsInt(modes - modes0) > 1 &&
         PetscMin(modes, modes0) < PetscMax(o->locate_modes, 1) && cuts < MULTI_CUTS &&

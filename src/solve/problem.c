@@ -381,8 +381,7 @@ PetscErrorCode DemorphSimCreateSegments(MPI_Comm comm, const dm_actuator *a, con
     PetscCall(zero_u(s, &ul, bc, "centre_z", 5, 1, &c2));
     if (s->quadrants >= 2) PetscCall(zero_u(s, &ul, bc, "tilt_y", 7, 1, &c2));
     if (s->quadrants == 4) PetscCall(zero_u(s, &ul, bc, "tilt_x", 8, 1, &c2));
-  }
-  else
+  } else
     PetscCall(zero_u(s, &ul, bc, "rim_z", 3, 1, &c2));
   if (!s->prescribed) PetscCall(electrode_bcs(s, bc, 1));
   if (!strcmp(s->mesh.solver, "iterative") && s->prescribed)
