@@ -131,6 +131,8 @@ set_tests_properties(forcemap_map forcemap_flat forcemap_fold forcemap_vstart fo
   PROPERTIES TIMEOUT 1800)
 # 2 minutes of CPU, 6 of wall time on the loaded box
 set_tests_properties(iterative_sweep PROPERTIES TIMEOUT 1800)
+# 6.5 minutes of CPU, 16 of wall time on the loaded box
+set_tests_properties(anticone_free PROPERTIES TIMEOUT 3000)
 
 # a library user's program built against the installed demorph.pc (install
 # into a temporary prefix, pkg-config, compile, run: the moved force-map and
