@@ -65,9 +65,9 @@ add_library(demorph SHARED
   src/solve/path_log.c
   src/solve/contact.c
   src/geometry/actuator.c src/geometry/pattern_builder.c src/geometry/stiffeners.c src/geometry/stiffeners_yaml.c
-  src/geometry/gcode.c src/geometry/pattern_write.c
+  src/geometry/gcode.c src/geometry/pattern_write.c src/geometry/zonemask.c
   src/analytic/cone.c
-  src/design/target.c src/design/closed_form.c src/design/fe.c src/design/design3d.c
+  src/design/target.c src/design/closed_form.c src/design/fe.c src/design/design3d.c src/design/fe3d.c
   src/design/breakdown.c
   src/post/output.c src/post/plot.c src/post/vtu.c src/post/summary.c
   src/post/sample.c src/post/sim_vtu.c src/post/field.c
@@ -81,7 +81,10 @@ set_target_properties(demorph PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 add_executable(demorph_cli app/main.c app/cli.c app/cmd_cone.c app/cmd_fit_material.c
   app/cmd_fit_permittivity.c app/cmd_curvature.c app/cmd_compare.c
   app/cmd_simulate.c app/cmd_forcemap.c app/cmd_design.c app/cmd_design3d.c app/cmd_sweep.c app/compare.c
-  app/cmd_export_abaqus.c app/cmd_run_inp.c)
+  app/cmd_export_abaqus.c app/cmd_run_inp.c app/cmd_paper.c)
+# demorph paper: the Fig. 6 stiffener patterns (-paper_patterns_dir default)
+set_source_files_properties(app/cmd_paper.c PROPERTIES COMPILE_DEFINITIONS
+  DEMORPH_EXAMPLES_DIR="${CMAKE_SOURCE_DIR}/examples")
 set_target_properties(demorph_cli PROPERTIES OUTPUT_NAME demorph
   INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 target_link_libraries(demorph_cli PRIVATE demorph PkgConfig::YAML)
