@@ -213,16 +213,19 @@ static void plan(pp_run *r, int groups)
     }
   if (groups & G_6) {
     /* the anticone the paper shows needs radial growth blocked through the
-     * thickness: the same ribs on both faces, and a 4-wave seed of 5 um to
-     * pick the stable buckled state (docs/validation.md); the 3 mm / 1 mm
-     * mesh in both qualities (the waves need it) */
+     * thickness (the same ribs on both faces) and the rim free: the flat
+     * sheet bifurcates into the two-fold saddle (m = 2, about 830 V), and
+     * the switched branch (no imperfection) is the lowest stable state at
+     * 3 kV (docs/validation.md, the free-rim anticone study); the 3 mm / 1
+     * mm mesh in both qualities (the waves need it) */
     j = add_job(r, "fig6_anticone_both", "simulate", "Fig. 6");
     yaml_add(j, "stiffeners_file: fig6_anticone_both_pattern.yaml\nsymmetry: quarter\n"
                 "voltage_max: 3000\nvoltage_steps: 12\nvoltage_report: 3000\n"
-                "imperfection_amplitude: 5e-6\nimperfection_mode: 4\ndimension: 3\n"
+                "support: centre\ncontinuation: arclength\ncontinuation_switch: 1\n"
+                "arclength_target_iterations: 6\ndimension: 3\n"
                 "mesh_inplane_size: 3e-3\nmesh_edge_size: 1e-3\nmesh_stack_elements: 2\n");
     j = add_job(r, "fig6_anticone_both_curvature", "curvature", "Fig. 6");
-    snprintf(j->input, sizeof j->input, "fig6_anticone_both/heightmap_3000V.csv");
+    snprintf(j->input, sizeof j->input, "fig6_anticone_both/branch1_heightmap_3000V.csv");
     yaml_add(j, "gauss_bonnet_radius: 10e-3\n");
   }
   if (groups & G_FIT) {
@@ -736,20 +739,22 @@ static void rows_fig6(const pp_run *r, pp_rows *t)
   w = add_row(t, "6 anticone", "total Gaussian curvature of the disk (radial ribs on the top face)",
               "negative: a saddle-like anticone (Sec. 4)", "-", gb);
   dev_check(w, gb < 0, "< 0");
-  note(w, "ribs on one face let the sheet curl along them: a wavy dome; ribs on both faces and a "
-          "4-wave seed give the anticone (total curvature -0.9 at 3 kV): " VAL
+  note(w, "ribs on one face let the sheet curl along them: a wavy dome; ribs on both faces with "
+          "the rim free give the two-fold saddle (next row): " VAL
           "#anticone-a-dome-with-the-ribs-on-one-face-a-wavy-anticone-with-them-on-both");
   const double gb2 =
       find_job(r, "fig6_anticone_both_curvature")
           ? read_key(r, "fig6_anticone_both_curvature", "fit.txt", "gauss_bonnet_integral")
           : NAN;
   w = add_row(t, "6 anticone",
-              "total Gaussian curvature r < 10 mm, the ribs on both faces, 4-wave seed, 3 kV",
+              "total Gaussian curvature r < 10 mm, the ribs on both faces, rim free, the branch "
+              "switched at the first bifurcation, 3 kV",
               "negative: a saddle-like anticone (Sec. 4)", "-", gb2);
   dev_check(w, gb2 < 0, "< 0");
-  note(w, "demorph's anticone: 4 waves, not the two-fold saddle, because the held rim must stay "
-          "flat (-0.90 on the 3 mm mesh): " VAL
-          "#anticone-a-dome-with-the-ribs-on-one-face-a-wavy-anticone-with-them-on-both");
+  note(w, "the paper's two-fold saddle: the flat sheet's first bifurcation (m = 2), stable and "
+          "the lowest state at 3 kV; the value is mesh-sensitive (-0.35 on this 3 mm mesh, -0.72 "
+          "on 4 mm) because the curvature concentrates near the hub: " VAL
+          "#the-free-rim-anticone-every-branch-below-3-kv-anticone_free-cli_test_anticone_switch");
   const double nm = find_job(r, "fig6_segments_curvature")
                         ? read_key(r, "fig6_segments_curvature", "fit.txt", "height_maxima")
                         : NAN;
@@ -1184,10 +1189,10 @@ static int run_paper(int npos, char **pos)
                 "Fig. 6: radial ribs on both faces", pat[3], a);
     FIG("Fig. 6", "radial ribs on both faces (demorph's anticone)",
         "fig6_anticone_both_pattern.png");
-    FIG("Fig. 6", "height at 3 kV, ribs on both faces, 4-wave seed",
-        "fig6_anticone_both/heightmap_3000V.png");
-    FIG("Fig. 6", "Gaussian curvature at 3 kV, ribs on both faces",
-        "fig6_anticone_both/curvature_3000V.png");
+    FIG("Fig. 6", "height at 3 kV, ribs on both faces, rim free: the two-fold saddle",
+        "fig6_anticone_both/branch1_heightmap_3000V.png");
+    FIG("Fig. 6", "Gaussian curvature at 3 kV, ribs on both faces, rim free",
+        "fig6_anticone_both/branch1_curvature_3000V.png");
   }
   if (groups & G_FIT)
     FIG("Permittivity fit",

@@ -71,8 +71,10 @@ static const dm_optspec sim_specs[] = {
      "locate a change of the unstable-mode count also while both counts are at most this (a "
      "change of stability is always located; higher counts of a compressed membrane are "
      "mesh-limited wrinkles)"},
-    {"continuation_switch", DM_OPT_STRING, OFF(cswitch), "none", "-", "auto|all|N|none",
-     "-continuation arclength: after the path, follow the branch bifurcating at the first "
+    /* not a closed set (N is any point's number): checked after parsing */
+    {"continuation_switch", DM_OPT_STRING, OFF(cswitch), "none", "-", NULL,
+     "auto|all|N|none; -continuation arclength: after the path, follow the branch bifurcating at "
+     "the first "
      "located bifurcation (auto), at every located bifurcation of the path (all), or at the "
      "N-th critical point, on both sides (branches 2k - 1, 2k for the k-th point switched at)"},
 };
@@ -294,8 +296,8 @@ static void pattern_overlay(run_ctx *r, int nseg, const dm_segment *seg)
   r->novl = k;
 }
 
-static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const PetscReal *xyz,
-                                 double sign, const double *dov)
+static dm_status write_heightmap(run_ctx *r, const char *prefix, double volts, PetscInt n,
+                                 const PetscReal *xyz, double sign, const double *dov)
 {
   dm_grid g = {0};
   double *x = calloc((size_t)(3 * (n + 1)), sizeof(double));
@@ -313,7 +315,7 @@ static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const Pet
       if (hypot(g.x0 + i * g.h, g.y0 + j * g.h) > rmax) g.z[j * g.nx + i] = NAN;
   char name[128];
   dm_outfile o;
-  snprintf(name, sizeof name, "heightmap_%gV.csv", volts);
+  snprintf(name, sizeof name, "%sheightmap_%gV.csv", prefix, volts);
   if (!st && !(st = dm_outfile_open(&o, r->out.output_dir, name, 1))) {
     fprintf(o.f, "x_mm,y_mm,z_mm\n");
     for (int j = 0; j < g.ny; j++)
@@ -341,9 +343,11 @@ static dm_status write_heightmap(run_ctx *r, double volts, PetscInt n, const Pet
       const double *src = pass ? K : g.z;
       for (int i = 0; i < g.nx; i++)
         for (int j = 0; j < g.ny; j++) t[i * g.ny + j] = src[j * g.nx + i];
-      snprintf(title, sizeof title, "%s, %g kV%s%s", pass ? "Gaussian curvature" : "Height",
-               1e-3 * volts, r->pattern[0] ? ", " : "", r->pattern);
-      snprintf(png, sizeof png, pass ? "curvature_%gV.png" : "heightmap_%gV.png", volts);
+      snprintf(title, sizeof title, "%s%s, %g kV%s%s", pass ? "Gaussian curvature" : "Height",
+               prefix[0] ? " (switched branch)" : "", 1e-3 * volts, r->pattern[0] ? ", " : "",
+               r->pattern);
+      snprintf(png, sizeof png, pass ? "%scurvature_%gV.png" : "%sheightmap_%gV.png", prefix,
+               volts);
       st = dm_plot_map_overlay(r->out.output_dir, png, title, "x (mm)", "y (mm)",
                                pass ? "K (1/mm#u2#d)" : "z (mm)", g.nx, g.ny, xmin, xmax, ymin,
                                ymax, t, pass ? &kz : &hz, dov ? r->novl : 0, dov, r->ovl_brk);
@@ -373,6 +377,26 @@ static PetscLogStage stage_id(int which)
   return id[which];
 }
 
+/* the pattern where the sheet carried it: each printed point moved with
+ * the top face (white lines over the maps); NULL without plots or pattern */
+static PetscErrorCode deformed_overlay(run_ctx *r, double **dov)
+{
+  PetscFunctionBeginUser;
+  *dov = NULL;
+  if (r->out.plots && r->novl) {
+    PetscInt nr = 0;
+    PetscReal *xr = NULL, *ref = NULL;
+    PetscCall(DemorphSimTopPointsRef(&r->sim, &nr, &xr, &ref));
+    if (xr && ref && (*dov = malloc(sizeof(double) * 2 * (size_t)r->novl))) {
+      dm_deformed_positions((size_t)nr, ref, xr, (size_t)r->novl, r->ovl, *dov);
+      for (int i = 0; i < 2 * r->novl; i++) (*dov)[i] *= 1e3;
+    }
+    if (xr) PetscCall(PetscFree(xr));
+    if (ref) PetscCall(PetscFree(ref));
+  }
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode accept_outputs(void *ctx, PetscReal v, PetscInt its, Vec u)
 {
   run_ctx *r = ctx;
@@ -391,19 +415,7 @@ static PetscErrorCode accept_outputs(void *ctx, PetscReal v, PetscInt its, Vec u
      * the top face only for the height maps */
     if (report) {
       PetscCall(DemorphSimTopPoints(&r->sim, &n3, &xyz, ap3));
-      if (r->out.plots && r->novl) {
-        /* the pattern where the sheet carried it: each printed point moved
-         * with the top face (white lines over the maps) */
-        PetscInt nr = 0;
-        PetscReal *xr = NULL, *ref = NULL;
-        PetscCall(DemorphSimTopPointsRef(&r->sim, &nr, &xr, &ref));
-        if (xr && ref && (dov = malloc(sizeof(double) * 2 * (size_t)r->novl))) {
-          dm_deformed_positions((size_t)nr, ref, xr, (size_t)r->novl, r->ovl, dov);
-          for (int i = 0; i < 2 * r->novl; i++) dov[i] *= 1e3;
-        }
-        if (xr) PetscCall(PetscFree(xr));
-        if (ref) PetscCall(PetscFree(ref));
-      }
+      PetscCall(deformed_overlay(r, &dov));
     } else
       PetscCall(DemorphSimApexPoint(&r->sim, ap3));
     apex = fabs(ap3[2]); /* positive in the direction the sheet bends */
@@ -476,7 +488,8 @@ static PetscErrorCode accept_outputs(void *ctx, PetscReal v, PetscInt its, Vec u
       if (!st && r->sim.dim == 2)
         st = write_table(r, "strains", v, "r_mm,radial,hoop,thickness", ns, sr, se, 3, 1.0);
       if (!st && maps) st = write_section(r, v, maps, w, h);
-      if (!st && r->sim.dim == 3) st = write_heightmap(r, v, n3, xyz, ap3[2] < 0 ? -1.0 : 1.0, dov);
+      if (!st && r->sim.dim == 3)
+        st = write_heightmap(r, "", v, n3, xyz, ap3[2] < 0 ? -1.0 : 1.0, dov);
       /* keep for the figures */
       if (r->nprof < DM_LIST_MAX) {
         const int k = r->nprof++;
@@ -620,13 +633,29 @@ static PetscErrorCode write_mode(run_ctx *r, Vec z, double v, int k)
   PetscFunctionReturn(0);
 }
 
-/* a switched branch's last state: profile CSV and VTU */
+/* a switched branch's last state: profile CSV and VTU, in 3D also its
+ * height map (branch<b>_heightmap_<V>V.csv, the same grid and sign rule as
+ * the path's maps, and its figures): a buckled branch is not axisymmetric,
+ * so the map is its shape (`demorph curvature` reads it) */
 static PetscErrorCode write_branch_end(run_ctx *r, int b, double v)
 {
   char name[32];
   PetscFunctionBeginUser;
   snprintf(name, sizeof name, "branch%d", b);
   PetscCall(write_state(r, name, v));
+  if (r->sim.dim == 3) {
+    PetscInt n3 = 0;
+    PetscReal *xyz = NULL, ap3[3] = {0, 0, 0};
+    double *dov = NULL;
+    PetscCall(DemorphSimTopPoints(&r->sim, &n3, &xyz, ap3));
+    PetscCall(deformed_overlay(r, &dov));
+    dm_status st = DM_OK;
+    snprintf(name, sizeof name, "branch%d_", b);
+    if (!dm_cli_rank()) st = write_heightmap(r, name, v, n3, xyz, ap3[2] < 0 ? -1.0 : 1.0, dov);
+    free(dov);
+    if (xyz) PetscCall(PetscFree(xyz));
+    PetscCheck(!st, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "%s", dm_error_message());
+  }
   PetscFunctionReturn(0);
 }
 

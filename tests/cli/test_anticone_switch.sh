@@ -38,6 +38,11 @@ c1=$(echo "$waves" | awk '$1 == 1 && $2 == 8 {print $13}') c2=$(echo "$waves" | 
 expect_close crest_sum_deg "$(awk -v a="$c1" -v b="$c2" 'BEGIN {print a + b}')" 90 1
 expect_close crest_gap_deg "$(awk -v a="$c1" -v b="$c2" 'BEGIN {d = a - b; print d < 0 ? -d : d}')" 90 1
 grep -q "^lowest_branch_at_last_voltage: 1 and 2 (equal enthalpy)" "$s" && pass || fail "the saddle is not the lowest state"
+# each switched branch's end state as a height map (the saddle: z changes
+# sign around the circle, crest on +x or +y)
+for b in 1 2; do
+  awk -F, 'NR > 1 {if ($3 > hi) hi = $3; if ($3 < lo) lo = $3; n++} END {exit !(n > 100 && hi > 0.2 && lo < -0.2)}' "$out/branch${b}_heightmap_1200V.csv" && pass || fail "branch $b height map missing or not a saddle"
+done
 grep -q "^lowest_stable_branch_at_last_voltage: 1 " "$s" && pass || fail "no lowest stable branch"
 # the new options' bad values
 expect_reject 2 "path_locate_modes" simulate "${common[@]}" -path_locate_modes -1

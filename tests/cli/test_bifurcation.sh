@@ -13,7 +13,9 @@ vcr=$(awk 'BEGIN { e = 8 * 8.8541878128e-12; mu = 327e3; t = 12 * 61e-6; tl = 61
 expect_close closed_form "$vcr" 474 1
 for h in 1e-3 5e-4; do
   out="$WORK/arc$h"
-  "$BIN" simulate "${common[@]}" -mesh_radial_size $h -continuation arclength -continuation_switch auto \
+  # the first critical point by name (auto) and by its number (1)
+  sw=auto && [ $h = 5e-4 ] && sw=1
+  "$BIN" simulate "${common[@]}" -mesh_radial_size $h -continuation arclength -continuation_switch $sw \
     -output_dir "$out" > "$out.log" 2>&1 || fail "arclength $h: $(tail -3 "$out.log")"
   # path.csv: column 11 critical, 12 its type, 10 factorisations, 16 branch
   crit=$(awk -F, 'NR > 1 && $11 == 1 && $16 == 0 {print $2; exit}' "$out/path.csv")

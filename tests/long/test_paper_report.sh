@@ -44,7 +44,9 @@ awk -v d="$(val 5b 'plate position')" 'BEGIN {exit !(d > 0.1)}' && pass || fail 
 awk -v f="$(val 5c 'largest closed-form')" 'BEGIN {exit !(f > 0.5)}' && pass || fail "closed-form force $(val 5c 'largest closed-form') N"
 awk -v x="$(val '6 oblique' 'highest point')" 'BEGIN {exit !(x > 1.5 && x < 4)}' && pass || fail "oblique apex offset $(val '6 oblique' 'highest point') mm"
 expect_close lobes "$(val '6 segments' 'local maxima')" 4 0
-awk -v k="$(val '6 anticone' 'total Gaussian curvature r < 10 mm')" 'BEGIN {exit !(k < -0.5)}' && pass || fail "anticone (both faces) total curvature $(val '6 anticone' 'total Gaussian curvature r < 10 mm'), want < -0.5"
+# the free-rim two-fold saddle of the ribs on both faces: -0.35 on the 3 mm
+# mesh (docs/validation.md, the free-rim anticone study)
+expect_close anticone_saddle_K "$(val '6 anticone' 'total Gaussian curvature r < 10 mm')" -0.3515 0.03
 awk -v k="$(val 2d 'share of the Gaussian')" 'BEGIN {exit !(k > 50)}' && pass || fail "2d curvature share $(val 2d 'share of the Gaussian') %"
 # each figure's YAML reruns it alone: the cone's, in the report's folder
 grep -q "^#   demorph cone -options_file cone.yaml -output_dir cone$" "$out/cone.yaml" && pass || fail "cone.yaml rerun line"
