@@ -81,6 +81,8 @@ demorph_long_test(fig6_designs test_fig6.sh)
 demorph_long_test(paper_report test_paper_report.sh)
 # the ring-free paper disk's bifurcation, dome branch and limit points (about a minute of CPU)
 demorph_long_test(bifurcation_long test_bifurcation_long.sh)
+# the free-rim anticone study: every branch of the flat sheet (6.5 min of CPU)
+demorph_long_test(anticone_free test_anticone_free.sh)
 # a slicer-sized G-code loop (1e5 segments) through the 3D solver (issue 27)
 demorph_long_test(gcode_loop test_gcode_loop.sh)
 
@@ -121,6 +123,8 @@ demorph_long_test(forcemap_vstart test_forcemap_vstart.sh)
 # -solver iterative along the coarse 3D quarter's 0-3 kV sweep against the
 # direct solver (about 2 minutes of CPU)
 demorph_long_test(iterative_sweep test_iterative_sweep.sh)
+# the iterative apex against MUMPS's on the Fig. 6 oblique full disk (500 V)
+demorph_long_test(iterative_fulldisk test_iterative_fulldisk.sh)
 # MUMPS out of workspace on 2 ranks (the full disk, simple partitioner):
 # reported as such after the relaxation is doubled (about a minute)
 demorph_long_test(mumps_workspace test_mumps_workspace.sh)
@@ -135,6 +139,8 @@ set_tests_properties(forcemap_map forcemap_flat forcemap_fold forcemap_vstart fo
   PROPERTIES TIMEOUT 1800)
 # 2 minutes of CPU, 6 of wall time on the loaded box
 set_tests_properties(iterative_sweep PROPERTIES TIMEOUT 1800)
+# 6.5 minutes of CPU, 16 of wall time on the loaded box
+set_tests_properties(anticone_free PROPERTIES TIMEOUT 3000)
 
 # a library user's program built against the installed demorph.pc (install
 # into a temporary prefix, pkg-config, compile, run: the moved force-map and
