@@ -65,8 +65,11 @@ static const dm_optspec pp_specs[] = {
     {"paper_figures", DM_OPT_STRING, OFF(figures), "all", "-", NULL,
      "which figures, comma separated: 2,3,4,5,6,fit (fit: the permittivity round trip on the "
      "Fig. 4 run) or all"},
-    {"paper_patterns_dir", DM_OPT_STRING, OFF(patterns), DEMORPH_EXAMPLES_DIR, "-", NULL,
-     "folder holding the Fig. 6 stiffener patterns oblique.yaml, anticone.yaml, segments.yaml"},
+    /* the default is resolved at run time, so that the options reference
+     * does not depend on where the source tree was built */
+    {"paper_patterns_dir", DM_OPT_STRING, OFF(patterns), "", "-", NULL,
+     "folder holding the Fig. 6 stiffener patterns oblique.yaml, anticone.yaml, segments.yaml "
+     "(default: the examples/ folder of the source tree demorph was built from)"},
 };
 static const dm_optgroup pp_options = {"Paper reproduction", pp_specs,
                                        sizeof pp_specs / sizeof pp_specs[0]};
@@ -1071,12 +1074,13 @@ static int run_paper(int npos, char **pos)
   if (!st) st = parse_figures(o.figures, &groups);
   char pat[4][PATH_MAX];
   for (int k = 0; k < 4 && !st && (groups & G_6); k++) {
-    snprintf(pat[k], sizeof pat[k], "%s/%s.yaml", o.patterns, fig6_designs[k]);
+    snprintf(pat[k], sizeof pat[k], "%s/%s.yaml", o.patterns[0] ? o.patterns : DEMORPH_EXAMPLES_DIR,
+             fig6_designs[k]);
     if (access(pat[k], R_OK))
       st = dm_error_set(DM_ERR_INPUT,
                         "option -paper_patterns_dir: no readable %s.yaml in '%s' (the folder of "
                         "the Fig. 6 patterns, the source tree's examples/)",
-                        fig6_designs[k], o.patterns);
+                        fig6_designs[k], o.patterns[0] ? o.patterns : DEMORPH_EXAMPLES_DIR);
   }
   dm_actuator *a = st ? NULL : calloc(1, sizeof *a);
   if (!st && !a) st = dm_error_set(DM_ERR_SYSTEM, "out of memory");
