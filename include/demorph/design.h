@@ -150,6 +150,16 @@ PetscErrorCode DemorphDesignFESolve(dm_design_fe *fe, const double *p, PetscBool
 /* Objective of the state held, J = (RMS / H)^2, and, if grad != NULL, its
  * gradient in p (1/V) by the adjoint. Sets fe->rms and fe->maxerr. */
 PetscErrorCode DemorphDesignFEObjective(dm_design_fe *fe, double *J, double *grad);
+/* The gradient in p (1/V) of an objective of the state held, from dJdu
+ * (global, nondimensional u): K lambda = dJdu (K^T with transpose) with
+ * the tangent at the state, then -lambda . dR/dp_j by the exact central
+ * difference of the residual in channel j's potential. Leaves lambda in
+ * fe->lam. */
+PetscErrorCode DemorphDesignFEAdjointGradient(dm_design_fe *fe, Vec dJdu, PetscBool transpose,
+                                              double *grad);
+/* TAO's parameters live on rank 0 (a vector of np entries there, none
+ * elsewhere): p (V) on every rank, broadcast */
+PetscErrorCode DemorphDesignFEParams(dm_design_fe *fe, Vec x, double *p);
 /* Minimise J over p in [lo, hi] from p0 with TAO BLMVM (on the mesh's
  * communicator, the parameters on rank 0); p0 gets the best point
  * evaluated (also when *ok = false: TAO failed or the state there could not

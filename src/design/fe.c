@@ -270,29 +270,8 @@ PetscErrorCode DemorphDesignFEObjective(dm_design_fe *fe, double *J, double *gra
   /* ghost entries are zero: adding leaves each owned entry as it is */
   PetscCall(DMLocalToGlobal(dm, loc, ADD_VALUES, gl));
   PetscCall(DMRestoreLocalVector(dm, &loc));
-  /* adjoint: K lambda = dJ/du with the tangent at the solution (symmetric,
-   * so K^T = K: the same factorisation serves) */
-  Mat A, P;
-  KSP ksp;
-  PetscCall(SNESGetJacobian(fe->sim.snes, &A, &P, NULL, NULL));
-  PetscCall(SNESComputeJacobian(fe->sim.snes, fe->sim.u, A, P));
-  PetscCall(SNESGetKSP(fe->sim.snes, &ksp));
-  PetscCall(KSPSetOperators(ksp, A, P));
-  PetscCall(KSPSolve(ksp, gl, fe->lam));
-  /* dR/dp_j: the residual is quadratic in the boundary potentials (ideal
-   * dielectric enthalpy), so the central difference is exact */
-  for (int j = 0; j < fe->np; j++) {
-    PetscReal *ch = &fe->sim.chat[fe->chan[j]], keep = *ch, dot;
-    const PetscReal h = 0.25 * PetscMax(PetscAbsReal(keep), 0.1);
-    *ch = keep + h;
-    PetscCall(SNESComputeFunction(fe->sim.snes, fe->sim.u, fe->r1));
-    *ch = keep - h;
-    PetscCall(SNESComputeFunction(fe->sim.snes, fe->sim.u, fe->r2));
-    *ch = keep;
-    PetscCall(VecAXPY(fe->r1, -1.0, fe->r2));
-    PetscCall(VecDot(fe->lam, fe->r1, &dot));
-    grad[j] = -dot / (2 * h) / fe->sim.V0;
-  }
+  /* adjoint: the tangent is symmetric, so K^T = K (the same factorisation) */
+  PetscCall(DemorphDesignFEAdjointGradient(fe, gl, PETSC_FALSE, grad));
   fe->ngrad++;
   fe->t_grad += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
@@ -329,9 +308,38 @@ static PetscErrorCode tao_converged(Tao tao, void *ctx)
   PetscFunctionReturn(0);
 }
 
-/* TAO's parameters live on rank 0 (a vector of np entries there, none
- * elsewhere); every rank solves with the broadcast values */
-static PetscErrorCode params_from(dm_design_fe *fe, Vec x, double *p)
+PetscErrorCode DemorphDesignFEAdjointGradient(dm_design_fe *fe, Vec dJdu, PetscBool transpose,
+                                              double *grad)
+{
+  Mat A, P;
+  KSP ksp;
+  PetscFunctionBeginUser;
+  PetscCall(SNESGetJacobian(fe->sim.snes, &A, &P, NULL, NULL));
+  PetscCall(SNESComputeJacobian(fe->sim.snes, fe->sim.u, A, P));
+  PetscCall(SNESGetKSP(fe->sim.snes, &ksp));
+  PetscCall(KSPSetOperators(ksp, A, P));
+  if (transpose)
+    PetscCall(KSPSolveTranspose(ksp, dJdu, fe->lam));
+  else
+    PetscCall(KSPSolve(ksp, dJdu, fe->lam));
+  /* dR/dp_j: the residual is quadratic in the channel potentials (ideal
+   * dielectric enthalpy), so the central difference is exact */
+  for (int j = 0; j < fe->np; j++) {
+    PetscReal *ch = &fe->sim.chat[fe->chan[j]], keep = *ch, dot;
+    const PetscReal h = 0.25 * PetscMax(PetscAbsReal(keep), 0.1);
+    *ch = keep + h;
+    PetscCall(SNESComputeFunction(fe->sim.snes, fe->sim.u, fe->r1));
+    *ch = keep - h;
+    PetscCall(SNESComputeFunction(fe->sim.snes, fe->sim.u, fe->r2));
+    *ch = keep;
+    PetscCall(VecAXPY(fe->r1, -1.0, fe->r2));
+    PetscCall(VecDot(fe->lam, fe->r1, &dot));
+    grad[j] = -dot / (2 * h) / fe->sim.V0;
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DemorphDesignFEParams(dm_design_fe *fe, Vec x, double *p)
 {
   const PetscScalar *X;
   PetscInt n;
@@ -353,7 +361,7 @@ static PetscErrorCode tao_fg(Tao tao, Vec x, PetscReal *f, Vec g, void *ctx)
   double p[DM_LIST_MAX], grad[DM_LIST_MAX], J;
   PetscBool ok;
   PetscFunctionBeginUser;
-  PetscCall(params_from(fe, x, p));
+  PetscCall(DemorphDesignFEParams(fe, x, p));
   PetscCall(DemorphDesignFESolve(fe, p, &ok));
   if (!ok) {
     /* no equilibrium there: a large value makes the line search step back */
@@ -438,7 +446,7 @@ PetscErrorCode DemorphDesignFEOptimise(dm_design_fe *fe, double *p0, const doubl
   /* the best point evaluated (TAO's own, unless its line search ended on a
    * worse one); the FE state goes back there */
   double p[DM_LIST_MAX];
-  PetscCall(params_from(fe, x, p));
+  PetscCall(DemorphDesignFEParams(fe, x, p));
   if (fe->best_J < PETSC_INFINITY)
     for (int j = 0; j < fe->np; j++) p[j] = fe->best_p[j];
   PetscBool sok;

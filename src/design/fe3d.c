@@ -184,31 +184,10 @@ PetscErrorCode DemorphDesign3DFEObjective(dm_design3d_fe *f, double *J, double *
   PetscCall(DMRestoreLocalVector(dm, &loc));
   /* adjoint: K^T lambda = dJ/du with the tangent at the solution (the
    * direct solver's factorisation solves the transposed system; the
-   * iterative one the tangent itself, the Hessian of the enthalpy) */
-  Mat Am, P;
-  KSP ksp;
-  PetscCall(SNESGetJacobian(fe->sim.snes, &Am, &P, NULL, NULL));
-  PetscCall(SNESComputeJacobian(fe->sim.snes, fe->sim.u, Am, P));
-  PetscCall(SNESGetKSP(fe->sim.snes, &ksp));
-  PetscCall(KSPSetOperators(ksp, Am, P));
-  if (strcmp(fe->sim.mesh.solver, "iterative"))
-    PetscCall(KSPSolveTranspose(ksp, fe->rhs, fe->lam));
-  else
-    PetscCall(KSPSolve(ksp, fe->rhs, fe->lam));
-  /* dR/dV_k: zone k's Maxwell-stress term, the exact central difference of
-   * the residual (quadratic in the zone potentials) */
-  for (int j = 0; j < fe->np; j++) {
-    PetscReal *ch = &fe->sim.chat[fe->chan[j]], keep = *ch, dot;
-    const PetscReal h = 0.25 * PetscMax(PetscAbsReal(keep), 0.1);
-    *ch = keep + h;
-    PetscCall(SNESComputeFunction(fe->sim.snes, fe->sim.u, fe->r1));
-    *ch = keep - h;
-    PetscCall(SNESComputeFunction(fe->sim.snes, fe->sim.u, fe->r2));
-    *ch = keep;
-    PetscCall(VecAXPY(fe->r1, -1.0, fe->r2));
-    PetscCall(VecDot(fe->lam, fe->r1, &dot));
-    grad[j] = -dot / (2 * h) / fe->sim.V0;
-  }
+   * iterative one the tangent itself, the Hessian of the enthalpy); dR/dV_k
+   * is zone k's Maxwell-stress term */
+  PetscCall(DemorphDesignFEAdjointGradient(
+      fe, fe->rhs, strcmp(fe->sim.mesh.solver, "iterative") ? PETSC_TRUE : PETSC_FALSE, grad));
   fe->ngrad++;
   fe->t_grad += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
@@ -218,19 +197,6 @@ typedef struct {
   dm_design3d_fe *f;
   int evals;
 } tao3_ctx;
-
-static PetscErrorCode params_from(dm_design_fe *fe, Vec x, double *p)
-{
-  const PetscScalar *X;
-  PetscInt n;
-  PetscFunctionBeginUser;
-  PetscCall(VecGetLocalSize(x, &n));
-  PetscCall(VecGetArrayRead(x, &X));
-  for (PetscInt j = 0; j < n; j++) p[j] = X[j] * fe->pscale;
-  PetscCall(VecRestoreArrayRead(x, &X));
-  PetscCallMPI(MPI_Bcast(p, fe->np, MPI_DOUBLE, 0, PetscObjectComm((PetscObject)x)));
-  PetscFunctionReturn(0);
-}
 
 static PetscErrorCode tao3_fg(Tao tao, Vec x, PetscReal *fv, Vec g, void *ctx)
 {
@@ -242,7 +208,7 @@ static PetscErrorCode tao3_fg(Tao tao, Vec x, PetscReal *fv, Vec g, void *ctx)
   double p[DM_LIST_MAX], grad[DM_LIST_MAX] = {0}, J = 1e6;
   PetscBool ok;
   PetscFunctionBeginUser;
-  PetscCall(params_from(fe, x, p));
+  PetscCall(DemorphDesignFEParams(fe, x, p));
   PetscCall(DemorphDesignFESolve(fe, p, &ok));
   if (ok) {
     PetscCall(DemorphDesign3DFEObjective(f, &J, grad));
@@ -323,7 +289,7 @@ PetscErrorCode DemorphDesign3DFEOptimise(dm_design3d_fe *f, double *p0, const do
   fe->tao_reason = (int)reason;
   *ok = reason > 0 || reason == TAO_DIVERGED_LS_FAILURE;
   double p[DM_LIST_MAX];
-  PetscCall(params_from(fe, x, p));
+  PetscCall(DemorphDesignFEParams(fe, x, p));
   if (fe->best_J < PETSC_INFINITY)
     for (int j = 0; j < fe->np; j++) p[j] = fe->best_p[j];
   PetscBool sok;
